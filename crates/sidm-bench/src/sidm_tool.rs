@@ -1,0 +1,22 @@
+//! sidm's decimator: `sidm_qem::decimate` with default options and an absolute face
+//! target, timed around the call alone.
+
+use crate::tool::Outcome;
+use anyhow::{Context, Result};
+use sidm_mesh::Mesh;
+use sidm_qem::{decimate, DecimateOptions};
+use std::time::Instant;
+
+/// Decimates `mesh` to `target_faces` faces, `reps` times.
+pub fn run(mesh: &Mesh, target_faces: usize, reps: usize) -> Result<Outcome> {
+    let opts = DecimateOptions { target_faces: Some(target_faces), ..Default::default() };
+    let mut times_ms = Vec::with_capacity(reps);
+    let mut out = None;
+    for _ in 0..reps.max(1) {
+        let t = Instant::now();
+        let d = decimate(mesh, &opts).context("sidm_qem::decimate")?;
+        times_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        out = Some(d.mesh);
+    }
+    Ok(Outcome { mesh: out.expect("at least one repetition"), times_ms })
+}

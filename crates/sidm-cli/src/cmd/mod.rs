@@ -1,0 +1,6 @@
+//! One module per subcommand, each with `Args` (clap) and `run`.
+
+pub mod info;
+pub mod simplify;
+pub mod budget;
+pub mod plot;

@@ -1,0 +1,175 @@
+//! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
+//! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
+//! [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6). Without a target or a
+//! budget it keeps 50 % of the faces, like MeshLab.
+
+use crate::error::CliError;
+use crate::load::{load_mesh, print_stdout, write_text};
+use serde_json::{json, Value};
+use sidm_qem::{DecimateOptions, DecimateStats};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Input mesh (.obj, .ply, .gltf, .glb; `demo:` for the built-in demo mesh)
+    pub input: PathBuf,
+    /// Output mesh; the format follows the extension. Written atomically.
+    pub output: PathBuf,
+    /// Keep exactly N faces (±1 where a border collapse removes one face)
+    #[arg(long, value_name = "N", conflicts_with = "ratio")]
+    pub faces: Option<usize>,
+    /// Keep this fraction of the faces, in (0, 1] (default 0.5 without --faces/--budget)
+    #[arg(long, value_name = "R")]
+    pub ratio: Option<f64>,
+    /// Perceptual budget: stop at the largest reduction whose SIDM against the input stays
+    /// <= B (SPEC §5). --faces/--ratio then act as a floor (default floor: 1 % of the faces)
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    pub budget: Option<f64>,
+    /// With --budget: checkpoint every F of the input faces, in (0, 1)
+    #[arg(long, value_name = "F", default_value_t = 0.05, requires = "budget")]
+    pub batch: f64,
+    /// With --budget: checkpoints evaluated past the first one over the budget
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "budget")]
+    pub patience: usize,
+    /// With --budget: bisection resolution in collapses (default: 1 % of the failing batch)
+    #[arg(long, value_name = "C", requires = "budget")]
+    pub resolution: Option<usize>,
+    /// With --budget: mean-curvature estimator of the saliency
+    #[arg(long, value_name = "taubin|cotan", default_value = "taubin", requires = "budget")]
+    pub curvature: sidm::CurvatureKind,
+    /// With --budget: entropy bin count (default: 2 % of the input's used vertices)
+    #[arg(long, value_name = "N", requires = "budget")]
+    pub bins: Option<usize>,
+    /// With --budget: plot SIDM against the fraction of faces removed (SVG)
+    #[arg(long, value_name = "FILE.svg", requires = "budget")]
+    pub plot: Option<PathBuf>,
+    /// Freeze border vertices (they never move and are never removed)
+    #[arg(long)]
+    pub preserve_boundary: bool,
+    /// Write a JSON report (counts, time per phase, error reached, rejections)
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// No summary line and no progress bar
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let opts = decimate_options(&args)?;
+    if let Some(b) = args.budget {
+        return super::budget::run(&args, opts, b);
+    }
+    let t0 = Instant::now();
+    let loaded = load_mesh(&args.input)?;
+    let load_ms = ms(t0);
+    let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
+
+    let t = Instant::now();
+    let out = sidm_qem::decimate(&loaded.mesh, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
+    let decimate_ms = ms(t);
+
+    let t = Instant::now();
+    sidm_io::write_mesh(&args.output, &out.mesh)?;
+    let write_ms = ms(t);
+
+    let notes = notes(&out.stats);
+    for n in &notes {
+        eprintln!("sidm: note: {n}");
+    }
+    if let Some(path) = &args.report {
+        let report = json!({
+            "input": { "file": args.input.display().to_string(), "vertices": input.0, "faces": input.1 },
+            "output": {
+                "file": args.output.display().to_string(),
+                "vertices": out.mesh.positions.len(),
+                "faces": out.mesh.faces.len(),
+            },
+            "time_ms": {
+                "load": load_ms,
+                "init": out.stats.init_ms,
+                "collapse": out.stats.collapse_ms,
+                "decimate": decimate_ms,
+                "write": write_ms,
+                "total": ms(t0),
+            },
+            "decimation": stats_json(&out.stats),
+            "notes": notes,
+        });
+        write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
+    }
+    if !args.quiet {
+        print_stdout(&format!(
+            "{}: {} -> {} faces, {} -> {} vertices, max error {:.3e} of the diagonal, {:.0} ms\n",
+            args.output.display(),
+            input.1,
+            out.mesh.faces.len(),
+            input.0,
+            out.mesh.positions.len(),
+            out.stats.max_error,
+            ms(t0)
+        ))?;
+    }
+    Ok(())
+}
+
+/// The decimator's options from the flags; range errors are usage errors (exit 2).
+pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
+    let mut opts = DecimateOptions { preserve_boundary: args.preserve_boundary, ..Default::default() };
+    if args.budget.is_some() {
+        opts.ratio = sidm::DEFAULT_FLOOR_RATIO;
+    }
+    if let Some(n) = args.faces {
+        if n == 0 {
+            return Err(CliError::Usage("--faces must be at least 1".into()));
+        }
+        opts.target_faces = Some(n);
+    }
+    if let Some(r) = args.ratio {
+        if !(r > 0.0 && r <= 1.0) {
+            return Err(CliError::Usage(format!("--ratio must be in (0, 1], got {r}")));
+        }
+        opts.ratio = r;
+    }
+    opts.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok(opts)
+}
+
+/// Decimation statistics as the report's `decimation` object.
+pub fn stats_json(s: &DecimateStats) -> Value {
+    json!({
+        "target_faces": s.target_faces,
+        "collapses": s.collapses,
+        "reached_target": s.reached_target,
+        "stop_reason": format!("{:?}", s.reason),
+        "max_error": s.max_error,
+        "rejections": {
+            "link": s.rejections.link,
+            "normal_turn": s.rejections.normal_turn,
+            "quality": s.rejections.quality,
+        },
+        "frozen_vertices": s.frozen_vertices,
+        "non_manifold_vertices": s.non_manifold_vertices,
+    })
+}
+
+/// Human-readable notes on how the run ended, when it is not the plain case.
+pub fn notes(s: &DecimateStats) -> Vec<String> {
+    use sidm_qem::StopReason::*;
+    match s.reason {
+        TargetAboveInput => vec![format!(
+            "target {} faces is not below the input's {}: nothing to remove, output equals input",
+            s.target_faces, s.input_faces
+        )],
+        NoValidCollapse => vec![format!(
+            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee \
+             (link condition, normal turn, face quality) or touch a frozen vertex",
+            s.output_faces, s.target_faces
+        )],
+        _ => vec![],
+    }
+}
+
+pub fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}

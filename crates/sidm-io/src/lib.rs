@@ -1,0 +1,174 @@
+//! Mesh I/O for sidm (SPEC §1 "Mesh input", §6 atomic outputs): OBJ, PLY (ascii, binary
+//! little/big endian), glTF 2.0 (`.gltf`, `.glb`) and STL, chosen by extension.
+//!
+//! ```text
+//! read_mesh(path)  = decode(Format::from_path(path), bytes(path))   // raw, fan-triangulated
+//! load_mesh(path)  = sidm_mesh::clean(read_mesh(path))              // errors mapped to file:line
+//! write_mesh(path) = write_atomic(path, encode(format, mesh))       // temp file + rename
+//! ```
+//!
+//! Conventions shared by all readers:
+//! * positions keep file order (OBJ: the k-th `v` record is vertex k; unreferenced vertices
+//!   are kept); polygons are fan-triangulated (v0, vk, vk+1);
+//! * UVs and normals are per-corner [`sidm_mesh::Wedges`]; a stream that only some faces
+//!   give is dropped (see [`read_mesh_with_notes`] for the note);
+//! * non-finite coordinates, out-of-range or invalid indices, truncated or empty files are
+//!   an [`IoError`] whose one-line `Display` names the file (and the line for text formats).
+//!
+//! Format specifics are in the module docs: `obj_read` (why not tobj), `ply_read`,
+//! `gltf_read` (node transforms, welding), `gltf_write`, `stl`.
+
+mod atomic;
+mod base64;
+mod error;
+mod format;
+mod gltf_read;
+mod gltf_write;
+mod obj_read;
+mod obj_write;
+mod ply_header;
+mod ply_read;
+mod ply_write;
+mod stl;
+mod weld;
+
+pub use error::IoError;
+pub use format::Format;
+pub use ply_write::{PlyFormat, PlyOptions, PlyPrecision};
+
+use sidm_mesh::{CleanReport, Mesh, MeshError};
+use std::path::Path;
+
+/// Options of [`write_mesh_with`]. Only PLY has choices today; OBJ, glTF and STL ignore them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct WriteOptions {
+    /// PLY encoding and coordinate precision (default: binary little endian, double).
+    pub ply: PlyOptions,
+}
+
+/// Read a mesh file as it is: fan-triangulated, positions in file order, not cleaned
+/// (repeated-index and duplicate faces are still there; see [`load_mesh`]).
+pub fn read_mesh(path: &Path) -> Result<Mesh, IoError> {
+    read_mesh_with_notes(path).map(|(m, _)| m)
+}
+
+/// [`read_mesh`], plus notes on what the reader skipped (non-triangle glTF primitives,
+/// a UV stream only some faces give, short polygons, ...), one sentence each.
+pub fn read_mesh_with_notes(path: &Path) -> Result<(Mesh, Vec<String>), IoError> {
+    let format = Format::from_path(path)?;
+    let bytes = read_bytes(path)?;
+    decode(path, format, &bytes)
+}
+
+/// Read and clean a mesh (SPEC §1): [`read_mesh`] followed by [`sidm_mesh::clean`], with a
+/// validation error mapped to the file and, for OBJ, the line of the offending record.
+pub fn load_mesh(path: &Path) -> Result<(Mesh, CleanReport), IoError> {
+    let format = Format::from_path(path)?;
+    let bytes = read_bytes(path)?;
+    let (mesh, _) = decode(path, format, &bytes)?;
+    sidm_mesh::clean(mesh).map_err(|source| {
+        let line = match (&source, format) {
+            (MeshError::NonFinite { vertex, .. }, Format::Obj) => {
+                obj_read::line_map(&bytes).and_then(|m| m.vertex.get(*vertex).map(|&l| l as usize))
+            }
+            (
+                MeshError::IndexOutOfRange { face, .. } | MeshError::AttributeOutOfRange { face, .. },
+                Format::Obj,
+            ) => obj_read::line_map(&bytes).and_then(|m| m.face.get(*face).map(|&l| l as usize)),
+            _ => None,
+        };
+        IoError::Mesh { path: path.to_path_buf(), line, source }
+    })
+}
+
+/// Write `mesh` in the format named by the extension of `path`, atomically, with default
+/// options ([`write_mesh_with`]).
+pub fn write_mesh(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
+    write_mesh_with(path, mesh, &WriteOptions::default())
+}
+
+/// Write `mesh` atomically: the whole file is encoded in memory, written to a temporary
+/// file in the target directory and renamed over `path`. On any failure the temporary file
+/// is removed and an existing `path` is left untouched.
+///
+/// What each format keeps: OBJ everything (lossless, shortest round-trip decimals); PLY
+/// positions and faces (lossless with the default double precision); glTF/GLB positions
+/// as f32, UVs and normals (wedges are un-welded into glTF vertices, unreferenced vertices
+/// are dropped); STL positions as f32, triangles only.
+pub fn write_mesh_with(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<(), IoError> {
+    let format = Format::from_path(path)?;
+    check_writable(path, mesh)?;
+    let bytes = match format {
+        Format::Obj => Ok(obj_write::encode_obj(mesh)),
+        Format::Ply => Ok(ply_write::encode_ply(mesh, None, &options.ply)),
+        Format::Gltf => gltf_write::encode_gltf(mesh, false),
+        Format::Glb => gltf_write::encode_gltf(mesh, true),
+        Format::Stl => Ok(stl::encode_stl(mesh)),
+    }
+    .map_err(|message| IoError::Unwritable { path: path.to_path_buf(), message })?;
+    atomic::write_atomic(path, &bytes)
+}
+
+/// Write a PLY with one `uchar red, green, blue` colour per vertex (the saliency heat-map
+/// export), atomically. `colors.len()` must equal `mesh.positions.len()`.
+pub fn write_ply_colored(
+    path: &Path,
+    mesh: &Mesh,
+    colors: &[[u8; 3]],
+    options: &PlyOptions,
+) -> Result<(), IoError> {
+    check_writable(path, mesh)?;
+    if colors.len() != mesh.positions.len() {
+        return Err(IoError::Unwritable {
+            path: path.to_path_buf(),
+            message: format!("{} colours given for {} vertices", colors.len(), mesh.positions.len()),
+        });
+    }
+    let bytes = ply_write::encode_ply(mesh, Some(colors), options);
+    atomic::write_atomic(path, &bytes)
+}
+
+fn decode(path: &Path, format: Format, bytes: &[u8]) -> Result<(Mesh, Vec<String>), IoError> {
+    match format {
+        Format::Obj => obj_read::parse_obj(bytes).map_err(|f| f.into_io(path)),
+        Format::Ply => ply_read::parse_ply(bytes).map_err(|f| f.into_io(path)),
+        Format::Gltf | Format::Glb => gltf_read::read_gltf(path, bytes),
+        Format::Stl => stl::parse_stl(bytes).map_err(|f| f.into_io(path)),
+    }
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, IoError> {
+    let read = |source| IoError::Read { path: path.to_path_buf(), source };
+    let meta = std::fs::metadata(path).map_err(read)?;
+    if meta.is_dir() {
+        return Err(IoError::IsDirectory { path: path.to_path_buf() });
+    }
+    std::fs::read(path).map_err(read)
+}
+
+/// Writers index positions and wedges: refuse a mesh they would index out of range.
+fn check_writable(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
+    let bad = |message: String| IoError::Unwritable { path: path.to_path_buf(), message };
+    let n = mesh.positions.len();
+    if let Some((f, _)) = mesh.faces.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i as usize >= n)) {
+        return Err(bad(format!("face {f} refers to a vertex past the {n} positions")));
+    }
+    let streams = [
+        ("uv", mesh.uv.as_ref().map(|w| (&w.corners, w.values.len()))),
+        ("normal", mesh.normals.as_ref().map(|w| (&w.corners, w.values.len()))),
+    ];
+    for (name, s) in streams {
+        let Some((corners, count)) = s else { continue };
+        if corners.len() != mesh.faces.len() {
+            return Err(bad(format!(
+                "{name} stream has {} corner triples for {} faces",
+                corners.len(),
+                mesh.faces.len()
+            )));
+        }
+        if corners.iter().flatten().any(|&i| i as usize >= count) {
+            return Err(bad(format!("{name} stream refers to a value past its {count} values")));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,474 @@
+//! Wavefront OBJ reader (SPEC §1).
+//!
+//! A single pass over the text, one record per line:
+//!
+//! ```text
+//! require UTF-8 (error: the line of the first invalid byte)
+//! for each line (comments after '#' removed):
+//!     v x y z [w | r g b]   -> positions.push(xyz / w)     (finite, w != 0)
+//!     vt u [v [w]]          -> uv_values.push(u, v)
+//!     vn x y z              -> normal_values.push(xyz)
+//!     f c0 c1 ... cn        -> c = v[/vt][/vn]; 1-based, negative = relative to the records
+//!                              read so far, 0 invalid; fan (c0, ck, ck+1), k = 1..n-2
+//!     anything else (o, g, s, usemtl, l, p, ...) -> ignored
+//! every index < its record count (forward references are allowed), else error
+//! ```
+//!
+//! Why not tobj: with `single_index: false` tobj renumbers positions per model in order of
+//! first use and drops unreferenced `v` records (bunny.obj comes out with 34,834 of its
+//! 35,947 vertices), which breaks SPEC §1 "line k of a per-vertex output is the k-th `v`
+//! record"; it also maps index 0 to "missing" and silently reuses the previous UV for a
+//! corner without `vt`. This reader keeps positions in file order across all `o`/`g` groups
+//! and is faster than tobj (see benches/load.rs). tobj remains the cross-check in tests.
+//!
+//! Attribute streams: a stream (UV or normal) is kept only when *every* face gives it for
+//! every corner; if only some faces have `vt` (or `vn`) the stream is dropped with a note,
+//! because inventing values would create false seams.
+//!
+//! Line numbers are not tracked on the fast path; on an error found after parsing (an index
+//! past the end, or a validation error from [`sidm_mesh::clean`]) the text is parsed once
+//! more with a [`LineMap`] to name the line.
+
+use crate::error::Failure;
+use sidm_mesh::{Mesh, Wedges};
+
+/// Where each record came from: `vertex[k]` is the 1-based line of the k-th `v` record,
+/// `face[t]` the line of the `f` record that produced triangle `t`.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct LineMap {
+    pub vertex: Vec<u32>,
+    pub face: Vec<u32>,
+}
+
+/// Whether an attribute stream is given by every face so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stream {
+    /// No face read yet.
+    Unknown,
+    /// Every face so far has it on every corner.
+    Present,
+    /// No face so far has it.
+    Absent,
+    /// Some faces have it, some do not: dropped.
+    Partial,
+}
+
+impl Stream {
+    fn update(&mut self, has: bool) {
+        *self = match (*self, has) {
+            (Stream::Unknown, true) | (Stream::Present, true) => Stream::Present,
+            (Stream::Unknown, false) | (Stream::Absent, false) => Stream::Absent,
+            _ => Stream::Partial,
+        };
+    }
+}
+
+/// One face corner as written: 0-based indices, `u32::MAX` = not given.
+#[derive(Debug, Clone, Copy)]
+struct Corner {
+    v: u32,
+    vt: u32,
+    vn: u32,
+}
+
+const MISSING: u32 = u32::MAX;
+
+/// Parse OBJ bytes. Returns the raw mesh (not cleaned) and notes about what was dropped.
+pub(crate) fn parse_obj(bytes: &[u8]) -> Result<(Mesh, Vec<String>), Failure> {
+    let text = to_text(bytes)?;
+    if text.trim().is_empty() {
+        return Err(Failure::msg("file is empty"));
+    }
+    match parse_text(text, None) {
+        Ok(r) => Ok(r),
+        Err(Failure { line: None, message }) => {
+            // found after the pass: parse again, this time tracking lines, to name the record
+            let mut map = LineMap::default();
+            match parse_text(text, Some(&mut map)) {
+                Err(f) => Err(f),
+                Ok(_) => Err(Failure::msg(message)),
+            }
+        }
+        Err(f) => Err(f),
+    }
+}
+
+/// The line map of an OBJ file (used to put a line on a [`sidm_mesh::MeshError`]).
+pub(crate) fn line_map(bytes: &[u8]) -> Option<LineMap> {
+    let text = std::str::from_utf8(bytes).ok()?;
+    let mut map = LineMap::default();
+    parse_text(text, Some(&mut map)).ok()?;
+    Some(map)
+}
+
+fn to_text(bytes: &[u8]) -> Result<&str, Failure> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        Failure::at(line, format!("invalid UTF-8 at byte {at} (OBJ must be a UTF-8/ASCII text file)"))
+    })
+}
+
+struct Builder {
+    positions: Vec<[f64; 3]>,
+    uv_values: Vec<[f64; 2]>,
+    normal_values: Vec<[f64; 3]>,
+    faces: Vec<[u32; 3]>,
+    uv_corners: Vec<[u32; 3]>,
+    normal_corners: Vec<[u32; 3]>,
+    uv: Stream,
+    normal: Stream,
+    max_v: u32,
+    max_vt: u32,
+    max_vn: u32,
+    short_faces: usize,
+}
+
+fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<String>), Failure> {
+    // a rough guess that avoids most reallocations: ~30 bytes per v line, ~2 faces per vertex
+    let guess = text.len() / 90;
+    let mut b = Builder {
+        positions: Vec::with_capacity(guess),
+        uv_values: Vec::new(),
+        normal_values: Vec::new(),
+        faces: Vec::with_capacity(2 * guess),
+        uv_corners: Vec::new(),
+        normal_corners: Vec::new(),
+        uv: Stream::Unknown,
+        normal: Stream::Unknown,
+        max_v: 0,
+        max_vt: 0,
+        max_vn: 0,
+        short_faces: 0,
+    };
+    let mut corners: Vec<Corner> = Vec::with_capacity(8);
+    for (i, raw) in text.split('\n').enumerate() {
+        let line_no = i + 1;
+        let line = match raw.find('#') {
+            Some(k) => &raw[..k],
+            None => raw,
+        };
+        let mut tok = line.split_ascii_whitespace();
+        let Some(key) = tok.next() else { continue };
+        match key {
+            "v" => {
+                let p = parse_position(&mut tok).map_err(|m| Failure::at(line_no, m))?;
+                b.positions.push(p);
+                if let Some(map) = lines.as_deref_mut() {
+                    map.vertex.push(line_no as u32);
+                }
+            }
+            "vt" => {
+                let mut t = [0.0f64; 2];
+                let mut n = 0;
+                for (k, s) in tok.by_ref().take(3).enumerate() {
+                    let x = number(s, "vt").map_err(|m| Failure::at(line_no, m))?;
+                    if k < 2 {
+                        t[k] = x;
+                    }
+                    n += 1;
+                }
+                if n == 0 {
+                    return Err(Failure::at(line_no, "vt record without a coordinate"));
+                }
+                if !(t[0].is_finite() && t[1].is_finite()) {
+                    return Err(Failure::at(line_no, "texture coordinate is not finite"));
+                }
+                b.uv_values.push(t);
+            }
+            "vn" => {
+                let mut v = [0.0f64; 3];
+                for x in v.iter_mut() {
+                    let s =
+                        tok.next().ok_or_else(|| Failure::at(line_no, "vn record needs 3 coordinates"))?;
+                    *x = number(s, "vn").map_err(|m| Failure::at(line_no, m))?;
+                }
+                if !v.iter().all(|x| x.is_finite()) {
+                    return Err(Failure::at(line_no, "normal is not finite"));
+                }
+                b.normal_values.push(v);
+            }
+            "f" => {
+                corners.clear();
+                for s in tok {
+                    corners.push(parse_corner(s, &b).map_err(|m| Failure::at(line_no, m))?);
+                }
+                if corners.len() < 3 {
+                    b.short_faces += 1;
+                    continue;
+                }
+                add_face(&mut b, &corners);
+                if let Some(map) = lines.as_deref_mut() {
+                    map.face.resize(b.faces.len(), line_no as u32);
+                }
+            }
+            _ => {}
+        }
+    }
+    if b.positions.is_empty() {
+        return Err(Failure::msg("no v records (not a mesh)"));
+    }
+    check_ranges(&b, lines.as_deref())?;
+
+    let mut notes = Vec::new();
+    if b.short_faces > 0 {
+        notes.push(format!("{} f records with fewer than 3 corners ignored", b.short_faces));
+    }
+    let uv = match b.uv {
+        Stream::Present => Some(Wedges { values: b.uv_values, corners: b.uv_corners }),
+        Stream::Partial => {
+            notes.push("UVs dropped: only some faces have vt indices".into());
+            None
+        }
+        _ => None,
+    };
+    let normals = match b.normal {
+        Stream::Present => Some(Wedges { values: b.normal_values, corners: b.normal_corners }),
+        Stream::Partial => {
+            notes.push("normals dropped: only some faces have vn indices".into());
+            None
+        }
+        _ => None,
+    };
+    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals }, notes))
+}
+
+fn add_face(b: &mut Builder, corners: &[Corner]) {
+    let has_vt = corners.iter().all(|c| c.vt != MISSING);
+    let has_vn = corners.iter().all(|c| c.vn != MISSING);
+    b.uv.update(has_vt);
+    b.normal.update(has_vn);
+    if b.uv == Stream::Partial {
+        b.uv_corners = Vec::new();
+    }
+    if b.normal == Stream::Partial {
+        b.normal_corners = Vec::new();
+    }
+    let c0 = corners[0];
+    for k in 1..corners.len() - 1 {
+        let (c1, c2) = (corners[k], corners[k + 1]);
+        b.faces.push([c0.v, c1.v, c2.v]);
+        if b.uv == Stream::Present {
+            b.uv_corners.push([c0.vt, c1.vt, c2.vt]);
+        }
+        if b.normal == Stream::Present {
+            b.normal_corners.push([c0.vn, c1.vn, c2.vn]);
+        }
+    }
+    for c in corners {
+        b.max_v = b.max_v.max(c.v);
+        if c.vt != MISSING {
+            b.max_vt = b.max_vt.max(c.vt);
+        }
+        if c.vn != MISSING {
+            b.max_vn = b.max_vn.max(c.vn);
+        }
+    }
+}
+
+/// Every index must name an existing record (positive indices may point forward).
+fn check_ranges(b: &Builder, lines: Option<&LineMap>) -> Result<(), Failure> {
+    let v_bad = !b.faces.is_empty() && b.max_v as usize >= b.positions.len();
+    let vt_bad = b.uv == Stream::Present && b.max_vt as usize >= b.uv_values.len();
+    let vn_bad = b.normal == Stream::Present && b.max_vn as usize >= b.normal_values.len();
+    if !(v_bad || vt_bad || vn_bad) {
+        return Ok(());
+    }
+    let check = |name: &str, corners: &[[u32; 3]], count: usize| -> Result<(), Failure> {
+        for (t, c) in corners.iter().enumerate() {
+            if let Some(&i) = c.iter().find(|&&i| i as usize >= count) {
+                let message = format!(
+                    "face refers to {name} {} but the file has only {count} {name} records",
+                    i as u64 + 1
+                );
+                return Err(Failure { line: lines.map(|m| m.face[t] as usize), message });
+            }
+        }
+        Ok(())
+    };
+    check("v", &b.faces, b.positions.len())?;
+    if b.uv == Stream::Present {
+        check("vt", &b.uv_corners, b.uv_values.len())?;
+    }
+    if b.normal == Stream::Present {
+        check("vn", &b.normal_corners, b.normal_values.len())?;
+    }
+    Ok(())
+}
+
+fn parse_position(tok: &mut std::str::SplitAsciiWhitespace<'_>) -> Result<[f64; 3], String> {
+    let mut p = [0.0f64; 3];
+    for x in p.iter_mut() {
+        let s = tok.next().ok_or("v record needs 3 coordinates")?;
+        *x = number(s, "v")?;
+    }
+    // optional: w (one value) or a colour (three values)
+    let extra: [Option<&str>; 2] = [tok.next(), tok.next()];
+    if let (Some(w), None) = (extra[0], extra[1]) {
+        let w = number(w, "v")?;
+        if w == 0.0 || !w.is_finite() {
+            return Err(format!("vertex weight w = {w} is invalid"));
+        }
+        if w != 1.0 {
+            for x in p.iter_mut() {
+                *x /= w;
+            }
+        }
+    }
+    if let Some(x) = p.iter().find(|x| !x.is_finite()) {
+        let what = if x.is_nan() { "NaN" } else { "inf" };
+        return Err(format!("vertex has a non-finite coordinate ({what})"));
+    }
+    Ok(p)
+}
+
+fn number(s: &str, record: &str) -> Result<f64, String> {
+    s.parse::<f64>().map_err(|_| format!("cannot parse '{s}' as a number in a {record} record"))
+}
+
+fn parse_corner(s: &str, b: &Builder) -> Result<Corner, String> {
+    let mut parts = s.split('/');
+    let v = parts.next().unwrap_or("");
+    let vt = parts.next();
+    let vn = parts.next();
+    if parts.next().is_some() {
+        return Err(format!("face corner '{s}' has more than three indices"));
+    }
+    let v = resolve(v, b.positions.len(), "v", s)?;
+    let vt = match vt {
+        Some(t) if !t.is_empty() => resolve(t, b.uv_values.len(), "vt", s)?,
+        _ => MISSING,
+    };
+    let vn = match vn {
+        Some(t) if !t.is_empty() => resolve(t, b.normal_values.len(), "vn", s)?,
+        _ => MISSING,
+    };
+    Ok(Corner { v, vt, vn })
+}
+
+/// 1-based (or negative, relative to the `count` records read so far) to 0-based.
+fn resolve(t: &str, count: usize, name: &str, corner: &str) -> Result<u32, String> {
+    let i: i64 =
+        parse_int(t).ok_or_else(|| format!("cannot parse face corner '{corner}': '{t}' is not an index"))?;
+    let r = match i {
+        0 => {
+            return Err(format!("face corner '{corner}': {name} index 0 is invalid (OBJ indices start at 1)"))
+        }
+        i if i > 0 => i - 1,
+        i => {
+            let r = count as i64 + i;
+            if r < 0 {
+                return Err(format!(
+                    "face corner '{corner}': relative {name} index {i} points before the first {name} record ({count} read so far)"
+                ));
+            }
+            r
+        }
+    };
+    if r >= MISSING as i64 {
+        return Err(format!("face corner '{corner}': {name} index {i} is too large"));
+    }
+    Ok(r as u32)
+}
+
+/// A decimal integer with optional sign; `None` on anything else (or beyond 18 digits).
+#[inline]
+fn parse_int(t: &str) -> Option<i64> {
+    let b = t.as_bytes();
+    let (neg, digits) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        b'+' => (false, &b[1..]),
+        _ => (false, b),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut x: i64 = 0;
+    for &d in digits {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        x = x * 10 + d as i64;
+    }
+    Some(if neg { -x } else { x })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Result<Mesh, Failure> {
+        parse_obj(s.as_bytes()).map(|(m, _)| m)
+    }
+
+    #[test]
+    fn fan_negative_indices_and_wedges() {
+        let m = parse(
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n\
+             f 1/1/1 2/2/1 3/3/1 4/4/1\nf -4/-4/-1 -2/-2/-1 -1/-1/-1\n",
+        )
+        .unwrap();
+        assert_eq!(m.faces, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3]]);
+        let uv = m.uv.unwrap();
+        assert_eq!(uv.corners, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3]]);
+        assert_eq!(uv.values[2], [1.0, 1.0]);
+        assert_eq!(m.normals.unwrap().corners, vec![[0, 0, 0]; 3]);
+    }
+
+    #[test]
+    fn positions_keep_file_order_across_groups_and_unreferenced() {
+        let m =
+            parse("o a\nv 0 0 0\nv 9 9 9\nv 1 0 0\no b\nv 0 1 0\nf 4 3 1\ng c\nv 2 2 2\nf 5 1 3\n").unwrap();
+        assert_eq!(m.positions.len(), 5);
+        assert_eq!(m.positions[1], [9.0, 9.0, 9.0]);
+        assert_eq!(m.faces, vec![[3, 2, 0], [4, 0, 2]]);
+    }
+
+    #[test]
+    fn w_divides_and_colour_is_ignored() {
+        let m = parse("v 2 4 6 2\nv 1 2 3 0.5 0.5 0.5\nv 0 0 1\nf 1 2 3\n").unwrap();
+        assert_eq!(m.positions[0], [1.0, 2.0, 3.0]);
+        assert_eq!(m.positions[1], [1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn partial_uv_stream_is_dropped_with_a_note() {
+        let (m, notes) = parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1 3 2\n").unwrap();
+        assert!(m.uv.is_none());
+        assert_eq!(m.faces.len(), 2);
+        assert!(notes.iter().any(|n| n.contains("UVs dropped")), "{notes:?}");
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = parse("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n").unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("non-finite coordinate (NaN)"), "{}", e.message);
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n").unwrap_err();
+        assert_eq!(e.line, Some(4));
+        assert!(e.message.contains("index 0 is invalid"), "{}", e.message);
+        // an out-of-range index is found after the pass and located by the second pass
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# c\nf 1 2 3 7\n").unwrap_err();
+        assert_eq!(e.line, Some(6));
+        assert!(e.message.contains("v 7"), "{}", e.message);
+        let e = parse("v 0 0 0\nf -2 1 1\n").unwrap_err();
+        assert_eq!(e.line, Some(2));
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n").unwrap_err();
+        assert_eq!(e.line, Some(4));
+        let e = parse("v 0 0\n").unwrap_err();
+        assert_eq!(e.line, Some(1));
+        let e = parse_obj(b"v 0 0 0\n# caf\xe9\n").unwrap_err();
+        assert_eq!(e.line, Some(2));
+        assert!(e.message.contains("UTF-8"));
+        let e = parse(" \n\n").unwrap_err();
+        assert_eq!(e.message, "file is empty");
+    }
+
+    #[test]
+    fn line_map_counts_triangles_per_polygon() {
+        let map = line_map(b"v 0 0 0\nv 1 0 0\n\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 2 3\n").unwrap();
+        assert_eq!(map.vertex, vec![1, 2, 4, 5]);
+        assert_eq!(map.face, vec![6, 6, 7]);
+    }
+}

@@ -1,0 +1,614 @@
+//! The collapse loop (Garland & Heckbert 1997 with the topology and quality guarantees of
+//! Hoppe 1993 / Dey et al. 1999 and MeshLab's quality penalty):
+//!
+//! ```text
+//! init:  quadrics per vertex (faces area-weighted + border-edge planes)   [rayon]
+//!        for every eligible edge: key = E(optimal placement)              [rayon]
+//!        heapify keys (a lower bound of the true priority)
+//! loop:
+//!     if live faces <= target: stop (TargetReached)
+//!     pop (key, edge); none left: rescan once if anything collapsed since the last
+//!                                 build, else stop (NoValidCollapse)
+//!     check link condition, place, check normal turn and quality      -> reject: count
+//!     priority = (E + 1e-15·|e|²) / min(1, q_min / quality_threshold)
+//!                (0 for an edge of a zero-area face: degenerate faces go first)
+//!     if priority > key: re-key and continue     (lazy: keys are lower bounds)
+//!     collapse: relabel the removed vertex's faces, drop the 1–2 edge faces,
+//!               splice vertex→face lists, merge quadrics
+//!     re-key every edge of the kept vertex; dirty-mark its 1-ring
+//!     stop rule: after_collapse, at_checkpoint
+//! ```
+//!
+//! Connectivity is a corner table with intrusive vertex→corner linked lists: corner
+//! `c = 3f + k` is slot `k` of face `f`, `vhead[v]` the first corner of `v`, `cnext[c]`
+//! the next one. Face ids are stable, so a corner id names a half-edge
+//! (`faces[f][k] -> faces[f][k+1]`) for the whole run, and the queue is keyed by the
+//! smallest corner of an edge. Nothing is allocated per collapse.
+//!
+//! ```text
+//!          vl                 collapse u <- v: faces fl = (u, v, vl) and fr = (v, u, vr)
+//!         /  \                die, every other face of v is relabelled to u,
+//!       fl    \               the edges v-vl / v-vr merge into u-vl / u-vr.
+//!       /      \
+//!      u ------ v
+//!       \      /
+//!       fr    /
+//!         \  /
+//!          vr
+//! ```
+
+use crate::heap::IndexedHeap;
+use crate::placement::{place, Pinned};
+use crate::quadric::Quadric;
+use crate::stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule};
+use crate::{DecimateOptions, DecimateStats, QemError, StopReason};
+use sidm_mesh::Mesh;
+use std::time::Instant;
+
+pub(crate) const NONE: u32 = u32::MAX;
+/// Vertex flags.
+pub(crate) const ALIVE: u8 = 1;
+pub(crate) const BORDER: u8 = 2;
+pub(crate) const FROZEN: u8 = 4;
+pub(crate) const NON_MANIFOLD: u8 = 8;
+/// Rescans of a dry queue before giving up (each one must have been preceded by progress).
+const MAX_RESCANS: usize = 16;
+
+/// The decimator's whole state. `Clone` is a snapshot: a clone plus
+/// [`Decimator::replay`] of the records taken after it reproduces the state exactly.
+#[derive(Debug, Clone)]
+pub struct Decimator {
+    pub(crate) opts: DecimateOptions,
+    pub(crate) target: usize,
+    /// Positions in source units, by original index.
+    pub(crate) pos: Vec<[f64; 3]>,
+    /// Local frame of the quadrics: `(p - center) * inv_scale` (diagonal 1).
+    pub(crate) center: [f64; 3],
+    pub(crate) scale: f64,
+    pub(crate) inv_scale: f64,
+    pub(crate) quadric: Vec<Quadric>,
+    pub(crate) vflags: Vec<u8>,
+    pub(crate) faces: Vec<[u32; 3]>,
+    pub(crate) face_alive: Vec<bool>,
+    pub(crate) vhead: Vec<u32>,
+    pub(crate) cnext: Vec<u32>,
+    pub(crate) live_faces: usize,
+    pub(crate) live_vertices: usize,
+    pub(crate) heap: IndexedHeap,
+    pub(crate) cos_max_turn: f64,
+    // Scratch (reused, never reallocated in steady state).
+    pub(crate) mark: Vec<u32>,
+    pub(crate) epoch: u32,
+    pub(crate) ring: Vec<u32>,
+    pub(crate) pairs: Vec<(u32, u32)>,
+    // Dirty tracking for checkpoints.
+    pub(crate) track_dirty: bool,
+    pub(crate) dirty_flag: Vec<bool>,
+    pub(crate) dirty: Vec<u32>,
+    pub(crate) records: Vec<CollapseRecord>,
+    pub(crate) collapses: usize,
+    pub(crate) collapses_at_build: usize,
+    pub(crate) stats: DecimateStats,
+}
+
+/// A validated collapse, ready to apply.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Candidate {
+    pub kept: u32,
+    pub removed: u32,
+    pub position: [f64; 3],
+    pub priority: f64,
+    pub error: f64,
+}
+
+/// Why a popped collapse was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Reject {
+    Link,
+    NormalTurn,
+    Quality,
+}
+
+/// The compacted result of a decimation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decimated {
+    /// Live vertices in increasing original index, live faces in original order.
+    pub mesh: Mesh,
+    /// `vertex_birth[i]`: the input vertex output vertex `i` is (it may have moved).
+    pub vertex_birth: Vec<u32>,
+    /// `face_birth[j]`: the input face output face `j` is (relabelled, never re-created).
+    pub face_birth: Vec<u32>,
+    pub stats: DecimateStats,
+}
+
+impl Decimator {
+    /// Build quadrics, flags and the queue for `mesh` (positions, faces; attributes are
+    /// ignored for now). Fails on bad options or an unclean mesh.
+    pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
+        let t0 = Instant::now();
+        let target = opts.target_for(mesh.faces.len())?;
+        let mut d = Self::build(mesh, opts, target)?;
+        d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
+        Ok(d)
+    }
+
+    /// Run collapses until the face target, the stop rule or the guarantees stop it.
+    /// Can be called again (e.g. after lowering the target) and continues from where it
+    /// stopped.
+    pub fn run(&mut self, rule: &mut dyn StopRule) -> &DecimateStats {
+        let t0 = Instant::now();
+        let every = rule.checkpoint_every().map(|n| n.max(1));
+        if every.is_some() {
+            self.track_dirty = true;
+        }
+        let mut next_checkpoint = every.map(|n| self.live_faces.saturating_sub(n));
+        let reason = loop {
+            if self.live_faces <= self.target {
+                break if self.collapses == 0 && self.target >= self.stats.input_faces {
+                    StopReason::TargetAboveInput
+                } else {
+                    StopReason::TargetReached
+                };
+            }
+            let Some((key, corner)) = self.heap.pop() else {
+                if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
+                    self.stats.rescans += 1;
+                    self.rebuild_queue();
+                    continue;
+                }
+                break StopReason::NoValidCollapse;
+            };
+            self.stats.pops += 1;
+            let cand = match self.evaluate(corner) {
+                Ok(c) => c,
+                Err(r) => {
+                    let rj = &mut self.stats.rejections;
+                    match r {
+                        Reject::Link => rj.link += 1,
+                        Reject::NormalTurn => rj.normal_turn += 1,
+                        Reject::Quality => rj.quality += 1,
+                    }
+                    continue;
+                }
+            };
+            if cand.priority > key {
+                self.stats.rekeys += 1;
+                self.heap.set(corner, cand.priority);
+                continue;
+            }
+            let record = self.collapse(cand.kept, cand.removed, cand.position);
+            self.stats.max_error = self.stats.max_error.max(cand.error);
+            let event = CollapseEvent {
+                record,
+                index: self.collapses - 1,
+                faces: self.live_faces,
+                error: cand.error,
+            };
+            if rule.after_collapse(&event) == Control::Stop {
+                break StopReason::RuleStopped;
+            }
+            if let (Some(n), Some(next)) = (every, next_checkpoint.as_mut()) {
+                if self.live_faces <= *next {
+                    while *next >= self.live_faces && *next > 0 {
+                        *next = next.saturating_sub(n);
+                    }
+                    self.dirty.sort_unstable();
+                    let control = rule.at_checkpoint(&StateView { d: self });
+                    self.clear_dirty();
+                    if control == Control::Stop {
+                        break StopReason::RuleStopped;
+                    }
+                }
+            }
+        };
+        self.stats.reason = reason;
+        self.stats.reached_target = self.live_faces <= self.target;
+        self.stats.output_faces = self.live_faces;
+        self.stats.output_vertices = self.live_vertices;
+        self.stats.collapses = self.collapses;
+        self.stats.collapse_ms += t0.elapsed().as_secs_f64() * 1e3;
+        &self.stats
+    }
+
+    /// Change the face target (e.g. to continue a run further). Same rules as
+    /// `DecimateOptions::target_faces`.
+    pub fn set_target(&mut self, target_faces: usize) -> Result<(), QemError> {
+        if target_faces == 0 {
+            return Err(QemError::ZeroTarget);
+        }
+        self.target = target_faces;
+        self.stats.target_faces = target_faces;
+        Ok(())
+    }
+
+    /// Apply recorded collapses exactly (positions, faces, quadrics, flags, dirty set).
+    /// Meant for a snapshot (a clone) taken when the records started. The queue is kept
+    /// consistent, but pops that a run rejected or re-keyed in between are not replayed, so
+    /// a `run` after a replay may order later collapses differently from the original run.
+    pub fn replay(&mut self, records: &[CollapseRecord]) -> Result<(), QemError> {
+        for (index, r) in records.iter().enumerate() {
+            let (k, v) = (r.kept as usize, r.removed as usize);
+            if k >= self.pos.len() || v >= self.pos.len() || k == v {
+                return Err(QemError::ReplayMismatch { index, why: "vertex out of range" });
+            }
+            if self.vflags[k] & ALIVE == 0 || self.vflags[v] & ALIVE == 0 {
+                return Err(QemError::ReplayMismatch { index, why: "vertex not alive" });
+            }
+            if !self.vertex_faces(r.removed).any(|f| self.faces[f as usize].contains(&r.kept)) {
+                return Err(QemError::ReplayMismatch { index, why: "vertices not adjacent" });
+            }
+            let q = self.quadric[k].sum(&self.quadric[v]);
+            let error = rms_error(&q, self.local(r.position));
+            let done = self.collapse(r.kept, r.removed, r.position);
+            if done.faces_removed != r.faces_removed {
+                return Err(QemError::ReplayMismatch { index, why: "different faces removed" });
+            }
+            self.stats.max_error = self.stats.max_error.max(error);
+        }
+        self.stats.output_faces = self.live_faces;
+        self.stats.output_vertices = self.live_vertices;
+        self.stats.collapses = self.collapses;
+        Ok(())
+    }
+
+    /// Collapses recorded so far (empty unless `record_collapses`).
+    pub fn records(&self) -> &[CollapseRecord] {
+        &self.records
+    }
+    pub fn stats(&self) -> &DecimateStats {
+        &self.stats
+    }
+    pub fn options(&self) -> &DecimateOptions {
+        &self.opts
+    }
+    pub fn target(&self) -> usize {
+        self.target
+    }
+    /// Positions by original vertex index, source units.
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.pos
+    }
+    pub fn is_alive(&self, v: u32) -> bool {
+        self.vflags[v as usize] & ALIVE != 0
+    }
+    /// Faces by original index (check [`Self::face_alive`]).
+    pub fn faces(&self) -> &[[u32; 3]] {
+        &self.faces
+    }
+    pub fn face_alive(&self, f: u32) -> bool {
+        self.face_alive[f as usize]
+    }
+    pub fn live_faces(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.faces.iter().zip(&self.face_alive).filter(|(_, &a)| a).map(|(f, _)| *f)
+    }
+    pub fn face_count(&self) -> usize {
+        self.live_faces
+    }
+    pub fn vertex_count(&self) -> usize {
+        self.live_vertices
+    }
+    /// Live faces around `v` (its 1-ring), in list order.
+    pub fn vertex_faces(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
+        let mut c = self.vhead[v as usize];
+        std::iter::from_fn(move || {
+            (c != NONE).then(|| {
+                let f = c / 3;
+                c = self.cnext[c as usize];
+                f
+            })
+        })
+    }
+    /// Vertices changed since the last checkpoint (sorted at checkpoints).
+    pub fn dirty(&self) -> &[u32] {
+        &self.dirty
+    }
+    /// Start (or keep) tracking dirty vertices and forget the current set.
+    pub fn reset_dirty(&mut self) {
+        self.track_dirty = true;
+        self.clear_dirty();
+    }
+    pub fn collapses(&self) -> usize {
+        self.collapses
+    }
+
+    /// The compacted mesh with its birth maps.
+    pub fn to_decimated(&self) -> Decimated {
+        let mut remap = vec![NONE; self.pos.len()];
+        let mut positions = Vec::with_capacity(self.live_vertices);
+        let mut vertex_birth = Vec::with_capacity(self.live_vertices);
+        for (v, p) in self.pos.iter().enumerate() {
+            if self.vflags[v] & ALIVE != 0 {
+                remap[v] = positions.len() as u32;
+                positions.push(*p);
+                vertex_birth.push(v as u32);
+            }
+        }
+        let mut faces = Vec::with_capacity(self.live_faces);
+        let mut face_birth = Vec::with_capacity(self.live_faces);
+        for (f, t) in self.faces.iter().enumerate() {
+            if self.face_alive[f] {
+                faces.push(t.map(|v| remap[v as usize]));
+                face_birth.push(f as u32);
+            }
+        }
+        let mut stats = self.stats.clone();
+        stats.output_faces = faces.len();
+        stats.output_vertices = positions.len();
+        Decimated { mesh: Mesh::new(positions, faces), vertex_birth, face_birth, stats }
+    }
+
+    /// The compacted mesh (see [`Self::to_decimated`] for the birth maps).
+    pub fn to_mesh(&self) -> Mesh {
+        self.to_decimated().mesh
+    }
+
+    fn clear_dirty(&mut self) {
+        for &v in &self.dirty {
+            self.dirty_flag[v as usize] = false;
+        }
+        self.dirty.clear();
+    }
+
+    #[inline]
+    fn touch(&mut self, v: u32) {
+        if self.track_dirty && !self.dirty_flag[v as usize] {
+            self.dirty_flag[v as usize] = true;
+            self.dirty.push(v);
+        }
+    }
+
+    #[inline]
+    pub(crate) fn local(&self, p: [f64; 3]) -> [f64; 3] {
+        let s = self.inv_scale;
+        [(p[0] - self.center[0]) * s, (p[1] - self.center[1]) * s, (p[2] - self.center[2]) * s]
+    }
+
+    #[inline]
+    pub(crate) fn from_local(&self, x: [f64; 3]) -> [f64; 3] {
+        let s = self.scale;
+        [x[0] * s + self.center[0], x[1] * s + self.center[1], x[2] * s + self.center[2]]
+    }
+
+    /// Lower bound of the priority of collapsing `u`–`v`: the placement's quadric error
+    /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
+    #[inline]
+    pub(crate) fn edge_cost(&self, u: u32, v: u32) -> f64 {
+        let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
+        let pinned = pinned(fu, fv);
+        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
+        let pu = self.local(self.pos[u as usize]);
+        let pv = self.local(self.pos[v as usize]);
+        let p = place(&q, pu, pv, pinned);
+        p.error + LENGTH_TERM * dist2(pu, pv)
+    }
+
+    /// Is the face of half-edge `corner` zero-area (SPEC §1)? Such edges go first (priority
+    /// 0), so degenerate faces are removed by collapses early.
+    #[inline]
+    pub(crate) fn corner_face_is_zero_area(&self, corner: u32) -> bool {
+        let t = self.faces[(corner / 3) as usize];
+        let p = |k: usize| self.pos[t[k] as usize];
+        sidm_mesh::is_zero_area(p(0), p(1), p(2))
+    }
+
+    /// Does a face on the edge `u`–`v` have zero area?
+    pub(crate) fn edge_on_zero_area_face(&self, u: u32, v: u32) -> bool {
+        let mut c = self.vhead[u as usize];
+        while c != NONE {
+            if self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c) {
+                return true;
+            }
+            c = self.cnext[c as usize];
+        }
+        false
+    }
+
+    /// May `u`–`v` ever be collapsed? (No non-manifold endpoint, not both frozen.)
+    #[inline]
+    pub(crate) fn eligible(&self, u: u32, v: u32) -> bool {
+        let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
+        (fu | fv) & NON_MANIFOLD == 0 && (fu & fv) & FROZEN == 0
+    }
+
+    /// Full evaluation of the popped edge `corner`: link condition, placement, face
+    /// checks and the true priority.
+    fn evaluate(&mut self, corner: u32) -> Result<Candidate, Reject> {
+        let f = self.faces[(corner / 3) as usize];
+        let k = (corner % 3) as usize;
+        let (u, v) = (f[k], f[(k + 1) % 3]);
+        if !self.eligible(u, v) {
+            return Err(Reject::Link);
+        }
+        self.check_link(u, v)?;
+        let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
+        let pin = pinned(fu, fv);
+        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
+        let pu = self.local(self.pos[u as usize]);
+        let pv = self.local(self.pos[v as usize]);
+        let placed = place(&q, pu, pv, pin);
+        let (kept, removed, position) = match pin {
+            Pinned::U => (u, v, self.pos[u as usize]),
+            Pinned::V => (v, u, self.pos[v as usize]),
+            Pinned::None => {
+                let x = self.from_local(placed.x);
+                let du = dist2(x, self.pos[u as usize]);
+                let dv = dist2(x, self.pos[v as usize]);
+                if du < dv || (du == dv && u < v) {
+                    (u, v, x)
+                } else {
+                    (v, u, x)
+                }
+            }
+        };
+        let q_min = self.check_faces(u, v, position)?;
+        let priority = if self.edge_on_zero_area_face(u, v) {
+            0.0
+        } else {
+            let cost = placed.error + LENGTH_TERM * dist2(pu, pv);
+            let qt = self.opts.quality_threshold;
+            if qt > 0.0 && q_min < qt {
+                cost * qt / q_min.max(1e-9)
+            } else {
+                cost
+            }
+        };
+        Ok(Candidate { kept, removed, position, priority, error: rms_error(&q, placed.x) })
+    }
+
+    /// Collapse `removed` into `kept`, moving `kept` to `position`; returns the record.
+    pub(crate) fn collapse(&mut self, kept: u32, removed: u32, position: [f64; 3]) -> CollapseRecord {
+        let (u, v) = (kept, removed);
+        // 1. Relabel v's faces, find the dead ones (those that also hold u).
+        let mut dead = [NONE; 2];
+        let mut ndead = 0;
+        let mut c = self.vhead[v as usize];
+        while c != NONE {
+            let f = (c / 3) as usize;
+            if self.faces[f].contains(&u) {
+                if ndead < 2 {
+                    dead[ndead] = f as u32;
+                }
+                ndead += 1;
+            } else {
+                self.faces[f][(c % 3) as usize] = u;
+            }
+            c = self.cnext[c as usize];
+        }
+        debug_assert!((1..=2).contains(&ndead), "collapse of a non-edge or non-manifold edge");
+        for &f in dead.iter().take(ndead.min(2)) {
+            self.face_alive[f as usize] = false;
+            let t = self.faces[f as usize];
+            for (k, &w) in t.iter().enumerate() {
+                let cc = 3 * f + k as u32;
+                self.heap.remove(cc);
+                self.unlink(w, cc);
+                self.touch(w);
+            }
+        }
+        self.live_faces -= ndead.min(2);
+        // 2. Splice v's remaining corners in front of u's.
+        let head_v = self.vhead[v as usize];
+        if head_v != NONE {
+            let mut tail = head_v;
+            while self.cnext[tail as usize] != NONE {
+                tail = self.cnext[tail as usize];
+            }
+            self.cnext[tail as usize] = self.vhead[u as usize];
+            self.vhead[u as usize] = head_v;
+            self.vhead[v as usize] = NONE;
+        }
+        // 3. Merge vertex data.
+        let qv = self.quadric[v as usize];
+        self.quadric[u as usize].add(&qv);
+        self.pos[u as usize] = position;
+        self.vflags[u as usize] |= self.vflags[v as usize] & BORDER;
+        self.vflags[v as usize] &= !ALIVE;
+        self.live_vertices -= 1;
+        self.touch(u);
+        self.touch(v);
+        // 4. Re-key every edge around u (one queue entry per edge, at its smallest corner).
+        self.rekey_around(u);
+        self.collapses += 1;
+        let record = CollapseRecord {
+            kept,
+            removed,
+            position,
+            faces_removed: [dead[0], if ndead >= 2 { dead[1] } else { NONE }],
+        };
+        if self.opts.record_collapses {
+            self.records.push(record);
+        }
+        record
+    }
+
+    fn rekey_around(&mut self, u: u32) {
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        let mut c = self.vhead[u as usize];
+        while c != NONE {
+            let f = c / 3;
+            let k = c % 3;
+            let t = self.faces[f as usize];
+            // Half-edge u -> next starts at corner k; prev -> u starts at corner k+2.
+            pairs.push((t[((k + 1) % 3) as usize], c));
+            pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
+            c = self.cnext[c as usize];
+        }
+        pairs.sort_unstable();
+        let mut i = 0;
+        while i < pairs.len() {
+            let (w, canonical) = pairs[i];
+            let mut degenerate = self.corner_face_is_zero_area(canonical);
+            let mut j = i + 1;
+            while j < pairs.len() && pairs[j].0 == w {
+                degenerate |= self.corner_face_is_zero_area(pairs[j].1);
+                self.heap.remove(pairs[j].1);
+                j += 1;
+            }
+            if self.eligible(u, w) {
+                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
+                self.heap.set(canonical, cost);
+            } else {
+                self.heap.remove(canonical);
+            }
+            self.touch(w);
+            i = j;
+        }
+        self.pairs = pairs;
+    }
+
+    fn unlink(&mut self, v: u32, corner: u32) {
+        let mut c = self.vhead[v as usize];
+        if c == corner {
+            self.vhead[v as usize] = self.cnext[c as usize];
+            return;
+        }
+        while c != NONE {
+            let n = self.cnext[c as usize];
+            if n == corner {
+                self.cnext[c as usize] = self.cnext[n as usize];
+                return;
+            }
+            c = n;
+        }
+        debug_assert!(false, "corner {corner} not in the list of vertex {v}");
+    }
+
+    /// Fresh stamp pair for neighbourhood marks.
+    #[inline]
+    pub(crate) fn next_epoch(&mut self) -> u32 {
+        if self.epoch >= u32::MAX - 4 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.epoch = 0;
+        }
+        self.epoch += 2;
+        self.epoch
+    }
+}
+
+/// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
+const LENGTH_TERM: f64 = 1e-15;
+
+#[inline]
+pub(crate) fn pinned(fu: u8, fv: u8) -> Pinned {
+    match (fu & FROZEN != 0, fv & FROZEN != 0) {
+        (true, false) => Pinned::U,
+        (false, true) => Pinned::V,
+        _ => Pinned::None,
+    }
+}
+
+#[inline]
+pub(crate) fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+/// `sqrt(E(x) / weight)`: RMS plane distance in local units (fraction of the diagonal).
+#[inline]
+fn rms_error(q: &Quadric, x: [f64; 3]) -> f64 {
+    if q.weight > 0.0 {
+        (q.eval(x) / q.weight).sqrt()
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,239 @@
+//! An indexed binary min-heap over dense `u32` keys with `f64` priorities and a
+//! deterministic total order: `(priority, key)`, so equal priorities pop by key.
+//!
+//! `pos[key]` is the key's slot in the heap array (or `NONE`), which makes `remove` and
+//! `set` (insert or re-key) O(log n) without a hash map. `benches/heap.rs` compares it
+//! with the `priority-queue` crate on a decimation-like workload; this one won (see the
+//! numbers in ARCHITECTURE.md).
+
+const NONE: u32 = u32::MAX;
+
+/// Indexed binary min-heap; keys are `0..capacity`.
+#[derive(Debug, Clone, Default)]
+pub struct IndexedHeap {
+    /// `(priority, key)` in heap order.
+    items: Vec<(f64, u32)>,
+    /// Slot of each key in `items`, `NONE` when absent.
+    pos: Vec<u32>,
+}
+
+#[inline]
+fn less(a: (f64, u32), b: (f64, u32)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+}
+
+impl IndexedHeap {
+    /// An empty heap for keys `0..capacity`.
+    pub fn new(capacity: usize) -> Self {
+        IndexedHeap { items: Vec::new(), pos: vec![NONE; capacity] }
+    }
+
+    /// Build in O(n) from `(priority, key)` pairs with distinct keys `< capacity`.
+    /// Priorities must not be NaN.
+    pub fn from_items(capacity: usize, items: Vec<(f64, u32)>) -> Self {
+        let mut h = IndexedHeap { items, pos: vec![NONE; capacity] };
+        for (i, it) in h.items.iter().enumerate() {
+            debug_assert!(h.pos[it.1 as usize] == NONE, "duplicate key {}", it.1);
+            h.pos[it.1 as usize] = i as u32;
+        }
+        let n = h.items.len();
+        for i in (0..n / 2).rev() {
+            h.sift_down(i);
+        }
+        h
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Bytes held by the heap's arrays.
+    pub fn heap_bytes(&self) -> usize {
+        self.items.capacity() * std::mem::size_of::<(f64, u32)>() + self.pos.capacity() * 4
+    }
+
+    #[inline]
+    pub fn contains(&self, key: u32) -> bool {
+        self.pos[key as usize] != NONE
+    }
+
+    /// The priority of `key`, if present.
+    #[inline]
+    pub fn priority(&self, key: u32) -> Option<f64> {
+        let p = self.pos[key as usize];
+        (p != NONE).then(|| self.items[p as usize].0)
+    }
+
+    /// The minimum `(priority, key)` without removing it.
+    pub fn peek(&self) -> Option<(f64, u32)> {
+        self.items.first().copied()
+    }
+
+    /// Remove and return the minimum `(priority, key)`.
+    pub fn pop(&mut self) -> Option<(f64, u32)> {
+        let top = *self.items.first()?;
+        self.remove_at(0);
+        Some(top)
+    }
+
+    /// Insert `key` or change its priority.
+    #[inline]
+    pub fn set(&mut self, key: u32, priority: f64) {
+        debug_assert!(!priority.is_nan());
+        let p = self.pos[key as usize];
+        if p == NONE {
+            let i = self.items.len();
+            self.items.push((priority, key));
+            self.pos[key as usize] = i as u32;
+            self.sift_up(i);
+        } else {
+            let i = p as usize;
+            let old = self.items[i].0;
+            self.items[i].0 = priority;
+            if priority < old {
+                self.sift_up(i);
+            } else {
+                self.sift_down(i);
+            }
+        }
+    }
+
+    /// Remove `key` if present; returns whether it was.
+    #[inline]
+    pub fn remove(&mut self, key: u32) -> bool {
+        let p = self.pos[key as usize];
+        if p == NONE {
+            return false;
+        }
+        self.remove_at(p as usize);
+        true
+    }
+
+    /// Remove every key (keeps the allocation).
+    pub fn clear(&mut self) {
+        for it in &self.items {
+            self.pos[it.1 as usize] = NONE;
+        }
+        self.items.clear();
+    }
+
+    fn remove_at(&mut self, i: usize) {
+        let last = self.items.len() - 1;
+        let key = self.items[i].1;
+        self.pos[key as usize] = NONE;
+        if i == last {
+            self.items.pop();
+            return;
+        }
+        let moved = self.items[last];
+        self.items.pop();
+        self.items[i] = moved;
+        self.pos[moved.1 as usize] = i as u32;
+        if i > 0 && less(moved, self.items[(i - 1) / 2]) {
+            self.sift_up(i);
+        } else {
+            self.sift_down(i);
+        }
+    }
+
+    #[inline]
+    fn sift_up(&mut self, mut i: usize) {
+        let it = self.items[i];
+        while i > 0 {
+            let parent = (i - 1) / 2;
+            let p = self.items[parent];
+            if !less(it, p) {
+                break;
+            }
+            self.items[i] = p;
+            self.pos[p.1 as usize] = i as u32;
+            i = parent;
+        }
+        self.items[i] = it;
+        self.pos[it.1 as usize] = i as u32;
+    }
+
+    #[inline]
+    fn sift_down(&mut self, mut i: usize) {
+        let n = self.items.len();
+        let it = self.items[i];
+        loop {
+            let l = 2 * i + 1;
+            if l >= n {
+                break;
+            }
+            let r = l + 1;
+            let c = if r < n && less(self.items[r], self.items[l]) { r } else { l };
+            let ci = self.items[c];
+            if !less(ci, it) {
+                break;
+            }
+            self.items[i] = ci;
+            self.pos[ci.1 as usize] = i as u32;
+            i = c;
+        }
+        self.items[i] = it;
+        self.pos[it.1 as usize] = i as u32;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pops_in_priority_then_key_order_with_updates_and_removals() {
+        let mut h = IndexedHeap::from_items(10, vec![(3.0, 4), (1.0, 7), (1.0, 2), (5.0, 0)]);
+        h.set(9, 0.5);
+        h.set(0, 1.0); // re-key down, ties with 2 and 7
+        assert!(h.remove(7));
+        assert!(!h.remove(7));
+        h.set(4, 0.25); // re-key down
+        h.set(9, 9.0); // re-key up
+        let mut out = Vec::new();
+        while let Some(x) = h.pop() {
+            out.push(x);
+        }
+        assert_eq!(out, vec![(0.25, 4), (1.0, 0), (1.0, 2), (9.0, 9)]);
+    }
+
+    #[test]
+    fn matches_a_sorted_reference_under_random_operations() {
+        let mut h = IndexedHeap::new(200);
+        let mut reference: std::collections::BTreeMap<u32, f64> = Default::default();
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 33) as u32
+        };
+        for _ in 0..5000 {
+            let op = rnd() % 4;
+            let key = rnd() % 200;
+            match op {
+                0 | 1 => {
+                    let p = (rnd() % 50) as f64;
+                    h.set(key, p);
+                    reference.insert(key, p);
+                }
+                2 => {
+                    assert_eq!(h.remove(key), reference.remove(&key).is_some());
+                }
+                _ => {
+                    let want = reference
+                        .iter()
+                        .map(|(&k, &p)| (p, k))
+                        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    assert_eq!(h.pop(), want);
+                    if let Some((_, k)) = want {
+                        reference.remove(&k);
+                    }
+                }
+            }
+            assert_eq!(h.len(), reference.len());
+        }
+    }
+}

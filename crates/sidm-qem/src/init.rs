@@ -1,0 +1,316 @@
+//! Building the decimator: connectivity, vertex classification, quadrics and the queue.
+//!
+//! ```text
+//! check indices and coordinates                    -> QemError
+//! vertex->corner lists (one pass over the faces, ascending face order)
+//! frame: bbox centre of the used vertices, scale = diagonal
+//! per vertex, in parallel:                                           [rayon]
+//!     group its half-edges by the other endpoint:
+//!         1 half-edge: border edge (add its border plane),
+//!         2 opposite half-edges: interior, anything else: non-manifold
+//!     one fan of faces and 0 or 2 border edges, else non-manifold
+//!     quadric = Σ area·plane(face) + Σ boundary_weight·|e|²·plane(border edge)
+//! per vertex v, in parallel, for each neighbour w > v of an eligible edge:
+//!     (E(optimal placement), smallest corner of the edge)            [rayon]
+//! heapify
+//! ```
+//!
+//! Every per-vertex result depends only on the input and is gathered in vertex order, so
+//! the state is identical for any number of threads.
+
+use crate::decimator::{Decimator, ALIVE, BORDER, FROZEN, NONE, NON_MANIFOLD};
+use crate::heap::IndexedHeap;
+use crate::quadric::Quadric;
+use crate::{DecimateOptions, DecimateStats, QemError};
+use rayon::prelude::*;
+use sidm_mesh::Mesh;
+
+/// Vertices per parallel job (fixed, so the work split never depends on the pool).
+const CHUNK: usize = 4096;
+
+impl Decimator {
+    pub(crate) fn build(mesh: &Mesh, opts: &DecimateOptions, target: usize) -> Result<Self, QemError> {
+        let nv = mesh.positions.len();
+        let nf = mesh.faces.len();
+        if nf >= (u32::MAX / 3) as usize || nv >= u32::MAX as usize {
+            return Err(QemError::TooLarge(nf));
+        }
+        for (face, f) in mesh.faces.iter().enumerate() {
+            if let Some(&index) = f.iter().find(|&&i| i as usize >= nv) {
+                return Err(QemError::IndexOutOfRange { face, index, vertices: nv });
+            }
+        }
+        if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+            return Err(QemError::NonFinite(v));
+        }
+        // Vertex -> corner lists, ascending corner order (push-front in reverse).
+        let mut vhead = vec![NONE; nv];
+        let mut cnext = vec![NONE; 3 * nf];
+        for c in (0..3 * nf).rev() {
+            let v = mesh.faces[c / 3][c % 3] as usize;
+            cnext[c] = vhead[v];
+            vhead[v] = c as u32;
+        }
+        let (center, scale) = match mesh.bbox() {
+            Some(b) if b.diagonal() > 0.0 => (b.center(), b.diagonal()),
+            Some(b) => (b.center(), 1.0),
+            None => ([0.0; 3], 1.0),
+        };
+        let mut d = Decimator {
+            opts: opts.clone(),
+            target,
+            pos: mesh.positions.clone(),
+            center,
+            scale,
+            inv_scale: 1.0 / scale,
+            quadric: vec![Quadric::default(); nv],
+            vflags: vec![0; nv],
+            faces: mesh.faces.clone(),
+            face_alive: vec![true; nf],
+            vhead,
+            cnext,
+            live_faces: nf,
+            live_vertices: 0,
+            heap: IndexedHeap::new(0),
+            cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
+            mark: vec![0; nv],
+            epoch: 0,
+            ring: Vec::new(),
+            pairs: Vec::new(),
+            track_dirty: false,
+            dirty_flag: vec![false; nv],
+            dirty: Vec::new(),
+            records: Vec::new(),
+            collapses: 0,
+            collapses_at_build: 0,
+            stats: DecimateStats {
+                input_vertices: nv,
+                input_faces: nf,
+                target_faces: target,
+                ..Default::default()
+            },
+        };
+        d.classify_and_accumulate();
+        d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
+        d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
+        d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
+        d.stats.output_vertices = d.live_vertices;
+        d.stats.output_faces = nf;
+        d.rebuild_queue();
+        Ok(d)
+    }
+
+    /// Local position of vertex `v`.
+    #[inline]
+    fn lp(&self, v: u32) -> [f64; 3] {
+        self.local(self.pos[v as usize])
+    }
+
+    /// Flags and quadric of every vertex (parallel, per vertex).
+    fn classify_and_accumulate(&mut self) {
+        let mut quadric = std::mem::take(&mut self.quadric);
+        let mut vflags = std::mem::take(&mut self.vflags);
+        {
+            let this = &*self;
+            quadric
+                .par_chunks_mut(CHUNK)
+                .zip(vflags.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(ci, (qs, fs))| {
+                    let mut scratch = Vec::new();
+                    for (i, (q, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
+                        let v = (ci * CHUNK + i) as u32;
+                        (*q, *fl) = this.vertex_init(v, &mut scratch);
+                    }
+                });
+        }
+        self.quadric = quadric;
+        self.vflags = vflags;
+    }
+
+    /// Quadric and flags of one vertex, from the input state.
+    fn vertex_init(&self, v: u32, half: &mut Vec<(u32, i8, u32)>) -> (Quadric, u8) {
+        if self.vhead[v as usize] == NONE {
+            return (Quadric::default(), 0);
+        }
+        let mut q = Quadric::default();
+        // (other endpoint, +1 for v->w / -1 for w->v, corner of the half-edge)
+        half.clear();
+        let mut nfaces = 0usize;
+        let mut c = self.vhead[v as usize];
+        while c != NONE {
+            let f = c / 3;
+            let k = c % 3;
+            let t = self.faces[f as usize];
+            if let Some((n, d, area)) = self.face_plane(t) {
+                q.add(&Quadric::plane(n, d, area));
+            }
+            half.push((t[((k + 1) % 3) as usize], 1, c));
+            half.push((t[((k + 2) % 3) as usize], -1, 3 * f + (k + 2) % 3));
+            nfaces += 1;
+            c = self.cnext[c as usize];
+        }
+        half.sort_unstable();
+        let mut flags = ALIVE;
+        let mut borders = 0usize;
+        let mut i = 0;
+        while i < half.len() {
+            let mut j = i + 1;
+            while j < half.len() && half[j].0 == half[i].0 {
+                j += 1;
+            }
+            match j - i {
+                1 => {
+                    borders += 1;
+                    if self.opts.boundary_weight > 0.0 {
+                        if let Some(bq) = self.border_quadric(half[i].2) {
+                            q.add(&bq);
+                        }
+                    }
+                }
+                2 if half[i].1 != half[i + 1].1 => {}
+                _ => flags |= NON_MANIFOLD,
+            }
+            i = j;
+        }
+        if borders > 0 {
+            flags |= BORDER;
+        }
+        if flags & NON_MANIFOLD == 0 && (!(borders == 0 || borders == 2) || !self.single_fan(v, nfaces)) {
+            flags |= NON_MANIFOLD;
+        }
+        if flags & NON_MANIFOLD != 0 || (self.opts.preserve_boundary && borders > 0) {
+            flags |= FROZEN;
+        }
+        (q, flags)
+    }
+
+    /// Unit normal, offset and area of face `t` in the local frame (None if degenerate).
+    fn face_plane(&self, t: [u32; 3]) -> Option<([f64; 3], f64, f64)> {
+        let (a, b, c) = (self.lp(t[0]), self.lp(t[1]), self.lp(t[2]));
+        let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if !(len > 0.0) {
+            return None;
+        }
+        let n = [n[0] / len, n[1] / len, n[2] / len];
+        let d = -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2]);
+        Some((n, d, 0.5 * len))
+    }
+
+    /// The plane through the border half-edge at `corner`, orthogonal to its face,
+    /// weighted by `boundary_weight · |e|²`.
+    fn border_quadric(&self, corner: u32) -> Option<Quadric> {
+        let f = (corner / 3) as usize;
+        let k = (corner % 3) as usize;
+        let t = self.faces[f];
+        let (n, _, _) = self.face_plane(t)?;
+        let a = self.lp(t[k]);
+        let b = self.lp(t[(k + 1) % 3]);
+        let e = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let m = [e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]];
+        let len = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+        if !(len > 0.0) {
+            return None;
+        }
+        let m = [m[0] / len, m[1] / len, m[2] / len];
+        let d = -(m[0] * a[0] + m[1] * a[1] + m[2] * a[2]);
+        let e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+        Some(Quadric::plane(m, d, self.opts.boundary_weight * e2))
+    }
+
+    /// True when the faces around `v` (all edges manifold) form one fan.
+    fn single_fan(&self, v: u32, nfaces: usize) -> bool {
+        // Walk across edges v->next from the first face in both directions.
+        let start = self.vhead[v as usize];
+        let mut seen = 1usize;
+        for forward in [true, false] {
+            let mut c = start;
+            loop {
+                let t = self.faces[(c / 3) as usize];
+                let k = (c % 3) as usize;
+                // Forward: across v->next, find the face with next->v. Backward: across prev->v.
+                let w = if forward { t[(k + 1) % 3] } else { t[(k + 2) % 3] };
+                let mut n = self.vhead[v as usize];
+                let mut found = NONE;
+                while n != NONE {
+                    let s = self.faces[(n / 3) as usize];
+                    let j = (n % 3) as usize;
+                    let hit = if forward { s[(j + 2) % 3] == w } else { s[(j + 1) % 3] == w };
+                    if n != c && hit {
+                        found = n;
+                        break;
+                    }
+                    n = self.cnext[n as usize];
+                }
+                if found == NONE {
+                    break;
+                }
+                if found == start {
+                    return seen == nfaces;
+                }
+                seen += 1;
+                if seen > nfaces {
+                    return false;
+                }
+                c = found;
+            }
+        }
+        seen == nfaces
+    }
+
+    /// Rebuild the queue from every eligible live edge (parallel, per vertex).
+    pub(crate) fn rebuild_queue(&mut self) {
+        let nv = self.pos.len();
+        let chunks: Vec<Vec<(f64, u32)>> = (0..nv.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|ci| {
+                let mut out = Vec::new();
+                let mut half: Vec<(u32, u32)> = Vec::new();
+                for v in (ci * CHUNK)..((ci + 1) * CHUNK).min(nv) {
+                    self.vertex_edges(v as u32, &mut half, &mut out);
+                }
+                out
+            })
+            .collect();
+        let total = chunks.iter().map(Vec::len).sum();
+        let mut items = Vec::with_capacity(total);
+        for c in chunks {
+            items.extend(c);
+        }
+        self.heap = IndexedHeap::from_items(3 * self.faces.len(), items);
+        self.collapses_at_build = self.collapses;
+    }
+
+    /// Queue entries `(cost, smallest corner)` of the eligible edges `v`–`w`, `w > v`.
+    fn vertex_edges(&self, v: u32, half: &mut Vec<(u32, u32)>, out: &mut Vec<(f64, u32)>) {
+        if self.vflags[v as usize] & ALIVE == 0 {
+            return;
+        }
+        half.clear();
+        let mut c = self.vhead[v as usize];
+        while c != NONE {
+            let f = c / 3;
+            let k = c % 3;
+            let t = self.faces[f as usize];
+            half.push((t[((k + 1) % 3) as usize], c));
+            half.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
+            c = self.cnext[c as usize];
+        }
+        half.sort_unstable();
+        let mut i = 0;
+        while i < half.len() {
+            let (w, corner) = half[i];
+            let mut degenerate = false;
+            while i < half.len() && half[i].0 == w {
+                degenerate |= w > v && self.corner_face_is_zero_area(half[i].1);
+                i += 1;
+            }
+            if w > v && self.eligible(v, w) {
+                out.push((if degenerate { 0.0 } else { self.edge_cost(v, w) }, corner));
+            }
+        }
+    }
+}

@@ -1,0 +1,58 @@
+//! Garland–Heckbert quadric edge-collapse decimator with topology guarantees and a
+//! stop-rule hook (issue 3; SPEC §5 for the hook's user, §7 for the MeshLab comparison).
+//!
+//! Papers: Garland & Heckbert 1997 (quadric error metrics), Hoppe et al. 1993 and Dey et
+//! al. 1999 (link condition), Lindstrom & Turk 1998 (robust placement); MeshLab's
+//! `tri_edge_collapse_quadric` for the quality penalty and border planes.
+//!
+//! ```text
+//! decimate(mesh, opts):
+//!     d = Decimator::new(mesh, opts)   # quadrics, flags, queue   (init.rs)
+//!     d.run(&mut TargetOnly)           # the collapse loop       (decimator.rs)
+//!     d.to_decimated()                 # compacted mesh + birth maps + stats
+//! ```
+//!
+//! Units: positions stay in source units; quadrics live in a local frame centred on the
+//! bounding-box centre and scaled so the diagonal is 1, so every reported error
+//! ([`DecimateStats::max_error`], [`CollapseEvent::error`]) is a fraction of the diagonal.
+//!
+//! Guarantees (each rejection counted in [`Rejections`]): link condition (no non-manifold
+//! edge or vertex created, genus and border loops kept, no border triangle closed, no
+//! tetrahedron folded), no surviving face turned by more than `max_normal_turn_deg`, no
+//! new face below `min_quality`. Non-manifold vertices of the input are frozen (never
+//! moved or removed); zero-area faces are removed only by collapses; unreferenced
+//! vertices are dropped from the output.
+//!
+//! Attributes: faces keep their ids through collapses and a [`CollapseRecord`] names the
+//! kept and removed vertex, so per-corner (wedge) attributes can later travel with the
+//! faces (issue 6).
+
+mod decimator;
+mod error;
+mod face_check;
+#[doc(hidden)]
+pub mod heap;
+mod init;
+mod link_condition;
+mod options;
+#[doc(hidden)]
+pub mod placement;
+#[doc(hidden)]
+pub mod quadric;
+mod stats;
+mod stop_rule;
+
+pub use decimator::{Decimated, Decimator};
+pub use error::QemError;
+pub use options::DecimateOptions;
+pub use stats::{DecimateStats, Rejections, StopReason};
+pub use stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule, TargetOnly};
+
+use sidm_mesh::Mesh;
+
+/// Decimate `mesh` to the target of `opts` (default: half the faces).
+pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
+    let mut d = Decimator::new(mesh, opts)?;
+    d.run(&mut TargetOnly);
+    Ok(d.to_decimated())
+}

@@ -1,0 +1,87 @@
+//! Options of the decimator.
+
+use crate::QemError;
+
+/// What [`crate::decimate`] and [`crate::Decimator`] do. `Default` keeps 50 % of the faces,
+/// like MeshLab's quadric edge collapse.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecimateOptions {
+    /// Exact number of faces to keep (±1: a border collapse removes one face, an interior
+    /// one two). Takes precedence over `ratio`. `Some(0)` is an error; a target at or above
+    /// the input face count is a no-op noted in the stats.
+    pub target_faces: Option<usize>,
+    /// Fraction of the input faces to keep, in `(0, 1]` (used when `target_faces` is None);
+    /// the target is `round(ratio · faces)`, at least 1.
+    pub ratio: f64,
+    /// Freeze border vertices: they never move and are never removed (bit-identical).
+    pub preserve_boundary: bool,
+    /// Weight of the border-edge planes (the plane through a border edge, orthogonal to its
+    /// face), relative to the face quadrics: each border edge adds
+    /// `boundary_weight · |e|² · (n·x + d)²` to both endpoints (`|e|²` makes it scale
+    /// like the area-weighted face quadrics). `≥ 0`; 0 disables it.
+    pub boundary_weight: f64,
+    /// Reject a collapse that turns any surviving face normal by more than this angle
+    /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°.
+    pub max_normal_turn_deg: f64,
+    /// Soft quality penalty (MeshLab's `qualitythr`): a collapse whose worst new face has
+    /// quality `q < quality_threshold` gets its priority divided by `q / quality_threshold`.
+    /// Quality is `4√3·area / Σ edge²` (1 for equilateral). In `[0, 1]`; 0 disables it.
+    pub quality_threshold: f64,
+    /// Hard floor: reject a collapse that creates a face of quality below this (unless that
+    /// face was already worse before the collapse, so degenerate regions can still be
+    /// cleaned up). In `[0, 1)`.
+    pub min_quality: f64,
+    /// Keep a [`crate::CollapseRecord`] per collapse (for replay and rollback). Costs 40
+    /// bytes per collapse; off by default.
+    pub record_collapses: bool,
+}
+
+impl Default for DecimateOptions {
+    fn default() -> Self {
+        DecimateOptions {
+            target_faces: None,
+            ratio: 0.5,
+            preserve_boundary: false,
+            boundary_weight: 1.0,
+            max_normal_turn_deg: 60.0,
+            quality_threshold: 0.3,
+            min_quality: 0.01,
+            record_collapses: false,
+        }
+    }
+}
+
+impl DecimateOptions {
+    /// Check the ranges and return the face target for a mesh of `faces` faces.
+    pub fn target_for(&self, faces: usize) -> Result<usize, QemError> {
+        self.validate()?;
+        Ok(match self.target_faces {
+            Some(t) => t,
+            None => ((self.ratio * faces as f64).round() as usize).max(1),
+        })
+    }
+
+    /// Check the option ranges (see the field docs).
+    pub fn validate(&self) -> Result<(), QemError> {
+        if self.target_faces == Some(0) {
+            return Err(QemError::ZeroTarget);
+        }
+        if self.target_faces.is_none() && !(self.ratio > 0.0 && self.ratio <= 1.0) {
+            return Err(QemError::BadRatio(self.ratio));
+        }
+        let bad = |name, value: f64, range| Err(QemError::BadOption { name, value, range });
+        if !(self.boundary_weight >= 0.0 && self.boundary_weight.is_finite()) {
+            return bad("boundary_weight", self.boundary_weight, ">= 0");
+        }
+        if !(self.max_normal_turn_deg > 0.0 && self.max_normal_turn_deg <= 180.0) {
+            return bad("max_normal_turn_deg", self.max_normal_turn_deg, "(0, 180]");
+        }
+        if !(0.0..=1.0).contains(&self.quality_threshold) {
+            return bad("quality_threshold", self.quality_threshold, "[0, 1]");
+        }
+        if !(0.0..1.0).contains(&self.min_quality) {
+            return bad("min_quality", self.min_quality, "[0, 1)");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,62 @@
+//! What a decimation did: counts, times, the error reached and the rejections.
+
+/// How many popped collapses each guarantee rejected (a collapse may be counted again
+/// when it is re-evaluated after its neighbourhood changed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Rejections {
+    /// Link condition: would create a non-manifold edge or vertex, change the genus,
+    /// close a border loop of 3, merge two borders, or fold a tetrahedron.
+    pub link: usize,
+    /// A surviving face would turn by more than `max_normal_turn_deg` (flips included).
+    pub normal_turn: usize,
+    /// A new face would have quality below `min_quality`.
+    pub quality: usize,
+}
+
+/// Why the collapse loop stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopReason {
+    /// Not run yet.
+    #[default]
+    NotRun,
+    /// The face count reached the target.
+    TargetReached,
+    /// The target was at or above the input face count: nothing to do.
+    TargetAboveInput,
+    /// The stop rule returned [`crate::Control::Stop`].
+    RuleStopped,
+    /// Every remaining collapse breaks a guarantee (or touches a frozen / non-manifold
+    /// vertex): the target cannot be reached. `output_faces` says how far it got.
+    NoValidCollapse,
+}
+
+/// Statistics of a decimation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DecimateStats {
+    pub input_vertices: usize,
+    pub input_faces: usize,
+    /// Vertices referenced by the live faces.
+    pub output_vertices: usize,
+    pub output_faces: usize,
+    pub target_faces: usize,
+    pub collapses: usize,
+    /// The largest error of a performed collapse: `sqrt(E(x) / weight)` of the merged
+    /// quadric, i.e. the RMS distance of the new vertex to the planes of the faces merged
+    /// into it, as a fraction of the input bounding-box diagonal.
+    pub max_error: f64,
+    pub rejections: Rejections,
+    /// Vertices that never move: non-manifold ones (always) and border ones with
+    /// `preserve_boundary`.
+    pub frozen_vertices: usize,
+    pub non_manifold_vertices: usize,
+    pub reached_target: bool,
+    pub reason: StopReason,
+    /// Collapses popped from the queue (collapsed, rejected or re-keyed).
+    pub pops: usize,
+    /// Pops whose true priority (with the quality penalty) exceeded their key: re-queued.
+    pub rekeys: usize,
+    /// Times the queue was rebuilt from scratch after running dry.
+    pub rescans: usize,
+    pub init_ms: f64,
+    pub collapse_ms: f64,
+}

@@ -1,0 +1,161 @@
+//! Shared fixtures and independent checks for the decimator tests.
+#![allow(dead_code)]
+
+use sidm_mesh::Mesh;
+use std::collections::HashMap;
+
+/// Load `../shared/meshes/NAME` (positions and faces, fan-triangulated) and clean it;
+/// `None` (with a message) when the file is absent.
+pub fn shared_mesh(name: &str) -> Option<Mesh> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/").to_string() + name;
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        eprintln!("skipping: {path} not found");
+        return None;
+    };
+    let mut positions = Vec::new();
+    let mut faces = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let p: Vec<f64> = it.take(3).map(|x| x.parse().unwrap()).collect();
+                positions.push([p[0], p[1], p[2]]);
+            }
+            Some("f") => {
+                let n = positions.len() as i64;
+                let idx: Vec<u32> = it
+                    .map(|s| {
+                        let i: i64 = s.split('/').next().unwrap().parse().unwrap();
+                        (if i < 0 { n + i } else { i - 1 }) as u32
+                    })
+                    .collect();
+                for k in 1..idx.len() - 1 {
+                    faces.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    let (mesh, _) = sidm_mesh::clean(Mesh::new(positions, faces)).unwrap();
+    Some(mesh)
+}
+
+/// Undirected edge -> number of faces using it.
+pub fn edge_counts(mesh: &Mesh) -> HashMap<(u32, u32), usize> {
+    let mut m = HashMap::new();
+    for f in &mesh.faces {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            *m.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    m
+}
+
+pub struct Topo {
+    pub vertices: usize,
+    pub edges: usize,
+    pub faces: usize,
+    pub border_edges: usize,
+    pub non_manifold_edges: usize,
+    pub border_loops: usize,
+}
+
+impl Topo {
+    pub fn euler(&self) -> i64 {
+        self.vertices as i64 - self.edges as i64 + self.faces as i64
+    }
+}
+
+pub fn topo(mesh: &Mesh) -> Topo {
+    let ec = edge_counts(mesh);
+    let used = mesh.used_vertices().iter().filter(|&&u| u).count();
+    let border: Vec<(u32, u32)> = ec.iter().filter(|(_, &c)| c == 1).map(|(&e, _)| e).collect();
+    // Border loops: connected components of the border-edge graph.
+    let mut parent: HashMap<u32, u32> = HashMap::new();
+    fn find(p: &mut HashMap<u32, u32>, x: u32) -> u32 {
+        let mut r = x;
+        while p[&r] != r {
+            r = p[&r];
+        }
+        p.insert(x, r);
+        r
+    }
+    for &(a, b) in &border {
+        parent.entry(a).or_insert(a);
+        parent.entry(b).or_insert(b);
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent.insert(ra, rb);
+        }
+    }
+    let keys: Vec<u32> = parent.keys().copied().collect();
+    let mut roots: Vec<u32> = keys.iter().map(|&k| find(&mut parent, k)).collect();
+    roots.sort_unstable();
+    roots.dedup();
+    Topo {
+        vertices: used,
+        edges: ec.len(),
+        faces: mesh.faces.len(),
+        border_edges: border.len(),
+        non_manifold_edges: ec.values().filter(|&&c| c > 2).count(),
+        border_loops: roots.len(),
+    }
+}
+
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+pub fn face_normal(mesh: &Mesh, f: [u32; 3]) -> [f64; 3] {
+    let p = |i: u32| mesh.positions[i as usize];
+    cross(sub(p(f[1]), p(f[0])), sub(p(f[2]), p(f[0])))
+}
+
+/// Output faces whose normal points against the input surface: the sum of the input's
+/// area-weighted vertex normals at the faces' birth vertices.
+pub fn flipped_faces(input: &Mesh, out: &sidm_qem::Decimated) -> usize {
+    let mut vn = vec![[0.0; 3]; input.positions.len()];
+    for &f in &input.faces {
+        let n = face_normal(input, f);
+        for v in f {
+            for k in 0..3 {
+                vn[v as usize][k] += n[k];
+            }
+        }
+    }
+    out.mesh
+        .faces
+        .iter()
+        .filter(|&&f| {
+            let n = face_normal(&out.mesh, f);
+            let mut r = [0.0; 3];
+            for v in f {
+                let b = out.vertex_birth[v as usize] as usize;
+                let m = dot(vn[b], vn[b]).sqrt().max(1e-300);
+                for k in 0..3 {
+                    r[k] += vn[b][k] / m;
+                }
+            }
+            dot(n, r) < 0.0
+        })
+        .count()
+}
+
+/// Deterministic pseudo-random jitter of the vertices (so tests do not hinge on ties).
+pub fn jitter(mesh: &mut Mesh, amount: f64) {
+    let mut s = 0x9E37_79B9_7F4A_7C15u64;
+    for p in &mut mesh.positions {
+        for x in p.iter_mut() {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            *x += amount * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+        }
+    }
+}

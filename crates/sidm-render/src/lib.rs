@@ -1,0 +1,78 @@
+//! CPU ray-cast renderer on obvhs and image-space mesh comparison (issue 8).
+//!
+//! Rendering both a source and a simplified mesh from many views and comparing the images
+//! is the standard image-driven proxy for perceived difference (Lindstrom & Turk 2000,
+//! "Image-driven simplification"; Lavoué et al. 2016 found image metrics track human
+//! scores). This crate gives the pictures and the numbers; the stop rule and the CLI plug
+//! in through [`PreparedSource`].
+//!
+//! ```text
+//! framing  = Framing::of(source)                    // bounding sphere of the used vertices
+//! views    = fibonacci_views(24)                    // golden-angle spiral on the sphere
+//! scene    = Scene::new(mesh, &framing, normals)    // obvhs CWBVH in framing units (f32)
+//! images   = render_views(&scene, &views, &opts)    // depth, normal, shade per pixel
+//! error    = PreparedSource::new(source)?.compare(other)?   // SSIM + normal difference
+//! sheet    = contact_sheet(&[(mesh, label), ..], &framing, &orbit_views(4), &opts)
+//! ```
+//!
+//! **Camera.** Orthographic, one per view direction `d` (unit, from the framing centre `c`
+//! towards the camera), with the image plane spanned by `right` and `up` (world +y
+//! projected, see [`views`]). The shorter image side covers `2 * margin * r` (r = framing
+//! radius, margin 1.05 by default), pixels are square, pixel centres are sampled (one ray
+//! per pixel, no anti-aliasing). Rays start at `c + 4 r d` and travel along `-d`.
+//! Orthographic because the bounding sphere then projects to the same disc from every
+//! direction, so "framed on the source's sphere" is exact and needs no field of view or
+//! near plane, depth is linear, and every pixel covers the same surface area (a pixel is
+//! `2 * margin * r / 256` wide at 256 px), which makes SSIM and normal differences
+//! comparable between views.
+//!
+//! **Images.** Depth is measured along the ray from the plane tangent to the framing sphere
+//! on the camera side, in mesh units (`inf` for background). The normal is the unit
+//! geometric face normal (winding order) or, with [`NormalMode::Interpolated`], the
+//! barycentric blend of corner normals (the mesh's normal wedges, else area-weighted vertex
+//! normals), not flipped towards the viewer.
+//!
+//! **Shading.** `shade = ambient + (1 - ambient) * |n . l|`, ambient 0.15, with the light
+//! `l = normalize(0.3 right + 0.5 up + 1.0 d)` fixed in the camera frame (a headlight from
+//! the upper right); background pixels are 0.0 (black). Back faces are shaded two-sided
+//! (`|n . l|`): simplified meshes may have a few slightly flipped faces, and open meshes are
+//! seen from behind; a black hole in the shaded image would overstate such a defect
+//! compared with how a viewer sees it in a two-sided viewer. Flips are not hidden: each
+//! pixel records `backfacing`, the normal image keeps the oriented normal, so a flipped
+//! face adds about pi to the normal difference and shows in the per-view back-face counts.
+//!
+//! **SSIM.** image-compare 0.5 `gray_similarity_structure(MSSIMSimple)` on the 8-bit shaded
+//! images (`round(255 * shade)`): non-overlapping 8×8 windows with uniform weights,
+//! `C1 = (0.01 * 255)^2`, `C2 = (0.03 * 255)^2`, window scores averaged weighted by window
+//! area. Note that image-compare's variance and covariance terms are window *sums*, not
+//! means, so against the textbook formula its `C2` acts 64 times smaller (structure terms
+//! weigh more in flat windows); identical images still give exactly 1. The window pass runs
+//! on rayon but collects in window order and sums sequentially, so it is deterministic.
+//! [`ViewError::ssim_object`] repeats the measure on the crop to the pixels either mesh
+//! covers, which the empty background does not dilute.
+//!
+//! **Normal difference.** Per pixel covered by either mesh: the angle between the two unit
+//! normals (radians, `atan2(|a x b|, a . b)`), or pi/2 where only one mesh covers the pixel.
+//!
+//! **Determinism.** The BVH is built single-threaded (obvhs without its `parallel`
+//! feature) and traversed per pixel; pixels are independent, so images are bit-identical for
+//! any rayon thread count.
+
+mod error;
+pub mod font;
+mod framing;
+mod metric;
+mod png;
+mod render;
+mod scene;
+mod sheet;
+pub mod views;
+
+pub use error::RenderError;
+pub use framing::Framing;
+pub use metric::{compare_images, image_error, ImageError, ImageOptions, PreparedSource, ViewError, SSIM_WINDOW};
+pub use png::save_png;
+pub use render::{light_dir, render_views, Pixel, RenderOptions, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE};
+pub use scene::{Hit, NormalMode, Scene, Shear};
+pub use sheet::{contact_sheet, orbit_views, SheetOptions, PAD};
+pub use views::{fibonacci_views, view_from_dir, View};

@@ -1,0 +1,170 @@
+//! Mean curvature per vertex (SPEC §2), signed, convex positive, behind one interface.
+//!
+//! Both estimators share the same stencil set: the faces of non-zero area (SPEC §1,
+//! [`sidm_mesh::is_zero_area`]). A vertex that no such face uses is *unreferenced* here and
+//! gets `NaN`; it is excluded from saliency, entropy and bin counts.
+//!
+//! ```text
+//! faces   := faces with non-zero area
+//! ring(i) := faces containing i            (CSR, face order)
+//! n_i     := normalise(sum_{f in ring(i)} (b-a)x(c-a))      (0 stays 0 -> H = 0)
+//! H_i     := taubin(i) or cotan(i)          (rayon over vertices, one vertex per task)
+//! ```
+//!
+//! Each vertex is computed by one sequential loop over its own ring, so the result does not
+//! depend on the thread count.
+
+use crate::{cotan, taubin};
+use rayon::prelude::*;
+use sidm_mesh::is_zero_area;
+
+/// The mean-curvature estimator (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum CurvatureKind {
+    /// Taubin 1995 (the default; what Lee et al. used).
+    #[default]
+    Taubin,
+    /// Meyer et al. 2003 cotangent Laplacian over the mixed Voronoi area.
+    Cotan,
+}
+
+impl CurvatureKind {
+    /// The CLI / JSON name: `taubin` or `cotan`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurvatureKind::Taubin => "taubin",
+            CurvatureKind::Cotan => "cotan",
+        }
+    }
+}
+
+impl std::str::FromStr for CurvatureKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "taubin" => Ok(CurvatureKind::Taubin),
+            "cotan" => Ok(CurvatureKind::Cotan),
+            _ => Err(format!("unknown curvature estimator `{s}` (expected taubin or cotan)")),
+        }
+    }
+}
+
+/// Signed mean curvature H per vertex (convex positive), `NaN` for vertices not used by a
+/// face of non-zero area. `faces` indices must be `< positions.len()` (a
+/// [`sidm_mesh::clean`]ed mesh); out-of-range faces are ignored in release builds.
+pub fn mean_curvature(positions: &[[f64; 3]], faces: &[[u32; 3]], kind: CurvatureKind) -> Vec<f64> {
+    let ring = FaceRing::new(positions, faces);
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|v| {
+            let fs = ring.faces_of(v);
+            if fs.is_empty() {
+                return f64::NAN;
+            }
+            let n = vertex_normal(positions, faces, fs);
+            if n == [0.0; 3] {
+                return 0.0;
+            }
+            match kind {
+                CurvatureKind::Taubin => taubin::mean_curvature_at(positions, faces, fs, v, n),
+                CurvatureKind::Cotan => cotan::mean_curvature_at(positions, faces, fs, v, n),
+            }
+        })
+        .collect()
+}
+
+/// Vertex → non-zero-area faces, as a CSR in face order.
+pub(crate) struct FaceRing {
+    start: Vec<u32>,
+    faces: Vec<u32>,
+}
+
+impl FaceRing {
+    pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Self {
+        let n = positions.len();
+        let in_range = |f: &[u32; 3]| f.iter().all(|&i| (i as usize) < n);
+        debug_assert!(faces.iter().all(in_range), "face index out of range");
+        let keep: Vec<bool> = faces
+            .par_iter()
+            .with_min_len(1024)
+            .map(|f| {
+                in_range(f)
+                    && !is_zero_area(
+                        positions[f[0] as usize],
+                        positions[f[1] as usize],
+                        positions[f[2] as usize],
+                    )
+            })
+            .collect();
+        let mut start = vec![0u32; n + 1];
+        for (f, _) in faces.iter().zip(&keep).filter(|(_, &k)| k) {
+            for &v in f {
+                start[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut ring = vec![0u32; start[n] as usize];
+        for (fi, (f, _)) in faces.iter().zip(&keep).enumerate().filter(|(_, (_, &k))| k) {
+            for &v in f {
+                ring[fill[v as usize] as usize] = fi as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        FaceRing { start, faces: ring }
+    }
+
+    #[inline]
+    pub(crate) fn faces_of(&self, v: usize) -> &[u32] {
+        &self.faces[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+}
+
+#[inline]
+pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+#[inline]
+pub(crate) fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The unit area-weighted normal: the sum of the unnormalised face cross products
+/// `(b-a)x(c-a)`, normalised; exactly zero stays zero.
+pub(crate) fn vertex_normal(positions: &[[f64; 3]], faces: &[[u32; 3]], ring: &[u32]) -> [f64; 3] {
+    let mut n = [0.0; 3];
+    for &f in ring {
+        let [a, b, c] = faces[f as usize].map(|i| positions[i as usize]);
+        let x = cross(sub(b, a), sub(c, a));
+        n = [n[0] + x[0], n[1] + x[1], n[2] + x[2]];
+    }
+    let l = norm(n);
+    if l == 0.0 {
+        return [0.0; 3];
+    }
+    [n[0] / l, n[1] / l, n[2] / l]
+}
+
+/// The face's corners rotated so that `v` comes first (orientation kept).
+#[inline]
+pub(crate) fn rotate_to(face: [u32; 3], v: usize) -> [u32; 3] {
+    let [a, b, c] = face;
+    if a as usize == v {
+        [a, b, c]
+    } else if b as usize == v {
+        [b, c, a]
+    } else {
+        [c, a, b]
+    }
+}

@@ -1,0 +1,353 @@
+//! The per-vertex truncated Gaussian sums of SPEC §3, as updatable state.
+//!
+//! For every used vertex v and scale s (sigma_s = `SIGMA_MULTIPLES[s]` eps):
+//! `num_s(v) = sum_{|x-v| < 2 sigma_s} C(x) w_s`, `den_s(v) = sum w_s` (v included), and
+//! `G(v, sigma_s) = num_s / den_s`.
+//!
+//! Full computation (symmetric, each unordered pair once):
+//!
+//! ```text
+//! grid   := cells of side 24 eps / REACH over the used vertices, sorted by cell
+//! for each layer L of cells (rayon, in waves; one task and one buffer per layer):
+//!     buf_L := zero sums for the vertices of layers L ..= L + REACH
+//!     for each vertex i of L, for each forward run of i (grid.for_each_forward_run):
+//!         kernel::symmetric_run  (i-side into lanes, j-side into buf_L)
+//!     buf_L[i] += lanes of i + the self term (C_i, 1)
+//! sums(v) := sum over the buffers holding v, in layer order (own layer last)
+//! ```
+//!
+//! Each buffer is filled by one sequential loop and merged in a fixed order, so the sums
+//! are bit-identical for any thread count.
+//!
+//! Update ([`GaussianSums::update`]): the sums of a vertex depend only on the vertices
+//! within 24 eps. For a dirty set D (moved, removed, re-curved or new vertices) the
+//! *affected* set is every used vertex within 24 eps of the old or the new position of a
+//! vertex of D, plus D itself; those sums are recomputed from scratch by a one-sided
+//! gather over the current mesh, all others are kept. Nothing is subtracted, so there is
+//! no drift over many updates: the result differs from a full computation by summation
+//! order only (~1e-15 relative; tested to 1e-9). When the affected set is more than half
+//! of the used vertices, a full computation is cheaper (pairs are visited once there) and
+//! is done instead.
+
+use crate::exp::LANES;
+use crate::grid::{Grid, MAX_RUNS, REACH};
+use std::ops::Range;
+use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel};
+use crate::SaliencyError;
+use rayon::prelude::*;
+
+/// Per-vertex Gaussian numerators and denominators for the eight scales, with the
+/// positions and curvatures they were computed from.
+#[derive(Debug, Clone)]
+pub struct GaussianSums {
+    eps: f64,
+    positions: Vec<[f64; 3]>,
+    curvature: Vec<f64>,
+    /// `[num_0..num_7, den_0..den_7]` per vertex; zeros for unused vertices.
+    sums: Vec<[f64; 16]>,
+}
+
+/// What [`GaussianSums::update`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UpdateKind {
+    /// Only the listed number of affected vertices were recomputed.
+    Partial { recomputed: usize },
+    /// The affected set was large: everything was recomputed.
+    Full,
+}
+
+impl GaussianSums {
+    /// Computes the sums over the vertices with finite `curvature` (SPEC §1: `NaN` marks
+    /// an unused vertex). `eps` is `0.003 * diag` of the *source* mesh.
+    pub fn compute(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<Self, SaliencyError> {
+        check(positions, curvature, eps)?;
+        let mut state = GaussianSums {
+            eps,
+            positions: positions.to_vec(),
+            curvature: curvature.to_vec(),
+            sums: Vec::new(),
+        };
+        state.sums = full_sums(positions, curvature, eps);
+        Ok(state)
+    }
+
+    /// Brings the sums up to date with new `positions` and `curvature` (same length as
+    /// before, same vertex numbering), where only the vertices in `dirty` changed: moved,
+    /// became unused (`NaN` curvature), became used, or got a new curvature. Vertices not
+    /// listed must be unchanged (checked in debug builds).
+    pub fn update(
+        &mut self,
+        positions: &[[f64; 3]],
+        curvature: &[f64],
+        dirty: &[u32],
+    ) -> Result<UpdateKind, SaliencyError> {
+        check(positions, curvature, self.eps)?;
+        if positions.len() != self.positions.len() {
+            return Err(SaliencyError::LengthMismatch {
+                what: "positions",
+                got: positions.len(),
+                expected: self.positions.len(),
+            });
+        }
+        if let Some(&v) = dirty.iter().find(|&&v| v as usize >= positions.len()) {
+            return Err(SaliencyError::LengthMismatch {
+                what: "dirty vertex index",
+                got: v as usize,
+                expected: positions.len(),
+            });
+        }
+        #[cfg(debug_assertions)]
+        {
+            let mut is_dirty = vec![false; positions.len()];
+            dirty.iter().for_each(|&v| is_dirty[v as usize] = true);
+            for v in 0..positions.len() {
+                if !is_dirty[v] {
+                    debug_assert_eq!(positions[v], self.positions[v], "vertex {v} moved but is not dirty");
+                    debug_assert!(
+                        curvature[v].to_bits() == self.curvature[v].to_bits(),
+                        "vertex {v} changed curvature but is not dirty"
+                    );
+                }
+            }
+        }
+        let kern = Kernel::new(self.eps);
+        let grid = Grid::new(positions, curvature, kern.reach());
+        let used = grid.len();
+        // Affected: current used vertices within reach of an old or new dirty position.
+        let mut affected = vec![false; positions.len()];
+        let r2 = kern.r2[7];
+        let mut mark = |p: [f64; 3]| {
+            let q = grid.to_grid_axes(p);
+            grid.for_each_neighbour_run(grid.cell_coords(p), |run| {
+                for t in run {
+                    let (dx, dy, dz) = (grid.xs[t] - q[0], grid.ys[t] - q[1], grid.zs[t] - q[2]);
+                    if dx * dx + dy * dy + dz * dz <= r2 {
+                        affected[grid.order[t] as usize] = true;
+                    }
+                }
+            });
+        };
+        if used > 0 {
+            for &d in dirty {
+                let d = d as usize;
+                if self.curvature[d].is_finite() {
+                    mark(self.positions[d]);
+                }
+                if curvature[d].is_finite() {
+                    mark(positions[d]);
+                }
+            }
+        }
+        for &d in dirty {
+            affected[d as usize] = true;
+        }
+        let list: Vec<u32> = (0..positions.len() as u32).filter(|&v| affected[v as usize]).collect();
+        self.positions.copy_from_slice(positions);
+        self.curvature.copy_from_slice(curvature);
+        if 2 * list.len() > used {
+            self.sums = full_sums(positions, curvature, self.eps);
+            return Ok(UpdateKind::Full);
+        }
+        let fresh: Vec<[f64; 16]> = list
+            .par_iter()
+            .with_min_len(64)
+            .map(|&v| {
+                if curvature[v as usize].is_finite() {
+                    gather_sums(&grid, &kern, positions[v as usize])
+                } else {
+                    [0.0; 16]
+                }
+            })
+            .collect();
+        for (&v, s) in list.iter().zip(fresh) {
+            self.sums[v as usize] = s;
+        }
+        Ok(UpdateKind::Partial { recomputed: list.len() })
+    }
+
+    /// The scale unit eps the sums were computed with.
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+
+    /// Number of vertices (used or not).
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The curvature the sums were computed from (`NaN` = unused vertex).
+    pub fn curvature(&self) -> &[f64] {
+        &self.curvature
+    }
+
+    /// `[num_0..num_7, den_0..den_7]` of vertex `v` (zeros for an unused vertex).
+    pub fn sums(&self, v: usize) -> [f64; 16] {
+        self.sums[v]
+    }
+
+    /// `G(v, sigma_s) = num_s / den_s` for every vertex, `NaN` rows for unused vertices.
+    pub fn gaussians(&self) -> Vec<[f64; 8]> {
+        self.sums
+            .iter()
+            .zip(&self.curvature)
+            .map(|(s, c)| {
+                if c.is_finite() {
+                    std::array::from_fn(|k| s[k] / s[8 + k])
+                } else {
+                    [f64::NAN; 8]
+                }
+            })
+            .collect()
+    }
+}
+
+fn check(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<(), SaliencyError> {
+    if !(eps.is_finite() && eps > 0.0) {
+        return Err(SaliencyError::InvalidDiagonal { diagonal: eps / 0.003 });
+    }
+    if curvature.len() != positions.len() {
+        return Err(SaliencyError::LengthMismatch {
+            what: "curvature",
+            got: curvature.len(),
+            expected: positions.len(),
+        });
+    }
+    Ok(())
+}
+
+/// One-sided sums at point `p` over all used vertices of `grid` (p itself included if it
+/// is one of them).
+pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
+    let q = grid.to_grid_axes(p);
+    let mut acc: Acc = [[0.0; LANES]; 16];
+    grid.for_each_neighbour_run(grid.cell_coords(p), |run| gather_run(grid, kern, q, run, &mut acc));
+    reduce(&acc)
+}
+
+/// The slab buffer of one layer: 16 stripes over sorted vertices `base..base + len`.
+struct LayerBuf {
+    base: usize,
+    len: usize,
+    stride: usize,
+    /// Leading vertices already added into the sorted sums.
+    merged: usize,
+    data: Vec<f64>,
+}
+
+fn full_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 16]> {
+    let kern = Kernel::new(eps);
+    let grid = Grid::new(positions, curvature, kern.reach());
+    let mut sorted = vec![[0.0f64; 16]; grid.len()];
+    let layers = grid.dims[0];
+    // Waves bound the memory to a few layer buffers; a wave's size does not change any
+    // value (each sorted vertex receives at most REACH + 1 buffer contributions, added in
+    // layer order).
+    let wave = (2 * rayon::current_num_threads()).max(4);
+    let mut pending: Vec<LayerBuf> = Vec::new();
+    let mut next = 0;
+    while next < layers {
+        let end = (next + wave).min(layers);
+        let bufs: Vec<LayerBuf> = (next..end).into_par_iter().map(|l| layer_sums(&grid, &kern, l)).collect();
+        pending.extend(bufs);
+        // Layers < end have received every contribution once buffers up to `end - 1` exist.
+        let done_below = if end == layers { layers } else { end.saturating_sub(REACH) };
+        merge_ready(&grid, &mut pending, &mut sorted, done_below);
+        next = end;
+    }
+    let mut sums = vec![[0.0f64; 16]; positions.len()];
+    for (t, &v) in grid.order.iter().enumerate() {
+        sums[v as usize] = sorted[t];
+    }
+    sums
+}
+
+/// Adds every pending buffer, in layer order, into the sorted sums of the vertices of
+/// layers `< done_below` (all their contributions exist by then, so each vertex receives
+/// all of them in one call, in layer order); drops buffers that are fully merged.
+fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]], done_below: usize) {
+    if done_below == 0 {
+        return;
+    }
+    let hi = grid.layer(done_below - 1).end;
+    for b in pending.iter_mut() {
+        let to = (b.base + b.len).min(hi);
+        for t in b.base + b.merged..to {
+            let o = t - b.base;
+            for (s, out) in sorted[t].iter_mut().enumerate() {
+                *out += b.data[s * b.stride + o];
+            }
+        }
+        b.merged = b.merged.max(to.saturating_sub(b.base));
+    }
+    pending.retain(|b| b.merged < b.len);
+}
+
+fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::env::var_os("NO512").is_none() {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { layer_sums_avx512(grid, kern, layer) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { layer_sums_avx2(grid, kern, layer) };
+        }
+    }
+    layer_sums_portable(grid, kern, layer)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn layer_sums_avx2(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    layer_sums_portable(grid, kern, layer)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    layer_sums_portable(grid, kern, layer)
+}
+
+#[inline(always)]
+fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    let own = grid.layer(layer);
+    let last = (layer + REACH).min(grid.dims[0] - 1);
+    let end = grid.layer(last).end;
+    let base = own.start;
+    let len = end - base;
+    let stride = len + LANES;
+    let mut data = vec![0.0f64; 16 * stride];
+    let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
+    for c1 in 0..grid.dims[1] {
+        for c2 in 0..grid.dims[2] {
+            let cell = grid.run(layer, c1, c2, c2);
+            for i in cell {
+                let mut acc: Acc = [[0.0; LANES]; 16];
+                let n = grid.forward_runs(i, [layer, c1, c2], &mut runs);
+                for run in &runs[..n] {
+                    CHUNKS.fetch_add(run.len().div_ceil(8) as u64, std::sync::atomic::Ordering::Relaxed);
+                    LANESN.fetch_add(run.len() as u64, std::sync::atomic::Ordering::Relaxed);
+                    symmetric_run(grid, kern, i, run.clone(), base, stride, &mut data, &mut acc);
+                }
+                let lanes = reduce(&acc);
+                let ci = grid.cs[i];
+                let o = i - base;
+                for s in 0..8 {
+                    data[s * stride + o] += lanes[s] + ci;
+                    data[(8 + s) * stride + o] += lanes[8 + s] + 1.0;
+                }
+            }
+        }
+    }
+    LayerBuf { base, len, stride, merged: 0, data }
+}
+
+pub static CHUNKS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub static LANESN: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+pub fn report() { eprintln!("chunks {} lanes {}", CHUNKS.load(std::sync::atomic::Ordering::Relaxed), LANESN.load(std::sync::atomic::Ordering::Relaxed)); }

@@ -1,0 +1,190 @@
+//! A uniform cell grid over the used vertices, sorted by cell (counting sort, stable in
+//! vertex id), with structure-of-arrays coordinates for the Gaussian kernels.
+//!
+//! Cells have side `h = reach_radius / REACH`, so every pair closer than `reach_radius`
+//! lies in cells at most `REACH` apart along each axis. Axis 0 of the grid is the longest
+//! extent of the bounding box (more layers for the slab decomposition); distances do not
+//! depend on the axis permutation. Cells are numbered `(c0 * n1 + c1) * n2 + c2`, so a
+//! run of consecutive `c2` cells is one contiguous range of sorted vertices and a layer
+//! (fixed `c0`) is one contiguous range too.
+
+use crate::exp::LANES;
+use std::ops::Range;
+
+/// Cells per search radius along one axis.
+pub(crate) const REACH: usize = 2;
+
+/// Most forward runs of one vertex: the own cell, `REACH` rows of the own layer and
+/// `REACH (2 REACH + 1)` rows of the next layers.
+pub(crate) const MAX_RUNS: usize = 1 + REACH + REACH * (2 * REACH + 1);
+
+pub(crate) struct Grid {
+    pub(crate) dims: [usize; 3],
+    /// Cell `c` holds sorted vertices `cell_start[c]..cell_start[c + 1]`.
+    pub(crate) cell_start: Vec<u32>,
+    /// Sorted index -> vertex id.
+    pub(crate) order: Vec<u32>,
+    /// Sorted coordinates (grid axes) and curvature, padded with `LANES` zeros.
+    pub(crate) xs: Vec<f64>,
+    pub(crate) ys: Vec<f64>,
+    pub(crate) zs: Vec<f64>,
+    pub(crate) cs: Vec<f64>,
+    origin: [f64; 3],
+    h: f64,
+    axes: [usize; 3],
+}
+
+impl Grid {
+    /// Grid over the vertices whose `curvature` is finite, for pairs closer than
+    /// `reach_radius` (> 0).
+    pub(crate) fn new(positions: &[[f64; 3]], curvature: &[f64], reach_radius: f64) -> Grid {
+        let valid = |v: usize| curvature[v].is_finite();
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for (v, p) in positions.iter().enumerate() {
+            if valid(v) {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+        let h = reach_radius / REACH as f64;
+        let mut axes = [0usize, 1, 2];
+        let ext = |k: usize| if hi[k] >= lo[k] { hi[k] - lo[k] } else { 0.0 };
+        axes.sort_by(|&a, &b| ext(b).total_cmp(&ext(a)));
+        let origin = [lo[axes[0]], lo[axes[1]], lo[axes[2]]];
+        let mut dims = [1usize; 3];
+        for (k, &a) in axes.iter().enumerate() {
+            // Bounded: a 1e6-cell axis would only mean an absurdly small radius.
+            dims[k] = ((ext(a) / h).floor() as usize + 1).min(1 << 20);
+        }
+        let mut grid = Grid {
+            dims,
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            xs: Vec::new(),
+            ys: Vec::new(),
+            zs: Vec::new(),
+            cs: Vec::new(),
+            origin,
+            h,
+            axes,
+        };
+        let ncell = dims[0] * dims[1] * dims[2];
+        let cell_of: Vec<u32> = positions
+            .iter()
+            .enumerate()
+            .map(|(v, p)| if valid(v) { grid.cell_index(grid.cell_coords(*p)) as u32 } else { u32::MAX })
+            .collect();
+        let mut start = vec![0u32; ncell + 1];
+        for &c in &cell_of {
+            if c != u32::MAX {
+                start[c as usize + 1] += 1;
+            }
+        }
+        for c in 0..ncell {
+            start[c + 1] += start[c];
+        }
+        let m = start[ncell] as usize;
+        let mut fill = start.clone();
+        let mut order = vec![0u32; m];
+        for (v, &c) in cell_of.iter().enumerate() {
+            if c != u32::MAX {
+                order[fill[c as usize] as usize] = v as u32;
+                fill[c as usize] += 1;
+            }
+        }
+        let coord = |k: usize| -> Vec<f64> {
+            let mut out: Vec<f64> = order.iter().map(|&v| positions[v as usize][axes[k]]).collect();
+            out.resize(m + LANES, 0.0);
+            out
+        };
+        grid.xs = coord(0);
+        grid.ys = coord(1);
+        grid.zs = coord(2);
+        grid.cs = order.iter().map(|&v| curvature[v as usize]).collect();
+        grid.cs.resize(m + LANES, 0.0);
+        grid.cell_start = start;
+        grid.order = order;
+        grid
+    }
+
+    /// Number of sorted (used) vertices.
+    pub(crate) fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Cell coordinates of a point (clamped into the grid).
+    pub(crate) fn cell_coords(&self, p: [f64; 3]) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let t = ((p[self.axes[k]] - self.origin[k]) / self.h).floor();
+            c[k] = if t > 0.0 { (t as usize).min(self.dims[k] - 1) } else { 0 };
+        }
+        c
+    }
+
+    #[inline]
+    pub(crate) fn cell_index(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// A point in grid axis order.
+    #[inline]
+    pub(crate) fn to_grid_axes(&self, p: [f64; 3]) -> [f64; 3] {
+        [p[self.axes[0]], p[self.axes[1]], p[self.axes[2]]]
+    }
+
+    /// Sorted vertices of layer `c0`.
+    pub(crate) fn layer(&self, c0: usize) -> Range<usize> {
+        let per = self.dims[1] * self.dims[2];
+        self.cell_start[c0 * per] as usize..self.cell_start[(c0 + 1) * per] as usize
+    }
+
+    /// Sorted vertices of the cells `(c0, c1, lo2..=hi2)`, one contiguous range.
+    #[inline]
+    pub(crate) fn run(&self, c0: usize, c1: usize, lo2: usize, hi2: usize) -> Range<usize> {
+        let a = self.cell_index([c0, c1, lo2]);
+        let b = self.cell_index([c0, c1, hi2]);
+        self.cell_start[a] as usize..self.cell_start[b + 1] as usize
+    }
+
+    /// Calls `f` with every sorted range of the cells within `REACH` of cell `c`
+    /// (all directions, the cell itself included), in a fixed order.
+    pub(crate) fn for_each_neighbour_run(&self, c: [usize; 3], mut f: impl FnMut(Range<usize>)) {
+        let span = |k: usize| c[k].saturating_sub(REACH)..=(c[k] + REACH).min(self.dims[k] - 1);
+        let (lo2, hi2) = (c[2].saturating_sub(REACH), (c[2] + REACH).min(self.dims[2] - 1));
+        for c0 in span(0) {
+            for c1 in span(1) {
+                f(self.run(c0, c1, lo2, hi2));
+            }
+        }
+    }
+
+    /// The forward runs of sorted vertex `i` in cell `c`: every unordered pair of vertices
+    /// at most `REACH` cells apart is produced exactly once over all `i` (offsets
+    /// lexicographically greater than zero, plus the later vertices of the own cell).
+    /// Returns the runs in `out[..count]`.
+    #[inline(always)]
+    pub(crate) fn forward_runs(&self, i: usize, c: [usize; 3], out: &mut [Range<usize>; MAX_RUNS]) -> usize {
+        let d = self.dims;
+        let (lo2, hi2) = (c[2].saturating_sub(REACH), (c[2] + REACH).min(d[2] - 1));
+        // Own cell after i, then (0, 0, 1..=REACH).
+        let own = self.run(c[0], c[1], c[2], (c[2] + REACH).min(d[2] - 1));
+        out[0] = i + 1..own.end;
+        let mut n = 1;
+        for c1 in c[1] + 1..=(c[1] + REACH).min(d[1] - 1) {
+            out[n] = self.run(c[0], c1, lo2, hi2);
+            n += 1;
+        }
+        let (lo1, hi1) = (c[1].saturating_sub(REACH), (c[1] + REACH).min(d[1] - 1));
+        for c0 in c[0] + 1..=(c[0] + REACH).min(d[0] - 1) {
+            for c1 in lo1..=hi1 {
+                out[n] = self.run(c0, c1, lo2, hi2);
+                n += 1;
+            }
+        }
+        n
+    }
+}

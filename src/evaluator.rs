@@ -1,0 +1,120 @@
+//! SIDM of the decimator's current state against the source, re-evaluated incrementally
+//! (SPEC §5 step 4).
+//!
+//! ```text
+//! new(source):  C_p = curvature(source); sums = GaussianSums(source, C_p, eps)
+//!               H_p = entropy(suppress(sums)); N from the source
+//! evaluate(decimator state):
+//!     faces   = live faces (by original vertex index)
+//!     C       = curvature(positions, faces)             O(F), cheap
+//!     changed = { v : C(v) or x(v) differs bitwise from the last evaluation }
+//!     sums.update(positions, C, changed)                the expensive part, local
+//!     S       = suppress(sums, rings of faces)          O(n)
+//!     H_q     = entropy(S, N);  SIDM = |1 - H_q / H_p|
+//! ```
+//!
+//! The state is indexed by the source's vertex numbering (the decimator keeps it: removed
+//! vertices keep their last position and get `NaN` curvature), so nothing is renumbered
+//! between checkpoints. Recomputing every curvature is O(F) and removes any doubt about
+//! which second-ring curvatures a collapse changed: the changed set is taken from the
+//! values themselves.
+
+use crate::BudgetError;
+use sidm_qem::Decimator;
+use sidm_saliency::{
+    bin_count, mean_curvature, salient_entropy, sidm, suppression_step, used_diagonal, CurvatureKind, GaussianSums,
+    SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
+};
+use sidm_mesh::Mesh;
+
+/// One evaluation's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    pub sidm: f64,
+    pub h_q: f64,
+    /// Vertices whose Gaussian sums had to change.
+    pub changed: usize,
+    /// The sums were recomputed in full (the changed set was too large to be worth it).
+    pub full: bool,
+}
+
+/// Incremental SIDM state (see the module docs).
+#[derive(Debug, Clone)]
+pub struct SidmEvaluator {
+    kind: CurvatureKind,
+    bins: usize,
+    h_p: f64,
+    diagonal: f64,
+    curvature: Vec<f64>,
+    positions: Vec<[f64; 3]>,
+    sums: GaussianSums,
+    /// Per-vertex saliency of the last evaluation (`NaN` for unused vertices).
+    saliency: Vec<f64>,
+}
+
+impl SidmEvaluator {
+    /// Saliency, entropy and bins of the source (SPEC §5 step 1).
+    pub fn new(source: &Mesh, kind: CurvatureKind, bins: Option<usize>) -> Result<Self, BudgetError> {
+        let curvature = mean_curvature(&source.positions, &source.faces, kind);
+        let used = curvature.iter().filter(|c| c.is_finite()).count();
+        if used == 0 {
+            return Err(BudgetError::Saliency(SaliencyError::NoUsedVertices));
+        }
+        let diagonal = used_diagonal(&source.positions, &curvature);
+        let sums = GaussianSums::compute(&source.positions, &curvature, EPS_PER_DIAGONAL * diagonal)?;
+        let saliency = suppression_step(&source.positions, &source.faces, &sums.gaussians());
+        let bins = bins.unwrap_or_else(|| bin_count(used));
+        let h_p = match salient_entropy(&saliency, bins) {
+            Ok(h) if h > 0.0 => h,
+            Ok(_) | Err(SaliencyError::DegenerateSaliency { .. }) => return Err(BudgetError::DegenerateSource),
+            Err(e) => return Err(e.into()),
+        };
+        Ok(SidmEvaluator { kind, bins, h_p, diagonal, curvature, positions: source.positions.clone(), sums, saliency })
+    }
+
+    pub fn h_p(&self) -> f64 {
+        self.h_p
+    }
+    pub fn bins(&self) -> usize {
+        self.bins
+    }
+    pub fn diagonal(&self) -> f64 {
+        self.diagonal
+    }
+    pub fn curvature_kind(&self) -> CurvatureKind {
+        self.kind
+    }
+    /// Saliency of the last evaluated state, by source vertex index.
+    pub fn saliency(&self) -> &[f64] {
+        &self.saliency
+    }
+
+    /// Bring the state up to date with the decimator's current state and return SIDM.
+    /// The changed vertices are found from the values (a removed vertex's curvature turns
+    /// `NaN`), so any state of the same source can follow any other: a later checkpoint, or
+    /// a snapshot replayed during bisection.
+    pub fn evaluate(&mut self, d: &Decimator) -> Result<Evaluation, BudgetError> {
+        let faces: Vec<[u32; 3]> = d.live_faces().collect();
+        let positions = d.positions();
+        let curvature = mean_curvature(positions, &faces, self.kind);
+        let mut changed: Vec<u32> = Vec::new();
+        for (v, (new, old)) in curvature.iter().zip(&self.curvature).enumerate() {
+            if new.to_bits() != old.to_bits() || positions[v] != self.positions[v] {
+                changed.push(v as u32);
+            }
+        }
+        let kind = self.sums.update(positions, &curvature, &changed)?;
+        self.curvature = curvature;
+        for &v in &changed {
+            self.positions[v as usize] = positions[v as usize];
+        }
+        self.saliency = suppression_step(positions, &faces, &self.sums.gaussians());
+        let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
+            Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
+            // A state whose saliency is constant has lost all salient information.
+            Err(SaliencyError::DegenerateSaliency { .. }) | Err(SaliencyError::NoUsedVertices) => (f64::INFINITY, 0.0),
+            Err(e) => return Err(e.into()),
+        };
+        Ok(Evaluation { sidm, h_q, changed: changed.len(), full: matches!(kind, UpdateKind::Full) })
+    }
+}

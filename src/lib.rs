@@ -1,0 +1,30 @@
+//! sidm: perceptually budgeted mesh decimation (the facade).
+//!
+//! The crates underneath know nothing of each other's purpose: `sidm-qem` decimates and
+//! calls a [`sidm_qem::StopRule`] at checkpoints, `sidm-saliency` computes SIDM. This crate
+//! joins them: [`SidmEvaluator`] re-evaluates SIDM incrementally on the decimator's state,
+//! and [`simplify_to_budget`] is the SPEC §5 loop (checkpoints, patience, rollback and
+//! bisection by replay, a from-scratch check of the output).
+//!
+//! ```no_run
+//! use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions};
+//! let mesh = sidm::shapes::demo();
+//! let floor = DecimateOptions { ratio: sidm::DEFAULT_FLOOR_RATIO, ..Default::default() };
+//! let r = simplify_to_budget(&mesh, &floor, &BudgetOptions { budget: 0.05, ..Default::default() }, &mut |_| {})
+//!     .unwrap();
+//! assert!(r.sidm <= 0.05);
+//! ```
+
+mod budget;
+mod error;
+mod evaluator;
+
+pub use budget::{
+    simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
+    DEFAULT_FLOOR_RATIO,
+};
+pub use error::BudgetError;
+pub use evaluator::{Evaluation, SidmEvaluator};
+pub use sidm_mesh::{shapes, Mesh};
+pub use sidm_qem::{decimate, Control, DecimateOptions, Decimator, StateView, StopRule};
+pub use sidm_saliency::CurvatureKind;

@@ -1,0 +1,136 @@
+//! The perceptual budget loop (SPEC §5) on procedural meshes: incremental SIDM equals a
+//! from-scratch computation, the output honours the budget, the edge cases of issue 5,
+//! and determinism across thread counts.
+
+use sidm::{
+    shapes, simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, CheckpointKind, Control, CurvatureKind,
+    DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
+};
+use sidm_saliency::{compare, saliency, CompareOptions, SaliencyMode, SaliencyOptions};
+
+fn asteroid() -> Mesh {
+    sidm_mesh::clean(shapes::asteroid(4)).unwrap().0
+}
+
+fn floor(ratio: f64) -> DecimateOptions {
+    DecimateOptions { ratio, ..Default::default() }
+}
+
+/// At every checkpoint: the incremental saliency equals a from-scratch computation on
+/// the compacted mesh (relative 1e-9), and so do H_q and SIDM.
+struct CheckIncremental {
+    source: Mesh,
+    eval: SidmEvaluator,
+    checked: usize,
+    partial: usize,
+}
+
+impl StopRule for CheckIncremental {
+    fn checkpoint_every(&self) -> Option<usize> {
+        Some(self.source.faces.len() / 25)
+    }
+    fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
+        let d = view.decimator();
+        let ev = self.eval.evaluate(d).unwrap();
+        self.partial += usize::from(!ev.full);
+        let out = d.to_decimated();
+        let opts = SaliencyOptions { curvature: CurvatureKind::Taubin, diagonal: Some(self.eval.diagonal()), mode: SaliencyMode::Exact };
+        let fresh = saliency(&out.mesh.positions, &out.mesh.faces, &opts).unwrap();
+        let inc = self.eval.saliency();
+        let scale = fresh.values.iter().filter(|x| x.is_finite()).fold(0.0f64, |m, x| m.max(x.abs()));
+        for (i, &src) in out.vertex_birth.iter().enumerate() {
+            let (a, b) = (fresh.values[i], inc[src as usize]);
+            assert_eq!(a.is_nan(), b.is_nan(), "vertex {src}: used in one and not the other");
+            if a.is_finite() {
+                assert!((a - b).abs() <= 1e-9 * scale, "vertex {src}: from scratch {a}, incremental {b}");
+            }
+        }
+        let cmp = compare(
+            (&self.source.positions, &self.source.faces),
+            (&out.mesh.positions, &out.mesh.faces),
+            &CompareOptions { curvature: CurvatureKind::Taubin, bins: Some(self.eval.bins()), mode: SaliencyMode::Exact },
+        )
+        .unwrap();
+        assert!((cmp.h_other - ev.h_q).abs() <= 1e-9 * cmp.h_other, "H_q {} vs {}", cmp.h_other, ev.h_q);
+        assert!((cmp.sidm - ev.sidm).abs() <= 1e-9, "SIDM {} vs {}", cmp.sidm, ev.sidm);
+        self.checked += 1;
+        Control::Continue
+    }
+}
+
+#[test]
+fn issue_5_incremental_state_equals_from_scratch_after_every_batch() {
+    let source = asteroid();
+    let eval = SidmEvaluator::new(&source, CurvatureKind::Taubin, None).unwrap();
+    let mut rule = CheckIncremental { source: source.clone(), eval, checked: 0, partial: 0 };
+    let mut d = Decimator::new(&source, &floor(0.1)).unwrap();
+    d.run(&mut rule);
+    assert!(rule.checked >= 20, "checkpoints checked: {}", rule.checked);
+}
+
+#[test]
+fn issue_5_output_honours_the_budget_and_a_later_checkpoint_fails() {
+    let m = asteroid();
+    let opts = BudgetOptions { budget: 0.05, ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.01), &opts, &mut |_| {}).unwrap();
+    assert!(r.sidm <= 0.05, "output SIDM {}", r.sidm);
+    assert!(r.mesh.faces.len() < m.faces.len());
+    // Verified again here, from scratch, on the output mesh.
+    let cmp = compare(
+        (&m.positions, &m.faces),
+        (&r.mesh.positions, &r.mesh.faces),
+        &CompareOptions { bins: Some(r.bins), ..Default::default() },
+    )
+    .unwrap();
+    assert!((cmp.sidm - r.sidm).abs() < 1e-12 && cmp.sidm <= 0.05);
+    // Either a checkpoint past the chosen state exceeds the budget, or the floor was reached.
+    let later_fail = r.checkpoints.iter().chain(&r.bisection).any(|c| c.faces < r.chosen.faces && !c.passed);
+    assert!(later_fail || r.stop == BudgetStop::FloorReached, "{:?}", r.stop);
+    assert_eq!(r.checkpoints[0].kind, CheckpointKind::Source);
+    assert_eq!(r.chosen.faces, r.mesh.faces.len());
+}
+
+#[test]
+fn issue_5_budget_zero_returns_the_input_unchanged() {
+    let m = asteroid();
+    let opts = BudgetOptions { budget: 0.0, ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.01), &opts, &mut |_| {}).unwrap();
+    assert_eq!(r.mesh, m);
+    assert_eq!(r.sidm, 0.0);
+}
+
+#[test]
+fn issue_5_huge_budget_stops_at_the_floor() {
+    let m = asteroid();
+    let opts = BudgetOptions { budget: 1e9, ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.2), &opts, &mut |_| {}).unwrap();
+    assert_eq!(r.stop, BudgetStop::FloorReached);
+    let target = (0.2 * m.faces.len() as f64).round() as usize;
+    assert!(r.mesh.faces.len().abs_diff(target) <= 1, "{} faces for a floor of {target}", r.mesh.faces.len());
+}
+
+#[test]
+fn issue_5_bad_budget_options_are_errors() {
+    let m = asteroid();
+    for budget in [-0.1, f64::NAN, f64::INFINITY] {
+        let opts = BudgetOptions { budget, ..Default::default() };
+        assert!(matches!(simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}), Err(BudgetError::BadOption(_))));
+    }
+    let opts = BudgetOptions { batch: 0.0, ..Default::default() };
+    assert!(matches!(simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}), Err(BudgetError::BadOption(_))));
+}
+
+#[test]
+fn issue_5_same_result_for_one_and_two_threads() {
+    let m = asteroid();
+    let opts = BudgetOptions { budget: 0.03, batch: 0.1, ..Default::default() };
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.mesh, b.mesh);
+    assert_eq!(a.checkpoints, b.checkpoints);
+    assert_eq!(a.bisection, b.bisection);
+    assert_eq!(a.sidm.to_bits(), b.sidm.to_bits());
+}
