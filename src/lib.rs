@@ -26,5 +26,5 @@ pub use budget::{
 pub use error::BudgetError;
 pub use evaluator::{Evaluation, SidmEvaluator};
 pub use sidm_mesh::{shapes, Mesh};
-pub use sidm_qem::{decimate, Control, DecimateOptions, Decimator, StateView, StopRule};
+pub use sidm_qem::{decimate, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly};
 pub use sidm_saliency::CurvatureKind;

@@ -34,8 +34,14 @@ impl fmt::Display for CliError {
 }
 
 impl From<sidm_io::IoError> for CliError {
+    /// Unreadable or invalid input and output paths that cannot be written to (a
+    /// directory, a missing folder) are exit 2; a write that fails on the way (disk full,
+    /// I/O error) is exit 1.
     fn from(e: sidm_io::IoError) -> Self {
-        CliError::Input(e.to_string())
+        match e {
+            sidm_io::IoError::Write { .. } => CliError::Other(e.into()),
+            e => CliError::Input(e.to_string()),
+        }
     }
 }
 

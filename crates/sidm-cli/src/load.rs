@@ -30,17 +30,7 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
     if path.as_os_str() == "-" {
         return print_stdout(text);
     }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path.file_name().ok_or_else(|| CliError::Usage(format!("{}: not a file path", path.display())))?;
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let result = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        CliError::Input(format!("{}: cannot write: {e}", path.display()))
-    })
+    Ok(sidm_io::write_atomic(path, text.as_bytes())?)
 }
 
 /// Print to stdout; a closed pipe (`sidm info x | head`) ends the output quietly instead

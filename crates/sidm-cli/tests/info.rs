@@ -87,13 +87,17 @@ fn issue_2_same_counts_from_ply_and_glb_copies() {
             for k in TOPOLOGY_KEYS {
                 assert_eq!(a[k], b[k], "{name} as {ext}: {k}");
             }
-            assert_eq!(a["diagonal"], b["diagonal"], "{name} as {ext}: diagonal");
+            let (da, db) = (a["diagonal"].as_f64().unwrap(), b["diagonal"].as_f64().unwrap());
             if ext == "ply" {
+                // Binary PLY is written in double precision: lossless.
+                assert_eq!(da, db, "{name} as ply: diagonal");
                 // PLY keeps every vertex record, used or not.
                 assert_eq!(a["vertices"], b["vertices"], "{name} as ply");
                 assert_eq!(a["unreferenced_vertices"], b["unreferenced_vertices"]);
             } else {
-                // glTF has no unreferenced vertices: only the used ones survive.
+                // glTF stores f32 positions ...
+                assert!((da - db).abs() <= 1e-6 * da, "{name} as glb: diagonal {da} vs {db}");
+                // ... and has no unreferenced vertices: only the used ones survive.
                 assert_eq!(a["used_vertices"], b["vertices"], "{name} as glb");
                 assert_eq!(a["has_uv"], b["has_uv"], "{name} as glb: uv");
                 assert_eq!(a["has_normals"], b["has_normals"], "{name} as glb: normals");

@@ -19,8 +19,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
-/// Write `bytes` to `path` atomically (temporary file in the same directory + rename).
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+/// Write `bytes` to `path` atomically (temporary file in the same directory + rename); on
+/// failure the temporary file is removed and an existing `path` is left untouched. Used by
+/// every mesh writer; public for other outputs (reports, per-vertex text files).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let werr = |source| IoError::Write { path: path.to_path_buf(), source };
     if path.is_dir() {
         return Err(IoError::Unwritable { path: path.to_path_buf(), message: "is a directory".into() });

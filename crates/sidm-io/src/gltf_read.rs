@@ -9,7 +9,7 @@
 //! for each node of the default scene (else scene 0; no scene: every mesh, identity),
 //!     depth first, world = parent * local (f64; TRS composed in f64):
 //!     for each primitive of its mesh:
-//!         mode != TRIANGLES -> skipped, noted
+//!         mode POINTS / LINES* -> skipped, noted; TRIANGLE_STRIP / _FAN -> triangle list
 //!         p = world * POSITION; n = normalize(inverse-transpose(world) * NORMAL); uv = TEXCOORD_0
 //!         indices (or 0..count) -> triangles; det(world) < 0 -> winding flipped
 //!         corner -> position welded when bit-identical (after the transform), so glTF's
@@ -51,7 +51,24 @@ pub(crate) fn read_gltf(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)
     }
     let compressed_used = json.extensions_used.iter().find(|e| UNSUPPORTED.contains(&e.as_str())).cloned();
     json.extensions_required.clear();
-    let document = gltf::Document::from_json(json).map_err(invalid)?;
+    // gltf-json 1.4.1's validation indexes the POSITION accessor without a bounds check
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let pos = gltf::json::validation::Checked::Valid(gltf::Semantic::Positions);
+            if let Some(i) = prim.attributes.get(&pos).filter(|i| i.value() >= json.accessors.len()) {
+                return Err(fail(format!(
+                    "mesh {m} primitive {p}: POSITION refers to accessor {}, but there are only {}",
+                    i.value(),
+                    json.accessors.len()
+                )));
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(|e| match &compressed_used {
+        // a compressed primitive without an uncompressed fallback has accessors without data
+        Some(name) => IoError::UnsupportedExtension { path: path.to_path_buf(), name: name.clone() },
+        None => invalid(e),
+    })?;
 
     let buffers = load_buffers(path, &document, blob)?;
     let mut out = Builder::default();
@@ -143,8 +160,10 @@ fn add_mesh(
     let is_identity = *world == identity();
     for prim in mesh.primitives() {
         let at = || format!("mesh {} primitive {}", mesh.index(), prim.index());
-        if prim.mode() != gltf::mesh::Mode::Triangles {
-            notes.push(format!("{}: mode {:?} skipped (triangles only)", at(), prim.mode()));
+        use gltf::mesh::Mode;
+        let mode = prim.mode();
+        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+            notes.push(format!("{}: mode {mode:?} skipped (triangles only)", at()));
             continue;
         }
         let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
@@ -185,7 +204,8 @@ fn add_mesh(
             }
             None => (0..count as u32).collect(),
         };
-        if indices.len() % 3 != 0 {
+        let triangles = to_triangles(mode, &indices);
+        if mode == Mode::Triangles && indices.len() % 3 != 0 {
             notes.push(format!("{}: {} trailing indices ignored", at(), indices.len() % 3));
         }
 
@@ -222,8 +242,8 @@ fn add_mesh(
         out.prims += 1;
         out.prims_uv += uvmap.is_some() as usize;
         out.prims_normal += nmap.is_some() as usize;
-        for t in indices.chunks_exact(3) {
-            let t = if flip { [t[0], t[2], t[1]] } else { [t[0], t[1], t[2]] };
+        for &t in &triangles {
+            let t = if flip { [t[0], t[2], t[1]] } else { t };
             out.faces.push(t.map(|i| vmap[i as usize]));
             if let Some(m) = &uvmap {
                 out.uv_corners.push(t.map(|i| m[i as usize]));
@@ -234,6 +254,21 @@ fn add_mesh(
         }
     }
     Ok(())
+}
+
+/// Triangle list of a primitive (glTF 2.0 §3.7.2.1): strips alternate their winding,
+/// `p_i = (v_i, v_{i+1+i%2}, v_{i+2-i%2})`; fans are `p_i = (v_{i+1}, v_{i+2}, v_0)`.
+fn to_triangles(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    use gltf::mesh::Mode;
+    match mode {
+        Mode::TriangleStrip => (0..idx.len().saturating_sub(2))
+            .map(|i| [idx[i], idx[i + 1 + i % 2], idx[i + 2 - i % 2]])
+            .collect(),
+        Mode::TriangleFan => {
+            (0..idx.len().saturating_sub(2)).map(|i| [idx[i + 1], idx[i + 2], idx[0]]).collect()
+        }
+        _ => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+    }
 }
 
 fn load_buffers(path: &Path, doc: &gltf::Document, blob: Option<Vec<u8>>) -> Result<Vec<Vec<u8>>, IoError> {
@@ -545,6 +580,76 @@ mod tests {
         assert!(decode(&data, 0, Some(4), 3, 2, DataType::U8, true).is_err());
         assert!(decode(&data, 0, Some(1), 1, 2, DataType::U8, true).is_err());
         assert!(decode(&data, 0, None, usize::MAX, 2, DataType::U8, true).is_err());
+    }
+
+    /// A .gltf of `m` whose JSON is edited by `edit`.
+    fn edited(m: &Mesh, edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+        let bytes = crate::gltf_write::encode_gltf(m, false).unwrap();
+        let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        edit(&mut v);
+        serde_json::to_vec(&v).unwrap()
+    }
+
+    fn tri() -> Mesh {
+        Mesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![[0, 1, 2]])
+    }
+
+    #[test]
+    fn node_transforms_instances_and_mirrors() {
+        let bytes = edited(&tri(), |v| {
+            v["nodes"] = serde_json::json!([
+                { "children": [1, 2], "translation": [10.0, 20.0, 30.0] },
+                { "mesh": 0 },
+                { "mesh": 0, "scale": [-1.0, 1.0, 1.0] }
+            ]);
+        });
+        let (m, notes) = read_gltf(Path::new("t.gltf"), &bytes).unwrap();
+        assert!(notes.is_empty(), "{notes:?}");
+        assert_eq!(
+            m.positions,
+            vec![[10.0, 20.0, 30.0], [11.0, 20.0, 30.0], [10.0, 21.0, 30.0], [9.0, 20.0, 30.0]]
+        );
+        // the mirrored instance keeps its outward orientation: winding flipped
+        assert_eq!(m.faces, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn non_triangle_primitives_are_skipped_with_a_note() {
+        let bytes = edited(&tri(), |v| {
+            let p = v["meshes"][0]["primitives"][0].clone();
+            let mut lines = p.clone();
+            lines["mode"] = 1.into();
+            v["meshes"][0]["primitives"] = serde_json::json!([lines, p]);
+        });
+        let (m, notes) = read_gltf(Path::new("t.gltf"), &bytes).unwrap();
+        assert_eq!(m.faces.len(), 1);
+        assert_eq!(notes.len(), 1);
+        assert!(notes[0].contains("mode Lines skipped"), "{notes:?}");
+    }
+
+    #[test]
+    fn compressed_primitive_without_fallback_is_unsupported() {
+        let bytes = edited(&tri(), |v| {
+            v["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+            v["accessors"][0].as_object_mut().unwrap().remove("bufferView");
+        });
+        let e = read_gltf(Path::new("d.gltf"), &bytes).unwrap_err();
+        assert!(matches!(e, IoError::UnsupportedExtension { .. }), "{e}");
+        let bytes = edited(&tri(), |v| {
+            v["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 7.into();
+        });
+        let e = read_gltf(Path::new("d.gltf"), &bytes).unwrap_err();
+        assert!(e.to_string().contains("POSITION refers to accessor 7"), "{e}");
+    }
+
+    #[test]
+    fn strips_and_fans() {
+        use gltf::mesh::Mode;
+        let idx = [0, 1, 2, 3, 4];
+        assert_eq!(to_triangles(Mode::TriangleStrip, &idx), vec![[0, 1, 2], [1, 3, 2], [2, 3, 4]]);
+        assert_eq!(to_triangles(Mode::TriangleFan, &idx), vec![[1, 2, 0], [2, 3, 0], [3, 4, 0]]);
+        assert!(to_triangles(Mode::TriangleFan, &idx[..2]).is_empty());
+        assert_eq!(to_triangles(Mode::Triangles, &idx), vec![[0, 1, 2]]);
     }
 
     #[test]

@@ -32,6 +32,7 @@ mod ply_write;
 mod stl;
 mod weld;
 
+pub use atomic::write_atomic;
 pub use error::IoError;
 pub use format::Format;
 pub use ply_write::{PlyFormat, PlyOptions, PlyPrecision};
@@ -92,7 +93,8 @@ pub fn write_mesh(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
 /// is removed and an existing `path` is left untouched.
 ///
 /// What each format keeps: OBJ everything (lossless, shortest round-trip decimals); PLY
-/// positions and faces (lossless with the default double precision); glTF/GLB positions
+/// positions and faces (lossless with the default double precision) plus normals and UVs
+/// when they have no seams (PLY attributes are per vertex); glTF/GLB positions
 /// as f32, UVs and normals (wedges are un-welded into glTF vertices, unreferenced vertices
 /// are dropped); STL positions as f32, triangles only.
 pub fn write_mesh_with(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<(), IoError> {
@@ -171,4 +173,62 @@ fn check_writable(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A poor man's fuzzer: every truncation and many single-byte corruptions of a valid file
+    /// in every format decode to `Ok` or `Err`, never a panic, and an `Err` is one line
+    /// naming the file.
+    #[test]
+    fn truncated_and_corrupted_files_never_panic() {
+        let m = sidm_mesh::shapes::uv_cube();
+        let ply =
+            |format| ply_write::encode_ply(&m, None, &PlyOptions { format, precision: PlyPrecision::Float });
+        let files: Vec<(Format, Vec<u8>)> = vec![
+            (Format::Obj, obj_write::encode_obj(&m)),
+            (Format::Ply, ply(PlyFormat::Ascii)),
+            (Format::Ply, ply(PlyFormat::BinaryLittleEndian)),
+            (Format::Ply, ply(PlyFormat::BinaryBigEndian)),
+            (Format::Glb, gltf_write::encode_gltf(&m, true).unwrap()),
+            (Format::Gltf, gltf_write::encode_gltf(&m, false).unwrap()),
+            (Format::Stl, stl::encode_stl(&m)),
+        ];
+        let path = Path::new("fuzz.bin");
+        let check = |format: Format, bytes: &[u8]| {
+            if let Err(e) = decode(path, format, bytes) {
+                let s = e.to_string();
+                assert!(s.starts_with("fuzz.bin") && !s.contains('\n'), "{s}");
+            }
+        };
+        for (format, bytes) in &files {
+            assert!(decode(path, *format, bytes).is_ok(), "{format:?}");
+            for len in 0..bytes.len() {
+                check(*format, &bytes[..len]);
+            }
+            for at in 0..bytes.len() {
+                for v in [0x00, 0xff, b'9', b'-', b' '] {
+                    let mut b = bytes.clone();
+                    b[at] = v;
+                    check(*format, &b);
+                }
+            }
+            // a few thousand random multi-byte corruptions (fixed-seed LCG)
+            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+            let mut next = move || {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (seed >> 33) as usize
+            };
+            for _ in 0..2000 {
+                let mut b = bytes.clone();
+                for _ in 0..1 + next() % 4 {
+                    let at = next() % b.len();
+                    b[at] = next() as u8;
+                }
+                check(*format, &b);
+            }
+        }
+    }
 }

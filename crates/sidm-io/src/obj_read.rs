@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! require UTF-8 (error: the line of the first invalid byte)
-//! for each line (comments after '#' removed):
+//! for each line (a token starting with '#' starts a comment):
 //!     v x y z [w | r g b]   -> positions.push(xyz / w)     (finite, w != 0)
 //!     vt u [v [w]]          -> uv_values.push(u, v)
 //!     vn x y z              -> normal_values.push(xyz)
@@ -95,18 +95,20 @@ pub(crate) fn parse_obj(bytes: &[u8]) -> Result<(Mesh, Vec<String>), Failure> {
 
 /// The line map of an OBJ file (used to put a line on a [`sidm_mesh::MeshError`]).
 pub(crate) fn line_map(bytes: &[u8]) -> Option<LineMap> {
-    let text = std::str::from_utf8(bytes).ok()?;
+    let text = to_text(bytes).ok()?;
     let mut map = LineMap::default();
     parse_text(text, Some(&mut map)).ok()?;
     Some(map)
 }
 
+/// The text of the file, without a leading byte-order mark.
 fn to_text(bytes: &[u8]) -> Result<&str, Failure> {
-    std::str::from_utf8(bytes).map_err(|e| {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
         let at = e.valid_up_to();
         let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
         Failure::at(line, format!("invalid UTF-8 at byte {at} (OBJ must be a UTF-8/ASCII text file)"))
-    })
+    })?;
+    Ok(text.strip_prefix('\u{feff}').unwrap_or(text))
 }
 
 struct Builder {
@@ -144,11 +146,7 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
     for (i, raw) in text.split('\n').enumerate() {
         let line_no = i + 1;
-        let line = match raw.find('#') {
-            Some(k) => &raw[..k],
-            None => raw,
-        };
-        let mut tok = line.split_ascii_whitespace();
+        let mut tok = Tokens { s: raw, i: 0 };
         let Some(key) = tok.next() else { continue };
         match key {
             "v" => {
@@ -296,7 +294,7 @@ fn check_ranges(b: &Builder, lines: Option<&LineMap>) -> Result<(), Failure> {
     Ok(())
 }
 
-fn parse_position(tok: &mut std::str::SplitAsciiWhitespace<'_>) -> Result<[f64; 3], String> {
+fn parse_position(tok: &mut Tokens<'_>) -> Result<[f64; 3], String> {
     let mut p = [0.0f64; 3];
     for x in p.iter_mut() {
         let s = tok.next().ok_or("v record needs 3 coordinates")?;
@@ -322,26 +320,67 @@ fn parse_position(tok: &mut std::str::SplitAsciiWhitespace<'_>) -> Result<[f64; 
     Ok(p)
 }
 
+/// Whitespace-separated tokens of one line (a leaner `split_ascii_whitespace`); a token
+/// starting with `#` starts a comment that ends the line.
+struct Tokens<'a> {
+    s: &'a str,
+    i: usize,
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = &'a str;
+    #[inline]
+    fn next(&mut self) -> Option<&'a str> {
+        let b = self.s.as_bytes();
+        let mut i = self.i;
+        while i < b.len() && b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == b.len() {
+            self.i = i;
+            return None;
+        }
+        if b[i] == b'#' {
+            // a comment runs to the end of the line
+            self.i = b.len();
+            return None;
+        }
+        let start = i;
+        while i < b.len() && !b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        self.i = i;
+        Some(&self.s[start..i])
+    }
+}
+
 fn number(s: &str, record: &str) -> Result<f64, String> {
     s.parse::<f64>().map_err(|_| format!("cannot parse '{s}' as a number in a {record} record"))
 }
 
 fn parse_corner(s: &str, b: &Builder) -> Result<Corner, String> {
-    let mut parts = s.split('/');
-    let v = parts.next().unwrap_or("");
-    let vt = parts.next();
-    let vn = parts.next();
-    if parts.next().is_some() {
-        return Err(format!("face corner '{s}' has more than three indices"));
+    // split at '/' by hand: v, v/vt, v//vn, v/vt/vn
+    let mut fields = ["", "", ""];
+    let (mut n, mut start) = (0, 0);
+    for (i, &c) in s.as_bytes().iter().enumerate() {
+        if c == b'/' {
+            if n == 2 {
+                return Err(format!("face corner '{s}' has more than three indices"));
+            }
+            fields[n] = &s[start..i];
+            n += 1;
+            start = i + 1;
+        }
     }
-    let v = resolve(v, b.positions.len(), "v", s)?;
-    let vt = match vt {
-        Some(t) if !t.is_empty() => resolve(t, b.uv_values.len(), "vt", s)?,
-        _ => MISSING,
+    fields[n] = &s[start..];
+    let v = resolve(fields[0], b.positions.len(), "v", s)?;
+    let vt = match fields[1] {
+        "" => MISSING,
+        t => resolve(t, b.uv_values.len(), "vt", s)?,
     };
-    let vn = match vn {
-        Some(t) if !t.is_empty() => resolve(t, b.normal_values.len(), "vn", s)?,
-        _ => MISSING,
+    let vn = match fields[2] {
+        "" => MISSING,
+        t => resolve(t, b.normal_values.len(), "vn", s)?,
     };
     Ok(Corner { v, vt, vn })
 }
@@ -423,6 +462,13 @@ mod tests {
         assert_eq!(m.positions.len(), 5);
         assert_eq!(m.positions[1], [9.0, 9.0, 9.0]);
         assert_eq!(m.faces, vec![[3, 2, 0], [4, 0, 2]]);
+    }
+
+    #[test]
+    fn crlf_and_byte_order_mark() {
+        let m = parse("\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0 # c\r\nf 1 2 3\r\n").unwrap();
+        assert_eq!(m.positions.len(), 3);
+        assert_eq!(m.faces, vec![[0, 1, 2]]);
     }
 
     #[test]

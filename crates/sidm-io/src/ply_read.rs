@@ -4,6 +4,7 @@
 //! header = parse_header(bytes)                   // elements with typed properties
 //! for each element, in header order:
 //!     vertex: per instance read every property by its type, keep x, y, z (any scalar type)
+//!             and, when all present, nx, ny, nz and s, t (or u, v / texture_u, texture_v)
 //!     face:   per instance read `vertex_indices` (or `vertex_index`), a list of any integer
 //!             type; fan (i0, ik, ik+1); polygons with < 3 indices are skipped with a note
 //!     other:  skipped by type (a binary element of scalars in one step)
@@ -12,12 +13,12 @@
 //! Robustness: the header's counts are not trusted. Capacities are capped by the bytes
 //! actually present, a body that ends early is a "truncated" error naming how many
 //! records were complete, and every read is bounds-checked, so a lying or absurd header
-//! costs neither memory nor a panic. Vertex colours, normals and texture coordinates are
-//! skipped (positions and faces only).
+//! costs neither memory nor a panic. Per-vertex normals and UVs become wedges whose corners
+//! are the faces (no seams: PLY cannot express them); colours and anything else are skipped.
 
 use crate::error::Failure;
 use crate::ply_header::{parse_header, Element, Encoding, Kind, Scalar};
-use sidm_mesh::Mesh;
+use sidm_mesh::{Mesh, Wedges};
 
 /// Why a value could not be read.
 enum Stop {
@@ -205,33 +206,66 @@ fn read_body<V: Values>(elements: &[Element], src: &mut V) -> Result<(Mesh, Vec<
     if vertex.count > u32::MAX as u64 {
         return Err(Failure::msg(format!("vertex count {} does not fit 32-bit indices", vertex.count)));
     }
-    let mut positions = Vec::new();
+    let mut v = Vertices::default();
     let mut faces = Vec::new();
     let mut notes = Vec::new();
     for el in elements {
         match el.name.as_str() {
-            "vertex" => positions = read_vertices(el, src)?,
+            "vertex" => v = read_vertices(el, src)?,
             "face" => faces = read_faces(el, src, vertex.count, &mut notes)?,
             _ => skip(el, src)?,
         }
     }
-    Ok((Mesh::new(positions, faces), notes))
+    // per-vertex attributes become wedges whose corners are the faces themselves
+    let uv = v.uv.map(|values| Wedges { values, corners: faces.clone() });
+    let normals = v.normals.map(|values| Wedges { values, corners: faces.clone() });
+    Ok((Mesh { positions: v.positions, faces, uv, normals }, notes))
 }
 
-fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vec<[f64; 3]>, Failure> {
-    let mut slot = vec![3usize; el.props.len()]; // 0, 1, 2 = x, y, z; 3 = skipped
-    for (k, name) in ["x", "y", "z"].iter().enumerate() {
-        let i = el
-            .find(&[name])
-            .ok_or_else(|| Failure::msg(format!("vertex element has no '{name}' property")))?;
-        if !matches!(el.props[i].kind, Kind::Scalar(_)) {
-            return Err(Failure::msg(format!("vertex property '{name}' is a list")));
+#[derive(Default)]
+struct Vertices {
+    positions: Vec<[f64; 3]>,
+    normals: Option<Vec<[f64; 3]>>,
+    uv: Option<Vec<[f64; 2]>>,
+}
+
+/// Property names read from the vertex element: slot = index into the per-vertex record.
+const POSITION: [&[&str]; 3] = [&["x"], &["y"], &["z"]];
+const NORMAL: [&[&str]; 3] = [&["nx"], &["ny"], &["nz"]];
+const UV: [&[&str]; 2] = [&["s", "u", "texture_u", "texture_s"], &["t", "v", "texture_v", "texture_t"]];
+const SKIP: usize = 8;
+
+fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vertices, Failure> {
+    let mut slot = vec![SKIP; el.props.len()]; // 0..3 position, 3..6 normal, 6..8 uv
+    let mut assign = |names: &[&[&str]], first: usize, required: bool| -> Result<bool, Failure> {
+        let found: Vec<Option<usize>> = names.iter().map(|n| el.find(n)).collect();
+        let scalar = |i: usize| matches!(el.props[i].kind, Kind::Scalar(_));
+        if found.iter().all(|f| f.is_some_and(scalar)) {
+            for (k, f) in found.iter().enumerate() {
+                slot[f.unwrap_or_default()] = first + k;
+            }
+            return Ok(true);
         }
-        slot[i] = k;
-    }
-    let mut out = Vec::with_capacity(capacity(src, el));
+        if required {
+            let missing = names.iter().zip(&found).find(|(_, f)| !f.is_some_and(scalar)).map(|(n, _)| n[0]);
+            return Err(Failure::msg(format!(
+                "vertex element has no scalar '{}' property",
+                missing.unwrap_or("?")
+            )));
+        }
+        Ok(false)
+    };
+    assign(&POSITION, 0, true)?;
+    let has_normal = assign(&NORMAL, 3, false)?;
+    let has_uv = assign(&UV, 6, false)?;
+    let cap = capacity(src, el);
+    let mut out = Vertices {
+        positions: Vec::with_capacity(cap),
+        normals: has_normal.then(|| Vec::with_capacity(cap)),
+        uv: has_uv.then(|| Vec::with_capacity(cap)),
+    };
     for done in 0..el.count {
-        let mut p = [0.0f64; 4];
+        let mut p = [0.0f64; SKIP + 1];
         for (prop, &s) in el.props.iter().zip(&slot) {
             match prop.kind {
                 Kind::Scalar(t) => p[s] = src.read(t).map_err(|e| stop_to_failure(src, e, el, done))?,
@@ -240,15 +274,23 @@ fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vec<[f64; 3]>, 
                 }
             }
         }
-        if let Some(x) = p[..3].iter().find(|x| !x.is_finite()) {
+        if let Some(k) = p[..SKIP].iter().position(|x| !x.is_finite()) {
+            let x = p[k];
             let what = if x.is_nan() { "NaN" } else { "inf" };
+            let attr = ["coordinate", "normal", "texture coordinate"][(k >= 3) as usize + (k >= 6) as usize];
             let message = match src.line() {
-                Some(_) => format!("vertex has a non-finite coordinate ({what})"),
-                None => format!("vertex {done} has a non-finite coordinate ({what})"),
+                Some(_) => format!("vertex has a non-finite {attr} ({what})"),
+                None => format!("vertex {done} has a non-finite {attr} ({what})"),
             };
             return Err(Failure { line: src.line(), message });
         }
-        out.push([p[0], p[1], p[2]]);
+        out.positions.push([p[0], p[1], p[2]]);
+        if let Some(n) = out.normals.as_mut() {
+            n.push([p[3], p[4], p[5]]);
+        }
+        if let Some(t) = out.uv.as_mut() {
+            t.push([p[6], p[7]]);
+        }
     }
     Ok(out)
 }

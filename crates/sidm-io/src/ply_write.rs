@@ -3,6 +3,7 @@
 //! ```text
 //! ply / format ... 1.0 / comment written by sidm
 //! element vertex N: double x, y, z   (float with PlyPrecision::Float)
+//!                   [nx, ny, nz] [s, t]  (when the wedges have no seams, i.e. one value per vertex)
 //!                   [uchar red, green, blue]   (write_ply_colored)
 //! element face M:   list uchar int vertex_indices (uint if N > i32::MAX)
 //! ```
@@ -10,11 +11,11 @@
 //! Positions are written as `double` by default so read(write(m)) == m exactly; most tools
 //! (MeshLab, Blender, Open3D) read double PLY. `PlyPrecision::Float` writes the float32
 //! layout some older tools expect, at the cost of rounding. Ascii uses the shortest
-//! round-trip decimal of the stored precision. UVs and normals are not written (PLY has
-//! per-vertex attributes only, our wedges are per corner).
+//! round-trip decimal of the stored precision. PLY attributes are per vertex: normals and UVs
+//! are written only when every corner of a vertex has the same value (no seams), else dropped.
 
 use crate::obj_write::push_f64;
-use sidm_mesh::Mesh;
+use sidm_mesh::{Mesh, Wedges};
 
 /// PLY body encoding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -54,14 +55,37 @@ pub(crate) fn encode_ply(mesh: &Mesh, colors: Option<&[[u8; 3]]>, opt: &PlyOptio
         PlyPrecision::Float => "float",
         PlyPrecision::Double => "double",
     };
+    let normals = mesh.normals.as_ref().and_then(|w| per_vertex(mesh, w));
+    let uv = mesh.uv.as_ref().and_then(|w| per_vertex(mesh, w));
+    let mut names = vec!["x", "y", "z"];
+    if normals.is_some() {
+        names.extend(["nx", "ny", "nz"]);
+    }
+    if uv.is_some() {
+        names.extend(["s", "t"]);
+    }
+    // one row of scalars per vertex
+    let width = names.len();
+    let mut rows = Vec::with_capacity(mesh.positions.len() * width);
+    for (v, p) in mesh.positions.iter().enumerate() {
+        rows.extend_from_slice(p);
+        if let Some(n) = &normals {
+            rows.extend_from_slice(&n[v]);
+        }
+        if let Some(t) = &uv {
+            rows.extend_from_slice(&t[v]);
+        }
+    }
     let wide = mesh.positions.len() > i32::MAX as usize;
     let index = if wide { "uint" } else { "int" };
-    let mut out = Vec::with_capacity(256 + mesh.positions.len() * 30 + mesh.faces.len() * 16);
+    let mut out = Vec::with_capacity(256 + rows.len() * 10 + mesh.faces.len() * 16);
     let mut head = format!(
-        "ply\nformat {format} 1.0\ncomment written by sidm\nelement vertex {}\n\
-         property {scalar} x\nproperty {scalar} y\nproperty {scalar} z\n",
+        "ply\nformat {format} 1.0\ncomment written by sidm\nelement vertex {}\n",
         mesh.positions.len()
     );
+    for n in &names {
+        head.push_str(&format!("property {scalar} {n}\n"));
+    }
     if colors.is_some() {
         head.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
     }
@@ -70,74 +94,100 @@ pub(crate) fn encode_ply(mesh: &Mesh, colors: Option<&[[u8; 3]]>, opt: &PlyOptio
         mesh.faces.len()
     ));
     out.extend_from_slice(head.as_bytes());
+    let body = Body { rows: &rows, width, colors, faces: &mesh.faces, precision: opt.precision };
     match opt.format {
-        PlyFormat::Ascii => ascii_body(&mut out, mesh, colors, opt.precision),
-        PlyFormat::BinaryLittleEndian => binary_body::<false>(&mut out, mesh, colors, opt.precision),
-        PlyFormat::BinaryBigEndian => binary_body::<true>(&mut out, mesh, colors, opt.precision),
+        PlyFormat::Ascii => body.ascii(&mut out),
+        PlyFormat::BinaryLittleEndian => body.binary::<false>(&mut out),
+        PlyFormat::BinaryBigEndian => body.binary::<true>(&mut out),
     }
     out
 }
 
-fn ascii_body(out: &mut Vec<u8>, mesh: &Mesh, colors: Option<&[[u8; 3]]>, prec: PlyPrecision) {
-    let mut fb = ryu::Buffer::new();
-    let mut ib = itoa::Buffer::new();
-    for (v, p) in mesh.positions.iter().enumerate() {
-        for (k, &x) in p.iter().enumerate() {
-            if k > 0 {
-                out.push(b' ');
-            }
-            match prec {
-                PlyPrecision::Double => push_f64(out, &mut fb, x),
-                PlyPrecision::Float => {
-                    let s = fb.format(x as f32).as_bytes();
-                    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
-                }
-            }
-        }
-        if let Some(c) = colors {
-            for &ch in &c[v] {
-                out.push(b' ');
-                out.extend_from_slice(ib.format(ch).as_bytes());
+/// The value of each vertex when every corner of a vertex carries the same value (no
+/// seams), else `None`: PLY attributes are per vertex. Unreferenced vertices get zeros.
+fn per_vertex<const N: usize>(mesh: &Mesh, w: &Wedges<N>) -> Option<Vec<[f64; N]>> {
+    let mut out = vec![[0.0; N]; mesh.positions.len()];
+    let mut set = vec![false; mesh.positions.len()];
+    for (f, face) in mesh.faces.iter().enumerate() {
+        for (k, &v) in face.iter().enumerate() {
+            let x = w.corner(f, k);
+            let v = v as usize;
+            if !set[v] {
+                set[v] = true;
+                out[v] = x;
+            } else if out[v] != x {
+                return None;
             }
         }
-        out.push(b'\n');
     }
-    for f in &mesh.faces {
-        out.push(b'3');
-        for &i in f {
-            out.push(b' ');
-            out.extend_from_slice(ib.format(i).as_bytes());
-        }
-        out.push(b'\n');
-    }
+    Some(out)
 }
 
-fn binary_body<const BE: bool>(
-    out: &mut Vec<u8>,
-    mesh: &Mesh,
-    colors: Option<&[[u8; 3]]>,
-    prec: PlyPrecision,
-) {
-    for (v, p) in mesh.positions.iter().enumerate() {
-        for &x in p {
-            match prec {
-                PlyPrecision::Double => {
-                    out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+struct Body<'a> {
+    rows: &'a [f64],
+    width: usize,
+    colors: Option<&'a [[u8; 3]]>,
+    faces: &'a [[u32; 3]],
+    precision: PlyPrecision,
+}
+
+impl Body<'_> {
+    fn ascii(&self, out: &mut Vec<u8>) {
+        let mut fb = ryu::Buffer::new();
+        let mut ib = itoa::Buffer::new();
+        for (v, row) in self.rows.chunks_exact(self.width).enumerate() {
+            for (k, &x) in row.iter().enumerate() {
+                if k > 0 {
+                    out.push(b' ');
                 }
-                PlyPrecision::Float => {
-                    let x = x as f32;
-                    out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+                match self.precision {
+                    PlyPrecision::Double => push_f64(out, &mut fb, x),
+                    PlyPrecision::Float => {
+                        let s = fb.format(x as f32).as_bytes();
+                        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+                    }
                 }
             }
+            if let Some(c) = self.colors {
+                for &ch in &c[v] {
+                    out.push(b' ');
+                    out.extend_from_slice(ib.format(ch).as_bytes());
+                }
+            }
+            out.push(b'\n');
         }
-        if let Some(c) = colors {
-            out.extend_from_slice(&c[v]);
+        for f in self.faces {
+            out.push(b'3');
+            for &i in f {
+                out.push(b' ');
+                out.extend_from_slice(ib.format(i).as_bytes());
+            }
+            out.push(b'\n');
         }
     }
-    for f in &mesh.faces {
-        out.push(3);
-        for &i in f {
-            out.extend_from_slice(&if BE { i.to_be_bytes() } else { i.to_le_bytes() });
+
+    fn binary<const BE: bool>(&self, out: &mut Vec<u8>) {
+        for (v, row) in self.rows.chunks_exact(self.width).enumerate() {
+            for &x in row {
+                match self.precision {
+                    PlyPrecision::Double => {
+                        out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+                    }
+                    PlyPrecision::Float => {
+                        let x = x as f32;
+                        out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+                    }
+                }
+            }
+            if let Some(c) = self.colors {
+                out.extend_from_slice(&c[v]);
+            }
+        }
+        for f in self.faces {
+            out.push(3);
+            for &i in f {
+                out.extend_from_slice(&if BE { i.to_be_bytes() } else { i.to_le_bytes() });
+            }
         }
     }
 }
@@ -177,6 +227,34 @@ mod tests {
                 assert_eq!(*b, *a as f32 as f64);
             }
         }
+    }
+
+    #[test]
+    fn seamless_attributes_round_trip_seams_are_dropped() {
+        let mut m = mesh();
+        m.normals =
+            Some(Wedges { values: vec![[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]], corners: vec![[0, 1, 0]; 2] });
+        // every vertex has one normal and one UV across both faces: no seam
+        m.uv = Some(Wedges {
+            values: vec![[0.0, 0.0], [1.0, 0.0], [0.5, 1.0]],
+            corners: vec![[0, 1, 2], [2, 1, 0]],
+        });
+        for format in [PlyFormat::Ascii, PlyFormat::BinaryLittleEndian, PlyFormat::BinaryBigEndian] {
+            let opt = PlyOptions { format, precision: PlyPrecision::Double };
+            let (back, _) = parse_ply(&encode_ply(&m, None, &opt)).unwrap();
+            let uv = back.uv.as_ref().expect("per-vertex UVs are written");
+            for f in 0..2 {
+                for k in 0..3 {
+                    assert_eq!(uv.corner(f, k), m.uv.as_ref().unwrap().corner(f, k));
+                }
+            }
+            let n = back.normals.as_ref().expect("consistent normals are written");
+            assert_eq!(n.corner(0, 1), [0.0, 1.0, 0.0]);
+        }
+        // a seam (vertex 0 with two UVs) drops the UV stream, the normals stay
+        m.uv.as_mut().unwrap().corners[1] = [2, 1, 1];
+        let (back, _) = parse_ply(&encode_ply(&m, None, &PlyOptions::default())).unwrap();
+        assert!(back.uv.is_none() && back.normals.is_some());
     }
 
     #[test]

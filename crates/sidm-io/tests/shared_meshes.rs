@@ -1,6 +1,6 @@
 //! The real meshes of ../shared/meshes (skipped with a message when absent): counts as in
-//! SOURCES.md, corner-by-corner agreement with tobj, and the same topology from a binary
-//! PLY and a GLB copy written by our own writers.
+//! SOURCES.md and the same topology from a binary PLY and a GLB copy written by our own
+//! writers (agreement with tobj is in tobj_agreement.rs).
 
 use sidm_io::{load_mesh, read_mesh, write_mesh};
 use sidm_mesh::{Mesh, MeshInfo};
@@ -49,56 +49,6 @@ fn bunny_and_dragon_topology() {
     let Some(p) = shared("dragon.obj") else { return };
     let (m, clean) = load_mesh(&p).unwrap();
     assert_eq!((m.positions.len(), m.faces.len(), clean.degenerate_faces), (437645, 871414, 108));
-}
-
-/// Every triangle corner of ours equals tobj's (positions, UVs, normals), models merged in
-/// file order. tobj renumbers positions per model, so compare values, not indices.
-#[test]
-fn agrees_with_tobj_corner_by_corner() {
-    for name in ["spot.obj", "human_neutral.obj", "bunny.obj", "sheen_cloth.obj"] {
-        let Some(p) = shared(name) else { return };
-        let ours = read_mesh(&p).unwrap();
-        let opt = tobj::LoadOptions {
-            triangulate: true,
-            single_index: false,
-            ignore_points: true,
-            ignore_lines: true,
-        };
-        let (models, _) = tobj::load_obj(&p, &opt).unwrap();
-        let mut t = 0;
-        let mut tobj_positions = 0;
-        for model in &models {
-            let tm = &model.mesh;
-            tobj_positions += tm.positions.len() / 3;
-            for (c, &i) in tm.indices.iter().enumerate() {
-                let (f, k) = (t + c / 3, c % 3);
-                let i = i as usize;
-                assert_eq!(
-                    [tm.positions[3 * i], tm.positions[3 * i + 1], tm.positions[3 * i + 2]],
-                    ours.positions[ours.faces[f][k] as usize],
-                    "{name} face {f}"
-                );
-                if let Some(uv) = &ours.uv {
-                    let j = tm.texcoord_indices[c] as usize;
-                    assert_eq!([tm.texcoords[2 * j], tm.texcoords[2 * j + 1]], uv.corner(f, k));
-                }
-                if let Some(n) = &ours.normals {
-                    let j = tm.normal_indices[c] as usize;
-                    assert_eq!(
-                        [tm.normals[3 * j], tm.normals[3 * j + 1], tm.normals[3 * j + 2]],
-                        n.corner(f, k)
-                    );
-                }
-            }
-            t += tm.indices.len() / 3;
-        }
-        assert_eq!(t, ours.faces.len(), "{name}");
-        if name == "bunny.obj" {
-            // what tobj cannot give: the 1113 unreferenced v records (and file order)
-            assert_eq!(tobj_positions, 34834);
-            assert_eq!(ours.positions.len(), 35947);
-        }
-    }
 }
 
 fn info(m: Mesh) -> MeshInfo {

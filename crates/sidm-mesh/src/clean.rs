@@ -10,7 +10,7 @@
 //! ```
 
 use crate::{Mesh, MeshError};
-use std::collections::HashSet;
+use rayon::prelude::*;
 
 /// What [`clean`] dropped and counted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -65,23 +65,27 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
     )?;
 
     let mut report = CleanReport::default();
-    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(mesh.faces.len());
-    let mut keep = Vec::with_capacity(mesh.faces.len());
-    for f in &mesh.faces {
+    let mut keep = vec![true; mesh.faces.len()];
+    // Duplicates by one sort of (sorted vertex triple, face index): the first face of
+    // each run of equal triples is kept. Faster than a hash set and deterministic.
+    let mut keys: Vec<(u128, u32)> = Vec::with_capacity(mesh.faces.len());
+    for (fi, f) in mesh.faces.iter().enumerate() {
         let [a, b, c] = *f;
         if a == b || b == c || a == c {
             report.repeated_index_faces += 1;
-            keep.push(false);
+            keep[fi] = false;
             continue;
         }
-        let mut key = *f;
-        key.sort_unstable();
-        if !seen.insert(key) {
+        let mut t = *f;
+        t.sort_unstable();
+        keys.push((((t[0] as u128) << 64) | ((t[1] as u128) << 32) | t[2] as u128, fi as u32));
+    }
+    keys.par_sort_unstable();
+    for w in keys.windows(2) {
+        if w[0].0 == w[1].0 {
             report.duplicate_faces += 1;
-            keep.push(false);
-            continue;
+            keep[w[1].1 as usize] = false;
         }
-        keep.push(true);
     }
     if report.repeated_index_faces + report.duplicate_faces > 0 {
         retain(&mut mesh.faces, &keep);

@@ -88,9 +88,9 @@ impl Mesh {
         let first = *it.next()?;
         let mut b = Aabb { min: first, max: first };
         for p in it {
-            for k in 0..3 {
-                b.min[k] = b.min[k].min(p[k]);
-                b.max[k] = b.max[k].max(p[k]);
+            for (k, &x) in p.iter().enumerate() {
+                b.min[k] = b.min[k].min(x);
+                b.max[k] = b.max[k].max(x);
             }
         }
         Some(b)

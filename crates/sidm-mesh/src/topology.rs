@@ -286,13 +286,13 @@ impl Topology {
         let mut label = vec![u32::MAX; nf];
         let mut root_label = vec![u32::MAX; nf];
         let mut count = 0u32;
-        for f in 0..nf {
+        for (f, l) in label.iter_mut().enumerate() {
             let r = find(&mut parent, f);
             if root_label[r] == u32::MAX {
                 root_label[r] = count;
                 count += 1;
             }
-            label[f] = root_label[r];
+            *l = root_label[r];
         }
         (count as usize, label)
     }

@@ -1,6 +1,6 @@
 //! Queue micro-benchmark on a decimation-like workload: 1M keys, then 300k rounds of
 //! "pop the minimum, remove 2 keys, re-key 8" (what a collapse does to its neighbourhood).
-//! Compares the hand-rolled indexed binary heap used by the decimator with the
+//! Compares the hand-rolled indexed 4-ary heap used by the decimator with the
 //! `priority-queue` crate (SipHash and an identity hasher). All pop the same sequence,
 //! ties broken by key. Run: `cargo bench -p sidm-qem --bench heap`.
 
@@ -13,10 +13,10 @@ const KEYS: usize = 1_000_000;
 const ROUNDS: usize = 300_000;
 
 struct Workload {
-    initial: Vec<(f64, u32)>,
+    initial: Vec<(f32, u32)>,
     /// Per round: 2 keys to remove, 8 (key, priority) to set.
     removes: Vec<[u32; 2]>,
-    sets: Vec<[(u32, f64); 8]>,
+    sets: Vec<[(u32, f32); 8]>,
 }
 
 fn workload() -> Workload {
@@ -27,12 +27,11 @@ fn workload() -> Workload {
         s ^= s << 17;
         s
     };
-    let cost = |x: u64| (x >> 11) as f64 / (1u64 << 53) as f64;
+    let cost = |x: u64| ((x >> 11) as f64 / (1u64 << 53) as f64) as f32;
     let initial = (0..KEYS as u32).map(|k| (cost(rnd()), k)).collect();
     let removes = (0..ROUNDS).map(|_| [(rnd() % KEYS as u64) as u32, (rnd() % KEYS as u64) as u32]).collect();
-    let sets = (0..ROUNDS)
-        .map(|_| std::array::from_fn(|_| ((rnd() % KEYS as u64) as u32, cost(rnd()))))
-        .collect();
+    let sets =
+        (0..ROUNDS).map(|_| std::array::from_fn(|_| ((rnd() % KEYS as u64) as u32, cost(rnd())))).collect();
     Workload { initial, removes, sets }
 }
 
@@ -67,13 +66,13 @@ impl Hasher for Identity {
     }
 }
 
-/// Priority for the crate's max-queue: non-negative f64 bits order like the floats.
-fn prio(p: f64, k: u32) -> Reverse<(u64, u32)> {
+/// Priority for the crate's max-queue: non-negative float bits order like the floats.
+fn prio(p: f32, k: u32) -> Reverse<(u32, u32)> {
     Reverse((p.to_bits(), k))
 }
 
 fn run_crate<S: std::hash::BuildHasher + Default>(w: &Workload) -> u64 {
-    let mut h: PriorityQueue<u32, Reverse<(u64, u32)>, S> =
+    let mut h: PriorityQueue<u32, Reverse<(u32, u32)>, S> =
         PriorityQueue::with_capacity_and_default_hasher(KEYS);
     for &(p, k) in &w.initial {
         h.push(k, prio(p, k));
@@ -102,7 +101,7 @@ fn main() {
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
-fn indexed_binary_heap(b: divan::Bencher) {
+fn indexed_4ary_heap(b: divan::Bencher) {
     let w = workload();
     b.bench(|| run_indexed(divan::black_box(&w)));
 }

@@ -19,9 +19,8 @@
 //!     stop rule: after_collapse, at_checkpoint
 //! ```
 //!
-//! Connectivity is a corner table with intrusive vertex→corner linked lists: corner
-//! `c = 3f + k` is slot `k` of face `f`, `vhead[v]` the first corner of `v`, `cnext[c]`
-//! the next one. Face ids are stable, so a corner id names a half-edge
+//! Connectivity is a corner table with vertex→corner lists in one arena
+//! (`corner_lists.rs`): corner `c = 3f + k` is slot `k` of face `f`. Face ids are stable, so a corner id names a half-edge
 //! (`faces[f][k] -> faces[f][k+1]`) for the whole run, and the queue is keyed by the
 //! smallest corner of an edge. Nothing is allocated per collapse.
 //!
@@ -37,6 +36,7 @@
 //!          vr
 //! ```
 
+use crate::corner_lists::CornerLists;
 use crate::heap::IndexedHeap;
 use crate::placement::{place, Pinned};
 use crate::quadric::Quadric;
@@ -70,15 +70,12 @@ pub struct Decimator {
     pub(crate) vflags: Vec<u8>,
     pub(crate) faces: Vec<[u32; 3]>,
     pub(crate) face_alive: Vec<bool>,
-    pub(crate) vhead: Vec<u32>,
-    pub(crate) cnext: Vec<u32>,
+    pub(crate) lists: CornerLists,
     pub(crate) live_faces: usize,
     pub(crate) live_vertices: usize,
     pub(crate) heap: IndexedHeap,
     pub(crate) cos_max_turn: f64,
     // Scratch (reused, never reallocated in steady state).
-    pub(crate) mark: Vec<u32>,
-    pub(crate) epoch: u32,
     pub(crate) ring: Vec<u32>,
     pub(crate) pairs: Vec<(u32, u32)>,
     // Dirty tracking for checkpoints.
@@ -171,9 +168,10 @@ impl Decimator {
                     continue;
                 }
             };
-            if cand.priority > key {
+            // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
+            if cand.priority as f32 > key {
                 self.stats.rekeys += 1;
-                self.heap.set(corner, cand.priority);
+                self.heap.set(corner, cand.priority as f32);
                 continue;
             }
             let record = self.collapse(cand.kept, cand.removed, cand.position);
@@ -289,14 +287,7 @@ impl Decimator {
     }
     /// Live faces around `v` (its 1-ring), in list order.
     pub fn vertex_faces(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        let mut c = self.vhead[v as usize];
-        std::iter::from_fn(move || {
-            (c != NONE).then(|| {
-                let f = c / 3;
-                c = self.cnext[c as usize];
-                f
-            })
-        })
+        self.lists.get(v).iter().map(|&c| c / 3)
     }
     /// Vertices changed since the last checkpoint (sorted at checkpoints).
     pub fn dirty(&self) -> &[u32] {
@@ -309,6 +300,18 @@ impl Decimator {
     }
     pub fn collapses(&self) -> usize {
         self.collapses
+    }
+
+    /// Bytes held by the decimator's arrays (capacity, not counting the input mesh).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let nv = self.pos.capacity();
+        nv * (size_of::<[f64; 3]>() + size_of::<Quadric>() + 1 + 1)
+            + self.faces.capacity() * (size_of::<[u32; 3]>() + 1)
+            + self.lists.bytes()
+            + self.heap.heap_bytes()
+            + self.dirty.capacity() * 4
+            + self.records.capacity() * size_of::<CollapseRecord>()
     }
 
     /// The compacted mesh with its birth maps.
@@ -364,7 +367,7 @@ impl Decimator {
     }
 
     #[inline]
-    pub(crate) fn from_local(&self, x: [f64; 3]) -> [f64; 3] {
+    pub(crate) fn to_source(&self, x: [f64; 3]) -> [f64; 3] {
         let s = self.scale;
         [x[0] * s + self.center[0], x[1] * s + self.center[1], x[2] * s + self.center[2]]
     }
@@ -393,14 +396,10 @@ impl Decimator {
 
     /// Does a face on the edge `u`–`v` have zero area?
     pub(crate) fn edge_on_zero_area_face(&self, u: u32, v: u32) -> bool {
-        let mut c = self.vhead[u as usize];
-        while c != NONE {
-            if self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c) {
-                return true;
-            }
-            c = self.cnext[c as usize];
-        }
-        false
+        self.lists
+            .get(u)
+            .iter()
+            .any(|&c| self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c))
     }
 
     /// May `u`–`v` ever be collapsed? (No non-manifold endpoint, not both frozen.)
@@ -430,7 +429,7 @@ impl Decimator {
             Pinned::U => (u, v, self.pos[u as usize]),
             Pinned::V => (v, u, self.pos[v as usize]),
             Pinned::None => {
-                let x = self.from_local(placed.x);
+                let x = self.to_source(placed.x);
                 let du = dist2(x, self.pos[u as usize]);
                 let dv = dist2(x, self.pos[v as usize]);
                 if du < dv || (du == dv && u < v) {
@@ -461,8 +460,8 @@ impl Decimator {
         // 1. Relabel v's faces, find the dead ones (those that also hold u).
         let mut dead = [NONE; 2];
         let mut ndead = 0;
-        let mut c = self.vhead[v as usize];
-        while c != NONE {
+        for i in 0..self.lists.get(v).len() {
+            let c = self.lists.get(v)[i];
             let f = (c / 3) as usize;
             if self.faces[f].contains(&u) {
                 if ndead < 2 {
@@ -472,7 +471,6 @@ impl Decimator {
             } else {
                 self.faces[f][(c % 3) as usize] = u;
             }
-            c = self.cnext[c as usize];
         }
         debug_assert!((1..=2).contains(&ndead), "collapse of a non-edge or non-manifold edge");
         for &f in dead.iter().take(ndead.min(2)) {
@@ -481,22 +479,13 @@ impl Decimator {
             for (k, &w) in t.iter().enumerate() {
                 let cc = 3 * f + k as u32;
                 self.heap.remove(cc);
-                self.unlink(w, cc);
+                self.lists.remove(w, cc);
                 self.touch(w);
             }
         }
         self.live_faces -= ndead.min(2);
-        // 2. Splice v's remaining corners in front of u's.
-        let head_v = self.vhead[v as usize];
-        if head_v != NONE {
-            let mut tail = head_v;
-            while self.cnext[tail as usize] != NONE {
-                tail = self.cnext[tail as usize];
-            }
-            self.cnext[tail as usize] = self.vhead[u as usize];
-            self.vhead[u as usize] = head_v;
-            self.vhead[v as usize] = NONE;
-        }
+        // 2. Append v's remaining corners to u's list.
+        self.lists.merge(u, v);
         // 3. Merge vertex data.
         let qv = self.quadric[v as usize];
         self.quadric[u as usize].add(&qv);
@@ -524,15 +513,13 @@ impl Decimator {
     fn rekey_around(&mut self, u: u32) {
         let mut pairs = std::mem::take(&mut self.pairs);
         pairs.clear();
-        let mut c = self.vhead[u as usize];
-        while c != NONE {
+        for &c in self.lists.get(u) {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
             // Half-edge u -> next starts at corner k; prev -> u starts at corner k+2.
             pairs.push((t[((k + 1) % 3) as usize], c));
             pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
-            c = self.cnext[c as usize];
         }
         pairs.sort_unstable();
         let mut i = 0;
@@ -547,7 +534,7 @@ impl Decimator {
             }
             if self.eligible(u, w) {
                 let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
-                self.heap.set(canonical, cost);
+                self.heap.set(canonical, cost as f32);
             } else {
                 self.heap.remove(canonical);
             }
@@ -555,34 +542,6 @@ impl Decimator {
             i = j;
         }
         self.pairs = pairs;
-    }
-
-    fn unlink(&mut self, v: u32, corner: u32) {
-        let mut c = self.vhead[v as usize];
-        if c == corner {
-            self.vhead[v as usize] = self.cnext[c as usize];
-            return;
-        }
-        while c != NONE {
-            let n = self.cnext[c as usize];
-            if n == corner {
-                self.cnext[c as usize] = self.cnext[n as usize];
-                return;
-            }
-            c = n;
-        }
-        debug_assert!(false, "corner {corner} not in the list of vertex {v}");
-    }
-
-    /// Fresh stamp pair for neighbourhood marks.
-    #[inline]
-    pub(crate) fn next_epoch(&mut self) -> u32 {
-        if self.epoch >= u32::MAX - 4 {
-            self.mark.iter_mut().for_each(|m| *m = 0);
-            self.epoch = 0;
-        }
-        self.epoch += 2;
-        self.epoch
     }
 }
 

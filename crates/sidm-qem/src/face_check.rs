@@ -11,7 +11,7 @@
 //! return min q1 (for the soft penalty)
 //! ```
 
-use crate::decimator::{Decimator, Reject, NONE};
+use crate::decimator::{Decimator, Reject};
 
 const TWO_SQRT3: f64 = 3.464_101_615_137_754_6;
 
@@ -50,12 +50,10 @@ impl Decimator {
         let mut q_min = f64::INFINITY;
         for (m, other) in [(u, v), (v, u)] {
             let pm = self.pos[m as usize];
-            let mut c = self.vhead[m as usize];
-            while c != NONE {
+            for &c in self.lists.get(m) {
                 let t = self.faces[(c / 3) as usize];
                 let k = (c % 3) as usize;
                 let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-                c = self.cnext[c as usize];
                 if a == other || b == other {
                     continue;
                 }

@@ -1,5 +1,7 @@
-//! An indexed binary min-heap over dense `u32` keys with `f64` priorities and a
+//! An indexed 4-ary min-heap over dense `u32` keys with `f32` priorities and a
 //! deterministic total order: `(priority, key)`, so equal priorities pop by key.
+//! Priorities are `f32` (8-byte entries, half the memory and cache lines of `f64`): the
+//! exact order of nearly equal costs does not matter, only that it is deterministic.
 //!
 //! `pos[key]` is the key's slot in the heap array (or `NONE`), which makes `remove` and
 //! `set` (insert or re-key) O(log n) without a hash map. `benches/heap.rs` compares it
@@ -7,18 +9,20 @@
 //! numbers in ARCHITECTURE.md).
 
 const NONE: u32 = u32::MAX;
+const ARITY: usize = 4;
 
-/// Indexed binary min-heap; keys are `0..capacity`.
+/// Indexed 4-ary min-heap (half the depth of a binary one, four 8-byte children share a
+/// cache line); keys are `0..capacity`.
 #[derive(Debug, Clone, Default)]
 pub struct IndexedHeap {
     /// `(priority, key)` in heap order.
-    items: Vec<(f64, u32)>,
+    items: Vec<(f32, u32)>,
     /// Slot of each key in `items`, `NONE` when absent.
     pos: Vec<u32>,
 }
 
 #[inline]
-fn less(a: (f64, u32), b: (f64, u32)) -> bool {
+fn less(a: (f32, u32), b: (f32, u32)) -> bool {
     a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
@@ -30,14 +34,14 @@ impl IndexedHeap {
 
     /// Build in O(n) from `(priority, key)` pairs with distinct keys `< capacity`.
     /// Priorities must not be NaN.
-    pub fn from_items(capacity: usize, items: Vec<(f64, u32)>) -> Self {
+    pub fn from_items(capacity: usize, items: Vec<(f32, u32)>) -> Self {
         let mut h = IndexedHeap { items, pos: vec![NONE; capacity] };
         for (i, it) in h.items.iter().enumerate() {
             debug_assert!(h.pos[it.1 as usize] == NONE, "duplicate key {}", it.1);
             h.pos[it.1 as usize] = i as u32;
         }
         let n = h.items.len();
-        for i in (0..n / 2).rev() {
+        for i in (0..n.div_ceil(ARITY)).rev() {
             h.sift_down(i);
         }
         h
@@ -53,7 +57,7 @@ impl IndexedHeap {
 
     /// Bytes held by the heap's arrays.
     pub fn heap_bytes(&self) -> usize {
-        self.items.capacity() * std::mem::size_of::<(f64, u32)>() + self.pos.capacity() * 4
+        self.items.capacity() * std::mem::size_of::<(f32, u32)>() + self.pos.capacity() * 4
     }
 
     #[inline]
@@ -63,18 +67,18 @@ impl IndexedHeap {
 
     /// The priority of `key`, if present.
     #[inline]
-    pub fn priority(&self, key: u32) -> Option<f64> {
+    pub fn priority(&self, key: u32) -> Option<f32> {
         let p = self.pos[key as usize];
         (p != NONE).then(|| self.items[p as usize].0)
     }
 
     /// The minimum `(priority, key)` without removing it.
-    pub fn peek(&self) -> Option<(f64, u32)> {
+    pub fn peek(&self) -> Option<(f32, u32)> {
         self.items.first().copied()
     }
 
     /// Remove and return the minimum `(priority, key)`.
-    pub fn pop(&mut self) -> Option<(f64, u32)> {
+    pub fn pop(&mut self) -> Option<(f32, u32)> {
         let top = *self.items.first()?;
         self.remove_at(0);
         Some(top)
@@ -82,7 +86,7 @@ impl IndexedHeap {
 
     /// Insert `key` or change its priority.
     #[inline]
-    pub fn set(&mut self, key: u32, priority: f64) {
+    pub fn set(&mut self, key: u32, priority: f32) {
         debug_assert!(!priority.is_nan());
         let p = self.pos[key as usize];
         if p == NONE {
@@ -133,7 +137,7 @@ impl IndexedHeap {
         self.items.pop();
         self.items[i] = moved;
         self.pos[moved.1 as usize] = i as u32;
-        if i > 0 && less(moved, self.items[(i - 1) / 2]) {
+        if i > 0 && less(moved, self.items[(i - 1) / ARITY]) {
             self.sift_up(i);
         } else {
             self.sift_down(i);
@@ -144,7 +148,7 @@ impl IndexedHeap {
     fn sift_up(&mut self, mut i: usize) {
         let it = self.items[i];
         while i > 0 {
-            let parent = (i - 1) / 2;
+            let parent = (i - 1) / ARITY;
             let p = self.items[parent];
             if !less(it, p) {
                 break;
@@ -162,13 +166,19 @@ impl IndexedHeap {
         let n = self.items.len();
         let it = self.items[i];
         loop {
-            let l = 2 * i + 1;
-            if l >= n {
+            let first = ARITY * i + 1;
+            if first >= n {
                 break;
             }
-            let r = l + 1;
-            let c = if r < n && less(self.items[r], self.items[l]) { r } else { l };
-            let ci = self.items[c];
+            let mut c = first;
+            let mut ci = self.items[first];
+            for j in first + 1..(first + ARITY).min(n) {
+                let x = self.items[j];
+                if less(x, ci) {
+                    c = j;
+                    ci = x;
+                }
+            }
             if !less(ci, it) {
                 break;
             }
@@ -187,7 +197,7 @@ mod tests {
 
     #[test]
     fn pops_in_priority_then_key_order_with_updates_and_removals() {
-        let mut h = IndexedHeap::from_items(10, vec![(3.0, 4), (1.0, 7), (1.0, 2), (5.0, 0)]);
+        let mut h = IndexedHeap::from_items(10, vec![(3.0f32, 4), (1.0, 7), (1.0, 2), (5.0, 0)]);
         h.set(9, 0.5);
         h.set(0, 1.0); // re-key down, ties with 2 and 7
         assert!(h.remove(7));
@@ -204,7 +214,7 @@ mod tests {
     #[test]
     fn matches_a_sorted_reference_under_random_operations() {
         let mut h = IndexedHeap::new(200);
-        let mut reference: std::collections::BTreeMap<u32, f64> = Default::default();
+        let mut reference: std::collections::BTreeMap<u32, f32> = Default::default();
         let mut s = 12345u64;
         let mut rnd = || {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -215,7 +225,7 @@ mod tests {
             let key = rnd() % 200;
             match op {
                 0 | 1 => {
-                    let p = (rnd() % 50) as f64;
+                    let p = (rnd() % 50) as f32;
                     h.set(key, p);
                     reference.insert(key, p);
                 }

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! check indices and coordinates                    -> QemError
-//! vertex->corner lists (one pass over the faces, ascending face order)
+//! vertex->corner lists (counting sort, ascending corner order)
 //! frame: bbox centre of the used vertices, scale = diagonal
 //! per vertex, in parallel:                                           [rayon]
 //!     group its half-edges by the other endpoint:
@@ -18,7 +18,8 @@
 //! Every per-vertex result depends only on the input and is gathered in vertex order, so
 //! the state is identical for any number of threads.
 
-use crate::decimator::{Decimator, ALIVE, BORDER, FROZEN, NONE, NON_MANIFOLD};
+use crate::corner_lists::CornerLists;
+use crate::decimator::{Decimator, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::{DecimateOptions, DecimateStats, QemError};
@@ -43,14 +44,7 @@ impl Decimator {
         if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
             return Err(QemError::NonFinite(v));
         }
-        // Vertex -> corner lists, ascending corner order (push-front in reverse).
-        let mut vhead = vec![NONE; nv];
-        let mut cnext = vec![NONE; 3 * nf];
-        for c in (0..3 * nf).rev() {
-            let v = mesh.faces[c / 3][c % 3] as usize;
-            cnext[c] = vhead[v];
-            vhead[v] = c as u32;
-        }
+        let lists = CornerLists::build(&mesh.faces, nv);
         let (center, scale) = match mesh.bbox() {
             Some(b) if b.diagonal() > 0.0 => (b.center(), b.diagonal()),
             Some(b) => (b.center(), 1.0),
@@ -67,14 +61,11 @@ impl Decimator {
             vflags: vec![0; nv],
             faces: mesh.faces.clone(),
             face_alive: vec![true; nf],
-            vhead,
-            cnext,
+            lists,
             live_faces: nf,
             live_vertices: 0,
             heap: IndexedHeap::new(0),
             cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
-            mark: vec![0; nv],
-            epoch: 0,
             ring: Vec::new(),
             pairs: Vec::new(),
             track_dirty: false,
@@ -112,17 +103,15 @@ impl Decimator {
         let mut vflags = std::mem::take(&mut self.vflags);
         {
             let this = &*self;
-            quadric
-                .par_chunks_mut(CHUNK)
-                .zip(vflags.par_chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(|(ci, (qs, fs))| {
+            quadric.par_chunks_mut(CHUNK).zip(vflags.par_chunks_mut(CHUNK)).enumerate().for_each(
+                |(ci, (qs, fs))| {
                     let mut scratch = Vec::new();
                     for (i, (q, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
                         let v = (ci * CHUNK + i) as u32;
                         (*q, *fl) = this.vertex_init(v, &mut scratch);
                     }
-                });
+                },
+            );
         }
         self.quadric = quadric;
         self.vflags = vflags;
@@ -130,15 +119,14 @@ impl Decimator {
 
     /// Quadric and flags of one vertex, from the input state.
     fn vertex_init(&self, v: u32, half: &mut Vec<(u32, i8, u32)>) -> (Quadric, u8) {
-        if self.vhead[v as usize] == NONE {
+        if self.lists.is_empty(v) {
             return (Quadric::default(), 0);
         }
         let mut q = Quadric::default();
         // (other endpoint, +1 for v->w / -1 for w->v, corner of the half-edge)
         half.clear();
         let mut nfaces = 0usize;
-        let mut c = self.vhead[v as usize];
-        while c != NONE {
+        for &c in self.lists.get(v) {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
@@ -148,7 +136,6 @@ impl Decimator {
             half.push((t[((k + 1) % 3) as usize], 1, c));
             half.push((t[((k + 2) % 3) as usize], -1, 3 * f + (k + 2) % 3));
             nfaces += 1;
-            c = self.cnext[c as usize];
         }
         half.sort_unstable();
         let mut flags = ALIVE;
@@ -192,7 +179,7 @@ impl Decimator {
         let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
         let n = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             return None;
         }
         let n = [n[0] / len, n[1] / len, n[2] / len];
@@ -212,7 +199,7 @@ impl Decimator {
         let e = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let m = [e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]];
         let len = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             return None;
         }
         let m = [m[0] / len, m[1] / len, m[2] / len];
@@ -224,7 +211,8 @@ impl Decimator {
     /// True when the faces around `v` (all edges manifold) form one fan.
     fn single_fan(&self, v: u32, nfaces: usize) -> bool {
         // Walk across edges v->next from the first face in both directions.
-        let start = self.vhead[v as usize];
+        let corners = self.lists.get(v);
+        let start = corners[0];
         let mut seen = 1usize;
         for forward in [true, false] {
             let mut c = start;
@@ -233,21 +221,12 @@ impl Decimator {
                 let k = (c % 3) as usize;
                 // Forward: across v->next, find the face with next->v. Backward: across prev->v.
                 let w = if forward { t[(k + 1) % 3] } else { t[(k + 2) % 3] };
-                let mut n = self.vhead[v as usize];
-                let mut found = NONE;
-                while n != NONE {
+                let found = corners.iter().copied().find(|&n| {
                     let s = self.faces[(n / 3) as usize];
                     let j = (n % 3) as usize;
-                    let hit = if forward { s[(j + 2) % 3] == w } else { s[(j + 1) % 3] == w };
-                    if n != c && hit {
-                        found = n;
-                        break;
-                    }
-                    n = self.cnext[n as usize];
-                }
-                if found == NONE {
-                    break;
-                }
+                    n != c && if forward { s[(j + 2) % 3] == w } else { s[(j + 1) % 3] == w }
+                });
+                let Some(found) = found else { break };
                 if found == start {
                     return seen == nfaces;
                 }
@@ -264,7 +243,7 @@ impl Decimator {
     /// Rebuild the queue from every eligible live edge (parallel, per vertex).
     pub(crate) fn rebuild_queue(&mut self) {
         let nv = self.pos.len();
-        let chunks: Vec<Vec<(f64, u32)>> = (0..nv.div_ceil(CHUNK))
+        let chunks: Vec<Vec<(f32, u32)>> = (0..nv.div_ceil(CHUNK))
             .into_par_iter()
             .map(|ci| {
                 let mut out = Vec::new();
@@ -285,19 +264,17 @@ impl Decimator {
     }
 
     /// Queue entries `(cost, smallest corner)` of the eligible edges `v`–`w`, `w > v`.
-    fn vertex_edges(&self, v: u32, half: &mut Vec<(u32, u32)>, out: &mut Vec<(f64, u32)>) {
+    fn vertex_edges(&self, v: u32, half: &mut Vec<(u32, u32)>, out: &mut Vec<(f32, u32)>) {
         if self.vflags[v as usize] & ALIVE == 0 {
             return;
         }
         half.clear();
-        let mut c = self.vhead[v as usize];
-        while c != NONE {
+        for &c in self.lists.get(v) {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
             half.push((t[((k + 1) % 3) as usize], c));
             half.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
-            c = self.cnext[c as usize];
         }
         half.sort_unstable();
         let mut i = 0;
@@ -309,7 +286,7 @@ impl Decimator {
                 i += 1;
             }
             if w > v && self.eligible(v, w) {
-                out.push((if degenerate { 0.0 } else { self.edge_cost(v, w) }, corner));
+                out.push((if degenerate { 0.0 } else { self.edge_cost(v, w) as f32 }, corner));
             }
         }
     }

@@ -27,6 +27,7 @@
 //! kept and removed vertex, so per-corner (wedge) attributes can later travel with the
 //! faces (issue 6).
 
+mod corner_lists;
 mod decimator;
 mod error;
 mod face_check;

@@ -16,15 +16,15 @@
 use crate::decimator::{Decimator, Reject, BORDER, NONE};
 
 impl Decimator {
+    /// Both 1-rings are gathered into small scratch arrays and intersected there (no
+    /// per-vertex marks: random writes into a vertex-sized array cost more than the
+    /// quadratic scan of two ~12-entry lists).
     pub(crate) fn check_link(&mut self, u: u32, v: u32) -> Result<(), Reject> {
-        let e1 = self.next_epoch();
-        let e2 = e1 + 1;
         let mut ring = std::mem::take(&mut self.ring);
         ring.clear();
         let mut opp = [NONE; 2];
         let mut nf = 0usize;
-        let mut c = self.vhead[u as usize];
-        while c != NONE {
+        for &c in self.lists.get(u) {
             let t = self.faces[(c / 3) as usize];
             let k = (c % 3) as usize;
             let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
@@ -36,50 +36,40 @@ impl Decimator {
             }
             ring.push(a);
             ring.push(b);
-            self.mark[a as usize] = e1;
-            self.mark[b as usize] = e1;
-            c = self.cnext[c as usize];
         }
-        let result = self.check_link_v(u, v, nf, opp, e1, e2, &ring);
+        let nu = ring.len();
+        for &c in self.lists.get(v) {
+            let t = self.faces[(c / 3) as usize];
+            let k = (c % 3) as usize;
+            ring.push(t[(k + 1) % 3]);
+            ring.push(t[(k + 2) % 3]);
+        }
+        let result = self.check_link_rings(u, v, nf, opp, &ring[..nu], &ring[nu..]);
         self.ring = ring;
         result
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn check_link_v(
-        &mut self,
+    fn check_link_rings(
+        &self,
         u: u32,
         v: u32,
         nf: usize,
         opp: [u32; 2],
-        e1: u32,
-        e2: u32,
         ring_u: &[u32],
+        ring_v: &[u32],
     ) -> Result<(), Reject> {
         if nf == 0 || nf > 2 || (nf == 2 && opp[0] == opp[1]) {
             return Err(Reject::Link);
         }
+        // |N(u) ∩ N(v)|, counting each shared vertex once (rings list a vertex per face).
         let mut common = 0usize;
-        let mut apex_in_v = 0usize;
-        let mut tetra_v = false;
-        let mut c = self.vhead[v as usize];
-        while c != NONE {
-            let t = self.faces[(c / 3) as usize];
-            let k = (c % 3) as usize;
-            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            for x in [a, b] {
-                if x != u && self.mark[x as usize] == e1 {
-                    self.mark[x as usize] = e2;
-                    common += 1;
-                }
-                if x == opp[0] {
-                    apex_in_v += 1;
+        for (i, &x) in ring_v.iter().enumerate() {
+            if x != u && !ring_v[..i].contains(&x) && ring_u.contains(&x) {
+                common += 1;
+                if common > nf {
+                    return Err(Reject::Link);
                 }
             }
-            if nf == 2 && a != u && b != u && is_pair(a, b, opp) {
-                tetra_v = true;
-            }
-            c = self.cnext[c as usize];
         }
         if common != nf {
             return Err(Reject::Link);
@@ -90,11 +80,15 @@ impl Decimator {
             if border_u && border_v {
                 return Err(Reject::Link);
             }
-            if tetra_v && ring_u.chunks_exact(2).any(|p| is_pair(p[0], p[1], opp)) {
+            let tetra = |ring: &[u32], other: u32| {
+                ring.chunks_exact(2).any(|p| p[0] != other && p[1] != other && is_pair(p[0], p[1], opp))
+            };
+            if tetra(ring_v, u) && tetra(ring_u, v) {
                 return Err(Reject::Link);
             }
         } else {
             let apex_in_u = ring_u.iter().filter(|&&x| x == opp[0]).count();
+            let apex_in_v = ring_v.iter().filter(|&&x| x == opp[0]).count();
             if apex_in_u == 1 && apex_in_v == 1 {
                 return Err(Reject::Link);
             }

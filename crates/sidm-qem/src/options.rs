@@ -21,11 +21,15 @@ pub struct DecimateOptions {
     /// like the area-weighted face quadrics). `≥ 0`; 0 disables it.
     pub boundary_weight: f64,
     /// Reject a collapse that turns any surviving face normal by more than this angle
-    /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°.
+    /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°. Default 45°: tuned on
+    /// bunny, fandisk and igea at 10 % (60° gave a 15 % larger Hausdorff max on bunny).
     pub max_normal_turn_deg: f64,
     /// Soft quality penalty (MeshLab's `qualitythr`): a collapse whose worst new face has
     /// quality `q < quality_threshold` gets its priority divided by `q / quality_threshold`.
     /// Quality is `4√3·area / Σ edge²` (1 for equilateral). In `[0, 1]`; 0 disables it.
+    /// Default 0.1, not MeshLab's 0.3: measured at 10 %, 0.3 costs 7 % RMS and 45 % Hausdorff
+    /// max on fandisk (long thin triangles are what a crease needs); `min_quality` still
+    /// forbids slivers.
     pub quality_threshold: f64,
     /// Hard floor: reject a collapse that creates a face of quality below this (unless that
     /// face was already worse before the collapse, so degenerate regions can still be
@@ -43,8 +47,8 @@ impl Default for DecimateOptions {
             ratio: 0.5,
             preserve_boundary: false,
             boundary_weight: 1.0,
-            max_normal_turn_deg: 60.0,
-            quality_threshold: 0.3,
+            max_normal_turn_deg: 45.0,
+            quality_threshold: 0.1,
             min_quality: 0.01,
             record_collapses: false,
         }

@@ -80,7 +80,7 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 pub fn pseudo_solve(a: &[f64; 6], r: [f64; 3]) -> [f64; 3] {
     let [a00, a01, a02, a11, a12, a22] = *a;
     let tr = a00 + a11 + a22;
-    if !(tr > 0.0) {
+    if tr.is_nan() || tr <= 0.0 {
         return [0.0; 3];
     }
     // Cofactors of the symmetric matrix.
@@ -101,7 +101,7 @@ pub fn pseudo_solve(a: &[f64; 6], r: [f64; 3]) -> [f64; 3] {
         ];
     }
     let [l1, l2, l3] = eigenvalues(a);
-    if !(l1 > 0.0) {
+    if l1.is_nan() || l1 <= 0.0 {
         return [0.0; 3];
     }
     let cut = SINGULAR_CUTOFF * l1;
@@ -190,7 +190,7 @@ fn eigenvector(a: &[f64; 6], l: f64) -> Option<[f64; 3]> {
             bn = n;
         }
     }
-    if !(bn > 0.0) || !bn.is_finite() {
+    if bn.is_nan() || bn <= 0.0 || !bn.is_finite() {
         return None;
     }
     let s = 1.0 / bn.sqrt();
@@ -235,17 +235,15 @@ pub fn jacobi_eigen(a: &[f64; 6]) -> ([f64; 3], [[f64; 3]; 3]) {
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
             // m <- Jᵀ m J with the rotation in the (p, q) plane.
-            for k in 0..3 {
-                let mkp = m[k][p];
-                let mkq = m[k][q];
-                m[k][p] = c * mkp - s * mkq;
-                m[k][q] = s * mkp + c * mkq;
+            for row in m.iter_mut() {
+                let (mkp, mkq) = (row[p], row[q]);
+                row[p] = c * mkp - s * mkq;
+                row[q] = s * mkp + c * mkq;
             }
+            let (rp, rq) = (m[p], m[q]);
             for k in 0..3 {
-                let mpk = m[p][k];
-                let mqk = m[q][k];
-                m[p][k] = c * mpk - s * mqk;
-                m[q][k] = s * mpk + c * mqk;
+                m[p][k] = c * rp[k] - s * rq[k];
+                m[q][k] = s * rp[k] + c * rq[k];
             }
             m[p][q] = 0.0;
             m[q][p] = 0.0;
@@ -282,8 +280,8 @@ mod tests {
                 let n = [base[0] + spread * rnd(), base[1] + spread * rnd(), base[2] + spread * rnd()];
                 let w = 0.1 + rnd().abs();
                 let q = Quadric::plane(n, 0.0, w);
-                for k in 0..6 {
-                    a[k] += q.a[k];
+                for (x, y) in a.iter_mut().zip(q.a) {
+                    *x += y;
                 }
             }
             let (l, _) = jacobi_eigen(&a);

@@ -83,9 +83,7 @@ fn open_grid_keeps_its_border_loop_and_outline() {
     // Border vertices stay on the square's outline and the area is kept.
     let half = size / 2.0;
     let (lo, hi) = bbox(&m);
-    let on_outline = |p: [f64; 3]| {
-        (0..2).any(|k| (p[k] - lo[k]).abs() < 1e-9 || (p[k] - hi[k]).abs() < 1e-9)
-    };
+    let on_outline = |p: [f64; 3]| (0..2).any(|k| (p[k] - lo[k]).abs() < 1e-9 || (p[k] - hi[k]).abs() < 1e-9);
     for (&(a, b), &c) in &edge_counts(&out.mesh) {
         if c == 1 {
             for v in [a, b] {
@@ -173,11 +171,7 @@ fn non_manifold_mesh() -> (Mesh, u32) {
     let f0 = a.faces[0];
     let e = [f0[1], f0[2]];
     let (pa, pb) = (a.positions[e[0] as usize], a.positions[e[1] as usize]);
-    let tip = [
-        1.5 * (pa[0] + pb[0]) / 2.0,
-        1.5 * (pa[1] + pb[1]) / 2.0,
-        1.5 * (pa[2] + pb[2]) / 2.0,
-    ];
+    let tip = [1.5 * (pa[0] + pb[0]) / 2.0, 1.5 * (pa[1] + pb[1]) / 2.0, 1.5 * (pa[2] + pb[2]) / 2.0];
     positions.push(tip);
     faces.push([e[0], e[1], positions.len() as u32 - 1]);
     positions.push([9.0, 9.0, 9.0]); // unreferenced

@@ -65,7 +65,12 @@ const GLYPHS: &[(char, [u8; 7])] = &[
 /// The glyph of `c` (`?` for characters outside the set).
 pub fn glyph(c: char) -> [u8; 7] {
     let c = c.to_ascii_uppercase();
-    GLYPHS.iter().find(|(g, _)| *g == c).or_else(|| GLYPHS.iter().find(|(g, _)| *g == '?')).map(|(_, b)| *b).unwrap_or([0; 7])
+    GLYPHS
+        .iter()
+        .find(|(g, _)| *g == c)
+        .or_else(|| GLYPHS.iter().find(|(g, _)| *g == '?'))
+        .map(|(_, b)| *b)
+        .unwrap_or([0; 7])
 }
 
 /// Width in image pixels of `text` drawn at `scale` (no trailing gap).

@@ -43,7 +43,7 @@ impl Framing {
 
     /// A framing given explicitly (e.g. one stored with a report).
     pub fn new(center: [f64; 3], radius: f64) -> Result<Framing, RenderError> {
-        if !(radius.is_finite() && radius > 0.0) || !center.iter().all(|c| c.is_finite()) {
+        if !(radius.is_finite() && radius > 0.0 && center.iter().all(|c| c.is_finite())) {
             return Err(RenderError::DegenerateFraming { radius });
         }
         Ok(Framing { center, radius })

@@ -30,7 +30,10 @@
 //! on the camera side, in mesh units (`inf` for background). The normal is the unit
 //! geometric face normal (winding order) or, with [`NormalMode::Interpolated`], the
 //! barycentric blend of corner normals (the mesh's normal wedges, else area-weighted vertex
-//! normals), not flipped towards the viewer.
+//! normals), not flipped towards the viewer. Pictures ([`RenderOptions`], contact sheets)
+//! default to face normals, which show the facets; the metric ([`ImageOptions`]) defaults
+//! to interpolated normals, because one ray per pixel on a mesh with many faces per pixel
+//! turns flat shading into sampling noise, and LODs are displayed with vertex normals.
 //!
 //! **Shading.** `shade = ambient + (1 - ambient) * |n . l|`, ambient 0.15, with the light
 //! `l = normalize(0.3 right + 0.5 up + 1.0 d)` fixed in the camera frame (a headlight from
@@ -70,7 +73,9 @@ pub mod views;
 
 pub use error::RenderError;
 pub use framing::Framing;
-pub use metric::{compare_images, image_error, ImageError, ImageOptions, PreparedSource, ViewError, SSIM_WINDOW};
+pub use metric::{
+    compare_images, image_error, ImageError, ImageOptions, PreparedSource, ViewError, SSIM_WINDOW,
+};
 pub use png::save_png;
 pub use render::{light_dir, render_views, Pixel, RenderOptions, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE};
 pub use scene::{Hit, NormalMode, Scene, Shear};

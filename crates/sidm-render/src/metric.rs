@@ -19,12 +19,12 @@
 
 use crate::framing::Framing;
 use crate::render::{render_views, RenderOptions, ViewImages};
-use crate::scene::Scene;
+use crate::scene::{NormalMode, Scene};
 use crate::views::{fibonacci_views, View};
 use crate::RenderError;
 use image::GrayImage;
-use sidm_mesh::Mesh;
 use image_compare::Algorithm;
+use sidm_mesh::Mesh;
 
 /// Window size of image-compare's `MSSIMSimple` (non-overlapping square windows).
 pub const SSIM_WINDOW: u32 = 8;
@@ -32,7 +32,12 @@ pub const SSIM_WINDOW: u32 = 8;
 /// Options of the image metric.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImageOptions {
-    /// Image size, margin, normal mode, shading constants.
+    /// Image size, margin, normal mode, shading constants. The default differs from
+    /// [`RenderOptions::default`] in one field: interpolated normals. With one ray per pixel,
+    /// flat shading of a mesh with many faces per pixel samples facet orientations almost at
+    /// random, so SSIM would measure aliasing noise rather than shape; and LODs are displayed
+    /// with vertex normals. Flat shading is harsh even on coarse facets: icosphere(3) vs
+    /// icosphere(4) at 256 px scores SSIM 0.78 flat and 0.976 smooth.
     pub render: RenderOptions,
     /// Number of Fibonacci views (default 24).
     pub views: usize,
@@ -40,7 +45,10 @@ pub struct ImageOptions {
 
 impl Default for ImageOptions {
     fn default() -> Self {
-        ImageOptions { render: RenderOptions::default(), views: 24 }
+        ImageOptions {
+            render: RenderOptions { normals: NormalMode::Interpolated, ..RenderOptions::default() },
+            views: 24,
+        }
     }
 }
 
@@ -162,7 +170,10 @@ pub fn image_error(source: &Mesh, other: &Mesh, opts: &ImageOptions) -> Result<I
 pub fn compare_images(source: &[ViewImages], other: &[ViewImages]) -> Result<ImageError, RenderError> {
     let matches = source.len() == other.len()
         && !source.is_empty()
-        && source.iter().zip(other).all(|(a, b)| a.width == b.width && a.height == b.height && a.view == b.view);
+        && source
+            .iter()
+            .zip(other)
+            .all(|(a, b)| a.width == b.width && a.height == b.height && a.view == b.view);
     if !matches {
         return Err(RenderError::InvalidOption("image sets differ in count, size or views".into()));
     }

@@ -52,7 +52,14 @@ pub struct RenderOptions {
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 256, height: 256, margin: 1.05, normals: NormalMode::Face, ambient: 0.15, background: 0.0 }
+        RenderOptions {
+            width: 256,
+            height: 256,
+            margin: 1.05,
+            normals: NormalMode::Face,
+            ambient: 0.15,
+            background: 0.0,
+        }
     }
 }
 
@@ -175,7 +182,11 @@ pub fn light_dir(view: &View) -> [f64; 3] {
 
 /// Render `views` of `scene`: one [`ViewImages`] per view, in the order given.
 /// Parallel over all rows of all views; bit-identical for any thread count.
-pub fn render_views(scene: &Scene, views: &[View], opts: &RenderOptions) -> Result<Vec<ViewImages>, RenderError> {
+pub fn render_views(
+    scene: &Scene,
+    views: &[View],
+    opts: &RenderOptions,
+) -> Result<Vec<ViewImages>, RenderError> {
     opts.validate()?;
     let (w, h) = (opts.width as usize, opts.height as usize);
     let (sx, sy) = opts.half_extents();
@@ -194,7 +205,15 @@ pub fn render_views(scene: &Scene, views: &[View], opts: &RenderOptions) -> Resu
         .iter()
         .map(|v| {
             let ray_dir = -v3(v.dir);
-            Cam { right: v.right, up: v.up, dir: v.dir, ray_dir, view_dir: v3(v.dir), light: v3(light_dir(v)), shear: Shear::new(ray_dir) }
+            Cam {
+                right: v.right,
+                up: v.up,
+                dir: v.dir,
+                ray_dir,
+                view_dir: v3(v.dir),
+                light: v3(light_dir(v)),
+                shear: Shear::new(ray_dir),
+            }
         })
         .collect();
     let mut pixels = vec![Pixel::background(opts.background); views.len() * w * h];

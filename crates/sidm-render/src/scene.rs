@@ -1,12 +1,21 @@
-//! A mesh prepared for ray casting: triangles in framing units, an obvhs CWBVH over them,
+//! A mesh prepared for ray casting: triangles in framing units, obvhs CWBVHs over them,
 //! and the per-face (and optionally per-corner) normals the shader reads.
 //!
 //! ```text
-//! tri_f   = (positions - framing.center) / framing.radius, as f32   // re-centred: f32 is safe
-//! bvh     = obvhs::cwbvh::build_cwbvh_from_tris(tris, fast_build)   // single-threaded build
-//! tris    = tris reordered by bvh.primitive_indices                 // leaf order: no indirection
-//! hit(ray)= bvh.ray_traverse(ray, |ray, i| watertight(tris[i], ray)) // obvhs traversal
+//! tri_f    = (positions - framing.center) / framing.radius, as f32   // re-centred: f32 is safe
+//! chunks   = median splits of the face centroids along the longest axis, `depth` levels,
+//!            depth = clamp(floor(log2(faces / 65536)) + 1, 0, 3)     // 1..8 chunks, by size only
+//! per chunk, in parallel (rayon, collected in chunk order):
+//!   bvh    = obvhs::cwbvh::build_cwbvh_from_tris(tris, very_fast_build)  // single-threaded
+//!   tris   = tris reordered by bvh.primitive_indices                 // leaf order: no indirection
+//! hit(ray) = for chunk in chunks hit by the ray, by (entry t, index):
+//!              if entry < best_t: bvh.ray_traverse(ray with tmax = best_t, watertight)
 //! ```
+//!
+//! obvhs builds single-threaded without its `parallel` feature (not enabled in this
+//! workspace, and its parallel build is not promised to be deterministic), so big meshes are
+//! split into a fixed number of chunks, each with its own BVH, built concurrently. The split
+//! depends only on the mesh, so the scene, and every image, is the same for any thread count.
 //!
 //! The triangle test is the watertight one of Woop, Benthin and Wald (JCGT 2013): edge
 //! functions in a ray-sheared frame, so a ray through a shared edge or vertex hits at least
@@ -24,12 +33,13 @@
 
 use crate::framing::Framing;
 use crate::RenderError;
-use glam::{Vec3A, vec3a};
+use glam::{vec3a, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
+use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use std::time::Duration;
 
@@ -57,16 +67,31 @@ pub struct Hit {
     pub normal: Vec3A,
 }
 
+/// Meshes with at most this many faces get one BVH; each doubling adds a split level.
+pub(crate) const CHUNK_FACES: usize = 65536;
+/// At most `2^MAX_SPLIT_DEPTH` chunks.
+pub(crate) const MAX_SPLIT_DEPTH: u32 = 3;
+
+/// Part of a mesh with its own BVH.
+struct Chunk {
+    bvh: CwBvh,
+    /// Box of the chunk's triangles, padded by 1e-5 framing units.
+    lo: Vec3A,
+    hi: Vec3A,
+    /// Triangles in BVH leaf order.
+    tris: Vec<Triangle>,
+    /// Original face index of each triangle.
+    faces: Vec<u32>,
+    /// Unit face normals, leaf order.
+    face_normals: Vec<Vec3A>,
+    /// Unit corner normals, leaf order, for [`NormalMode::Interpolated`].
+    corner_normals: Option<Vec<[Vec3A; 3]>>,
+}
+
 /// A mesh ready for ray casting in the frame of a [`Framing`].
 pub struct Scene {
     framing: Framing,
-    bvh: CwBvh,
-    /// Triangles in BVH leaf order (`tris[i]` is face `bvh.primitive_indices[i]`).
-    tris: Vec<Triangle>,
-    /// Unit face normals in BVH leaf order.
-    face_normals: Vec<Vec3A>,
-    /// Unit corner normals in BVH leaf order, for [`NormalMode::Interpolated`].
-    corner_normals: Option<Vec<[Vec3A; 3]>>,
+    chunks: Vec<Chunk>,
 }
 
 /// Check what the renderer relies on: at least one face, indices in range, used
@@ -114,23 +139,19 @@ impl Scene {
             vec3a(q[0] as f32, q[1] as f32, q[2] as f32)
         };
         let tris: Vec<Triangle> =
-            mesh.faces.iter().map(|&[a, b, c]| Triangle { v0: p(a), v1: p(b), v2: p(c) }).collect();
-        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::fast_build(), &mut Duration::default());
-        let order = &bvh.primitive_indices;
-        let tris: Vec<Triangle> = order.iter().map(|&i| tris[i as usize]).collect();
-
+            mesh.faces.par_iter().map(|&[a, b, c]| Triangle { v0: p(a), v1: p(b), v2: p(c) }).collect();
         let cross_of = |f: usize| {
             let [a, b, c] = mesh.faces[f].map(|v| mesh.positions[v as usize]);
             let (u, w) = (sub(b, a), sub(c, a));
             [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
         };
-        let face_normals: Vec<Vec3A> = order.iter().map(|&f| unit_or_zero(cross_of(f as usize))).collect();
-
-        let corner_normals = match normals {
+        let face_normals: Vec<Vec3A> =
+            (0..mesh.faces.len()).into_par_iter().map(|f| unit_or_zero(cross_of(f))).collect();
+        let corner_normals: Option<Vec<[Vec3A; 3]>> = match normals {
             NormalMode::Face => None,
             NormalMode::Interpolated => {
-                let corner: Box<dyn Fn(usize, usize) -> [f64; 3]> = match &mesh.normals {
-                    Some(w) if w.corners.len() == mesh.faces.len() => Box::new(move |f, k| w.corner(f, k)),
+                let vertex_normals: Option<Vec<[f64; 3]>> = match &mesh.normals {
+                    Some(w) if w.corners.len() == mesh.faces.len() => None,
                     _ => {
                         let mut acc = vec![[0.0f64; 3]; mesh.positions.len()];
                         for (f, face) in mesh.faces.iter().enumerate() {
@@ -141,18 +162,22 @@ impl Scene {
                                 }
                             }
                         }
-                        Box::new(move |f, k| acc[mesh.faces[f][k] as usize])
+                        Some(acc)
                     }
                 };
+                let corner = |f: usize, k: usize| match (&vertex_normals, &mesh.normals) {
+                    (Some(acc), _) => acc[mesh.faces[f][k] as usize],
+                    (None, Some(w)) => w.corner(f, k),
+                    (None, None) => unreachable!("one of the two normal sources exists"),
+                };
                 Some(
-                    order
-                        .iter()
-                        .zip(&face_normals)
-                        .map(|(&f, &fnorm)| {
+                    (0..mesh.faces.len())
+                        .into_par_iter()
+                        .map(|f| {
                             [0, 1, 2].map(|k| {
-                                let n = unit_or_zero(corner(f as usize, k));
+                                let n = unit_or_zero(corner(f, k));
                                 if n == Vec3A::ZERO {
-                                    fnorm
+                                    face_normals[f]
                                 } else {
                                     n
                                 }
@@ -162,7 +187,48 @@ impl Scene {
                 )
             }
         };
-        Ok(Scene { framing: *framing, bvh, tris, face_normals, corner_normals })
+
+        let depth = split_depth(tris.len());
+        let centroids: Vec<Vec3A> = tris.par_iter().map(|t| (t.v0 + t.v1 + t.v2) * (1.0 / 3.0)).collect();
+        let mut ids: Vec<u32> = (0..tris.len() as u32).collect();
+        let mut parts = Vec::with_capacity(1 << depth);
+        split(&centroids, &mut ids, depth, &mut parts);
+        let chunks = parts
+            .par_iter()
+            .map(|part| {
+                let local: Vec<Triangle> = part.iter().map(|&f| tris[f as usize]).collect();
+                // Preset measured on dragon, 24 views at 256 px, CPU seconds build + render:
+                // very_fast 0.67 + 0.71, fast 0.75 + 0.68, fastest 0.71 + 0.77 (BVH2
+                // instead of CWBVH: 0.52 + 0.87 at best). One checkpoint builds and renders
+                // once, so the sum is what counts.
+                let bvh = build_cwbvh_from_tris(
+                    &local,
+                    BvhBuildParams::very_fast_build(),
+                    &mut Duration::default(),
+                );
+                let order = &bvh.primitive_indices;
+                let faces: Vec<u32> = order.iter().map(|&i| part[i as usize]).collect();
+                let tris: Vec<Triangle> = faces.iter().map(|&f| tris[f as usize]).collect();
+                let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+                for t in &tris {
+                    lo = lo.min(t.v0).min(t.v1).min(t.v2);
+                    hi = hi.max(t.v0).max(t.v1).max(t.v2);
+                }
+                let pad = Vec3A::splat(1e-5);
+                Chunk {
+                    face_normals: faces.iter().map(|&f| face_normals[f as usize]).collect(),
+                    corner_normals: corner_normals
+                        .as_ref()
+                        .map(|c| faces.iter().map(|&f| c[f as usize]).collect()),
+                    bvh,
+                    lo: lo - pad,
+                    hi: hi + pad,
+                    tris,
+                    faces,
+                }
+            })
+            .collect();
+        Ok(Scene { framing: *framing, chunks })
     }
 
     /// The framing this scene was built in.
@@ -170,9 +236,15 @@ impl Scene {
         &self.framing
     }
 
-    /// Number of triangles in the BVH (= faces of the mesh).
+    /// Number of triangles in the BVHs (= faces of the mesh).
     pub fn triangle_count(&self) -> usize {
-        self.tris.len()
+        self.chunks.iter().map(|c| c.tris.len()).sum()
+    }
+
+    /// Number of BVH chunks (1 up to 65,536 faces, one more split level per doubling, at
+    /// most 8).
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
     }
 
     /// The closest hit of the ray `origin + t * dir` (framing units, `dir` of unit length),
@@ -182,19 +254,41 @@ impl Scene {
         // the node test by `dir < 0` (false for -0.0), and then misses every node.
         let dir = dir + Vec3A::ZERO;
         let ray = Ray::new(origin, dir, 0.0, f32::INFINITY);
-        let mut hit = RayHit::none();
-        let tris = &self.tris;
-        if !self.bvh.ray_traverse(ray, &mut hit, |r, i| shear.intersect(&tris[i], r.origin, r.tmax).0) {
-            return None;
+        // Chunks the ray enters, nearest entry first (ties by index: deterministic).
+        let mut order = [(0.0f32, 0usize); 1 << MAX_SPLIT_DEPTH];
+        let mut n = 0;
+        for (k, c) in self.chunks.iter().enumerate() {
+            let t1 = (c.lo - origin) * ray.inv_direction;
+            let t2 = (c.hi - origin) * ray.inv_direction;
+            let (enter, exit) = (t1.min(t2).max_element(), t1.max(t2).min_element());
+            if enter <= exit && exit > 0.0 {
+                order[n] = (enter, k);
+                n += 1;
+            }
         }
-        let i = hit.primitive_id as usize;
-        let face_normal = self.face_normals[i];
-        let normal = match &self.corner_normals {
+        let order = &mut order[..n];
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let (mut best_t, mut best) = (f32::INFINITY, None);
+        for &(enter, k) in order.iter() {
+            if enter >= best_t {
+                break;
+            }
+            let c = &self.chunks[k];
+            let mut hit = RayHit::none();
+            let r = Ray::new(origin, dir, 0.0, best_t);
+            if c.bvh.ray_traverse(r, &mut hit, |r, i| shear.intersect(&c.tris[i], r.origin, r.tmax).0) {
+                best_t = hit.t;
+                best = Some((k, hit.primitive_id as usize));
+            }
+        }
+        let (k, i) = best?;
+        let c = &self.chunks[k];
+        let face_normal = c.face_normals[i];
+        let normal = match &c.corner_normals {
             None => face_normal,
             Some(cn) => {
-                let (_, b) = shear.intersect(&tris[i], origin, f32::INFINITY);
-                let n = cn[i][0] * b[0] + cn[i][1] * b[1] + cn[i][2] * b[2];
-                let n = n.normalize_or_zero();
+                let (_, b) = shear.intersect(&c.tris[i], origin, f32::INFINITY);
+                let n = (cn[i][0] * b[0] + cn[i][1] * b[1] + cn[i][2] * b[2]).normalize_or_zero();
                 if n == Vec3A::ZERO {
                     face_normal
                 } else {
@@ -202,8 +296,48 @@ impl Scene {
                 }
             }
         };
-        Some(Hit { face: self.bvh.primitive_indices[i], t: hit.t, face_normal, normal })
+        Some(Hit { face: c.faces[i], t: best_t, face_normal, normal })
     }
+}
+
+/// Split levels for `faces` faces: 0 up to [`CHUNK_FACES`], one more per doubling, at most
+/// [`MAX_SPLIT_DEPTH`].
+fn split_depth(faces: usize) -> u32 {
+    let mut depth = 0;
+    while depth < MAX_SPLIT_DEPTH && faces > CHUNK_FACES << depth {
+        depth += 1;
+    }
+    depth
+}
+
+/// Median split of `ids` by centroid along the longest axis of their centroid box, `depth`
+/// levels; leaves are pushed in depth-first order. Ties order by face index, so the result
+/// depends only on the input.
+fn split(centroids: &[Vec3A], ids: &mut [u32], depth: u32, out: &mut Vec<Vec<u32>>) {
+    if depth == 0 || ids.len() < 2 {
+        out.push(ids.to_vec());
+        return;
+    }
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+    for &f in ids.iter() {
+        lo = lo.min(centroids[f as usize]);
+        hi = hi.max(centroids[f as usize]);
+    }
+    let e = hi - lo;
+    let axis = if e.x >= e.y && e.x >= e.z {
+        0
+    } else if e.y >= e.z {
+        1
+    } else {
+        2
+    };
+    let mid = ids.len() / 2;
+    ids.select_nth_unstable_by(mid, |&a, &b| {
+        centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis]).then(a.cmp(&b))
+    });
+    let (left, right) = ids.split_at_mut(mid);
+    split(centroids, left, depth - 1, out);
+    split(centroids, right, depth - 1, out);
 }
 
 /// The per-direction part of the watertight ray–triangle test (Woop et al. 2013): the
@@ -276,5 +410,53 @@ impl Shear {
         } else {
             MISS
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn split_depth_grows_with_size_only() {
+        assert_eq!(split_depth(1), 0);
+        assert_eq!(split_depth(CHUNK_FACES), 0);
+        assert_eq!(split_depth(CHUNK_FACES + 1), 1);
+        assert_eq!(split_depth(4 * CHUNK_FACES + 1), 3);
+        assert_eq!(split_depth(871_414), 3);
+    }
+
+    #[test]
+    fn chunks_partition_the_faces() {
+        let m = sidm_mesh::shapes::icosphere(7, 1.0); // 327,680 faces: 3 levels, 8 chunks
+        let scene = Scene::new(&m, &Framing::of(&m).unwrap(), NormalMode::Face).unwrap();
+        assert_eq!(scene.chunk_count(), 8);
+        let mut seen = vec![false; m.faces.len()];
+        for c in &scene.chunks {
+            assert_eq!(c.tris.len(), m.faces.len() / 8);
+            for &f in &c.faces {
+                assert!(!std::mem::replace(&mut seen[f as usize], true), "face {f} twice");
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn watertight_test_hits_a_shared_edge_and_vertex() {
+        // Two triangles sharing the edge x = 0 of the square [-1, 1]^2 at z = 0, and a ray
+        // exactly through the edge and one through the shared vertex.
+        let t1 = Triangle { v0: vec3a(0.0, -1.0, 0.0), v1: vec3a(0.0, 1.0, 0.0), v2: vec3a(-1.0, 0.0, 0.0) };
+        let t2 = Triangle { v0: vec3a(0.0, 1.0, 0.0), v1: vec3a(0.0, -1.0, 0.0), v2: vec3a(1.0, 0.0, 0.0) };
+        let dir = vec3a(0.0, 0.0, -1.0);
+        let shear = Shear::new(dir);
+        for o in [vec3a(0.0, 0.3, 2.0), vec3a(0.0, 1.0, 2.0)] {
+            let hits =
+                [&t1, &t2].iter().filter(|t| shear.intersect(t, o, f32::INFINITY).0 < f32::INFINITY).count();
+            assert!(hits >= 1, "ray at {o} leaks");
+        }
+        let (t, b) = shear.intersect(&t2, vec3a(0.5, 0.0, 2.0), f32::INFINITY);
+        assert_eq!(t, 2.0);
+        assert!((b[0] + b[1] + b[2] - 1.0).abs() < 1e-6 && (b[2] - 0.5).abs() < 1e-6, "{b:?}");
+        assert_eq!(shear.intersect(&t2, vec3a(1.5, 0.0, 2.0), f32::INFINITY).0, f32::INFINITY);
     }
 }

@@ -73,7 +73,9 @@ pub fn contact_sheet(
     opts: &SheetOptions,
 ) -> Result<RgbImage, RenderError> {
     if meshes.is_empty() || views.is_empty() {
-        return Err(RenderError::InvalidOption("a contact sheet needs at least one mesh and one view".into()));
+        return Err(RenderError::InvalidOption(
+            "a contact sheet needs at least one mesh and one view".into(),
+        ));
     }
     if opts.label_scale == 0 || opts.label_scale > 16 {
         return Err(RenderError::InvalidOption("label_scale must be in 1..=16".into()));

@@ -90,8 +90,8 @@ mod tests {
         // The mean direction of an even covering is near zero, and no two views coincide.
         let mut mean = [0.0; 3];
         for v in &views {
-            for k in 0..3 {
-                mean[k] += v.dir[k] / 24.0;
+            for (m, d) in mean.iter_mut().zip(v.dir) {
+                *m += d / 24.0;
             }
         }
         assert!(dot(mean, mean).sqrt() < 0.05, "mean direction {mean:?}");

@@ -6,7 +6,8 @@ use sidm_render::*;
 
 /// Small images keep the suite fast; 128 px is enough to resolve the shapes used here.
 fn opts(size: u32) -> ImageOptions {
-    ImageOptions { render: RenderOptions { width: size, height: size, ..Default::default() }, views: 24 }
+    let d = ImageOptions::default();
+    ImageOptions { render: RenderOptions { width: size, height: size, ..d.render }, ..d }
 }
 
 fn translated(m: &Mesh, t: [f64; 3]) -> Mesh {
@@ -59,12 +60,19 @@ fn issue_8_translating_by_a_tenth_of_the_diagonal_before_framing_gives_the_same_
     // Translating source and other together changes no error: the framing follows the source.
     let e = image_error(&fine, &coarse, &o).unwrap();
     let e_t = image_error(&fine_t, &coarse_t, &o).unwrap();
-    assert_eq!(e.per_view.iter().map(|v| v.ssim).collect::<Vec<_>>(), e_t.per_view.iter().map(|v| v.ssim).collect::<Vec<_>>());
+    assert_eq!(
+        e.per_view.iter().map(|v| v.ssim).collect::<Vec<_>>(),
+        e_t.per_view.iter().map(|v| v.ssim).collect::<Vec<_>>()
+    );
     assert!((e.normal_diff_mean - e_t.normal_diff_mean).abs() < 1e-9);
     // ... while translating only the other mesh is seen as a displacement: the other is
     // rendered with the source's framing, not re-centred on its own.
     let moved = image_error(&fine, &fine_t, &o).unwrap();
-    assert!(moved.ssim_mean < 0.9, "a mesh moved by 10 % of the diagonal must not look the same: {}", moved.ssim_mean);
+    assert!(
+        moved.ssim_mean < 0.9,
+        "a mesh moved by 10 % of the diagonal must not look the same: {}",
+        moved.ssim_mean
+    );
     assert!(moved.per_view.iter().all(|v| v.coverage_mismatch > 0));
 }
 
@@ -115,7 +123,10 @@ fn issue_8_unit_sphere_depth_matches_analytic_depth() {
                 let d = p.depth as f64;
                 // Everywhere: the depth of a point at most one pixel away (monotone in r).
                 let (lo, hi) = (analytic((r - px).max(0.0)), analytic(r + px));
-                assert!(d >= lo - 1e-5 && d <= hi + delta + 1e-5, "pixel ({i}, {j}) r {r}: {d} not in [{lo}, {hi}]");
+                assert!(
+                    d >= lo - 1e-5 && d <= hi + delta + 1e-5,
+                    "pixel ({i}, {j}) r {r}: {d} not in [{lo}, {hi}]"
+                );
                 // Away from the silhouette: the analytic depth, up to the facets' sagitta.
                 if r <= 0.9 {
                     let err = (d - analytic(r)).abs();
@@ -132,16 +143,22 @@ fn issue_8_unit_sphere_depth_matches_analytic_depth() {
 #[test]
 fn issue_8_coarser_icosphere_scores_below_one_and_above_one_half() {
     let fine = shapes::icosphere(4, 1.0);
-    let coarse = shapes::icosphere(1, 1.0);
+    let coarse = shapes::icosphere(2, 1.0);
     let e = image_error(&fine, &coarse, &opts(128)).unwrap();
     assert!(e.ssim_mean < 1.0 && e.ssim_mean > 0.5, "ssim mean {}", e.ssim_mean);
     assert!(e.ssim_min > 0.5 && e.ssim_min <= e.ssim_mean, "ssim min {}", e.ssim_min);
-    assert!(e.ssim_object_mean < e.ssim_mean, "the object crop is less diluted by background");
+    // The sphere's disc touches all four sides: the object crop is the whole frame.
+    assert_eq!(e.ssim_object_mean, e.ssim_mean);
     assert!(e.normal_diff_mean > 0.01, "facets of the coarse sphere tilt the normals");
     assert_eq!(e.per_view[e.worst_view].ssim, e.ssim_min);
-    // Finer is closer: subdivision 2 beats subdivision 1.
-    let closer = image_error(&fine, &shapes::icosphere(2, 1.0), &opts(128)).unwrap();
+    // Finer is closer: subdivision 3 beats subdivision 2.
+    let closer = image_error(&fine, &shapes::icosphere(3, 1.0), &opts(128)).unwrap();
     assert!(closer.ssim_mean > e.ssim_mean && closer.normal_diff_mean < e.normal_diff_mean);
+    // Flat shading shows the facets, so it scores the same pair lower (see ImageOptions).
+    let mut flat = opts(128);
+    flat.render.normals = NormalMode::Face;
+    let f = image_error(&fine, &coarse, &flat).unwrap();
+    assert!(f.ssim_mean < e.ssim_mean, "flat {} vs smooth {}", f.ssim_mean, e.ssim_mean);
 }
 
 #[test]
@@ -152,7 +169,12 @@ fn issue_8_images_are_bit_identical_for_one_and_two_threads() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let o = ImageOptions {
-                render: RenderOptions { width: 96, height: 80, normals: NormalMode::Interpolated, ..Default::default() },
+                render: RenderOptions {
+                    width: 96,
+                    height: 80,
+                    normals: NormalMode::Interpolated,
+                    ..Default::default()
+                },
                 views: 8,
             };
             let src = PreparedSource::new(&m, &o).unwrap();
@@ -172,7 +194,9 @@ fn back_faces_are_shaded_two_sided_but_show_in_the_normals() {
     for f in flipped.faces.iter_mut().step_by(7) {
         f.swap(1, 2);
     }
-    let o = opts(96);
+    // Face normals: with interpolated ones the flip would also bend the vertex normals.
+    let mut o = opts(96);
+    o.render.normals = NormalMode::Face;
     let e = image_error(&m, &flipped, &o).unwrap();
     assert!(e.per_view.iter().all(|v| v.ssim == 1.0), "two-sided shading hides the flip in the shade");
     assert!(e.per_view.iter().all(|v| v.backfacing_other > 0 && v.backfacing_source == 0));
@@ -186,24 +210,31 @@ fn interpolated_normals_follow_the_sphere() {
     let sphere = shapes::icosphere(3, 1.0);
     let exact = Framing::new([0.0; 3], 1.0).unwrap();
     let views = fibonacci_views(3);
-    let worst = |mode| {
+    // Mean angle between the rendered normal and the true sphere normal at the hit point.
+    let mean_error = |mode| {
         let o = RenderOptions { width: 64, height: 64, normals: mode, ..Default::default() };
         let images = render_views(&Scene::new(&sphere, &exact, mode).unwrap(), &views, &o).unwrap();
-        let mut worst = 0.0f64;
+        let (sx, _) = o.half_extents();
+        let (mut sum, mut n) = (0.0f64, 0usize);
         for img in &images {
-            for p in img.pixels.iter().filter(|p| p.covered()) {
-                // The hit point, from the pixel's depth along -dir: compare n with its direction.
-                let n = p.normal.map(f64::from);
-                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-                assert!((len - 1.0).abs() < 1e-5);
-                let along = n[0] * img.view.dir[0] + n[1] * img.view.dir[1] + n[2] * img.view.dir[2];
-                let r2 = 1.0 - (1.0 - p.depth as f64).powi(2); // squared distance from the axis
-                worst = worst.max((along - (1.0 - r2).max(0.0).sqrt()).abs());
+            for (k, p) in img.pixels.iter().enumerate().filter(|(_, p)| p.covered()) {
+                let (i, j) = ((k % 64) as f64, (k / 64) as f64);
+                let (x, y) = ((2.0 * (i + 0.5) / 64.0 - 1.0) * sx, (1.0 - 2.0 * (j + 0.5) / 64.0) * sx);
+                let z = 1.0 - p.depth as f64; // the hit point's coordinate along dir
+                let v = img.view;
+                let h: Vec<f64> = (0..3).map(|c| x * v.right[c] + y * v.up[c] + z * v.dir[c]).collect();
+                let hl = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+                let nrm = p.normal.map(f64::from);
+                let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
+                assert!((len - 1.0).abs() < 1e-5, "normals are unit");
+                let cos = (nrm[0] * h[0] + nrm[1] * h[1] + nrm[2] * h[2]) / hl;
+                sum += cos.clamp(-1.0, 1.0).acos();
+                n += 1;
             }
         }
-        worst
+        sum / n as f64
     };
-    let (flat, smooth) = (worst(NormalMode::Face), worst(NormalMode::Interpolated));
+    let (flat, smooth) = (mean_error(NormalMode::Face), mean_error(NormalMode::Interpolated));
     assert!(smooth < 0.5 * flat, "interpolated {smooth} vs face {flat}");
 }
 
@@ -225,6 +256,9 @@ fn bad_input_is_an_error() {
     assert!(matches!(image_error(&m, &m, &zero_size), Err(RenderError::InvalidOption(_))));
     let src = PreparedSource::new(&m, &opts(32)).unwrap();
     assert!(matches!(src.compare(&empty), Err(RenderError::EmptyMesh)));
+    assert!(matches!(compare_images(src.images(), &src.images()[1..]), Err(RenderError::InvalidOption(_))));
+    let same = compare_images(src.images(), src.images()).unwrap();
+    assert_eq!((same.ssim_mean, same.normal_diff_mean), (1.0, 0.0));
 }
 
 #[test]
@@ -233,7 +267,10 @@ fn contact_sheet_has_one_labelled_row_per_mesh_and_round_trips_through_png() {
     let lods = [shapes::icosphere(3, 1.0), shapes::icosphere(1, 1.0)];
     let framing = Framing::of(&src).unwrap();
     let views = orbit_views(3);
-    let o = SheetOptions { render: RenderOptions { width: 64, height: 48, ..Default::default() }, ..Default::default() };
+    let o = SheetOptions {
+        render: RenderOptions { width: 64, height: 48, ..Default::default() },
+        ..Default::default()
+    };
     let rows: Vec<(&Mesh, String)> = vec![
         (&src, "SOURCE 81920 FACES".to_string()),
         (&lods[0], "1280 FACES SIDM=0.012".to_string()),
@@ -270,7 +307,8 @@ fn real_mesh_fandisk_against_itself_and_a_coarse_stand_in() {
         eprintln!("skipping: {path} not found");
         return;
     }
-    let (models, _) = tobj::load_obj(path, &tobj::LoadOptions { triangulate: true, ..Default::default() }).unwrap();
+    let (models, _) =
+        tobj::load_obj(path, &tobj::LoadOptions { triangulate: true, ..Default::default() }).unwrap();
     let mut m = Mesh::default();
     for model in models {
         let base = m.positions.len() as u32;

@@ -50,7 +50,8 @@ impl SaliencyStats {
             return Err(SaliencyError::NoUsedVertices);
         }
         let mean = sum / n as f64;
-        let var = saliency.iter().filter(|s| s.is_finite()).map(|&s| (s - mean) * (s - mean)).sum::<f64>() / n as f64;
+        let var = saliency.iter().filter(|s| s.is_finite()).map(|&s| (s - mean) * (s - mean)).sum::<f64>()
+            / n as f64;
         Ok(SaliencyStats { count: n, min: lo, max: hi, mean, std: var.sqrt() })
     }
 

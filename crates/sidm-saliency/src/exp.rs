@@ -1,5 +1,5 @@
-//! A branch-free `exp` for the Gaussian weights, written on lanes of 8 so that LLVM
-//! vectorises it, and using only `+`, `-`, `*` and integer bit operations: the scalar and
+//! A branch-free `exp` for the fast mode's Gaussian weights, vectorisable (lanes of
+//! [`LANES`]), using only `+`, `-`, `*` and integer bit operations: the scalar and
 //! the SIMD builds of the same code give bit-identical results (Rust never contracts to FMA).
 //!
 //! ```text
@@ -48,16 +48,6 @@ pub(crate) fn exp_lane(x: f64) -> f64 {
     p * scale
 }
 
-/// [`exp_lane`] on 8 lanes.
-#[inline(always)]
-pub(crate) fn exp8(x: [f64; LANES]) -> [f64; LANES] {
-    let mut out = [0.0; LANES];
-    for k in 0..LANES {
-        out[k] = exp_lane(x[k]);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -75,6 +65,5 @@ mod tests {
         }
         assert!(worst < 2.3e-16 * 2.0, "worst relative error {worst:e}");
         assert_eq!(exp_lane(0.0), 1.0);
-        assert_eq!(exp8([-1.0; LANES])[3], exp_lane(-1.0));
     }
 }

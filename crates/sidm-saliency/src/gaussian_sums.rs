@@ -30,17 +30,19 @@
 //! is done instead.
 
 use crate::exp::LANES;
+use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
-use std::ops::Range;
 use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel};
-use crate::SaliencyError;
+use crate::{SaliencyError, SaliencyMode};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Per-vertex Gaussian numerators and denominators for the eight scales, with the
 /// positions and curvatures they were computed from.
 #[derive(Debug, Clone)]
 pub struct GaussianSums {
     eps: f64,
+    mode: SaliencyMode,
     positions: Vec<[f64; 3]>,
     curvature: Vec<f64>,
     /// `[num_0..num_7, den_0..den_7]` per vertex; zeros for unused vertices.
@@ -60,14 +62,26 @@ impl GaussianSums {
     /// Computes the sums over the vertices with finite `curvature` (SPEC §1: `NaN` marks
     /// an unused vertex). `eps` is `0.003 * diag` of the *source* mesh.
     pub fn compute(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<Self, SaliencyError> {
+        Self::compute_with(positions, curvature, eps, SaliencyMode::Exact)
+    }
+
+    /// [`GaussianSums::compute`] in the given mode ([`SaliencyMode::Fast`] aggregates the
+    /// neighbours into cells, see `fast.rs`).
+    pub fn compute_with(
+        positions: &[[f64; 3]],
+        curvature: &[f64],
+        eps: f64,
+        mode: SaliencyMode,
+    ) -> Result<Self, SaliencyError> {
         check(positions, curvature, eps)?;
         let mut state = GaussianSums {
             eps,
+            mode,
             positions: positions.to_vec(),
             curvature: curvature.to_vec(),
             sums: Vec::new(),
         };
-        state.sums = full_sums(positions, curvature, eps);
+        state.sums = state.full(positions, curvature);
         Ok(state)
     }
 
@@ -75,6 +89,8 @@ impl GaussianSums {
     /// before, same vertex numbering), where only the vertices in `dirty` changed: moved,
     /// became unused (`NaN` curvature), became used, or got a new curvature. Vertices not
     /// listed must be unchanged (checked in debug builds).
+    ///
+    /// In [`SaliencyMode::Fast`] every update is a full (fast) recomputation.
     pub fn update(
         &mut self,
         positions: &[[f64; 3]],
@@ -109,6 +125,12 @@ impl GaussianSums {
                     );
                 }
             }
+        }
+        if self.mode == SaliencyMode::Fast {
+            self.positions.copy_from_slice(positions);
+            self.curvature.copy_from_slice(curvature);
+            self.sums = self.full(positions, curvature);
+            return Ok(UpdateKind::Full);
         }
         let kern = Kernel::new(self.eps);
         let grid = Grid::new(positions, curvature, kern.reach());
@@ -145,7 +167,7 @@ impl GaussianSums {
         self.positions.copy_from_slice(positions);
         self.curvature.copy_from_slice(curvature);
         if 2 * list.len() > used {
-            self.sums = full_sums(positions, curvature, self.eps);
+            self.sums = self.full(positions, curvature);
             return Ok(UpdateKind::Full);
         }
         let fresh: Vec<[f64; 16]> = list
@@ -163,6 +185,18 @@ impl GaussianSums {
             self.sums[v as usize] = s;
         }
         Ok(UpdateKind::Partial { recomputed: list.len() })
+    }
+
+    fn full(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<[f64; 16]> {
+        match self.mode {
+            SaliencyMode::Exact => full_sums(positions, curvature, self.eps),
+            SaliencyMode::Fast => fast_sums(positions, curvature, self.eps),
+        }
+    }
+
+    /// The mode the sums are computed in.
+    pub fn mode(&self) -> SaliencyMode {
+        self.mode
     }
 
     /// The scale unit eps the sums were computed with.
@@ -195,13 +229,15 @@ impl GaussianSums {
         self.sums
             .iter()
             .zip(&self.curvature)
-            .map(|(s, c)| {
-                if c.is_finite() {
-                    std::array::from_fn(|k| s[k] / s[8 + k])
-                } else {
-                    [f64::NAN; 8]
-                }
-            })
+            .map(
+                |(s, c)| {
+                    if c.is_finite() {
+                        std::array::from_fn(|k| s[k] / s[8 + k])
+                    } else {
+                        [f64::NAN; 8]
+                    }
+                },
+            )
             .collect()
     }
 }
@@ -290,10 +326,6 @@ fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]
 fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::env::var_os("NO512").is_none() {
-            // SAFETY: the CPU supports AVX-512F (checked just above).
-            return unsafe { layer_sums_avx512(grid, kern, layer) };
-        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { layer_sums_avx2(grid, kern, layer) };
@@ -305,12 +337,6 @@ fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn layer_sums_avx2(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
-    layer_sums_portable(grid, kern, layer)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     layer_sums_portable(grid, kern, layer)
 }
 
@@ -331,8 +357,6 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
                 let mut acc: Acc = [[0.0; LANES]; 16];
                 let n = grid.forward_runs(i, [layer, c1, c2], &mut runs);
                 for run in &runs[..n] {
-                    CHUNKS.fetch_add(run.len().div_ceil(8) as u64, std::sync::atomic::Ordering::Relaxed);
-                    LANESN.fetch_add(run.len() as u64, std::sync::atomic::Ordering::Relaxed);
                     symmetric_run(grid, kern, i, run.clone(), base, stride, &mut data, &mut acc);
                 }
                 let lanes = reduce(&acc);
@@ -347,7 +371,3 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     }
     LayerBuf { base, len, stride, merged: 0, data }
 }
-
-pub static CHUNKS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub static LANESN: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-pub fn report() { eprintln!("chunks {} lanes {}", CHUNKS.load(std::sync::atomic::Ordering::Relaxed), LANESN.load(std::sync::atomic::Ordering::Relaxed)); }

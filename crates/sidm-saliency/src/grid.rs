@@ -130,6 +130,11 @@ impl Grid {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
 
+    /// Grid axis k is mesh axis `axes()[k]`.
+    pub(crate) fn axes(&self) -> [usize; 3] {
+        self.axes
+    }
+
     /// A point in grid axis order.
     #[inline]
     pub(crate) fn to_grid_axes(&self, p: [f64; 3]) -> [f64; 3] {

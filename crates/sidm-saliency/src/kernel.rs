@@ -4,17 +4,21 @@
 //! ```text
 //! sigma_s = (2, 3, 4, 5, 6, 8, 10, 12)[s] * eps,    radius_s = 2 sigma_s (strict <)
 //! for 8 neighbours j at a time (one SIMD lane each):
-//!     d2  = |x_j - x_i|^2;  skip the chunk if every d2 >= radius_7^2
-//!     e12 = exp(-d2 / (2 (12 eps)^2)),  e10, e8 likewise (only where a lane is in reach)
-//!     e6 = e12^4, e3 = e6^4, e5 = e10^4, e4 = e8^4, e2 = e4^4      (exact exponents)
-//!     w_s = e_s where d2 < radius_s^2, else 0
+//!     d2 = |x_j - x_i|^2;  skip the chunk if every d2 >= radius_7^2
+//!     m  = expm1(-d2 / (2 eps^2 14400))       (one short Taylor series, |x| <= 0.02)
+//!     exp(-d2 / (2 sigma_s^2)) = (1 + m)^(14400 / k_s^2)   (exponents 3600 ... 100)
+//!         powers by squarings and products carried in expm1 form:
+//!         (1+a)^2 = 1 + a (2 + a),  (1+a)(1+b) = 1 + (a + b + ab)
+//!         (chains for k = 10, 5 and 8, 4, 2 only when a lane is within their reach)
+//!     w_s = weight where d2 < radius_s^2, else 0
 //!     i-side lanes += (C_j w_s, w_s);  j-side sums += (C_i w_s, w_s)   (symmetric pass)
 //! ```
 //!
-//! Three `exp` per pair instead of eight; the powers raise at most a 16th power, so a
-//! weight is within ~20 ulp of `exp` of its own argument (checked against a brute force
-//! with `f64::exp` to 1e-13 in the tests). Lane order is fixed, every reduction is written
-//! out, and no FMA is used: the AVX2 build and the portable build are bit-identical.
+//! One series per pair instead of eight `exp`. Carrying the powers in expm1 form keeps the
+//! relative error of `m` (it grows by ~2 ulp per step, not by the exponent), so a weight is
+//! within ~1e-14 of `exp` of its own argument; the sums match a brute force with `f64::exp`
+//! to 4e-15 (tests/sums.rs). Lane order is fixed, every reduction is written out, and no
+//! FMA is used: the AVX2 build and the portable build are bit-identical.
 
 use crate::exp::LANES;
 use crate::grid::Grid;

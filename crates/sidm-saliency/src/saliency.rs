@@ -21,6 +21,9 @@ pub enum SaliencyMode {
     /// The definition, to floating-point accuracy.
     #[default]
     Exact,
+    /// Neighbours aggregated into cells of side `FAST_CELL * sigma` per scale (see the
+    /// crate docs for its measured error); for large meshes.
+    Fast,
 }
 
 /// Options of [`saliency`].
@@ -68,7 +71,11 @@ pub fn used_diagonal(positions: &[[f64; 3]], curvature: &[f64]) -> f64 {
 }
 
 /// Saliency of every vertex of a mesh (faces must index into `positions`).
-pub fn saliency(positions: &[[f64; 3]], faces: &[[u32; 3]], opts: &SaliencyOptions) -> Result<Saliency, SaliencyError> {
+pub fn saliency(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    opts: &SaliencyOptions,
+) -> Result<Saliency, SaliencyError> {
     check_faces(positions, faces)?;
     let curvature = mean_curvature(positions, faces, opts.curvature);
     let used = curvature.iter().filter(|c| c.is_finite()).count();
@@ -80,9 +87,7 @@ pub fn saliency(positions: &[[f64; 3]], faces: &[[u32; 3]], opts: &SaliencyOptio
         return Err(SaliencyError::InvalidDiagonal { diagonal });
     }
     let eps = EPS_PER_DIAGONAL * diagonal;
-    let gaussians = match opts.mode {
-        SaliencyMode::Exact => GaussianSums::compute(positions, &curvature, eps)?.gaussians(),
-    };
+    let gaussians = GaussianSums::compute_with(positions, &curvature, eps, opts.mode)?.gaussians();
     let values = suppression_step(positions, faces, &gaussians);
     Ok(Saliency { values, curvature, diagonal, used })
 }

@@ -90,7 +90,8 @@ pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
                 }
             })
             .collect();
-        let big_m = norm.iter().zip(&used).filter(|(_, &u)| u).map(|(&x, _)| x).fold(f64::NEG_INFINITY, f64::max);
+        let big_m =
+            norm.iter().zip(&used).filter(|(_, &u)| u).map(|(&x, _)| x).fold(f64::NEG_INFINITY, f64::max);
         let is_max: Vec<bool> = (0..norm.len())
             .into_par_iter()
             .with_min_len(1024)

@@ -159,3 +159,26 @@ pub fn jitter(mesh: &mut Mesh, amount: f64) {
         }
     }
 }
+
+/// Output faces whose normal points against the normal of the input face with the nearest
+/// centroid (brute force: small meshes only).
+pub fn flipped_vs_nearest_face(input: &Mesh, out: &Mesh) -> usize {
+    let centroid = |m: &Mesh, f: [u32; 3]| {
+        let p = |k: usize| m.positions[f[k] as usize];
+        [0, 1, 2].map(|i| (p(0)[i] + p(1)[i] + p(2)[i]) / 3.0)
+    };
+    let cin: Vec<[f64; 3]> = input.faces.iter().map(|&f| centroid(input, f)).collect();
+    out.faces
+        .iter()
+        .filter(|&&f| {
+            let c = centroid(out, f);
+            let best = (0..cin.len())
+                .min_by(|&a, &b| {
+                    let d = |i: usize| dot(sub(cin[i], c), sub(cin[i], c));
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap();
+            dot(face_normal(out, f), face_normal(input, input.faces[best])) < 0.0
+        })
+        .count()
+}

@@ -1,0 +1,133 @@
+//! Issue 3 through the CLI: face targets, the report, usage errors, non-manifold input,
+//! determinism across thread counts.
+
+mod common;
+use common::*;
+use std::fs;
+
+#[test]
+fn issue_3_simplify_bunny_to_10_percent_with_report() {
+    let Some(src) = shared_mesh("bunny.obj") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b.ply");
+    let rep = dir.path().join("r.json");
+    let o = sidm(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--faces", "6945", "--report", rep.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
+    assert_eq!(r["input"]["faces"], 69451);
+    let f = r["output"]["faces"].as_u64().unwrap();
+    assert!(f.abs_diff(6945) <= 1, "{f}");
+    for k in ["load", "init", "collapse", "write", "total"] {
+        assert!(r["time_ms"][k].as_f64().unwrap() >= 0.0, "time_ms.{k}");
+    }
+    assert!(r["decimation"]["max_error"].as_f64().unwrap() > 0.0);
+    for k in ["link", "normal_turn", "quality"] {
+        assert!(r["decimation"]["rejections"][k].as_u64().is_some(), "rejections.{k}");
+    }
+    let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
+    assert_eq!(v["faces"].as_u64().unwrap(), f);
+    assert_eq!(v["non_manifold_edges"], 0);
+    assert_eq!(v["boundary_loops"], 5, "holes kept");
+}
+
+#[test]
+fn issue_3_default_keeps_half_the_faces() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("half.obj");
+    let o = sidm(&["simplify", "demo:", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "--quiet prints nothing");
+    let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
+    assert!(v["faces"].as_u64().unwrap().abs_diff(40960) <= 1);
+    assert_eq!((v["euler_characteristic"].as_i64(), v["components"].as_u64()), (Some(2), Some(1)));
+}
+
+#[test]
+fn issue_3_usage_errors_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.obj");
+    let o_str = out.to_str().unwrap();
+    for args in [
+        vec!["simplify", "demo:", o_str, "--ratio", "0"],
+        vec!["simplify", "demo:", o_str, "--ratio", "1.5"],
+        vec!["simplify", "demo:", o_str, "--ratio", "-0.5"],
+        vec!["simplify", "demo:", o_str, "--faces", "0"],
+        vec!["simplify", "demo:", o_str, "--faces", "10", "--ratio", "0.5"],
+        vec!["simplify", "demo:"],
+    ] {
+        let o = sidm(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{args:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{args:?} wrote an output");
+    }
+}
+
+#[test]
+fn issue_3_target_above_face_count_is_a_noop_with_a_note() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("same.obj");
+    let o = sidm(&["simplify", "demo:", out.to_str().unwrap(), "--faces", "1000000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("note:"), "{}", stderr(&o));
+    let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
+    assert_eq!(v["faces"], 81920);
+}
+
+#[test]
+fn issue_3_non_manifold_input_is_decimated_without_crashing() {
+    // A grid with two extra fins on one interior edge: a non-manifold edge.
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("nm.obj");
+    let n = 20;
+    let mut text = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            text += &format!("v {} {} {}\n", i as f64 / n as f64, j as f64 / n as f64, 0.01 * ((i * j) % 7) as f64);
+        }
+    }
+    text += "v 0.5 0.5 0.5\nv 0.5 0.45 -0.5\n";
+    let id = |i: usize, j: usize| j * (n + 1) + i + 1;
+    for j in 0..n {
+        for i in 0..n {
+            text += &format!("f {} {} {}\nf {} {} {}\n", id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1));
+        }
+    }
+    let (a, b) = (id(10, 10), id(11, 11));
+    let (t1, t2) = ((n + 1) * (n + 1) + 1, (n + 1) * (n + 1) + 2);
+    text += &format!("f {a} {b} {t1}\nf {b} {a} {t2}\n");
+    fs::write(&src, text).unwrap();
+    let before = json(&sidm(&["info", src.to_str().unwrap(), "--json"]));
+    assert_eq!(before["non_manifold_edges"], 1);
+    let out = dir.path().join("nm_out.obj");
+    let o = sidm(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--ratio", "0.2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let after = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
+    assert!(after["non_manifold_edges"].as_u64().unwrap() <= 1, "no new non-manifold edges");
+    assert!(after["faces"].as_u64().unwrap() < before["faces"].as_u64().unwrap());
+}
+
+#[test]
+fn issue_3_output_identical_for_one_and_two_threads() {
+    let Some(src) = shared_mesh("fandisk.obj") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    for t in ["1", "2"] {
+        let out = dir.path().join(format!("f{t}.obj"));
+        let o = sidm_env(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--ratio", "0.1", "--quiet"], &[("RAYON_NUM_THREADS", t)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        bytes.push(fs::read(&out).unwrap());
+    }
+    assert!(bytes[0] == bytes[1], "outputs differ between 1 and 2 threads");
+}
+
+#[test]
+fn issue_3_failed_run_leaves_existing_output_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("keep.obj");
+    fs::write(&out, "previous content\n").unwrap();
+    let bad = dir.path().join("bad.obj");
+    fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 nan\nf 1 2 3\n").unwrap();
+    let o = sidm(&["simplify", bad.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(fs::read_to_string(&out).unwrap(), "previous content\n");
+}
