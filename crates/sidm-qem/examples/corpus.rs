@@ -65,7 +65,17 @@ fn main() {
         );
         let _ = t1;
         if std::env::var("QEM_NEAREST_FLIPS").is_ok() {
-            println!("  flipped vs nearest input face: {}", common::flipped_vs_nearest_face(&mesh, &out.mesh));
+            println!(
+                "  flipped vs nearest input face: {}",
+                common::flipped_vs_nearest_face(&mesh, &out.mesh)
+            );
+            // Other tools' outputs of the same mesh, e.g. QEM_OTHER=/tmp/ml_NAME.obj.
+            if let Ok(pattern) = std::env::var("QEM_OTHER") {
+                if let Some(other) = common::obj_file(&pattern.replace("NAME", &name)) {
+                    let f = common::flipped_vs_nearest_face(&mesh, &other);
+                    println!("  {pattern}: {} faces, flipped vs nearest: {f}", other.faces.len());
+                }
+            }
         }
         if let Ok(dir) = std::env::var("QEM_OUT_DIR") {
             let mut text = String::new();

@@ -145,9 +145,9 @@ mod tests {
         l.merge(0, 1);
         assert_eq!(l.get(0), &[0, 6, 1, 8, 9]);
         assert!(l.is_empty(1));
-        l.merge(2, 0); // 3 + 5 > 3 + 4: moves to a fresh slot
+        l.merge(2, 0); // too long for both slots: a fresh one
         assert_eq!(l.get(2), &[2, 4, 11, 0, 6, 1, 8, 9]);
-        l.merge(3, 2); // doesn't fit in 3's slot (cap 7): takes 2's (cap 12)
+        l.merge(3, 2); // too long for 3's slot
         assert_eq!(l.get(3), &[5, 7, 10, 2, 4, 11, 0, 6, 1, 8, 9]);
         l.compact();
         assert_eq!(l.get(3), &[5, 7, 10, 2, 4, 11, 0, 6, 1, 8, 9]);

@@ -72,6 +72,9 @@ pub struct Decimator {
     pub(crate) face_alive: Vec<bool>,
     pub(crate) lists: CornerLists,
     pub(crate) live_faces: usize,
+    /// False when the input has no zero-area face (SPEC §1) and `min_quality > 0` keeps
+    /// collapses from making new ones: the degenerate-first checks are then skipped.
+    pub(crate) zero_area_faces: bool,
     pub(crate) live_vertices: usize,
     pub(crate) heap: IndexedHeap,
     pub(crate) cos_max_turn: f64,
@@ -169,9 +172,9 @@ impl Decimator {
                 }
             };
             // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
-            if cand.priority as f32 > key {
+            if queue_key(cand.priority) > key {
                 self.stats.rekeys += 1;
-                self.heap.set(corner, cand.priority as f32);
+                self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
             let record = self.collapse(cand.kept, cand.removed, cand.position);
@@ -389,6 +392,9 @@ impl Decimator {
     /// 0), so degenerate faces are removed by collapses early.
     #[inline]
     pub(crate) fn corner_face_is_zero_area(&self, corner: u32) -> bool {
+        if !self.zero_area_faces {
+            return false;
+        }
         let t = self.faces[(corner / 3) as usize];
         let p = |k: usize| self.pos[t[k] as usize];
         sidm_mesh::is_zero_area(p(0), p(1), p(2))
@@ -396,10 +402,12 @@ impl Decimator {
 
     /// Does a face on the edge `u`–`v` have zero area?
     pub(crate) fn edge_on_zero_area_face(&self, u: u32, v: u32) -> bool {
-        self.lists
-            .get(u)
-            .iter()
-            .any(|&c| self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c))
+        self.zero_area_faces
+            && self
+                .lists
+                .get(u)
+                .iter()
+                .any(|&c| self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c))
     }
 
     /// May `u`–`v` ever be collapsed? (No non-manifold endpoint, not both frozen.)
@@ -418,6 +426,11 @@ impl Decimator {
         if !self.eligible(u, v) {
             return Err(Reject::Link);
         }
+        for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
+            prefetch(&self.faces[(c / 3) as usize]);
+        }
+        prefetch(&self.quadric[u as usize]);
+        prefetch(&self.quadric[v as usize]);
         self.check_link(u, v)?;
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
@@ -522,6 +535,11 @@ impl Decimator {
             pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
         }
         pairs.sort_unstable();
+        // The neighbours' quadrics are cold: ask for all of them before the first is used.
+        for &(w, _) in &pairs {
+            prefetch(&self.quadric[w as usize]);
+            prefetch(&self.pos[w as usize]);
+        }
         let mut i = 0;
         while i < pairs.len() {
             let (w, canonical) = pairs[i];
@@ -534,7 +552,7 @@ impl Decimator {
             }
             if self.eligible(u, w) {
                 let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
-                self.heap.set(canonical, cost as f32);
+                self.heap.set(canonical, queue_key(cost));
             } else {
                 self.heap.remove(canonical);
             }
@@ -543,6 +561,29 @@ impl Decimator {
         }
         self.pairs = pairs;
     }
+}
+
+/// The queue key of a priority (f32: monotone, so comparisons in the key domain agree).
+/// Dropping more mantissa bits, so that near-equal costs tie and pop in corner order,
+/// was measured: no speed-up.
+#[inline]
+pub(crate) fn queue_key(priority: f64) -> f32 {
+    priority as f32
+}
+
+/// Hint the cache to fetch the line holding `x` (no-op off x86-64).
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint; it never faults, even on an invalid address, and the
+    // pointer comes from a live reference.
+    #[allow(unused_unsafe)]
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(x as *const T as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
 }
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).

@@ -19,7 +19,7 @@
 //! the state is identical for any number of threads.
 
 use crate::corner_lists::CornerLists;
-use crate::decimator::{Decimator, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
+use crate::decimator::{queue_key, Decimator, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::{DecimateOptions, DecimateStats, QemError};
@@ -63,6 +63,7 @@ impl Decimator {
             face_alive: vec![true; nf],
             lists,
             live_faces: nf,
+            zero_area_faces: true,
             live_vertices: 0,
             heap: IndexedHeap::new(0),
             cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
@@ -81,6 +82,10 @@ impl Decimator {
                 ..Default::default()
             },
         };
+        if opts.min_quality > 0.0 {
+            d.zero_area_faces =
+                (0..nf as u32).into_par_iter().filter(|&f| d.corner_face_is_zero_area(3 * f)).count();
+        }
         d.classify_and_accumulate();
         d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
         d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
@@ -286,7 +291,7 @@ impl Decimator {
                 i += 1;
             }
             if w > v && self.eligible(v, w) {
-                out.push((if degenerate { 0.0 } else { self.edge_cost(v, w) as f32 }, corner));
+                out.push((if degenerate { 0.0 } else { queue_key(self.edge_cost(v, w)) }, corner));
             }
         }
     }

@@ -12,8 +12,8 @@
 //! ```
 //!
 //! A well-conditioned `A` (provably `λ_min ≥ 1e-3 λ_max` from its determinant and trace)
-//! takes the closed-form inverse; otherwise the eigenvalues come from the trigonometric
-//! closed form and only the eigenvector(s) that decide the truncation are computed (rank 1:
+//! takes the closed-form inverse; otherwise the eigenvalues come from a Newton solve of the
+//! characteristic cubic and only the eigenvector(s) that decide the truncation are computed (rank 1:
 //! the top one; rank 2: the dropped one, projected out). A cyclic Jacobi eigen-solver is
 //! the reference (tests) and the fallback when an eigenvalue is not simple. All paths give
 //! the same pseudo-inverse up to round-off.
@@ -150,25 +150,39 @@ fn solve_cofactor(a: &[f64; 6], r: [f64; 3]) -> Option<[f64; 3]> {
     ])
 }
 
-/// Eigenvalues of a symmetric 3×3 matrix, descending (Smith 1961, trigonometric form).
+/// Eigenvalues of a symmetric positive semi-definite 3×3 matrix, descending. The largest
+/// root of the characteristic polynomial `λ³ - tλ² + c₂λ - det` by Newton's method from
+/// `t = trace` (monotone: the cubic is convex right of `t/3 ≤ λ₁`), the other two from
+/// `λ₂ + λ₃ = t - λ₁`, `λ₂λ₃ = det/λ₁`. No transcendental calls (the trigonometric
+/// closed form cost more than the rest of the placement).
 pub fn eigenvalues(a: &[f64; 6]) -> [f64; 3] {
     let [a00, a01, a02, a11, a12, a22] = *a;
-    let p1 = a01 * a01 + a02 * a02 + a12 * a12;
-    let q = (a00 + a11 + a22) / 3.0;
-    let p2 = (a00 - q).powi(2) + (a11 - q).powi(2) + (a22 - q).powi(2) + 2.0 * p1;
-    if p2 == 0.0 {
-        return [q; 3];
+    let t = a00 + a11 + a22;
+    let c2 = a00 * a11 + a00 * a22 + a11 * a22 - a01 * a01 - a02 * a02 - a12 * a12;
+    let det = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02);
+    if t.is_nan() || t <= 0.0 {
+        return [0.0; 3];
     }
-    let p = (p2 / 6.0).sqrt();
-    let ip = 1.0 / p;
-    let (b00, b11, b22) = ((a00 - q) * ip, (a11 - q) * ip, (a22 - q) * ip);
-    let (b01, b02, b12) = (a01 * ip, a02 * ip, a12 * ip);
-    let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
-    let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
-    let l1 = q + 2.0 * p * phi.cos();
-    let l3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
-    let l2 = 3.0 * q - l1 - l3;
-    [l1, l2.clamp(l3, l1), l3]
+    let mut l = t;
+    for _ in 0..64 {
+        let p = ((l - t) * l + c2) * l - det;
+        let dp = (3.0 * l - 2.0 * t) * l + c2;
+        if dp <= 0.0 || p <= 0.0 {
+            break;
+        }
+        let step = p / dp;
+        l -= step;
+        if step <= 1e-15 * t {
+            break;
+        }
+    }
+    let l1 = l;
+    let s = (t - l1).max(0.0);
+    let pr = if l1 > 0.0 { (det / l1).max(0.0) } else { 0.0 };
+    let disc = (s * s - 4.0 * pr).max(0.0);
+    let l2 = 0.5 * (s + disc.sqrt());
+    let l3 = if l2 > 0.0 { (pr / l2).min(l2) } else { 0.0 };
+    [l1, l2.min(l1), l3]
 }
 
 /// Unit eigenvector of a simple eigenvalue `l`: the longest cross product of two rows of
@@ -289,7 +303,7 @@ mod tests {
             l.sort_by(|x, y| y.total_cmp(x));
             let e = eigenvalues(&a);
             for k in 0..3 {
-                assert!((l[k] - e[k]).abs() <= 1e-7 * l[0], "{case}: {l:?} vs {e:?}");
+                assert!((l[k] - e[k]).abs() <= 1e-8 * l[0], "{case}: {l:?} vs {e:?}");
             }
             // Skip cases too close to the cut-off, where truncation is a coin flip.
             let near = |x: f64| (x / l[0] - SINGULAR_CUTOFF).abs() < 1e-4;

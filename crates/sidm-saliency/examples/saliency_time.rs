@@ -1,6 +1,6 @@
 //! Times the saliency stages and measures fast mode against exact mode:
-//! `cargo run --release -p sidm-saliency --example saliency_time -- MESH [SIMPLIFIED] [fast]`
-//! (threads from RAYON_NUM_THREADS; with `fast` only fast mode is run).
+//! `cargo run --release -p sidm-saliency --example saliency_time -- MESH [SIMPLIFIED] [fast|exact]`
+//! (threads from RAYON_NUM_THREADS; `fast` or `exact` runs only that mode).
 
 use sidm_saliency::*;
 use std::time::Instant;
@@ -34,8 +34,13 @@ fn run(mesh: &sidm_mesh::Mesh, mode: SaliencyMode, name: &str) -> Vec<f64> {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let fast_only = args.iter().any(|a| a == "fast");
-    let paths: Vec<&String> = args.iter().filter(|a| *a != "fast").collect();
+    let exact_only = args.iter().any(|a| a == "exact");
+    let paths: Vec<&String> = args.iter().filter(|a| *a != "fast" && *a != "exact").collect();
     let mesh = load(paths[0]);
+    if exact_only {
+        run(&mesh, SaliencyMode::Exact, paths[0]);
+        return;
+    }
     let fast = run(&mesh, SaliencyMode::Fast, paths[0]);
     if fast_only {
         return;

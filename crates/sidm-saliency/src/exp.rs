@@ -17,8 +17,8 @@
 pub(crate) const LANES: usize = 8;
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-01;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // 6.93147180369123816490e-01
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // 1.90821492927058770002e-10
 const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
 
 /// `exp(x)` for `x <= 0` (values above 0 are accepted up to ~700 as well).

@@ -39,6 +39,8 @@ struct Cells {
     /// Effective radial width of each cell, `sqrt(12 var)` with the in-plane variance
     /// `var = sum |x - c|^2 / (2 n)` (0 for a single vertex).
     width: Vec<f64>,
+    /// Half the largest width: cells this far beyond the radius still count in part.
+    max_half_width: f64,
 }
 
 /// Cell side of the evaluation points (the vertex side), as a fraction of sigma.
@@ -177,7 +179,8 @@ fn aggregate(positions: &[[f64; 3]], curvature: &[f64], used: &[u32], h: f64, re
         m1.push(m);
         a = b;
     }
-    let grid = Grid::new(&centroid, &sc, reach);
+    let max_half_width = 0.5 * width.iter().fold(0.0f64, |m, &w| m.max(w));
+    let grid = Grid::new(&centroid, &sc, reach + max_half_width);
     let pad = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
         let mut out: Vec<f64> = grid.order.iter().map(|&i| f(i as usize)).collect();
         out.resize(grid.order.len() + LANES, 0.0);
@@ -188,7 +191,7 @@ fn aggregate(positions: &[[f64; 3]], curvature: &[f64], used: &[u32], h: f64, re
     let m1: Vec<[f64; 3]> = m1.iter().map(|&m| grid.to_grid_axes(m)).collect();
     let m1 = [pad(&|i| m1[i][0]), pad(&|i| m1[i][1]), pad(&|i| m1[i][2])];
     let width = pad(&|i| width[i]);
-    Cells { grid, n, m1, width }
+    Cells { grid, n, m1, width, max_half_width }
 }
 
 /// `[num, den, grad num (grid axes), grad den (grid axes)]` at `p`.
@@ -222,7 +225,7 @@ fn scale_sums_portable(cells: &Cells, p: [f64; 3], r2: f64, inv2s2: f64, invs2: 
     let (lo2, hi2) = (c[2].saturating_sub(crate::grid::REACH), (c[2] + crate::grid::REACH).min(d[2] - 1));
     for c0 in span(0) {
         for c1 in span(1) {
-            let run = g.run(c0, c1, lo2, hi2);
+            let run = g.trim(g.run(c0, c1, lo2, hi2), c0, c1, q, radius + cells.max_half_width);
             let mut t = run.start;
             while t < run.end {
                 let live = run.end - t;
@@ -243,24 +246,26 @@ fn scale_sums_portable(cells: &Cells, p: [f64; 3], r2: f64, inv2s2: f64, invs2: 
                     // inside (linear coverage), a single vertex with a step (exact).
                     let dist = d2[k].sqrt();
                     let wd = cells.width[t + k];
-                    let frac = if wd > 0.0 {
+                    // `slope` = d frac / d|c - v| (the radius' boundary term of the gradient).
+                    let (frac, slope) = if wd > 0.0 {
                         let f = 0.5 + (radius - dist) / wd;
-                        if f > 1.0 {
-                            1.0
+                        if f >= 1.0 {
+                            (1.0, 0.0)
                         } else if f > 0.0 {
-                            f
+                            (f, 1.0 / (wd * dist))
                         } else {
-                            0.0
+                            (0.0, 0.0)
                         }
                     } else if d2[k] < r2 {
-                        1.0
+                        (1.0, 0.0)
                     } else {
-                        0.0
+                        (0.0, 0.0)
                     };
                     let inside = frac > 0.0;
                     let arg = if inside { -(d2[k] * inv2s2) } else { 0.0 };
                     let e = exp_lane(arg);
                     let w = if inside { e * frac } else { 0.0 };
+                    let wb = if inside { e * slope } else { 0.0 };
                     let (m0, m1, m2) = (cells.m1[0][t + k], cells.m1[1][t + k], cells.m1[2][t + k]);
                     let proj = dv[0][k] * m0 + dv[1][k] * m1 + dv[2][k] * m2;
                     // d/dv of w = w (c - v) / sigma^2; d/dv of -(c - v).M1 / sigma^2 = M1 / sigma^2.
@@ -268,12 +273,15 @@ fn scale_sums_portable(cells: &Cells, p: [f64; 3], r2: f64, inv2s2: f64, invs2: 
                     let fden = w * cells.n[t + k];
                     acc[0][k] += fnum;
                     acc[1][k] += fden;
-                    acc[2][k] += (fnum * dv[0][k] + w * m0) * invs2;
-                    acc[3][k] += (fnum * dv[1][k] + w * m1) * invs2;
-                    acc[4][k] += (fnum * dv[2][k] + w * m2) * invs2;
-                    acc[5][k] += fden * dv[0][k] * invs2;
-                    acc[6][k] += fden * dv[1][k] * invs2;
-                    acc[7][k] += fden * dv[2][k] * invs2;
+                    // Plus the coverage term: d frac / dv = slope (c - v).
+                    let bnum = wb * (g.cs[t + k] - proj * invs2);
+                    let bden = wb * cells.n[t + k];
+                    acc[2][k] += (fnum * dv[0][k] + w * m0) * invs2 + bnum * dv[0][k];
+                    acc[3][k] += (fnum * dv[1][k] + w * m1) * invs2 + bnum * dv[1][k];
+                    acc[4][k] += (fnum * dv[2][k] + w * m2) * invs2 + bnum * dv[2][k];
+                    acc[5][k] += fden * dv[0][k] * invs2 + bden * dv[0][k];
+                    acc[6][k] += fden * dv[1][k] * invs2 + bden * dv[1][k];
+                    acc[7][k] += fden * dv[2][k] * invs2 + bden * dv[2][k];
                 }
                 t += LANES;
             }

@@ -10,7 +10,7 @@
 //! grid   := cells of side 24 eps / REACH over the used vertices, sorted by cell
 //! for each layer L of cells (rayon, in waves; one task and one buffer per layer):
 //!     buf_L := zero sums for the vertices of layers L ..= L + REACH
-//!     for each vertex i of L, for each forward run of i (grid.for_each_forward_run):
+//!     for each vertex i of L, for each forward run of i (grid.forward_runs, trimmed):
 //!         kernel::symmetric_run  (i-side into lanes, j-side into buf_L)
 //!     buf_L[i] += lanes of i + the self term (C_i, 1)
 //! sums(v) := sum over the buffers holding v, in layer order (own layer last)
@@ -32,7 +32,7 @@
 use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
-use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel};
+use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab};
 use crate::{SaliencyError, SaliencyMode};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -140,7 +140,7 @@ impl GaussianSums {
         let r2 = kern.r2[7];
         let mut mark = |p: [f64; 3]| {
             let q = grid.to_grid_axes(p);
-            grid.for_each_neighbour_run(grid.cell_coords(p), |run| {
+            grid.for_each_neighbour_run(grid.cell_coords(p), q, r2.sqrt(), |run| {
                 for t in run {
                     let (dx, dy, dz) = (grid.xs[t] - q[0], grid.ys[t] - q[1], grid.zs[t] - q[2]);
                     if dx * dx + dy * dy + dz * dz <= r2 {
@@ -192,6 +192,20 @@ impl GaussianSums {
             SaliencyMode::Exact => full_sums(positions, curvature, self.eps),
             SaliencyMode::Fast => fast_sums(positions, curvature, self.eps),
         }
+    }
+
+    /// The vertices whose position or curvature differs (bitwise) from the state's: the
+    /// dirty set for [`GaussianSums::update`] when the caller recomputed the curvature of
+    /// the whole mesh (cheap: O(n)) instead of tracking the touched 1-rings.
+    pub fn changed(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<u32> {
+        let bits = |p: [f64; 3]| p.map(f64::to_bits);
+        (0..self.positions.len().min(positions.len()).min(curvature.len()))
+            .filter(|&v| {
+                bits(positions[v]) != bits(self.positions[v])
+                    || curvature[v].to_bits() != self.curvature[v].to_bits()
+            })
+            .map(|v| v as u32)
+            .collect()
     }
 
     /// The mode the sums are computed in.
@@ -261,7 +275,9 @@ fn check(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<(), Sali
 pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
     let q = grid.to_grid_axes(p);
     let mut acc: Acc = [[0.0; LANES]; 16];
-    grid.for_each_neighbour_run(grid.cell_coords(p), |run| gather_run(grid, kern, q, run, &mut acc));
+    grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |run| {
+        gather_run(grid, kern, q, run, &mut acc)
+    });
     reduce(&acc)
 }
 
@@ -312,9 +328,10 @@ fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]
     let hi = grid.layer(done_below - 1).end;
     for b in pending.iter_mut() {
         let to = (b.base + b.len).min(hi);
-        for t in b.base + b.merged..to {
+        let from = b.base + b.merged;
+        for (t, row) in sorted.iter_mut().enumerate().take(to).skip(from) {
             let o = t - b.base;
-            for (s, out) in sorted[t].iter_mut().enumerate() {
+            for (s, out) in row.iter_mut().enumerate() {
                 *out += b.data[s * b.stride + o];
             }
         }
@@ -350,14 +367,16 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     let stride = len + LANES;
     let mut data = vec![0.0f64; 16 * stride];
     let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
+    let reach = kern.reach();
     for c1 in 0..grid.dims[1] {
         for c2 in 0..grid.dims[2] {
             let cell = grid.run(layer, c1, c2, c2);
             for i in cell {
                 let mut acc: Acc = [[0.0; LANES]; 16];
-                let n = grid.forward_runs(i, [layer, c1, c2], &mut runs);
+                let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
+                let mut slab = Slab { base, stride, data: &mut data };
                 for run in &runs[..n] {
-                    symmetric_run(grid, kern, i, run.clone(), base, stride, &mut data, &mut acc);
+                    symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
                 }
                 let lanes = reduce(&acc);
                 let ci = grid.cs[i];

@@ -95,6 +95,14 @@ impl Grid {
                 fill[c as usize] += 1;
             }
         }
+        // Within a cell, by the axis-2 coordinate (then id): a run of consecutive axis-2
+        // cells is then sorted by that coordinate and can be trimmed by binary search.
+        for c in 0..ncell {
+            let cell = &mut order[start[c] as usize..start[c + 1] as usize];
+            cell.sort_by(|&a, &b| {
+                positions[a as usize][axes[2]].total_cmp(&positions[b as usize][axes[2]]).then(a.cmp(&b))
+            });
+        }
         let coord = |k: usize| -> Vec<f64> {
             let mut out: Vec<f64> = order.iter().map(|&v| positions[v as usize][axes[k]]).collect();
             out.resize(m + LANES, 0.0);
@@ -155,38 +163,80 @@ impl Grid {
         self.cell_start[a] as usize..self.cell_start[b + 1] as usize
     }
 
+    /// The part of `run` (cells of column `(c0, c1)`, sorted by axis 2) that can lie within
+    /// `r` of `q` (grid axes): the axis-2 window of the sphere's section over the column,
+    /// widened by a relative 1e-9 so that it is always a superset.
+    #[inline(always)]
+    pub(crate) fn trim(&self, run: Range<usize>, c0: usize, c1: usize, q: [f64; 3], r: f64) -> Range<usize> {
+        let gap = |k: usize, c: usize| {
+            let lo = self.origin[k] + c as f64 * self.h;
+            let hi = lo + self.h;
+            let g = (lo - q[k]).max(q[k] - hi);
+            if g > 0.0 {
+                g
+            } else {
+                0.0
+            }
+        };
+        let r = r * (1.0 + 1e-9);
+        let dxy2 = gap(0, c0) * gap(0, c0) + gap(1, c1) * gap(1, c1);
+        if dxy2 >= r * r || run.is_empty() {
+            return run.start..run.start;
+        }
+        let half = (r * r - dxy2).sqrt() * (1.0 + 1e-9);
+        let (lo, hi) = (q[2] - half, q[2] + half);
+        let zs = &self.zs[run.clone()];
+        let a = zs.partition_point(|&z| z < lo);
+        let b = zs.partition_point(|&z| z <= hi);
+        run.start + a..run.start + b.max(a)
+    }
+
     /// Calls `f` with every sorted range of the cells within `REACH` of cell `c`
-    /// (all directions, the cell itself included), in a fixed order.
-    pub(crate) fn for_each_neighbour_run(&self, c: [usize; 3], mut f: impl FnMut(Range<usize>)) {
+    /// (all directions, the cell itself included), trimmed to what may lie within `r` of
+    /// `q` (grid axes), in a fixed order.
+    pub(crate) fn for_each_neighbour_run(
+        &self,
+        c: [usize; 3],
+        q: [f64; 3],
+        r: f64,
+        mut f: impl FnMut(Range<usize>),
+    ) {
         let span = |k: usize| c[k].saturating_sub(REACH)..=(c[k] + REACH).min(self.dims[k] - 1);
         let (lo2, hi2) = (c[2].saturating_sub(REACH), (c[2] + REACH).min(self.dims[2] - 1));
         for c0 in span(0) {
             for c1 in span(1) {
-                f(self.run(c0, c1, lo2, hi2));
+                f(self.trim(self.run(c0, c1, lo2, hi2), c0, c1, q, r));
             }
         }
     }
 
     /// The forward runs of sorted vertex `i` in cell `c`: every unordered pair of vertices
     /// at most `REACH` cells apart is produced exactly once over all `i` (offsets
-    /// lexicographically greater than zero, plus the later vertices of the own cell).
-    /// Returns the runs in `out[..count]`.
+    /// lexicographically greater than zero, plus the later vertices of the own cell),
+    /// trimmed to what may lie within `r`. Returns the runs in `out[..count]`.
     #[inline(always)]
-    pub(crate) fn forward_runs(&self, i: usize, c: [usize; 3], out: &mut [Range<usize>; MAX_RUNS]) -> usize {
+    pub(crate) fn forward_runs(
+        &self,
+        i: usize,
+        c: [usize; 3],
+        r: f64,
+        out: &mut [Range<usize>; MAX_RUNS],
+    ) -> usize {
         let d = self.dims;
+        let q = [self.xs[i], self.ys[i], self.zs[i]];
         let (lo2, hi2) = (c[2].saturating_sub(REACH), (c[2] + REACH).min(d[2] - 1));
         // Own cell after i, then (0, 0, 1..=REACH).
         let own = self.run(c[0], c[1], c[2], (c[2] + REACH).min(d[2] - 1));
-        out[0] = i + 1..own.end;
+        out[0] = self.trim(i + 1..own.end, c[0], c[1], q, r);
         let mut n = 1;
         for c1 in c[1] + 1..=(c[1] + REACH).min(d[1] - 1) {
-            out[n] = self.run(c[0], c1, lo2, hi2);
+            out[n] = self.trim(self.run(c[0], c1, lo2, hi2), c[0], c1, q, r);
             n += 1;
         }
         let (lo1, hi1) = (c[1].saturating_sub(REACH), (c[1] + REACH).min(d[1] - 1));
         for c0 in c[0] + 1..=(c[0] + REACH).min(d[0] - 1) {
             for c1 in lo1..=hi1 {
-                out[n] = self.run(c0, c1, lo2, hi2);
+                out[n] = self.trim(self.run(c0, c1, lo2, hi2), c0, c1, q, r);
                 n += 1;
             }
         }

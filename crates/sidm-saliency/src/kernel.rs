@@ -56,12 +56,14 @@ impl Kernel {
     /// Weights of 8 lanes (lanes with `d2 = inf` are 0); `None` when every lane is out of
     /// reach.
     #[inline(always)]
-    pub(crate) fn weights8(&self, d2: [f64; LANES]) -> Option<[[f64; LANES]; 8]> {
+    /// Also returns the first scale with a lane in reach: scales below it are all 0 (the
+    /// radii grow with s), so callers skip them.
+    pub(crate) fn weights8(&self, d2: [f64; LANES]) -> Option<([[f64; LANES]; 8], usize)> {
         let mut lo = d2[0];
         for &x in &d2[1..] {
             lo = if x < lo { x } else { lo };
         }
-        if !(lo < self.r2[7]) {
+        if lo >= self.r2[7] {
             return None;
         }
         let mut w = [[0.0; LANES]; 8];
@@ -108,7 +110,8 @@ impl Kernel {
             w[2] = mask(2, m900);
             w[0] = mask(0, sq(sq(m900))); // k = 2
         }
-        Some(w)
+        let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+        Some((w, first))
     }
 }
 
@@ -129,6 +132,14 @@ fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> [f64; LANES] {
     d2
 }
 
+/// A slab buffer: 16 stripes of `stride` values, entry `j - base` of stripe `s` holds the
+/// j-side contributions to numerator (`s < 8`) or denominator `s - 8` of sorted vertex j.
+pub(crate) struct Slab<'a> {
+    pub(crate) base: usize,
+    pub(crate) stride: usize,
+    pub(crate) data: &'a mut [f64],
+}
+
 /// Adds the pairs (i, j) for j in `range` to the lanes of `i` and, symmetrically, to the
 /// slab buffer entries of the j (`buf` holds 16 stripes of `stride`, index `j - base`).
 #[inline(always)]
@@ -137,29 +148,30 @@ pub(crate) fn symmetric_run(
     kern: &Kernel,
     i: usize,
     range: Range<usize>,
-    base: usize,
-    stride: usize,
-    buf: &mut [f64],
+    slab: &mut Slab,
     acc: &mut Acc,
 ) {
+    let (base, stride) = (slab.base, slab.stride);
+    let buf = &mut *slab.data;
     let p = [g.xs[i], g.ys[i], g.zs[i]];
     let ci = g.cs[i];
     let mut t = range.start;
     while t < range.end {
         let live = range.end - t;
         let d2 = d2_lanes(g, t, live, p);
-        if let Some(w) = kern.weights8(d2) {
+        if let Some((w, first)) = kern.weights8(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             let o = t - base;
             let mut wn = [[0.0; LANES]; 8];
-            for s in 0..8 {
+            // Skipped scales would only add exact zeros.
+            for s in first..8 {
                 for k in 0..LANES {
                     acc[s][k] += cj[k] * w[s][k];
                     acc[8 + s][k] += w[s][k];
                     wn[s][k] = ci * w[s][k];
                 }
             }
-            for s in 0..8 {
+            for s in first..8 {
                 add_lanes(&mut buf[s * stride + o..s * stride + o + LANES], &wn[s]);
                 add_lanes(&mut buf[(8 + s) * stride + o..(8 + s) * stride + o + LANES], &w[s]);
             }
@@ -175,9 +187,9 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
     while t < range.end {
         let live = range.end - t;
         let d2 = d2_lanes(g, t, live, p);
-        if let Some(w) = kern.weights8(d2) {
+        if let Some((w, first)) = kern.weights8(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
-            for s in 0..8 {
+            for s in first..8 {
                 for k in 0..LANES {
                     acc[s][k] += cj[k] * w[s][k];
                     acc[8 + s][k] += w[s][k];

@@ -24,6 +24,7 @@
 //! sums  = GaussianSums::compute(positions, C, eps_source)
 //! ... collapses move / remove vertices; recompute C on the touched 1-rings ...
 //! sums.update(positions, C, dirty)      dirty = moved, removed, re-curved vertices
+//!                                       (or dirty = sums.changed(positions, C))
 //! S     = suppression_step(positions, faces, &sums.gaussians())
 //! H_q   = salient_entropy(&S, bins_source)
 //! ```

@@ -108,6 +108,11 @@ fn update_of_a_changed_subset_equals_recomputation() {
             _ => positions[v] = [positions[v][0] + 0.7 * eps, positions[v][1] - 0.3 * eps, positions[v][2]],
         }
     }
+    let mut found = state.changed(&positions, &curv);
+    let mut want_dirty = near.clone();
+    found.sort_unstable();
+    want_dirty.sort_unstable();
+    assert_eq!(found, want_dirty);
     let kind = state.update(&positions, &curv, &near).unwrap();
     assert!(matches!(kind, UpdateKind::Partial { .. }), "{kind:?}");
     let fresh = GaussianSums::compute(&positions, &curv, eps).unwrap();

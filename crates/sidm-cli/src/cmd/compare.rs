@@ -39,9 +39,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         bins: args.bins,
         mode: if args.fast { SaliencyMode::Fast } else { SaliencyMode::Exact },
     };
-    let c = compare((&source.positions, &source.faces), (&other.positions, &other.faces), &opts).map_err(|e| {
-        CliError::Input(format!("compare {} {}: {e}", args.source.display(), args.other.display()))
-    })?;
+    let c = compare((&source.positions, &source.faces), (&other.positions, &other.faces), &opts).map_err(
+        |e| CliError::Input(format!("compare {} {}: {e}", args.source.display(), args.other.display())),
+    )?;
     if args.json {
         print_stdout(&(serde_json::to_string_pretty(&to_json(&c, args.curvature))? + "\n"))
     } else {

@@ -17,7 +17,7 @@ pub struct Args {
     pub out: PathBuf,
     /// Bounding-box diagonal that sets eps = 0.003 * D (default: this mesh's used vertices;
     /// pass the source's when measuring a simplified mesh)
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub diag: Option<f64>,
     /// Mean-curvature estimator
     #[arg(long, default_value = "taubin")]
@@ -45,9 +45,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Input(format!("{}: {e}", args.input.display())))?;
     match kind {
         OutKind::Text => sidm_io::write_atomic(&args.out, format_values(&s.values).as_bytes())?,
-        OutKind::Ply => {
-            sidm_io::write_ply_colored(&args.out, mesh, &heat_map(&s.values), &sidm_io::PlyOptions::default())?
-        }
+        OutKind::Ply => sidm_io::write_ply_colored(
+            &args.out,
+            mesh,
+            &heat_map(&s.values),
+            &sidm_io::PlyOptions::default(),
+        )?,
     }
     Ok(())
 }

@@ -8,7 +8,12 @@ use std::collections::HashMap;
 /// `None` (with a message) when the file is absent.
 pub fn shared_mesh(name: &str) -> Option<Mesh> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/").to_string() + name;
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    obj_file(&path)
+}
+
+/// Load an OBJ file (positions and faces) and clean it; `None` when absent.
+pub fn obj_file(path: &str) -> Option<Mesh> {
+    let Ok(text) = std::fs::read_to_string(path) else {
         eprintln!("skipping: {path} not found");
         return None;
     };
@@ -161,24 +166,52 @@ pub fn jitter(mesh: &mut Mesh, amount: f64) {
 }
 
 /// Output faces whose normal points against the normal of the input face with the nearest
-/// centroid (brute force: small meshes only).
+/// centroid (uniform grid over the input centroids).
 pub fn flipped_vs_nearest_face(input: &Mesh, out: &Mesh) -> usize {
     let centroid = |m: &Mesh, f: [u32; 3]| {
         let p = |k: usize| m.positions[f[k] as usize];
         [0, 1, 2].map(|i| (p(0)[i] + p(1)[i] + p(2)[i]) / 3.0)
     };
     let cin: Vec<[f64; 3]> = input.faces.iter().map(|&f| centroid(input, f)).collect();
+    let b = input.bbox().unwrap();
+    let cell = b.diagonal() / (input.faces.len() as f64).cbrt().max(1.0) / 2.0;
+    let key = |p: [f64; 3]| [0, 1, 2].map(|i| ((p[i] - b.min[i]) / cell).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    for (i, &c) in cin.iter().enumerate() {
+        grid.entry(key(c)).or_default().push(i as u32);
+    }
     out.faces
         .iter()
         .filter(|&&f| {
             let c = centroid(out, f);
-            let best = (0..cin.len())
-                .min_by(|&a, &b| {
-                    let d = |i: usize| dot(sub(cin[i], c), sub(cin[i], c));
-                    d(a).total_cmp(&d(b))
-                })
-                .unwrap();
-            dot(face_normal(out, f), face_normal(input, input.faces[best])) < 0.0
+            let k = key(c);
+            let mut best = (f64::INFINITY, 0u32);
+            let mut r = 0i64;
+            loop {
+                for dx in -r..=r {
+                    for dy in -r..=r {
+                        for dz in -r..=r {
+                            if dx.abs().max(dy.abs()).max(dz.abs()) != r {
+                                continue;
+                            }
+                            if let Some(list) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
+                                for &i in list {
+                                    let d = dot(sub(cin[i as usize], c), sub(cin[i as usize], c));
+                                    if d < best.0 {
+                                        best = (d, i);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                // Any closer centroid lies within the shells searched so far.
+                if best.0.sqrt() <= r as f64 * cell || r > 64 {
+                    break;
+                }
+                r += 1;
+            }
+            dot(face_normal(out, f), face_normal(input, input.faces[best.1 as usize])) < 0.0
         })
         .count()
 }
