@@ -18,7 +18,7 @@ use crate::meshlab::{self, Job, Versions};
 use crate::metrics::{measure, Metrics};
 use crate::tool::{median, Outcome, Tool};
 use crate::{meshopt_tool, sidm_tool};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use sidm_spatial::ErrorOptions;
 use std::path::PathBuf;
 
@@ -146,12 +146,15 @@ pub fn run(config: &Config, mut log: impl FnMut(&str)) -> Result<Report> {
                 })
                 .collect();
             log(&format!("{name}: MeshLab, {} jobs x {} reps", jobs.len(), config.reps));
-            let (outs, versions) = meshlab::decimate(&config.python, &source.mesh, &jobs)
-                .with_context(|| format!("MeshLab on {name}"))?;
-            report.meshlab = Some(versions);
-            for (job, out) in jobs.iter().zip(outs) {
-                let ratio = config.ratios[outcomes.len() / want_meshlab.len()];
-                outcomes.push((ratio, job.tool, job.target_faces, out));
+            match meshlab::decimate(&config.python, &source.mesh, &jobs) {
+                Ok((outs, versions)) => {
+                    report.meshlab = Some(versions);
+                    for (job, out) in jobs.iter().zip(outs) {
+                        let ratio = config.ratios[outcomes.len() / want_meshlab.len()];
+                        outcomes.push((ratio, job.tool, job.target_faces, out));
+                    }
+                }
+                Err(e) => report.notes.push(format!("MeshLab on {name}: {e:#}")),
             }
         }
         for &ratio in &config.ratios {

@@ -109,6 +109,8 @@ fn run_script(python: &str, script: &str, args: &[&Path]) -> Result<()> {
         .arg(script_dir().join(script))
         .args(args)
         .current_dir(script_dir())
+        // No __pycache__ inside the source tree.
+        .env("PYTHONDONTWRITEBYTECODE", "1")
         .output()
         .with_context(|| format!("spawning {python}"))?;
     if !out.status.success() {

@@ -27,12 +27,21 @@ enum Command {
     Info(cmd::info::Args),
     /// Quadric edge-collapse decimation to a face count, a ratio, or a perceptual budget
     Simplify(cmd::simplify::Args),
+    /// Per-vertex Lee mesh saliency (text, one value per input vertex; or a heat-map PLY)
+    Saliency(cmd::saliency::Args),
+    /// SIDM between a source and a simplified mesh (salient information entropy)
+    Compare(cmd::compare::Args),
+    /// Contact sheet (PNG) of a mesh and its LODs, labelled with faces, SIDM, image error
+    Render(cmd::render::Args),
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Info(a) => cmd::info::run(a),
         Command::Simplify(a) => cmd::simplify::run(a),
+        Command::Render(a) => cmd::render::run(a),
+        Command::Saliency(a) => cmd::saliency::run(a),
+        Command::Compare(a) => cmd::compare::run(a),
     }
 }
 

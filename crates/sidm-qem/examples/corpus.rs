@@ -2,7 +2,7 @@
 //! and the decimator's memory: `cargo run --release -p sidm-qem --example corpus -- 0.1
 //! bunny igea dragon` (RAYON_NUM_THREADS=1 for single-thread numbers). With
 //! `QEM_OUT_DIR=dir` the outputs are written there as OBJ (for an external error check);
-//! `QEM_BOUNDARY_WEIGHT`, `QEM_MAX_TURN`, `QEM_MIN_QUALITY`, `QEM_QUALITY_THRESHOLD`
+//! `QEM_BOUNDARY_WEIGHT`, `QEM_PRESERVE_BOUNDARY`, `QEM_MAX_TURN`, `QEM_MIN_QUALITY`, `QEM_QUALITY_THRESHOLD`
 //! override the options (for tuning); `QEM_NEAREST_FLIPS=1` also counts flips against the
 //! nearest input face (brute force, small meshes).
 
@@ -35,6 +35,7 @@ fn main() {
             max_normal_turn_deg: env("QEM_MAX_TURN", base.max_normal_turn_deg),
             min_quality: env("QEM_MIN_QUALITY", base.min_quality),
             quality_threshold: env("QEM_QUALITY_THRESHOLD", base.quality_threshold),
+            preserve_boundary: std::env::var("QEM_PRESERVE_BOUNDARY").is_ok(),
             ..base
         };
         let (c0, t0) = (cpu_seconds(), std::time::Instant::now());

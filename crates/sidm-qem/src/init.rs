@@ -83,8 +83,7 @@ impl Decimator {
             },
         };
         if opts.min_quality > 0.0 {
-            d.zero_area_faces =
-                (0..nf as u32).into_par_iter().filter(|&f| d.corner_face_is_zero_area(3 * f)).count();
+            d.zero_area_faces = (0..nf as u32).into_par_iter().any(|f| d.corner_face_is_zero_area(3 * f));
         }
         d.classify_and_accumulate();
         d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();

@@ -18,7 +18,9 @@ pub struct DecimateOptions {
     /// Weight of the border-edge planes (the plane through a border edge, orthogonal to its
     /// face), relative to the face quadrics: each border edge adds
     /// `boundary_weight · |e|² · (n·x + d)²` to both endpoints (`|e|²` makes it scale
-    /// like the area-weighted face quadrics). `≥ 0`; 0 disables it.
+    /// like the area-weighted face quadrics). `≥ 0`; 0 disables it. Default 10: on dragon
+    /// (407 holes) at 10 %, weight 1 put the Hausdorff max on a border, 46 % above MeshLab's
+    /// best setting; 10 gives 5.5e-4 vs MeshLab's 5.8e-4 at a lower RMS.
     pub boundary_weight: f64,
     /// Reject a collapse that turns any surviving face normal by more than this angle
     /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°. Default 45°: tuned on
@@ -46,7 +48,7 @@ impl Default for DecimateOptions {
             target_faces: None,
             ratio: 0.5,
             preserve_boundary: false,
-            boundary_weight: 1.0,
+            boundary_weight: 10.0,
             max_normal_turn_deg: 45.0,
             quality_threshold: 0.1,
             min_quality: 0.01,

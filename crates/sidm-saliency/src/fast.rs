@@ -19,8 +19,9 @@
 //! lose nothing; the error comes from the coarse scales of dense meshes (cells straddling
 //! the radius, and moving the evaluation point, which ignores the radius' boundary term).
 //!
-//! Measured against exact mode, Taubin, 2 threads (see the crate docs for the table):
-//! saliency relative L2 3–6 %, |ΔSIDM| against a MeshLab 10 % copy ~1e-3–5e-3.
+//! Measured against exact mode, Taubin, 2 threads (the table is in the crate docs):
+//! saliency relative L2 3.5–5.3 % on the shared meshes, |ΔSIDM| against a MeshLab 10 %
+//! copy 6e-5 (igea) to 9.7e-3 (dragon).
 
 use crate::exp::{exp_lane, LANES};
 use crate::grid::Grid;
@@ -121,18 +122,16 @@ fn group_by_cell(positions: &[[f64; 3]], used: &[u32], h: f64) -> Vec<Group> {
 }
 
 /// `(cell key, vertex)` sorted, for cells of side `h` anchored at the used bbox minimum.
-fn sorted_by_cell(positions: &[[f64; 3]], used: &[u32], h: f64) -> Vec<(u64, u32)> {
+fn sorted_by_cell(positions: &[[f64; 3]], used: &[u32], h: f64) -> Vec<([i64; 3], u32)> {
     let mut lo = [f64::INFINITY; 3];
     for &v in used {
         for k in 0..3 {
             lo[k] = lo[k].min(positions[v as usize][k]);
         }
     }
-    let key = |p: [f64; 3]| -> u64 {
-        let c = |k: usize| (((p[k] - lo[k]) / h).floor() as u64).min((1 << 21) - 1);
-        (c(0) << 42) | (c(1) << 21) | c(2)
-    };
-    let mut keyed: Vec<(u64, u32)> = used.iter().map(|&v| (key(positions[v as usize]), v)).collect();
+    // Saturating float-to-int casts: cells stay distinct up to 2^63 per axis.
+    let key = |p: [f64; 3]| -> [i64; 3] { std::array::from_fn(|k| ((p[k] - lo[k]) / h).floor() as i64) };
+    let mut keyed: Vec<([i64; 3], u32)> = used.iter().map(|&v| (key(positions[v as usize]), v)).collect();
     keyed.par_sort_unstable();
     keyed
 }
@@ -246,26 +245,24 @@ fn scale_sums_portable(cells: &Cells, p: [f64; 3], r2: f64, inv2s2: f64, invs2: 
                     // inside (linear coverage), a single vertex with a step (exact).
                     let dist = d2[k].sqrt();
                     let wd = cells.width[t + k];
-                    // `slope` = d frac / d|c - v| (the radius' boundary term of the gradient).
-                    let (frac, slope) = if wd > 0.0 {
+                    let frac = if wd > 0.0 {
                         let f = 0.5 + (radius - dist) / wd;
-                        if f >= 1.0 {
-                            (1.0, 0.0)
+                        if f > 1.0 {
+                            1.0
                         } else if f > 0.0 {
-                            (f, 1.0 / (wd * dist))
+                            f
                         } else {
-                            (0.0, 0.0)
+                            0.0
                         }
                     } else if d2[k] < r2 {
-                        (1.0, 0.0)
+                        1.0
                     } else {
-                        (0.0, 0.0)
+                        0.0
                     };
                     let inside = frac > 0.0;
                     let arg = if inside { -(d2[k] * inv2s2) } else { 0.0 };
                     let e = exp_lane(arg);
                     let w = if inside { e * frac } else { 0.0 };
-                    let wb = if inside { e * slope } else { 0.0 };
                     let (m0, m1, m2) = (cells.m1[0][t + k], cells.m1[1][t + k], cells.m1[2][t + k]);
                     let proj = dv[0][k] * m0 + dv[1][k] * m1 + dv[2][k] * m2;
                     // d/dv of w = w (c - v) / sigma^2; d/dv of -(c - v).M1 / sigma^2 = M1 / sigma^2.
@@ -273,15 +270,12 @@ fn scale_sums_portable(cells: &Cells, p: [f64; 3], r2: f64, inv2s2: f64, invs2: 
                     let fden = w * cells.n[t + k];
                     acc[0][k] += fnum;
                     acc[1][k] += fden;
-                    // Plus the coverage term: d frac / dv = slope (c - v).
-                    let bnum = wb * (g.cs[t + k] - proj * invs2);
-                    let bden = wb * cells.n[t + k];
-                    acc[2][k] += (fnum * dv[0][k] + w * m0) * invs2 + bnum * dv[0][k];
-                    acc[3][k] += (fnum * dv[1][k] + w * m1) * invs2 + bnum * dv[1][k];
-                    acc[4][k] += (fnum * dv[2][k] + w * m2) * invs2 + bnum * dv[2][k];
-                    acc[5][k] += fden * dv[0][k] * invs2 + bden * dv[0][k];
-                    acc[6][k] += fden * dv[1][k] * invs2 + bden * dv[1][k];
-                    acc[7][k] += fden * dv[2][k] * invs2 + bden * dv[2][k];
+                    acc[2][k] += (fnum * dv[0][k] + w * m0) * invs2;
+                    acc[3][k] += (fnum * dv[1][k] + w * m1) * invs2;
+                    acc[4][k] += (fnum * dv[2][k] + w * m2) * invs2;
+                    acc[5][k] += fden * dv[0][k] * invs2;
+                    acc[6][k] += fden * dv[1][k] * invs2;
+                    acc[7][k] += fden * dv[2][k] * invs2;
                 }
                 t += LANES;
             }

@@ -281,6 +281,9 @@ pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] 
     reduce(&acc)
 }
 
+/// Target memory of the layer buffers computed together.
+const WAVE_BYTES: usize = 64 << 20;
+
 /// The slab buffer of one layer: 16 stripes over sorted vertices `base..base + len`.
 struct LayerBuf {
     base: usize,
@@ -299,7 +302,9 @@ fn full_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 1
     // Waves bound the memory to a few layer buffers; a wave's size does not change any
     // value (each sorted vertex receives at most REACH + 1 buffer contributions, added in
     // layer order).
-    let wave = (2 * rayon::current_num_threads()).max(4);
+    // A layer buffer spans REACH + 1 layers of 128-byte rows: keep a wave near 64 MB.
+    let per_layer = (REACH + 1) * 128 * grid.len().div_ceil(layers.max(1));
+    let wave = (WAVE_BYTES / per_layer.max(1)).max(2 * rayon::current_num_threads()).max(4);
     let mut pending: Vec<LayerBuf> = Vec::new();
     let mut next = 0;
     while next < layers {

@@ -49,16 +49,23 @@ impl Grid {
                 }
             }
         }
-        let h = reach_radius / REACH as f64;
+        let mut h = reach_radius / REACH as f64;
         let mut axes = [0usize, 1, 2];
         let ext = |k: usize| if hi[k] >= lo[k] { hi[k] - lo[k] } else { 0.0 };
         axes.sort_by(|&a, &b| ext(b).total_cmp(&ext(a)));
         let origin = [lo[axes[0]], lo[axes[1]], lo[axes[2]]];
-        let mut dims = [1usize; 3];
-        for (k, &a) in axes.iter().enumerate() {
-            // Bounded: a 1e6-cell axis would only mean an absurdly small radius.
-            dims[k] = ((ext(a) / h).floor() as usize + 1).min(1 << 20);
+        // Any side >= reach / REACH is correct; widen it when the radius is tiny against
+        // the extent (a bad --diag) so the cell array stays within a few per vertex.
+        let used = curvature.iter().filter(|c| c.is_finite()).count();
+        let cap = (8 * used).max(4096) as f64;
+        let cells_for = |h: f64| axes.map(|a| (ext(a) / h).floor() + 1.0);
+        while {
+            let d = cells_for(h);
+            d[0] * d[1] * d[2] > cap
+        } {
+            h *= 2.0;
         }
+        let dims = cells_for(h).map(|d| d as usize);
         let mut grid = Grid {
             dims,
             cell_start: Vec::new(),

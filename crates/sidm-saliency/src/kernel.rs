@@ -59,10 +59,9 @@ impl Kernel {
     /// Also returns the first scale with a lane in reach: scales below it are all 0 (the
     /// radii grow with s), so callers skip them.
     pub(crate) fn weights8(&self, d2: [f64; LANES]) -> Option<([[f64; LANES]; 8], usize)> {
-        let mut lo = d2[0];
-        for &x in &d2[1..] {
-            lo = if x < lo { x } else { lo };
-        }
+        // Tree of minima (vectorises as a 4 + 4 lane min, then shuffles).
+        let m = |a: f64, b: f64| if a < b { a } else { b };
+        let lo = m(m(m(d2[0], d2[4]), m(d2[1], d2[5])), m(m(d2[2], d2[6]), m(d2[3], d2[7])));
         if lo >= self.r2[7] {
             return None;
         }

@@ -36,21 +36,30 @@
 //! # Exact and fast mode
 //!
 //! [`SaliencyMode::Exact`] is the definition to ~4e-15 (against an O(n²) brute force with
-//! `f64::exp`); it reproduces the golden spot values to 2e-15. [`SaliencyMode::Fast`]
-//! aggregates both sides into cells of `sigma / 2` per scale (`fast.rs`). Measured on this
-//! project's shared 2-core machine while it was loaded (so wall times are pessimistic),
-//! Taubin, RAYON_NUM_THREADS=2, `examples/saliency_time.rs MESH MESH-10%`, where MESH-10%
-//! is MeshLab's quadric decimation to 10 % (defaults):
+//! `f64::exp`, tests/sums.rs); it reproduces the golden spot values to 2e-15. Cost: one
+//! symmetric pass over pairs closer than 24 eps (cells of 12 eps, runs trimmed to the
+//! sphere by binary search, scales skipped per 8-lane chunk once out of reach).
+//! [`SaliencyMode::Fast`] aggregates both sides into cells of `sigma / 2` per scale
+//! (`fast.rs`).
 //!
-//! | mesh | vertices | exact sums | fast sums | saliency rel. L2 | \|ΔH\| source | \|ΔSIDM\| |
+//! Measured with `examples/saliency_time.rs MESH MESH-10%` (Taubin, RAYON_NUM_THREADS=2)
+//! on the shared 2-core machine while 4–6 other builds ran (load 4–9), so wall times are
+//! pessimistic; MESH-10% is MeshLab 2025.07's quadric decimation to 10 % (defaults). The
+//! errors are fast against exact: saliency relative L2 over used vertices, the source
+//! entropy, and SIDM(MESH, MESH-10%) with both meshes in fast mode.
+//!
+//! | mesh | vertices | exact sums | fast sums | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
 //! |---|---|---|---|---|---|---|
-//! | bunny | 35,947 | 0.63 s | 0.87 s | 3.5 % | 6.9e-4 | 1.8e-3 |
-//! | nefertiti | 49,971 | 1.06 s | 0.83 s | 5.1 % | 5.8e-3 | 2.4e-3 |
-//! | igea | 134,345 | 5.4 s | 1.55 s | 4.6 % | 1.8e-2 | 1.0e-4 |
-//! | dragon | 437,645 | DRAGON_EXACT | 4.5 s | DRAGON_L2 | DRAGON_DH | DRAGON_DSIDM |
+//! | bunny | 35,947 | 0.16 s | 0.46 s | 3.5 % | 9.3e-4 | 1.7e-3 |
+//! | nefertiti | 49,971 | 0.33 s | 0.50 s | 5.1 % | 5.9e-3 | 1.8e-3 |
+//! | igea | 134,345 | 1.66 s | 1.45 s | 4.6 % | 1.8e-2 | 6.1e-5 |
+//! | dragon | 437,645 | 22–56 s | 1.85–2.1 s | 5.3 % | 1.3e-2 | 9.7e-3 |
 //!
-//! Fast mode pays off only on dense meshes; it does not reach the |ΔSIDM| <= 0.002 goal on
-//! every mesh.
+//! Single-thread time of the exact sums on igea: 1.65 s (the igea row had no second core
+//! free either); `cargo bench` (whole `saliency`, 2 threads, loaded): igea exact 0.94 s,
+//! fast 1.22 s; dragon fast 1.65 s. Fast mode pays off only on
+//! dense meshes (igea and up) and misses |ΔSIDM| <= 0.002 on dragon, whose 10 % copy is
+//! measured with 8,753 bins for 44k vertices (an entropy that small perturbations move).
 
 mod compare;
 mod cotan;

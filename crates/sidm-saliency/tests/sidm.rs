@@ -145,6 +145,12 @@ fn bad_input_is_an_error() {
         saliency(&flat, &[[0, 1, 2]], &SaliencyOptions::default()),
         Err(SaliencyError::NoUsedVertices)
     );
+    // A tiny diagonal: every vertex is alone, every map 0; the grids stay small.
+    for mode in [SaliencyMode::Exact, SaliencyMode::Fast] {
+        let opts = SaliencyOptions { diagonal: Some(1e-12), mode, ..Default::default() };
+        let s = saliency(&m.positions, &m.faces, &opts).unwrap();
+        assert!(s.values.iter().all(|&v| v == 0.0), "{mode:?}");
+    }
     let opts = SaliencyOptions { diagonal: Some(-1.0), ..Default::default() };
     assert!(matches!(saliency(&m.positions, &m.faces, &opts), Err(SaliencyError::InvalidDiagonal { .. })));
 }

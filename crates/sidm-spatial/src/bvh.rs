@@ -59,6 +59,17 @@ pub struct TriangleBvh {
     max_depth: usize,
 }
 
+impl std::fmt::Debug for TriangleBvh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TriangleBvh")
+            .field("faces", &self.tris.len())
+            .field("nodes", &self.nodes.len())
+            .field("center", &self.center)
+            .field("margin", &self.margin)
+            .finish()
+    }
+}
+
 impl TriangleBvh {
     /// Builds the BVH over `faces`. Unreferenced positions are ignored; every face,
     /// including zero-area ones, is part of the surface.

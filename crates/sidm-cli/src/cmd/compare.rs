@@ -1,6 +1,8 @@
-//! `sidm compare SOURCE OTHER [--bins N] [--curvature taubin|cotan] [--fast] [--json]`
-//! (SPEC §4, §6): the salient information entropies of both meshes and
-//! SIDM = |1 - H_other / H_source|, with eps and the bin count N taken from the source.
+//! `sidm compare SOURCE OTHER [--bins N] [--curvature taubin|cotan] [--fast] [--geometric]
+//! [--image] [--json]` (SPEC §4, §6): the salient information entropies of both meshes and
+//! SIDM = |1 - H_other / H_source|, with eps and the bin count N taken from the source;
+//! `--geometric` adds the two-sided Hausdorff max / mean / RMS (fractions of the source's
+//! diagonal), `--image` the image-space error over 24 views (issue 8).
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout};
@@ -23,6 +25,12 @@ pub struct Args {
     /// Cell-aggregated Gaussian sums (approximate; for large meshes)
     #[arg(long)]
     pub fast: bool,
+    /// Add the two-sided Hausdorff max / mean / RMS over samples of both surfaces
+    #[arg(long)]
+    pub geometric: bool,
+    /// Add the image-space error: SSIM of shaded renders from 24 views framed on the source
+    #[arg(long)]
+    pub image: bool,
     /// Print one JSON object instead of text
     #[arg(long)]
     pub json: bool,
@@ -42,10 +50,36 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let c = compare((&source.positions, &source.faces), (&other.positions, &other.faces), &opts).map_err(
         |e| CliError::Input(format!("compare {} {}: {e}", args.source.display(), args.other.display())),
     )?;
+    let mut v = to_json(&c, args.curvature);
+    if args.geometric {
+        let g = sidm_spatial::two_sided_error(&source, &other, &sidm_spatial::ErrorOptions::default())
+            .map_err(|e| CliError::Input(format!("compare --geometric {}: {e}", args.other.display())))?;
+        v["hausdorff_max"] = json!(g.hausdorff_max);
+        v["hausdorff_mean"] = json!(g.hausdorff_mean);
+        v["hausdorff_rms"] = json!(g.hausdorff_rms);
+        v["geometric_samples"] = json!(g.samples);
+    }
+    if args.image {
+        let e = sidm_render::image_error(&source, &other, &sidm_render::ImageOptions::default())
+            .map_err(|e| CliError::Input(format!("compare --image {}: {e}", args.other.display())))?;
+        v["image_ssim_mean"] = json!(e.ssim_mean);
+        v["image_ssim_min"] = json!(e.ssim_min);
+        v["image_error"] = json!(e.error());
+        v["image_worst_view"] = json!(e.worst_view);
+        v["image_worst_view_dir"] = json!(e.per_view[e.worst_view].dir);
+        v["image_normal_diff_mean"] = json!(e.normal_diff_mean);
+        v["image_views"] = json!(e.per_view.len());
+    }
     if args.json {
-        print_stdout(&(serde_json::to_string_pretty(&to_json(&c, args.curvature))? + "\n"))
+        print_stdout(&(serde_json::to_string_pretty(&v)? + "\n"))
     } else {
-        print_stdout(&to_text(&c, args.curvature))
+        let mut text = to_text(&c, args.curvature);
+        for (k, x) in v.as_object().unwrap() {
+            if k.starts_with("hausdorff") || k.starts_with("image") {
+                text += &format!("{k:<24} {x}\n");
+            }
+        }
+        print_stdout(&text)
     }
 }
 

@@ -4,3 +4,6 @@ pub mod info;
 pub mod simplify;
 pub mod budget;
 pub mod plot;
+pub mod render;
+pub mod compare;
+pub mod saliency;
