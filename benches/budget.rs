@@ -5,9 +5,11 @@
 //! `cargo bench --bench budget` (set RAYON_NUM_THREADS to pin the thread count).
 
 use divan::Bencher;
-use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions, Decimator, SidmEvaluator, DEFAULT_FLOOR_RATIO};
+use sidm::{
+    simplify_to_budget, BudgetOptions, DecimateOptions, Decimator, SidmEvaluator, DEFAULT_FLOOR_RATIO,
+};
 use sidm_mesh::Mesh;
-use sidm_saliency::{salient_entropy, saliency, CurvatureKind, SaliencyOptions};
+use sidm_saliency::{saliency, salient_entropy, CurvatureKind, SaliencyOptions};
 use std::path::Path;
 
 fn main() {
@@ -27,7 +29,7 @@ fn load(name: &str) -> Option<Mesh> {
 fn budget_end_to_end(bencher: Bencher, name: &str) {
     let Some(mesh) = load(name) else { return };
     let floor = DecimateOptions { ratio: DEFAULT_FLOOR_RATIO, ..Default::default() };
-    let opts = BudgetOptions { budget: 0.05, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(0.05), ..Default::default() };
     let r = simplify_to_budget(&mesh, &floor, &opts, &mut |_| {}).unwrap();
     let t = r.times;
     eprintln!(
@@ -35,7 +37,7 @@ fn budget_end_to_end(bencher: Bencher, name: &str) {
          bisection {:.0} ({} evaluations), verify {:.0}",
         mesh.faces.len(),
         r.mesh.faces.len(),
-        r.sidm,
+        r.sidm.unwrap_or(f64::NAN),
         t.init,
         t.collapse,
         t.saliency,
@@ -51,8 +53,9 @@ fn budget_end_to_end(bencher: Bencher, name: &str) {
 /// 1 % batch.
 fn states(mesh: &Mesh) -> (Decimator, SidmEvaluator, Decimator) {
     let f = mesh.faces.len();
-    let mut d = Decimator::new(mesh, &DecimateOptions { target_faces: Some(f * 70 / 100), ..Default::default() })
-        .unwrap();
+    let mut d =
+        Decimator::new(mesh, &DecimateOptions { target_faces: Some(f * 70 / 100), ..Default::default() })
+            .unwrap();
     d.run(&mut sidm::TargetOnly);
     let mut eval = SidmEvaluator::new(mesh, CurvatureKind::Taubin, None).unwrap();
     eval.evaluate(&d).unwrap();

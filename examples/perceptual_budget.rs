@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let budget: f64 = args.get(1).map(|b| b.parse()).transpose()?.unwrap_or(0.05);
     let floor = DecimateOptions { ratio: DEFAULT_FLOOR_RATIO, ..Default::default() };
-    let opts = BudgetOptions { budget, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(budget), ..Default::default() };
 
     println!("{:>10} {:>8} {:>10} {:>9}  kind", "faces", "removed", "SIDM", "H_q");
     let r = simplify_to_budget(&mesh, &floor, &opts, &mut |c| {
@@ -23,22 +23,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "{:>10} {:>7.1}% {:>10.5} {:>9.4}  {:?}{}",
             c.faces,
             100.0 * c.removed,
-            c.sidm,
-            c.h_q,
+            c.sidm.unwrap_or(f64::NAN),
+            c.h_q.unwrap_or(f64::NAN),
             c.kind,
             if c.passed { "" } else { "  (over budget)" }
         );
     })?;
     for c in r.bisection.iter().filter(|c| c.kind == CheckpointKind::Bisection) {
-        println!("{:>10} {:>7.1}% {:>10.5} {:>9.4}  bisection", c.faces, 100.0 * c.removed, c.sidm, c.h_q);
+        let (s, h) = (c.sidm.unwrap_or(f64::NAN), c.h_q.unwrap_or(f64::NAN));
+        println!("{:>10} {:>7.1}% {:>10.5} {:>9.4}  bisection", c.faces, 100.0 * c.removed, s, h);
     }
     println!(
         "\n{} -> {} faces, SIDM {:.5} <= {budget} (H_p {:.4}, {} bins), stop: {:?}",
         mesh.faces.len(),
         r.mesh.faces.len(),
-        r.sidm,
-        r.h_source,
-        r.bins,
+        r.sidm.unwrap_or(f64::NAN),
+        r.h_source.unwrap_or(f64::NAN),
+        r.bins.unwrap_or(0),
         r.stop
     );
     println!(

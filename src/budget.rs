@@ -1,12 +1,14 @@
-//! The perceptual budget (SPEC §5): simplify while SIDM(source, current) stays ≤ B.
+//! The perceptual budget (SPEC §5): simplify while SIDM(source, current) stays ≤ B, and/or
+//! (issue 8) while the image error 1 − mean SSIM stays ≤ E; with both, both must hold.
 //!
 //! ```text
-//! H_p := entropy of the source                               (once)
+//! H_p := entropy of the source; render the source's views    (once)
 //! run the decimator in its priority order, floor = --faces / --ratio (default 1 %)
 //! every `batch` · F_source removed faces:                    (a checkpoint)
 //!     SIDM := evaluator.evaluate(state)                      (incremental)
-//!     SIDM ≤ B  → best := snapshot(state), fails := 0
-//!     SIDM > B  → fails += 1; fails > patience → stop
+//!     IMG  := 1 - mean SSIM(render(state), source's renders)  (24 views)
+//!     pass  → best := snapshot(state), fails := 0              (pass: SIDM ≤ B and IMG ≤ E)
+//!     fail  → fails += 1; fails > patience → stop
 //! floor reached → evaluate the final state too (it may lie between checkpoints)
 //! failing segment := from best to the next evaluated state after it (which failed)
 //! bisection on the number of replayed collapses k in that segment:
@@ -23,15 +25,20 @@ use crate::evaluator::{Evaluation, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimator, StateView, StopRule};
+use sidm_render::{ImageOptions, PreparedSource};
 use sidm_saliency::{compare, CompareOptions, CurvatureKind, SaliencyMode};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Options of [`simplify_to_budget`] (the decimator's own options, with the floor, are
 /// passed beside them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BudgetOptions {
-    /// The SIDM budget B (≥ 0).
-    pub budget: f64,
+    /// The SIDM budget B (≥ 0); `None`: SIDM is not measured.
+    pub budget: Option<f64>,
+    /// The image-error budget E (≥ 0) on 1 − mean SSIM over the views of
+    /// [`sidm_render::ImageOptions`]; `None`: no image check.
+    pub image_budget: Option<f64>,
     /// Checkpoint spacing as a fraction of the source face count, in (0, 1) (the paper's
     /// 5 % step).
     pub batch: f64,
@@ -49,7 +56,8 @@ pub struct BudgetOptions {
 impl Default for BudgetOptions {
     fn default() -> Self {
         BudgetOptions {
-            budget: 0.05,
+            budget: Some(0.05),
+            image_budget: None,
             batch: 0.05,
             patience: 1,
             resolution: None,
@@ -64,8 +72,17 @@ pub const DEFAULT_FLOOR_RATIO: f64 = 0.01;
 
 impl BudgetOptions {
     pub fn validate(&self) -> Result<(), BudgetError> {
-        if !(self.budget.is_finite() && self.budget >= 0.0) {
-            return Err(BudgetError::BadOption(format!("budget must be a finite number >= 0, got {}", self.budget)));
+        if self.budget.is_none() && self.image_budget.is_none() {
+            return Err(BudgetError::BadOption("give a budget, an image budget or both".into()));
+        }
+        for (name, b) in [("budget", self.budget), ("image-budget", self.image_budget)] {
+            if let Some(b) = b {
+                if !(b.is_finite() && b >= 0.0) {
+                    return Err(BudgetError::BadOption(format!(
+                        "{name} must be a finite number >= 0, got {b}"
+                    )));
+                }
+            }
         }
         if !(self.batch > 0.0 && self.batch < 1.0) {
             return Err(BudgetError::BadOption(format!("batch must be in (0, 1), got {}", self.batch)));
@@ -102,8 +119,13 @@ pub struct Checkpoint {
     pub collapses: usize,
     /// Fraction of the source faces removed.
     pub removed: f64,
-    pub sidm: f64,
-    pub h_q: f64,
+    /// SIDM against the source (infinite when the state's saliency is degenerate);
+    /// `None` without a SIDM budget.
+    pub sidm: Option<f64>,
+    pub h_q: Option<f64>,
+    /// 1 − mean SSIM against the source; `None` without an image budget.
+    pub image_error: Option<f64>,
+    /// Every given budget holds.
     pub passed: bool,
     /// Vertices whose Gaussian sums changed in this (incremental) evaluation.
     pub changed: usize,
@@ -113,7 +135,7 @@ pub struct Checkpoint {
 /// Why the run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BudgetStop {
-    /// SIDM exceeded the budget for `patience + 1` checkpoints in a row.
+    /// A budget was exceeded for `patience + 1` checkpoints in a row.
     BudgetExceeded,
     /// The floor (`--faces` / `--ratio`) was reached within the budget.
     FloorReached,
@@ -128,8 +150,10 @@ pub struct BudgetTimes {
     pub init: f64,
     /// Collapses (without the evaluations at checkpoints).
     pub collapse: f64,
-    /// Incremental evaluations at checkpoints.
+    /// Incremental SIDM evaluations at checkpoints.
     pub saliency: f64,
+    /// Renders and SSIM at checkpoints.
+    pub image: f64,
     /// Replays and evaluations of the bisection.
     pub bisection: f64,
     /// From-scratch SIDM of the output.
@@ -143,13 +167,17 @@ pub struct BudgetResult {
     /// `vertex_birth[i]`: the source vertex output vertex `i` is.
     pub vertex_birth: Vec<u32>,
     pub stats: DecimateStats,
-    pub budget: f64,
-    pub h_source: f64,
+    pub budget: Option<f64>,
+    pub image_budget: Option<f64>,
+    /// H of the source (with a SIDM budget).
+    pub h_source: Option<f64>,
     /// H of the output, from scratch.
-    pub h_output: f64,
+    pub h_output: Option<f64>,
     /// SIDM of the output, from scratch (≤ budget).
-    pub sidm: f64,
-    pub bins: usize,
+    pub sidm: Option<f64>,
+    /// Image error of the output (≤ image budget).
+    pub image_error: Option<f64>,
+    pub bins: Option<usize>,
     /// The source, every batch checkpoint and the final state, in order.
     pub checkpoints: Vec<Checkpoint>,
     /// The states the bisection evaluated, in order.
@@ -161,87 +189,136 @@ pub struct BudgetResult {
     pub times: BudgetTimes,
 }
 
+/// The metrics of one run: SIDM (incremental state) and/or the image error (the source's
+/// renders, shared by every clone).
+#[derive(Clone)]
+struct Measures {
+    sidm: Option<SidmEvaluator>,
+    image: Option<Arc<PreparedSource>>,
+    budget: Option<f64>,
+    image_budget: Option<f64>,
+}
+
+/// What [`Measures::measure`] found for one state.
+struct Measured {
+    sidm: Option<Evaluation>,
+    image: Option<f64>,
+    saliency_ms: f64,
+    image_ms: f64,
+}
+
+impl Measures {
+    fn measure(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
+        let t = Instant::now();
+        let sidm = self.sidm.as_mut().map(|e| e.evaluate(d)).transpose()?;
+        let saliency_ms = ms(t);
+        let t = Instant::now();
+        let image = match &self.image {
+            Some(p) => Some(p.compare(&d.to_mesh())?.error()),
+            None => None,
+        };
+        Ok(Measured { sidm, image, saliency_ms, image_ms: ms(t) })
+    }
+
+    fn checkpoint(
+        &self,
+        kind: CheckpointKind,
+        d: &Decimator,
+        source_faces: usize,
+        m: &Measured,
+    ) -> Checkpoint {
+        let sidm = m.sidm.map(|e| e.sidm);
+        let passed = self.budget.zip(sidm).is_none_or(|(b, s)| s <= b)
+            && self.image_budget.zip(m.image).is_none_or(|(b, e)| e <= b);
+        Checkpoint {
+            kind,
+            faces: d.face_count(),
+            vertices: d.vertex_count(),
+            collapses: d.collapses(),
+            removed: 1.0 - d.face_count() as f64 / source_faces as f64,
+            sidm,
+            h_q: m.sidm.map(|e| e.h_q),
+            image_error: m.image,
+            passed,
+            changed: m.sidm.map_or(0, |e| e.changed),
+            full_recompute: m.sidm.is_some_and(|e| e.full),
+        }
+    }
+}
+
 /// A state that passed, kept for rollback.
 #[derive(Clone)]
 struct Snapshot {
     decimator: Decimator,
-    eval: SidmEvaluator,
+    measures: Measures,
     checkpoint: Checkpoint,
 }
 
-struct SidmRule<'a> {
+struct BudgetRule<'a> {
     every: usize,
-    budget: f64,
     patience: usize,
     source_faces: usize,
-    eval: SidmEvaluator,
+    measures: Measures,
     best: Snapshot,
     fails: usize,
     stopped: bool,
     checkpoints: Vec<Checkpoint>,
     error: Option<BudgetError>,
-    saliency_ms: f64,
+    times: BudgetTimes,
     progress: &'a mut dyn FnMut(&Checkpoint),
 }
 
-impl StopRule for SidmRule<'_> {
+impl BudgetRule<'_> {
+    /// Measure the state, record the checkpoint, keep a snapshot when it passes.
+    fn visit(&mut self, kind: CheckpointKind, d: &Decimator) -> Result<Checkpoint, BudgetError> {
+        let m = self.measures.measure(d)?;
+        self.times.saliency += m.saliency_ms;
+        self.times.image += m.image_ms;
+        let c = self.measures.checkpoint(kind, d, self.source_faces, &m);
+        self.checkpoints.push(c);
+        (self.progress)(&c);
+        if c.passed {
+            let mut decimator = d.clone();
+            decimator.reset_dirty();
+            self.best = Snapshot { decimator, measures: self.measures.clone(), checkpoint: c };
+        }
+        Ok(c)
+    }
+}
+
+impl StopRule for BudgetRule<'_> {
     fn checkpoint_every(&self) -> Option<usize> {
         Some(self.every)
     }
 
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
-        let t = Instant::now();
-        let d = view.decimator();
-        let ev = match self.eval.evaluate(d) {
-            Ok(ev) => ev,
+        match self.visit(CheckpointKind::Batch, view.decimator()) {
             Err(e) => {
                 self.error = Some(e);
-                return Control::Stop;
-            }
-        };
-        let c = checkpoint(CheckpointKind::Batch, d, self.source_faces, &ev, self.budget);
-        self.checkpoints.push(c);
-        (self.progress)(&c);
-        let control = if c.passed {
-            self.fails = 0;
-            let mut decimator = d.clone();
-            decimator.reset_dirty();
-            self.best = Snapshot { decimator, eval: self.eval.clone(), checkpoint: c };
-            Control::Continue
-        } else {
-            self.fails += 1;
-            if self.fails > self.patience {
-                self.stopped = true;
                 Control::Stop
-            } else {
+            }
+            Ok(c) if c.passed => {
+                self.fails = 0;
                 Control::Continue
             }
-        };
-        self.saliency_ms += t.elapsed().as_secs_f64() * 1e3;
-        control
-    }
-}
-
-fn checkpoint(kind: CheckpointKind, d: &Decimator, source_faces: usize, ev: &Evaluation, budget: f64) -> Checkpoint {
-    Checkpoint {
-        kind,
-        faces: d.face_count(),
-        vertices: d.vertex_count(),
-        collapses: d.collapses(),
-        removed: 1.0 - d.face_count() as f64 / source_faces as f64,
-        sidm: ev.sidm,
-        h_q: ev.h_q,
-        passed: ev.sidm <= budget,
-        changed: ev.changed,
-        full_recompute: ev.full,
+            Ok(_) => {
+                self.fails += 1;
+                self.stopped = self.fails > self.patience;
+                if self.stopped {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            }
+        }
     }
 }
 
 /// Simplify `mesh` (cleaned) to the largest reduction whose SIDM against it stays within
-/// `opts.budget` (SPEC §5). `floor` holds the decimator's options; its face target is
-/// the floor (without `target_faces`, `ratio` is used; callers pass
-/// [`DEFAULT_FLOOR_RATIO`] when the user gave none). `progress` sees every evaluated
-/// checkpoint as it happens.
+/// `opts.budget` and whose image error stays within `opts.image_budget` (each when given;
+/// SPEC §5). `floor` holds the decimator's options; its face target is the floor (without
+/// `target_faces`, `ratio` is used; callers pass [`DEFAULT_FLOOR_RATIO`] when the user gave
+/// none). `progress` sees every evaluated checkpoint as it happens.
 pub fn simplify_to_budget(
     mesh: &Mesh,
     floor: &DecimateOptions,
@@ -251,48 +328,41 @@ pub fn simplify_to_budget(
     opts.validate()?;
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
-    let eval = SidmEvaluator::new(mesh, opts.curvature, opts.bins)?;
-    let (h_p, bins) = (eval.h_p(), eval.bins());
+    let sidm = opts.budget.map(|_| SidmEvaluator::new(mesh, opts.curvature, opts.bins)).transpose()?;
+    let image = match opts.image_budget {
+        Some(_) => Some(Arc::new(PreparedSource::new(mesh, &ImageOptions::default())?)),
+        None => None,
+    };
+    let measures = Measures { sidm, image, budget: opts.budget, image_budget: opts.image_budget };
+    let h_p = measures.sidm.as_ref().map(|e| e.h_p());
+    let bins = measures.sidm.as_ref().map(|e| e.bins());
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
     let decimator = Decimator::new(mesh, &dec_opts)?;
     let floor_faces = decimator.target();
-    let source_cp = Checkpoint {
-        kind: CheckpointKind::Source,
-        faces: source_faces,
-        vertices: decimator.vertex_count(),
-        collapses: 0,
-        removed: 0.0,
-        sidm: 0.0,
-        h_q: h_p,
-        passed: true,
-        changed: 0,
-        full_recompute: true,
-    };
+    let source_cp = source_checkpoint(mesh, &measures);
     progress(&source_cp);
-    let mut times = BudgetTimes { init: ms(t0), ..Default::default() };
+    let times = BudgetTimes { init: ms(t0), ..Default::default() };
 
     // The collapse loop with checkpoints.
     let t = Instant::now();
     let mut d = decimator.clone();
-    let mut rule = SidmRule {
+    let mut rule = BudgetRule {
         every: ((opts.batch * source_faces as f64).ceil() as usize).max(1),
-        budget: opts.budget,
         patience: opts.patience,
         source_faces,
-        eval: eval.clone(),
-        best: Snapshot { decimator, eval, checkpoint: source_cp },
+        measures: measures.clone(),
+        best: Snapshot { decimator, measures, checkpoint: source_cp },
         fails: 0,
         stopped: false,
         checkpoints: vec![source_cp],
         error: None,
-        saliency_ms: 0.0,
+        times,
         progress,
     };
     d.run(&mut rule);
     if let Some(e) = rule.error.take() {
         return Err(e);
     }
-    times.saliency = rule.saliency_ms;
     let mut stop = if rule.stopped {
         BudgetStop::BudgetExceeded
     } else if d.stats().reached_target {
@@ -302,19 +372,10 @@ pub fn simplify_to_budget(
     };
     // The final state, when the decimator stopped between checkpoints.
     if !rule.stopped && d.collapses() > rule.checkpoints.last().map_or(0, |c| c.collapses) {
-        let ts = Instant::now();
-        let ev = rule.eval.evaluate(&d)?;
-        let c = checkpoint(CheckpointKind::Final, &d, source_faces, &ev, opts.budget);
-        rule.checkpoints.push(c);
-        (rule.progress)(&c);
-        if c.passed {
-            let mut decimator = d.clone();
-            decimator.reset_dirty();
-            rule.best = Snapshot { decimator, eval: rule.eval.clone(), checkpoint: c };
-        }
-        times.saliency += ms(ts);
+        rule.visit(CheckpointKind::Final, &d)?;
     }
-    times.collapse = ms(t) - times.saliency;
+    let mut times = rule.times;
+    times.collapse = ms(t) - times.saliency - times.image;
 
     // Bisection inside the segment that failed after the best passing state.
     let tb = Instant::now();
@@ -324,10 +385,8 @@ pub fn simplify_to_budget(
     let mut chosen = best.clone();
     let mut bisection = Vec::new();
     if let Some(fail) = after {
-        if stop != BudgetStop::BudgetExceeded {
-            // The floor was reached, but some state after the best one failed.
-            stop = BudgetStop::BudgetExceeded;
-        }
+        // Some state after the best one failed (even if the floor was reached later).
+        stop = BudgetStop::BudgetExceeded;
         let base = best.checkpoint.collapses;
         let width = fail.collapses - base;
         let resolution = opts.resolution.unwrap_or(((width as f64) * 0.01).ceil() as usize).max(1);
@@ -336,8 +395,8 @@ pub fn simplify_to_budget(
             let mid = lo + (hi - lo) / 2;
             let mut state = chosen.clone();
             state.decimator.replay(&records[base + lo..base + mid])?;
-            let ev = state.eval.evaluate(&state.decimator)?;
-            let c = checkpoint(CheckpointKind::Bisection, &state.decimator, source_faces, &ev, opts.budget);
+            let m = state.measures.measure(&state.decimator)?;
+            let c = state.measures.checkpoint(CheckpointKind::Bisection, &state.decimator, source_faces, &m);
             bisection.push(c);
             if c.passed {
                 lo = mid;
@@ -352,17 +411,18 @@ pub fn simplify_to_budget(
 
     // The output, verified from scratch.
     let tv = Instant::now();
-    let (out, verified) = finish(mesh, &chosen, &best, opts, bins)?;
+    let (mesh_out, vertex_birth, stats, chosen_cp, verified) = finish(mesh, &chosen, &best, opts)?;
     times.verify = ms(tv);
-    let (mesh_out, vertex_birth, stats, chosen_cp) = out;
     Ok(BudgetResult {
         mesh: mesh_out,
         vertex_birth,
         stats,
         budget: opts.budget,
+        image_budget: opts.image_budget,
         h_source: h_p,
-        h_output: verified.h_other,
+        h_output: verified.h_output,
         sidm: verified.sidm,
+        image_error: verified.image_error,
         bins,
         checkpoints: rule.checkpoints,
         bisection,
@@ -373,54 +433,76 @@ pub fn simplify_to_budget(
     })
 }
 
-type Output = (Mesh, Vec<u32>, DecimateStats, Checkpoint);
+fn source_checkpoint(mesh: &Mesh, m: &Measures) -> Checkpoint {
+    Checkpoint {
+        kind: CheckpointKind::Source,
+        faces: mesh.faces.len(),
+        vertices: mesh.positions.len(),
+        collapses: 0,
+        removed: 0.0,
+        sidm: m.sidm.as_ref().map(|_| 0.0),
+        h_q: m.sidm.as_ref().map(|e| e.h_p()),
+        image_error: m.image.as_ref().map(|_| 0.0),
+        passed: true,
+        changed: 0,
+        full_recompute: true,
+    }
+}
 
-/// Extract the chosen state and check its SIDM from scratch; if rounding put it over the
-/// budget (the incremental and full sums agree to ~1e-13, so only a value within that of
-/// B can), fall back to the best passing checkpoint, then to the source.
+/// The output's metrics measured from scratch.
+struct Verified {
+    sidm: Option<f64>,
+    h_output: Option<f64>,
+    image_error: Option<f64>,
+}
+
+/// Extract the chosen state and check it from scratch; if rounding put it over a budget
+/// (the incremental and full sums agree to ~1e-13, so only a value within that of B can),
+/// fall back to the best passing checkpoint, then to the source.
 fn finish(
     source: &Mesh,
     chosen: &Snapshot,
     best: &Snapshot,
     opts: &BudgetOptions,
-    bins: usize,
-) -> Result<(Output, sidm_saliency::Comparison), BudgetError> {
-    let copts = CompareOptions { curvature: opts.curvature, bins: Some(bins), mode: SaliencyMode::Exact };
+) -> Result<(Mesh, Vec<u32>, DecimateStats, Checkpoint, Verified), BudgetError> {
     for snap in [chosen, best] {
         if snap.checkpoint.collapses == 0 {
             break;
         }
         let out = snap.decimator.to_decimated();
-        let cmp = compare((&source.positions, &source.faces), (&out.mesh.positions, &out.mesh.faces), &copts)?;
-        if cmp.sidm <= opts.budget {
-            return Ok(((out.mesh, out.vertex_birth, out.stats, snap.checkpoint), cmp));
+        let m = &snap.measures;
+        let cmp = match (&m.sidm, opts.budget) {
+            (Some(e), Some(_)) => {
+                let copts = CompareOptions {
+                    curvature: opts.curvature,
+                    bins: Some(e.bins()),
+                    mode: SaliencyMode::Exact,
+                };
+                Some(compare(
+                    (&source.positions, &source.faces),
+                    (&out.mesh.positions, &out.mesh.faces),
+                    &copts,
+                )?)
+            }
+            _ => None,
+        };
+        let image = m.image.as_ref().map(|p| p.compare(&out.mesh).map(|e| e.error())).transpose()?;
+        let ok = opts.budget.zip(cmp).is_none_or(|(b, c)| c.sidm <= b)
+            && opts.image_budget.zip(image).is_none_or(|(b, e)| e <= b);
+        if ok {
+            let v =
+                Verified { sidm: cmp.map(|c| c.sidm), h_output: cmp.map(|c| c.h_other), image_error: image };
+            return Ok((out.mesh, out.vertex_birth, out.stats, snap.checkpoint, v));
         }
     }
-    // Nothing removed: the input itself (SIDM 0).
-    let h = best.eval.h_p();
-    let cmp = sidm_saliency::Comparison {
-        h_source: h,
-        h_other: h,
-        sidm: 0.0,
-        bins,
-        diagonal: best.eval.diagonal(),
-    };
+    // Nothing removed: the input itself.
+    let cp = source_checkpoint(source, &best.measures);
     let mut stats = best.decimator.stats().clone();
     stats.output_faces = source.faces.len();
+    stats.output_vertices = source.positions.len();
     stats.collapses = 0;
-    let cp = Checkpoint {
-        kind: CheckpointKind::Source,
-        faces: source.faces.len(),
-        vertices: source.positions.len(),
-        collapses: 0,
-        removed: 0.0,
-        sidm: 0.0,
-        h_q: h,
-        passed: true,
-        changed: 0,
-        full_recompute: true,
-    };
-    Ok(((source.clone(), (0..source.positions.len() as u32).collect(), stats, cp), cmp))
+    let v = Verified { sidm: cp.sidm, h_output: cp.h_q, image_error: cp.image_error };
+    Ok((source.clone(), (0..source.positions.len() as u32).collect(), stats, cp, v))
 }
 
 fn ms(t: Instant) -> f64 {

@@ -15,4 +15,6 @@ pub enum BudgetError {
     Saliency(#[from] sidm_saliency::SaliencyError),
     #[error(transparent)]
     Qem(#[from] sidm_qem::QemError),
+    #[error(transparent)]
+    Render(#[from] sidm_render::RenderError),
 }

@@ -20,12 +20,12 @@
 //! values themselves.
 
 use crate::BudgetError;
+use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
-    bin_count, mean_curvature, salient_entropy, sidm, suppression_step, used_diagonal, CurvatureKind, GaussianSums,
-    SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
+    bin_count, mean_curvature, salient_entropy, sidm, suppression_step, used_diagonal, CurvatureKind,
+    GaussianSums, SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
 };
-use sidm_mesh::Mesh;
 
 /// One evaluation's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,10 +66,21 @@ impl SidmEvaluator {
         let bins = bins.unwrap_or_else(|| bin_count(used));
         let h_p = match salient_entropy(&saliency, bins) {
             Ok(h) if h > 0.0 => h,
-            Ok(_) | Err(SaliencyError::DegenerateSaliency { .. }) => return Err(BudgetError::DegenerateSource),
+            Ok(_) | Err(SaliencyError::DegenerateSaliency { .. }) => {
+                return Err(BudgetError::DegenerateSource)
+            }
             Err(e) => return Err(e.into()),
         };
-        Ok(SidmEvaluator { kind, bins, h_p, diagonal, curvature, positions: source.positions.clone(), sums, saliency })
+        Ok(SidmEvaluator {
+            kind,
+            bins,
+            h_p,
+            diagonal,
+            curvature,
+            positions: source.positions.clone(),
+            sums,
+            saliency,
+        })
     }
 
     pub fn h_p(&self) -> f64 {
@@ -112,7 +123,9 @@ impl SidmEvaluator {
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
             // A state whose saliency is constant has lost all salient information.
-            Err(SaliencyError::DegenerateSaliency { .. }) | Err(SaliencyError::NoUsedVertices) => (f64::INFINITY, 0.0),
+            Err(SaliencyError::DegenerateSaliency { .. }) | Err(SaliencyError::NoUsedVertices) => {
+                (f64::INFINITY, 0.0)
+            }
             Err(e) => return Err(e.into()),
         };
         Ok(Evaluation { sidm, h_q, changed: changed.len(), full: matches!(kind, UpdateKind::Full) })

@@ -3,8 +3,8 @@
 //! and determinism across thread counts.
 
 use sidm::{
-    shapes, simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, CheckpointKind, Control, CurvatureKind,
-    DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
+    shapes, simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, CheckpointKind, Control,
+    CurvatureKind, DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
 };
 use sidm_saliency::{compare, saliency, CompareOptions, SaliencyMode, SaliencyOptions};
 
@@ -34,7 +34,11 @@ impl StopRule for CheckIncremental {
         let ev = self.eval.evaluate(d).unwrap();
         self.partial += usize::from(!ev.full);
         let out = d.to_decimated();
-        let opts = SaliencyOptions { curvature: CurvatureKind::Taubin, diagonal: Some(self.eval.diagonal()), mode: SaliencyMode::Exact };
+        let opts = SaliencyOptions {
+            curvature: CurvatureKind::Taubin,
+            diagonal: Some(self.eval.diagonal()),
+            mode: SaliencyMode::Exact,
+        };
         let fresh = saliency(&out.mesh.positions, &out.mesh.faces, &opts).unwrap();
         let inc = self.eval.saliency();
         let scale = fresh.values.iter().filter(|x| x.is_finite()).fold(0.0f64, |m, x| m.max(x.abs()));
@@ -48,7 +52,11 @@ impl StopRule for CheckIncremental {
         let cmp = compare(
             (&self.source.positions, &self.source.faces),
             (&out.mesh.positions, &out.mesh.faces),
-            &CompareOptions { curvature: CurvatureKind::Taubin, bins: Some(self.eval.bins()), mode: SaliencyMode::Exact },
+            &CompareOptions {
+                curvature: CurvatureKind::Taubin,
+                bins: Some(self.eval.bins()),
+                mode: SaliencyMode::Exact,
+            },
         )
         .unwrap();
         assert!((cmp.h_other - ev.h_q).abs() <= 1e-9 * cmp.h_other, "H_q {} vs {}", cmp.h_other, ev.h_q);
@@ -71,18 +79,19 @@ fn issue_5_incremental_state_equals_from_scratch_after_every_batch() {
 #[test]
 fn issue_5_output_honours_the_budget_and_a_later_checkpoint_fails() {
     let m = asteroid();
-    let opts = BudgetOptions { budget: 0.05, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(0.05), ..Default::default() };
     let r = simplify_to_budget(&m, &floor(0.01), &opts, &mut |_| {}).unwrap();
-    assert!(r.sidm <= 0.05, "output SIDM {}", r.sidm);
+    let sidm = r.sidm.unwrap();
+    assert!(sidm <= 0.05, "output SIDM {sidm}");
     assert!(r.mesh.faces.len() < m.faces.len());
     // Verified again here, from scratch, on the output mesh.
     let cmp = compare(
         (&m.positions, &m.faces),
         (&r.mesh.positions, &r.mesh.faces),
-        &CompareOptions { bins: Some(r.bins), ..Default::default() },
+        &CompareOptions { bins: r.bins, ..Default::default() },
     )
     .unwrap();
-    assert!((cmp.sidm - r.sidm).abs() < 1e-12 && cmp.sidm <= 0.05);
+    assert!((cmp.sidm - sidm).abs() < 1e-12 && cmp.sidm <= 0.05);
     // Either a checkpoint past the chosen state exceeds the budget, or the floor was reached.
     let later_fail = r.checkpoints.iter().chain(&r.bisection).any(|c| c.faces < r.chosen.faces && !c.passed);
     assert!(later_fail || r.stop == BudgetStop::FloorReached, "{:?}", r.stop);
@@ -93,16 +102,16 @@ fn issue_5_output_honours_the_budget_and_a_later_checkpoint_fails() {
 #[test]
 fn issue_5_budget_zero_returns_the_input_unchanged() {
     let m = asteroid();
-    let opts = BudgetOptions { budget: 0.0, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(0.0), ..Default::default() };
     let r = simplify_to_budget(&m, &floor(0.01), &opts, &mut |_| {}).unwrap();
     assert_eq!(r.mesh, m);
-    assert_eq!(r.sidm, 0.0);
+    assert_eq!(r.sidm, Some(0.0));
 }
 
 #[test]
 fn issue_5_huge_budget_stops_at_the_floor() {
     let m = asteroid();
-    let opts = BudgetOptions { budget: 1e9, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(1e9), ..Default::default() };
     let r = simplify_to_budget(&m, &floor(0.2), &opts, &mut |_| {}).unwrap();
     assert_eq!(r.stop, BudgetStop::FloorReached);
     let target = (0.2 * m.faces.len() as f64).round() as usize;
@@ -113,17 +122,28 @@ fn issue_5_huge_budget_stops_at_the_floor() {
 fn issue_5_bad_budget_options_are_errors() {
     let m = asteroid();
     for budget in [-0.1, f64::NAN, f64::INFINITY] {
-        let opts = BudgetOptions { budget, ..Default::default() };
-        assert!(matches!(simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}), Err(BudgetError::BadOption(_))));
+        let opts = BudgetOptions { budget: Some(budget), ..Default::default() };
+        assert!(matches!(
+            simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
+            Err(BudgetError::BadOption(_))
+        ));
     }
     let opts = BudgetOptions { batch: 0.0, ..Default::default() };
-    assert!(matches!(simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}), Err(BudgetError::BadOption(_))));
+    assert!(matches!(
+        simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
+        Err(BudgetError::BadOption(_))
+    ));
+    let opts = BudgetOptions { budget: None, image_budget: None, ..Default::default() };
+    assert!(matches!(
+        simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
+        Err(BudgetError::BadOption(_))
+    ));
 }
 
 #[test]
 fn issue_5_same_result_for_one_and_two_threads() {
     let m = asteroid();
-    let opts = BudgetOptions { budget: 0.03, batch: 0.1, ..Default::default() };
+    let opts = BudgetOptions { budget: Some(0.03), batch: 0.1, ..Default::default() };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap())
@@ -132,5 +152,24 @@ fn issue_5_same_result_for_one_and_two_threads() {
     assert_eq!(a.mesh, b.mesh);
     assert_eq!(a.checkpoints, b.checkpoints);
     assert_eq!(a.bisection, b.bisection);
-    assert_eq!(a.sidm.to_bits(), b.sidm.to_bits());
+    assert_eq!(a.sidm.map(f64::to_bits), b.sidm.map(f64::to_bits));
+}
+
+/// Issue 8: the image budget through the same loop, alone and together with SIDM.
+#[test]
+fn issue_8_image_budget_alone_and_with_sidm() {
+    let m = asteroid();
+    let image_only = BudgetOptions { budget: None, image_budget: Some(0.02), ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.01), &image_only, &mut |_| {}).unwrap();
+    let e = r.image_error.unwrap();
+    assert!(e <= 0.02 && r.sidm.is_none() && r.mesh.faces.len() < m.faces.len(), "image error {e}");
+    // Measured again from scratch.
+    let again = sidm_render::image_error(&m, &r.mesh, &sidm_render::ImageOptions::default()).unwrap().error();
+    assert_eq!(again, e);
+    assert!(r.checkpoints.iter().all(|c| c.sidm.is_none() && c.image_error.is_some()));
+    let both = BudgetOptions { budget: Some(0.05), image_budget: Some(0.02), ..Default::default() };
+    let r2 = simplify_to_budget(&m, &floor(0.01), &both, &mut |_| {}).unwrap();
+    assert!(r2.sidm.unwrap() <= 0.05 && r2.image_error.unwrap() <= 0.02);
+    // Both must hold: never further than the image rule alone allows.
+    assert!(r2.mesh.faces.len() >= r.mesh.faces.len(), "{} vs {}", r2.mesh.faces.len(), r.mesh.faces.len());
 }

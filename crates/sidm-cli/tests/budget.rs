@@ -26,6 +26,7 @@ fn budget_run(name: &str, budget: &str) -> Option<serde_json::Value> {
     let b: f64 = budget.parse().unwrap();
     let cmp = json(&sidm(&["compare", src.to_str().unwrap(), out.to_str().unwrap(), "--json"]));
     let s = cmp["sidm"].as_f64().unwrap();
+    assert!(r["image_error"].is_null() && r["image_budget"].is_null());
     assert!(s <= b, "{name}: SIDM of the written mesh {s} > budget {b}");
     assert!((s - r["sidm"].as_f64().unwrap()).abs() < 1e-9, "{name}: report says {}, compare {s}", r["sidm"]);
     assert_eq!(cmp["bins"], r["bins"]);
@@ -108,7 +109,8 @@ fn issue_5_budget_zero_and_huge_on_the_demo() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
     assert_eq!(v["faces"], 81920, "budget 0 returns the input unchanged");
-    let o = sidm(&["simplify", "demo:", out.to_str().unwrap(), "--budget", "1000", "--ratio", "0.3", "--quiet"]);
+    let o =
+        sidm(&["simplify", "demo:", out.to_str().unwrap(), "--budget", "1000", "--ratio", "0.3", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));
     let f = v["faces"].as_u64().unwrap();
@@ -150,9 +152,26 @@ fn issue_5_degenerate_source_is_refused_with_a_hint() {
         [-t, 0.0, 1.0],
     ];
     let f = [
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
-        [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
-        [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     let mut text = String::new();
     for p in v {
@@ -167,4 +186,34 @@ fn issue_5_degenerate_source_is_refused_with_a_hint() {
     assert_bad_input(&o, "ico.obj");
     assert!(stderr(&o).contains("degenerate saliency") && stderr(&o).contains("--faces"), "{}", stderr(&o));
     assert!(!out.exists());
+}
+
+/// Issue 8: `--image-budget` on nefertiti: `compare --image` of the output is within it,
+/// with a failing checkpoint past it in the report.
+#[test]
+fn issue_8_image_budget_on_nefertiti() {
+    let Some(src) = shared_mesh("nefertiti.obj") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("img.obj");
+    let rep = dir.path().join("img.json");
+    let (s, o, r) = (src.to_str().unwrap(), out.to_str().unwrap(), rep.to_str().unwrap());
+    let run = sidm(&["simplify", s, o, "--image-budget", "0.01", "--report", r, "--quiet"]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
+    let v = json(&sidm(&["compare", s, o, "--image", "--json"]));
+    let e = v["image_error"].as_f64().unwrap();
+    assert!(e <= 0.01, "image error of the written mesh {e}");
+    assert!(
+        (e - r["image_error"].as_f64().unwrap()).abs() < 1e-6,
+        "report {} vs compare {e}",
+        r["image_error"]
+    );
+    let faces_out = r["output"]["faces"].as_u64().unwrap();
+    let later_fail = r["checkpoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|c| c["faces"].as_u64().unwrap() < faces_out && c["passed"] == false);
+    assert!(later_fail, "a failing checkpoint past the output");
+    assert!(r["sidm"].is_null() && r["budget"].is_null());
 }

@@ -41,10 +41,13 @@ fn issue_2_dragon_counts() {
     assert_eq!(u(&v, "non_manifold_edges"), 0);
 }
 
-/// The table of ../shared/meshes/SOURCES.md: V, F, boundary edges, loops, components, vt, vn.
+/// One row of ../shared/meshes/SOURCES.md: name, V, F, boundary edges, loops, components,
+/// vt present, vn present.
+type SourcesRow = (&'static str, u64, u64, u64, u64, u64, bool, bool);
+
 #[test]
 fn issue_2_all_shared_meshes_match_sources_md() {
-    let table: [(&str, u64, u64, u64, u64, u64, bool, bool); 9] = [
+    let table: [SourcesRow; 9] = [
         ("spot.obj", 2930, 5856, 0, 0, 1, true, false),
         ("fandisk.obj", 6475, 12946, 0, 0, 1, false, false),
         ("human_neutral.obj", 10475, 20908, 32, 1, 3, true, true),
@@ -59,7 +62,13 @@ fn issue_2_all_shared_meshes_match_sources_md() {
         let Some(p) = shared_mesh(name) else { return };
         let v = info(&p);
         assert_eq!(
-            (u(&v, "vertices"), u(&v, "faces"), u(&v, "boundary_edges"), u(&v, "boundary_loops"), u(&v, "components")),
+            (
+                u(&v, "vertices"),
+                u(&v, "faces"),
+                u(&v, "boundary_edges"),
+                u(&v, "boundary_loops"),
+                u(&v, "components")
+            ),
             (nv, nf, be, bl, cc),
             "{name}"
         );
@@ -69,8 +78,15 @@ fn issue_2_all_shared_meshes_match_sources_md() {
     }
 }
 
-const TOPOLOGY_KEYS: [&str; 7] =
-    ["faces", "degenerate_faces", "boundary_edges", "boundary_loops", "non_manifold_edges", "components", "edges"];
+const TOPOLOGY_KEYS: [&str; 7] = [
+    "faces",
+    "degenerate_faces",
+    "boundary_edges",
+    "boundary_loops",
+    "non_manifold_edges",
+    "components",
+    "edges",
+];
 
 /// Binary PLY and GLB copies written by our own writers give the same counts.
 #[test]

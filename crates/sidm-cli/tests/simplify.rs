@@ -11,7 +11,15 @@ fn issue_3_simplify_bunny_to_10_percent_with_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("b.ply");
     let rep = dir.path().join("r.json");
-    let o = sidm(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--faces", "6945", "--report", rep.to_str().unwrap()]);
+    let o = sidm(&[
+        "simplify",
+        src.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--faces",
+        "6945",
+        "--report",
+        rep.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
     assert_eq!(r["input"]["faces"], 69451);
@@ -82,14 +90,27 @@ fn issue_3_non_manifold_input_is_decimated_without_crashing() {
     let mut text = String::new();
     for j in 0..=n {
         for i in 0..=n {
-            text += &format!("v {} {} {}\n", i as f64 / n as f64, j as f64 / n as f64, 0.01 * ((i * j) % 7) as f64);
+            text += &format!(
+                "v {} {} {}\n",
+                i as f64 / n as f64,
+                j as f64 / n as f64,
+                0.01 * ((i * j) % 7) as f64
+            );
         }
     }
     text += "v 0.5 0.5 0.5\nv 0.5 0.45 -0.5\n";
     let id = |i: usize, j: usize| j * (n + 1) + i + 1;
     for j in 0..n {
         for i in 0..n {
-            text += &format!("f {} {} {}\nf {} {} {}\n", id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1));
+            text += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                id(i, j),
+                id(i + 1, j),
+                id(i + 1, j + 1),
+                id(i, j),
+                id(i + 1, j + 1),
+                id(i, j + 1)
+            );
         }
     }
     let (a, b) = (id(10, 10), id(11, 11));
@@ -113,7 +134,10 @@ fn issue_3_output_identical_for_one_and_two_threads() {
     let mut bytes = Vec::new();
     for t in ["1", "2"] {
         let out = dir.path().join(format!("f{t}.obj"));
-        let o = sidm_env(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--ratio", "0.1", "--quiet"], &[("RAYON_NUM_THREADS", t)]);
+        let o = sidm_env(
+            &["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--ratio", "0.1", "--quiet"],
+            &[("RAYON_NUM_THREADS", t)],
+        );
         assert!(o.status.success(), "{}", stderr(&o));
         bytes.push(fs::read(&out).unwrap());
     }

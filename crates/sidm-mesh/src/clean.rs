@@ -32,11 +32,7 @@ pub fn is_zero_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
     let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
     let e3 = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
-    let x = [
-        e1[1] * e2[2] - e1[2] * e2[1],
-        e1[2] * e2[0] - e1[0] * e2[2],
-        e1[0] * e2[1] - e1[1] * e2[0],
-    ];
+    let x = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
     let cross = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
     let l2 = |e: [f64; 3]| e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     let lmax2 = l2(e1).max(l2(e2)).max(l2(e3));
@@ -58,11 +54,7 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
         }
     }
     check_stream("uv", mesh.uv.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
-    check_stream(
-        "normal",
-        mesh.normals.as_ref().map(|w| (&w.corners, w.values.len())),
-        mesh.faces.len(),
-    )?;
+    check_stream("normal", mesh.normals.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
 
     let mut report = CleanReport::default();
     let mut keep = vec![true; mesh.faces.len()];

@@ -240,11 +240,8 @@ impl Topology {
     /// Vertices whose faces form more than one fan (faces grouped by shared edges).
     pub fn non_manifold_vertices(&self, mesh: &Mesh) -> Vec<u32> {
         let n = mesh.positions.len();
-        let flags: Vec<bool> = (0..n as u32)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|v| self.fan_count(mesh, v) > 1)
-            .collect();
+        let flags: Vec<bool> =
+            (0..n as u32).into_par_iter().with_min_len(1024).map(|v| self.fan_count(mesh, v) > 1).collect();
         flags.iter().enumerate().filter(|(_, &b)| b).map(|(v, _)| v as u32).collect()
     }
 

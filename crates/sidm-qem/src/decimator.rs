@@ -77,6 +77,10 @@ pub struct Decimator {
     pub(crate) zero_area_faces: bool,
     pub(crate) live_vertices: usize,
     pub(crate) heap: IndexedHeap,
+    /// One bit per corner: its queue key includes the quality penalty (set when a pop
+    /// re-keys with a penalised priority). Such keys are not lower bounds after the
+    /// neighbourhood changes, so `rekey_around` recomputes them instead of keeping them.
+    pub(crate) penalized: Vec<u64>,
     pub(crate) cos_max_turn: f64,
     // Scratch (reused, never reallocated in steady state).
     pub(crate) ring: Vec<u32>,
@@ -102,11 +106,13 @@ pub(crate) struct Candidate {
 }
 
 /// Why a popped collapse was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Reject {
     Link,
     NormalTurn,
     Quality,
+    /// The key was a stale lower bound: re-key with this (unpenalised) cost, not a rejection.
+    Stale(f32),
 }
 
 /// The compacted result of a decimation.
@@ -159,7 +165,7 @@ impl Decimator {
                 break StopReason::NoValidCollapse;
             };
             self.stats.pops += 1;
-            let cand = match self.evaluate(corner) {
+            let cand = match self.evaluate(corner, key) {
                 Ok(c) => c,
                 Err(r) => {
                     let rj = &mut self.stats.rejections;
@@ -167,6 +173,11 @@ impl Decimator {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
                         Reject::Quality => rj.quality += 1,
+                        Reject::Stale(cost) => {
+                            self.stats.rekeys += 1;
+                            self.set_penalized(corner, false);
+                            self.heap.set(corner, cost);
+                        }
                     }
                     continue;
                 }
@@ -174,6 +185,7 @@ impl Decimator {
             // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
             if queue_key(cand.priority) > key {
                 self.stats.rekeys += 1;
+                self.set_penalized(corner, true);
                 self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
@@ -313,6 +325,7 @@ impl Decimator {
             + self.faces.capacity() * (size_of::<[u32; 3]>() + 1)
             + self.lists.bytes()
             + self.heap.heap_bytes()
+            + self.penalized.capacity() * 8
             + self.dirty.capacity() * 4
             + self.records.capacity() * size_of::<CollapseRecord>()
     }
@@ -419,7 +432,7 @@ impl Decimator {
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
     /// checks and the true priority.
-    fn evaluate(&mut self, corner: u32) -> Result<Candidate, Reject> {
+    fn evaluate(&mut self, corner: u32, key: f32) -> Result<Candidate, Reject> {
         let f = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
@@ -429,15 +442,20 @@ impl Decimator {
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             prefetch(&self.faces[(c / 3) as usize]);
         }
-        prefetch(&self.quadric[u as usize]);
-        prefetch(&self.quadric[v as usize]);
-        self.check_link(u, v)?;
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
         let pu = self.local(self.pos[u as usize]);
         let pv = self.local(self.pos[v as usize]);
         let placed = place(&q, pu, pv, pin);
+        let degenerate = self.edge_on_zero_area_face(u, v);
+        let cost = if degenerate { 0.0 } else { placed.error + LENGTH_TERM * dist2(pu, pv) };
+        // Keys around a collapse are kept as lower bounds (rekey_around): a stale one
+        // pops early and is re-keyed here, before the (costlier) checks.
+        if queue_key(cost) > key {
+            return Err(Reject::Stale(queue_key(cost)));
+        }
+        self.check_link(u, v)?;
         let (kept, removed, position) = match pin {
             Pinned::U => (u, v, self.pos[u as usize]),
             Pinned::V => (v, u, self.pos[v as usize]),
@@ -453,10 +471,9 @@ impl Decimator {
             }
         };
         let q_min = self.check_faces(u, v, position)?;
-        let priority = if self.edge_on_zero_area_face(u, v) {
+        let priority = if degenerate {
             0.0
         } else {
-            let cost = placed.error + LENGTH_TERM * dist2(pu, pv);
             let qt = self.opts.quality_threshold;
             if qt > 0.0 && q_min < qt {
                 cost * qt / q_min.max(1e-9)
@@ -535,31 +552,77 @@ impl Decimator {
             pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
         }
         pairs.sort_unstable();
-        // The neighbours' quadrics are cold: ask for all of them before the first is used.
-        for &(w, _) in &pairs {
-            prefetch(&self.quadric[w as usize]);
-            prefetch(&self.pos[w as usize]);
-        }
         let mut i = 0;
         while i < pairs.len() {
             let (w, canonical) = pairs[i];
-            let mut degenerate = self.corner_face_is_zero_area(canonical);
             let mut j = i + 1;
             while j < pairs.len() && pairs[j].0 == w {
-                degenerate |= self.corner_face_is_zero_area(pairs[j].1);
-                self.heap.remove(pairs[j].1);
                 j += 1;
             }
-            if self.eligible(u, w) {
-                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
-                self.heap.set(canonical, queue_key(cost));
+            let mut degenerate = false;
+            for &(_, c) in &pairs[i..j] {
+                degenerate |= self.corner_face_is_zero_area(c);
+            }
+            if !self.eligible(u, w) {
+                for &(_, c) in &pairs[i..j] {
+                    self.heap.remove(c);
+                }
+            } else if degenerate {
+                for &(_, c) in &pairs[i + 1..j] {
+                    self.heap.remove(c);
+                }
+                self.set_penalized(canonical, false);
+                self.heap.set(canonical, 0.0);
+            } else if j == i + 2 && self.heap.contains(canonical) && !self.is_penalized(canonical)
+                && !self.heap.contains(pairs[i + 1].1)
+            {
+                // The usual case: the edge keeps its entry and its key, a lower bound of
+                // its new cost since the merged quadric only grows (a stale key pops
+                // early and is re-keyed by `evaluate`).
             } else {
-                self.heap.remove(canonical);
+                // Entries at other corners (an edge merged from v's side) fold into the
+                // canonical one: the smallest unpenalised key, or a fresh cost.
+                let mut lazy: Option<f32> = None;
+                let mut exact = true;
+                for &(_, c) in &pairs[i..j] {
+                    if let Some(k) = self.heap.priority(c) {
+                        if self.is_penalized(c) {
+                            exact = false;
+                        }
+                        lazy = Some(lazy.map_or(k, |l: f32| l.min(k)));
+                    }
+                }
+                for &(_, c) in &pairs[i + 1..j] {
+                    self.heap.remove(c);
+                }
+                let key = match lazy {
+                    Some(k) if exact => k,
+                    _ => queue_key(self.edge_cost(u, w)),
+                };
+                self.set_penalized(canonical, false);
+                self.heap.set(canonical, key);
             }
             self.touch(w);
             i = j;
         }
         self.pairs = pairs;
+    }
+}
+
+impl Decimator {
+    #[inline]
+    fn is_penalized(&self, corner: u32) -> bool {
+        self.penalized[(corner / 64) as usize] >> (corner % 64) & 1 != 0
+    }
+
+    #[inline]
+    fn set_penalized(&mut self, corner: u32, on: bool) {
+        let (w, b) = ((corner / 64) as usize, corner % 64);
+        if on {
+            self.penalized[w] |= 1 << b;
+        } else {
+            self.penalized[w] &= !(1 << b);
+        }
     }
 }
 

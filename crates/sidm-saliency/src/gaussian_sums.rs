@@ -29,6 +29,7 @@
 //! of the used vertices, a full computation is cheaper (pairs are visited once there) and
 //! is done instead.
 
+use crate::delta::{deltas, Sources};
 use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
@@ -52,8 +53,10 @@ pub struct GaussianSums {
 /// What [`GaussianSums::update`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UpdateKind {
-    /// Only the listed number of affected vertices were recomputed.
-    Partial { recomputed: usize },
+    /// A delta update (see `delta.rs`): `sources` signed point sources (the dirty
+    /// vertices' old and new states), `adjusted` vertices received a delta, `recomputed`
+    /// vertices (moved or newly used) were gathered from scratch.
+    Partial { recomputed: usize, adjusted: usize, sources: usize },
     /// The affected set was large: everything was recomputed.
     Full,
 }
@@ -133,58 +136,81 @@ impl GaussianSums {
             return Ok(UpdateKind::Full);
         }
         let kern = Kernel::new(self.eps);
-        let grid = Grid::new(positions, curvature, kern.reach());
-        let used = grid.len();
-        // Affected: current used vertices within reach of an old or new dirty position.
-        let mut affected = vec![false; positions.len()];
-        let r2 = kern.r2[7];
-        let mut mark = |p: [f64; 3]| {
-            let q = grid.to_grid_axes(p);
-            grid.for_each_neighbour_run(grid.cell_coords(p), q, r2.sqrt(), |run| {
-                for t in run {
-                    let (dx, dy, dz) = (grid.xs[t] - q[0], grid.ys[t] - q[1], grid.zs[t] - q[2]);
-                    if dx * dx + dy * dy + dz * dz <= r2 {
-                        affected[grid.order[t] as usize] = true;
-                    }
+        let used = curvature.iter().filter(|c| c.is_finite()).count();
+        // Classify the dirty vertices (SPEC §3 sums, delta form; see delta.rs).
+        let bits = |p: [f64; 3]| p.map(f64::to_bits);
+        let mut seen = vec![false; positions.len()];
+        let mut sources = Sources::default();
+        let mut regather: Vec<u32> = Vec::new();
+        let mut cleared: Vec<u32> = Vec::new();
+        for &d in dirty {
+            let v = d as usize;
+            if std::mem::replace(&mut seen[v], true) {
+                continue;
+            }
+            let (po, co, pn, cn) = (self.positions[v], self.curvature[v], positions[v], curvature[v]);
+            let (was, is) = (co.is_finite(), cn.is_finite());
+            let moved = bits(po) != bits(pn);
+            if was && is && !moved {
+                if co.to_bits() != cn.to_bits() {
+                    sources.num.push((pn, cn - co));
                 }
-            });
-        };
-        if used > 0 {
-            for &d in dirty {
-                let d = d as usize;
-                if self.curvature[d].is_finite() {
-                    mark(self.positions[d]);
+            } else {
+                if was {
+                    sources.full.push((po, -co, -1.0));
                 }
-                if curvature[d].is_finite() {
-                    mark(positions[d]);
+                if is {
+                    sources.full.push((pn, cn, 1.0));
                 }
             }
+            if !is {
+                cleared.push(d);
+            } else if !was || moved {
+                regather.push(d);
+            }
         }
-        for &d in dirty {
-            affected[d as usize] = true;
-        }
-        let list: Vec<u32> = (0..positions.len() as u32).filter(|&v| affected[v as usize]).collect();
         self.positions.copy_from_slice(positions);
         self.curvature.copy_from_slice(curvature);
-        if 2 * list.len() > used {
+        // Cost model in units of one full source's pair evaluations (see DELTA_LIMIT). A
+        // listed vertex counts at least as a num-only source (the contract is by the size
+        // of the dirty list).
+        let listed = seen.iter().filter(|&&s| s).count() as f64;
+        let work =
+            (sources.full.len() as f64 + NUM_ONLY_COST * sources.num.len() as f64 + regather.len() as f64)
+                .max(NUM_ONLY_COST * listed);
+        if work > DELTA_LIMIT * used as f64 {
             self.sums = self.full(positions, curvature);
             return Ok(UpdateKind::Full);
         }
-        let fresh: Vec<[f64; 16]> = list
-            .par_iter()
-            .with_min_len(64)
-            .map(|&v| {
-                if curvature[v as usize].is_finite() {
-                    gather_sums(&grid, &kern, positions[v as usize])
-                } else {
-                    [0.0; 16]
+        for &v in &cleared {
+            self.sums[v as usize] = [0.0; 16];
+        }
+        if used == 0 || (sources.is_empty() && regather.is_empty()) {
+            return Ok(UpdateKind::Partial { recomputed: 0, adjusted: 0, sources: 0 });
+        }
+        let grid = Grid::new(positions, curvature, kern.reach());
+        let mut adjusted = 0;
+        if !sources.is_empty() {
+            let delta = deltas(&grid, &kern, &sources);
+            for (t, dv) in delta.iter().enumerate() {
+                if dv.iter().any(|&x| x != 0.0) {
+                    adjusted += 1;
+                    let row = &mut self.sums[grid.order[t] as usize];
+                    for (r, x) in row.iter_mut().zip(dv) {
+                        *r += x;
+                    }
                 }
-            })
+            }
+        }
+        let fresh: Vec<[f64; 16]> = regather
+            .par_iter()
+            .with_min_len(16)
+            .map(|&v| gather_sums(&grid, &kern, positions[v as usize]))
             .collect();
-        for (&v, s) in list.iter().zip(fresh) {
+        for (&v, s) in regather.iter().zip(fresh) {
             self.sums[v as usize] = s;
         }
-        Ok(UpdateKind::Partial { recomputed: list.len() })
+        Ok(UpdateKind::Partial { recomputed: regather.len(), adjusted, sources: sources.len() })
     }
 
     fn full(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<[f64; 16]> {
@@ -280,6 +306,14 @@ pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] 
     });
     reduce(&acc)
 }
+
+/// Relative cost of a num-only source (one weight set, numerators only) against a full
+/// source (numerators and denominators) or a from-scratch gather.
+const NUM_ONLY_COST: f64 = 0.7;
+
+/// A delta update is done when its work is at most this fraction of the used vertices
+/// (a full pass costs about half a gather per vertex); above, a full computation.
+const DELTA_LIMIT: f64 = 0.5;
 
 /// Target memory of the layer buffers computed together.
 const WAVE_BYTES: usize = 64 << 20;

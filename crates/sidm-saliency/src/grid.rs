@@ -66,7 +66,7 @@ impl Grid {
             h *= 2.0;
         }
         let dims = cells_for(h).map(|d| d as usize);
-        let mut grid = Grid {
+        let geometry = Grid {
             dims,
             cell_start: Vec::new(),
             order: Vec::new(),
@@ -76,6 +76,28 @@ impl Grid {
             cs: Vec::new(),
             origin,
             h,
+            axes,
+        };
+        geometry.same_cells(positions, curvature)
+    }
+
+    /// A grid with this grid's cells (origin, side, axes, dims) over the points whose
+    /// `values` are finite (`cs` holds the values). Points outside the cell box go to the
+    /// nearest border cell, which keeps every pair closer than the reach radius at most
+    /// `REACH` cells apart when the other point is inside the box.
+    pub(crate) fn same_cells(&self, positions: &[[f64; 3]], values: &[f64]) -> Grid {
+        let valid = |v: usize| values[v].is_finite();
+        let (dims, axes) = (self.dims, self.axes);
+        let mut grid = Grid {
+            dims,
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            xs: Vec::new(),
+            ys: Vec::new(),
+            zs: Vec::new(),
+            cs: Vec::new(),
+            origin: self.origin,
+            h: self.h,
             axes,
         };
         let ncell = dims[0] * dims[1] * dims[2];
@@ -118,7 +140,7 @@ impl Grid {
         grid.xs = coord(0);
         grid.ys = coord(1);
         grid.zs = coord(2);
-        grid.cs = order.iter().map(|&v| curvature[v as usize]).collect();
+        grid.cs = order.iter().map(|&v| values[v as usize]).collect();
         grid.cs.resize(m + LANES, 0.0);
         grid.cell_start = start;
         grid.order = order;
@@ -196,6 +218,41 @@ impl Grid {
         let a = zs.partition_point(|&z| z < lo);
         let b = zs.partition_point(|&z| z <= hi);
         run.start + a..run.start + b.max(a)
+    }
+
+    /// The part of `run` (cells of column `(c0, c1)`, sorted by axis 2) that can lie within
+    /// `r` of some point of the box `lo..=hi` (grid axes), widened like [`Grid::trim`].
+    #[inline(always)]
+    pub(crate) fn trim_box(
+        &self,
+        run: Range<usize>,
+        c0: usize,
+        c1: usize,
+        lo: [f64; 3],
+        hi: [f64; 3],
+        r: f64,
+    ) -> Range<usize> {
+        let gap = |k: usize, c: usize| {
+            let clo = self.origin[k] + c as f64 * self.h;
+            let chi = clo + self.h;
+            let g = (clo - hi[k]).max(lo[k] - chi);
+            if g > 0.0 {
+                g
+            } else {
+                0.0
+            }
+        };
+        let r = r * (1.0 + 1e-9);
+        let dxy2 = gap(0, c0) * gap(0, c0) + gap(1, c1) * gap(1, c1);
+        if dxy2 >= r * r || run.is_empty() {
+            return run.start..run.start;
+        }
+        let half = (r * r - dxy2).sqrt() * (1.0 + 1e-9);
+        let (a, b) = (lo[2] - half, hi[2] + half);
+        let zs = &self.zs[run.clone()];
+        let i = zs.partition_point(|&z| z < a);
+        let j = zs.partition_point(|&z| z <= b);
+        run.start + i..run.start + j.max(i)
     }
 
     /// Calls `f` with every sorted range of the cells within `REACH` of cell `c`

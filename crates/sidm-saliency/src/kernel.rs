@@ -35,7 +35,7 @@ pub(crate) struct Kernel {
     /// Squared radii `(2 sigma_s)^2`.
     pub(crate) r2: [f64; 8],
     /// `1 / (2 eps^2 14400)`: 14400 = lcm of the squared multiples.
-    c_base: f64,
+    pub(crate) c_base: f64,
 }
 
 impl Kernel {

@@ -64,6 +64,7 @@
 mod compare;
 mod cotan;
 mod curvature;
+mod delta;
 mod entropy;
 mod error;
 mod exp;

@@ -15,7 +15,6 @@
 //! 1-ring is the edges of the faces used for curvature (non-zero area).
 
 use crate::curvature::FaceRing;
-use rayon::prelude::*;
 
 /// The tie tolerance of SPEC §3.
 pub const TIE: f64 = 1e-9;
@@ -32,26 +31,21 @@ pub(crate) struct Rings {
 impl Rings {
     pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rings {
         let ring = FaceRing::new(positions, faces);
-        let per: Vec<Vec<u32>> = (0..positions.len())
-            .into_par_iter()
-            .with_min_len(512)
-            .map(|v| {
-                let mut n: Vec<u32> = ring
-                    .faces_of(v)
-                    .iter()
-                    .flat_map(|&f| faces[f as usize])
-                    .filter(|&u| u as usize != v)
-                    .collect();
-                n.sort_unstable();
-                n.dedup();
-                n
-            })
-            .collect();
-        let mut start = Vec::with_capacity(per.len() + 1);
+        // One sequential pass into the CSR (a small sort per vertex; no allocation per
+        // vertex).
+        let n = positions.len();
+        let mut start = Vec::with_capacity(n + 1);
         start.push(0u32);
-        let mut list = Vec::with_capacity(per.iter().map(Vec::len).sum());
-        for n in per {
-            list.extend_from_slice(&n);
+        let mut list = Vec::with_capacity(3 * faces.len());
+        let mut buf: Vec<u32> = Vec::with_capacity(64);
+        for v in 0..n {
+            buf.clear();
+            for &f in ring.faces_of(v) {
+                buf.extend(faces[f as usize].iter().copied().filter(|&u| u as usize != v));
+            }
+            buf.sort_unstable();
+            buf.dedup();
+            list.extend_from_slice(&buf);
             start.push(list.len() as u32);
         }
         Rings { start, list }
@@ -66,59 +60,45 @@ impl Rings {
 /// Final saliency per vertex from the Gaussians `G(v, sigma_s)` (rows of `NaN` for
 /// unused vertices, which get `NaN`).
 pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
-    let used: Vec<bool> = gaussians.iter().map(|g| g[0].is_finite()).collect();
-    let mut out: Vec<f64> = used.iter().map(|&u| if u { 0.0 } else { f64::NAN }).collect();
+    let used: Vec<u32> = (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
+    let mut out = vec![f64::NAN; gaussians.len()];
+    for &v in &used {
+        out[v as usize] = 0.0;
+    }
+    let mut norm = vec![f64::NAN; gaussians.len()];
     for &(a, b) in &PAIRS {
-        let s: Vec<f64> = gaussians.iter().map(|g| (g[a] - g[b]).abs()).collect();
+        let s = |v: u32| {
+            let g = &gaussians[v as usize];
+            (g[a] - g[b]).abs()
+        };
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (v, &x) in s.iter().enumerate() {
-            if used[v] {
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
+        for &v in &used {
+            let x = s(v);
+            lo = lo.min(x);
+            hi = hi.max(x);
         }
-        let norm: Vec<f64> = s
-            .iter()
-            .zip(&used)
-            .map(|(&x, &u)| {
-                if !u {
-                    f64::NAN
-                } else if hi > lo {
-                    (x - lo) / (hi - lo)
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let big_m =
-            norm.iter().zip(&used).filter(|(_, &u)| u).map(|(&x, _)| x).fold(f64::NEG_INFINITY, f64::max);
-        let is_max: Vec<bool> = (0..norm.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|v| {
-                if !used[v] {
-                    return false;
-                }
-                let x = norm[v];
-                let ring = rings.of(v);
-                let ge_all = ring.iter().all(|&u| x >= norm[u as usize] - TIE);
-                let gt_one = ring.iter().any(|&u| x > norm[u as usize] + TIE);
-                ge_all && gt_one
-            })
-            .collect();
+        let mut big_m = f64::NEG_INFINITY;
+        for &v in &used {
+            let x = if hi > lo { (s(v) - lo) / (hi - lo) } else { 0.0 };
+            norm[v as usize] = x;
+            big_m = big_m.max(x);
+        }
+        // Local maxima (an unused neighbour keeps its NaN and fails `>=`).
         let (mut sum, mut count) = (0.0, 0usize);
-        for v in 0..norm.len() {
-            if is_max[v] && norm[v] < big_m - TIE {
-                sum += norm[v];
+        for &v in &used {
+            let x = norm[v as usize];
+            let ring = rings.of(v as usize);
+            let ge_all = ring.iter().all(|&u| x >= norm[u as usize] - TIE);
+            let gt_one = ring.iter().any(|&u| x > norm[u as usize] + TIE);
+            if ge_all && gt_one && x < big_m - TIE {
+                sum += x;
                 count += 1;
             }
         }
         let small_m = if count > 0 { sum / count as f64 } else { 0.0 };
         let factor = (big_m - small_m) * (big_m - small_m);
-        for v in 0..norm.len() {
-            if used[v] {
-                out[v] += norm[v] * factor;
-            }
+        for &v in &used {
+            out[v as usize] += norm[v as usize] * factor;
         }
     }
     out

@@ -148,3 +148,58 @@ fn update_rejects_mismatched_lengths() {
     assert!(state.update(&m.positions, &c, &[u32::MAX]).is_err());
     assert!(GaussianSums::compute(&m.positions, &c, 0.0).is_err());
 }
+
+/// A small deterministic generator (tests must not depend on a crate's RNG stream).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[test]
+fn many_successive_delta_updates_stay_equal_to_recomputation() {
+    let Some((m, c, eps)) = spot_with_curvature() else { return };
+    let n = m.positions.len();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut state = GaussianSums::compute(&m.positions, &c, eps).unwrap();
+            let (mut positions, mut curv) = (m.positions.clone(), c.clone());
+            let mut rng = Lcg(7);
+            let mut worst = 0.0f64;
+            for round in 0..40 {
+                // ~2 % of the vertices: re-curved (most), moved, removed, or brought back.
+                let mut dirty = Vec::new();
+                for _ in 0..n / 50 {
+                    let v = ((rng.next() * n as f64) as usize).min(n - 1);
+                    let r = rng.next();
+                    if !curv[v].is_finite() {
+                        curv[v] = c[v];
+                    } else if r < 0.7 {
+                        curv[v] *= 1.0 + 0.2 * (rng.next() - 0.5);
+                    } else if r < 0.9 {
+                        let k = (rng.next() * 3.0) as usize % 3;
+                        positions[v][k] += (rng.next() - 0.5) * 2.0 * eps;
+                        curv[v] += 0.1 * (rng.next() - 0.5);
+                    } else {
+                        curv[v] = f64::NAN;
+                    }
+                    dirty.push(v as u32);
+                }
+                let kind = state.update(&positions, &curv, &dirty).unwrap();
+                assert!(matches!(kind, UpdateKind::Partial { .. }), "round {round}: {kind:?}");
+                let fresh = GaussianSums::compute(&positions, &curv, eps).unwrap();
+                let want: Vec<[f64; 16]> = (0..n).map(|v| fresh.sums(v)).collect();
+                let err = max_rel(&state, &want);
+                worst = worst.max(err);
+                assert!(err < 1e-9, "round {round}: {err:e}");
+            }
+            eprintln!("{threads} threads: worst relative error over 40 delta updates {worst:e}");
+            assert!(worst < 1e-12, "drift {worst:e}");
+            (0..n).map(|v| state.sums(v).map(f64::to_bits)).collect::<Vec<_>>()
+        })
+    };
+    assert_eq!(run(1), run(2), "delta updates depend on the thread count");
+}

@@ -1,18 +1,21 @@
-//! `sidm simplify --budget B`: the perceptual budget loop of SPEC §5, its report, plot and
-//! progress bar.
+//! `sidm simplify --budget B` / `--image-budget E`: the perceptual budget loop of SPEC §5
+//! (and issue 8's image-space rule), its report, plot and progress bar.
 
 use super::simplify::{ms, notes, stats_json, Args};
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
-use sidm::{simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, Checkpoint, CheckpointKind, DecimateOptions};
+use sidm::{
+    simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, Checkpoint, CheckpointKind, DecimateOptions,
+};
 use std::io::IsTerminal;
 use std::time::Instant;
 
-pub fn run(args: &Args, floor: DecimateOptions, budget: f64) -> Result<(), CliError> {
+pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
     let opts = BudgetOptions {
-        budget,
+        budget: args.budget,
+        image_budget: args.image_budget,
         batch: args.batch,
         patience: args.patience,
         resolution: args.resolution,
@@ -31,13 +34,14 @@ pub fn run(args: &Args, floor: DecimateOptions, budget: f64) -> Result<(), CliEr
             if c.kind != CheckpointKind::Source {
                 b.inc(1);
             }
-            b.set_message(format!("{} faces, SIDM {:.4}", c.faces, c.sidm));
+            b.set_message(format!("{} faces{}", c.faces, metrics_text(c)));
         }
     };
     let r = simplify_to_budget(&loaded.mesh, &floor, &opts, &mut on_checkpoint).map_err(|e| match e {
         BudgetError::BadOption(m) => CliError::Usage(m),
         BudgetError::DegenerateSource => CliError::Input(format!("{}: {e}", args.input.display())),
         BudgetError::Saliency(e) => CliError::Input(format!("{}: {e}", args.input.display())),
+        BudgetError::Render(e) => CliError::Input(format!("{}: {e}", args.input.display())),
         e => CliError::Other(e.into()),
     })?;
     if let Some(b) = &bar {
@@ -69,9 +73,11 @@ pub fn run(args: &Args, floor: DecimateOptions, budget: f64) -> Result<(), CliEr
                 "faces": r.mesh.faces.len(),
             },
             "budget": r.budget,
+            "image_budget": r.image_budget,
             "h_source": r.h_source,
             "h_output": r.h_output,
             "sidm": r.sidm,
+            "image_error": r.image_error,
             "bins": r.bins,
             "curvature": opts.curvature.name(),
             "batch": opts.batch,
@@ -86,6 +92,7 @@ pub fn run(args: &Args, floor: DecimateOptions, budget: f64) -> Result<(), CliEr
                 "init": r.times.init,
                 "collapse": r.times.collapse,
                 "saliency": r.times.saliency,
+                "image": r.times.image,
                 "bisection": r.times.bisection,
                 "verify": r.times.verify,
                 "write": write_ms,
@@ -97,20 +104,39 @@ pub fn run(args: &Args, floor: DecimateOptions, budget: f64) -> Result<(), CliEr
         write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
     }
     if !args.quiet {
-        print_stdout(&format!(
-            "{}: {} -> {} faces ({:.1} % removed), SIDM {:.4} <= budget {} (H_p {:.4}, H_q {:.4}), {:.0} ms\n",
+        let c = &r.chosen;
+        let mut line = format!(
+            "{}: {} -> {} faces ({:.1} % removed)",
             args.output.display(),
             input.1,
             r.mesh.faces.len(),
-            100.0 * (1.0 - r.mesh.faces.len() as f64 / input.1 as f64),
-            r.sidm,
-            r.budget,
-            r.h_source,
-            r.h_output,
-            ms(t0)
-        ))?;
+            100.0 * (1.0 - r.mesh.faces.len() as f64 / input.1 as f64)
+        );
+        if let (Some(s), Some(b)) = (r.sidm, r.budget) {
+            line += &format!(", SIDM {s:.4} <= budget {b}");
+            if let (Some(hp), Some(hq)) = (r.h_source, r.h_output) {
+                line += &format!(" (H_p {hp:.4}, H_q {hq:.4})");
+            }
+        }
+        if let (Some(e), Some(b)) = (r.image_error, r.image_budget) {
+            line += &format!(", image error {e:.4} <= {b}");
+        }
+        debug_assert_eq!(c.faces, r.mesh.faces.len());
+        print_stdout(&format!("{line}, {:.0} ms\n", ms(t0)))?;
     }
     Ok(())
+}
+
+/// ", SIDM x, image y" for the metrics a checkpoint has.
+fn metrics_text(c: &Checkpoint) -> String {
+    let mut t = String::new();
+    if let Some(s) = c.sidm {
+        t += &format!(", SIDM {s:.4}");
+    }
+    if let Some(e) = c.image_error {
+        t += &format!(", image {e:.4}");
+    }
+    t
 }
 
 fn checkpoint_json(c: &Checkpoint) -> Value {
@@ -121,8 +147,9 @@ fn checkpoint_json(c: &Checkpoint) -> Value {
         "collapses": c.collapses,
         "removed": c.removed,
         // An infinite SIDM (degenerate saliency of a state) is written as null.
-        "sidm": if c.sidm.is_finite() { json!(c.sidm) } else { Value::Null },
+        "sidm": c.sidm.filter(|s| s.is_finite()),
         "h_q": c.h_q,
+        "image_error": c.image_error,
         "passed": c.passed,
         "changed_vertices": c.changed,
         "full_recompute": c.full_recompute,

@@ -1,12 +1,24 @@
-//! The SIDM curve of a budgeted run as an SVG (the paper's Figure 3): SIDM against the
-//! fraction of faces removed, one marker per evaluated state, the budget as a line and
-//! the chosen state highlighted. Drawn with plotters' SVG backend (no font files needed).
+//! The curve of a budgeted run as an SVG (the paper's Figure 3): SIDM (or, with only an
+//! image budget, the image error) against the fraction of faces removed, one marker per
+//! evaluated state, the budget as a line and the chosen state highlighted. Drawn with
+//! plotters' SVG backend (no font files needed).
 
 use plotters::prelude::*;
-use sidm::{BudgetResult, CheckpointKind};
+use sidm::{BudgetResult, Checkpoint, CheckpointKind};
 use std::path::Path;
 
 pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
+    // The metric on the y axis: SIDM when measured, else the image error.
+    let (metric, budget, output, name): (fn(&Checkpoint) -> Option<f64>, f64, f64, &str) =
+        match (r.budget, r.sidm) {
+            (Some(b), Some(s)) => (|c| c.sidm, b, s, "SIDM"),
+            _ => (
+                |c| c.image_error,
+                r.image_budget.unwrap_or(0.0),
+                r.image_error.unwrap_or(0.0),
+                "image error",
+            ),
+        };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
@@ -15,11 +27,11 @@ pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
             .checkpoints
             .iter()
             .chain(&r.bisection)
-            .filter(|c| c.sidm.is_finite())
-            .map(|c| (100.0 * c.removed, c.sidm, c.kind == CheckpointKind::Bisection))
+            .filter_map(|c| metric(c).filter(|v| v.is_finite()).map(|v| (c, v)))
+            .map(|(c, v)| (100.0 * c.removed, v, c.kind == CheckpointKind::Bisection))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let ymax = pts.iter().map(|p| p.1).fold(r.budget * 1.5, f64::max).max(1e-6) * 1.05;
+        let ymax = pts.iter().map(|p| p.1).fold(budget * 1.5, f64::max).max(1e-6) * 1.05;
         let xmax = pts.iter().map(|p| p.0).fold(10.0, f64::max).min(100.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
@@ -31,19 +43,18 @@ pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
         chart
             .configure_mesh()
             .x_desc("faces removed (% of the source)")
-            .y_desc("SIDM")
+            .y_desc(name)
             .draw()
             .map_err(|e| e.to_string())?;
         let batch: Vec<(f64, f64)> = r
             .checkpoints
             .iter()
-            .filter(|c| c.sidm.is_finite())
-            .map(|c| (100.0 * c.removed, c.sidm))
+            .filter_map(|c| metric(c).filter(|v| v.is_finite()).map(|v| (100.0 * c.removed, v)))
             .collect();
         chart
             .draw_series(LineSeries::new(batch.clone(), BLUE.stroke_width(2)))
             .map_err(|e| e.to_string())?
-            .label("SIDM at checkpoints")
+            .label(format!("{name} at checkpoints"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
         chart
             .draw_series(batch.iter().map(|&(x, y)| Circle::new((x, y), 4, BLUE.filled())))
@@ -54,15 +65,15 @@ pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
             .label("bisection")
             .legend(|(x, y)| Cross::new((x + 10, y), 4, MAGENTA));
         chart
-            .draw_series(LineSeries::new(vec![(0.0, r.budget), (xmax, r.budget)], RED.stroke_width(1)))
+            .draw_series(LineSeries::new(vec![(0.0, budget), (xmax, budget)], RED.stroke_width(1)))
             .map_err(|e| e.to_string())?
-            .label(format!("budget {}", r.budget))
+            .label(format!("budget {budget}"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
         let c = r.chosen;
         chart
-            .draw_series(std::iter::once(Circle::new((100.0 * c.removed, r.sidm), 7, GREEN.stroke_width(3))))
+            .draw_series(std::iter::once(Circle::new((100.0 * c.removed, output), 7, GREEN.stroke_width(3))))
             .map_err(|e| e.to_string())?
-            .label(format!("output: {} faces, SIDM {:.4}", c.faces, r.sidm))
+            .label(format!("output: {} faces, {name} {output:.4}", c.faces))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.stroke_width(3)));
         chart
             .configure_series_labels()

@@ -4,7 +4,9 @@
 
 use crate::error::CliError;
 use crate::load::load_mesh;
-use sidm_render::{contact_sheet, orbit_views, save_png, ImageOptions, PreparedSource, RenderOptions, SheetOptions};
+use sidm_render::{
+    contact_sheet, orbit_views, save_png, ImageOptions, PreparedSource, RenderOptions, SheetOptions,
+};
 use sidm_saliency::{compare, CompareOptions, CurvatureKind};
 use std::path::{Path, PathBuf};
 
@@ -64,7 +66,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         render: RenderOptions { width: args.size, height: args.size, ..Default::default() },
         ..Default::default()
     };
-    let sheet = contact_sheet(&rows, &framing, &orbit_views(args.views), &opts).map_err(|e| CliError::Other(e.into()))?;
+    let sheet = contact_sheet(&rows, &framing, &orbit_views(args.views), &opts)
+        .map_err(|e| CliError::Other(e.into()))?;
     save_png(&sheet, &args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
     Ok(())
 }

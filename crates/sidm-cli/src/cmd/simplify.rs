@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
+#[command(group = clap::ArgGroup::new("perceptual").multiple(true))]
 pub struct Args {
     /// Input mesh (.obj, .ply, .gltf, .glb; `demo:` for the built-in demo mesh)
     pub input: PathBuf,
@@ -24,25 +25,29 @@ pub struct Args {
     pub ratio: Option<f64>,
     /// Perceptual budget: stop at the largest reduction whose SIDM against the input stays
     /// <= B (SPEC §5). --faces/--ratio then act as a floor (default floor: 1 % of the faces)
-    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    #[arg(long, value_name = "B", allow_negative_numbers = true, group = "perceptual")]
     pub budget: Option<f64>,
-    /// With --budget: checkpoint every F of the input faces, in (0, 1)
-    #[arg(long, value_name = "F", default_value_t = 0.05, requires = "budget")]
+    /// Image budget: stop at the largest reduction whose image error (1 - mean SSIM of
+    /// shaded renders from 24 views, framed on the input) stays <= E; with --budget both hold
+    #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
+    pub image_budget: Option<f64>,
+    /// With a budget: checkpoint every F of the input faces, in (0, 1)
+    #[arg(long, value_name = "F", default_value_t = 0.05, requires = "perceptual")]
     pub batch: f64,
-    /// With --budget: checkpoints evaluated past the first one over the budget
-    #[arg(long, value_name = "K", default_value_t = 1, requires = "budget")]
+    /// With a budget: checkpoints evaluated past the first one over the budget
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "perceptual")]
     pub patience: usize,
-    /// With --budget: bisection resolution in collapses (default: 1 % of the failing batch)
-    #[arg(long, value_name = "C", requires = "budget")]
+    /// With a budget: bisection resolution in collapses (default: 1 % of the failing batch)
+    #[arg(long, value_name = "C", requires = "perceptual")]
     pub resolution: Option<usize>,
-    /// With --budget: mean-curvature estimator of the saliency
-    #[arg(long, value_name = "taubin|cotan", default_value = "taubin", requires = "budget")]
+    /// With a budget: mean-curvature estimator of the saliency
+    #[arg(long, value_name = "taubin|cotan", default_value = "taubin", requires = "perceptual")]
     pub curvature: sidm::CurvatureKind,
-    /// With --budget: entropy bin count (default: 2 % of the input's used vertices)
-    #[arg(long, value_name = "N", requires = "budget")]
+    /// With a budget: entropy bin count (default: 2 % of the input's used vertices)
+    #[arg(long, value_name = "N", requires = "perceptual")]
     pub bins: Option<usize>,
-    /// With --budget: plot SIDM against the fraction of faces removed (SVG)
-    #[arg(long, value_name = "FILE.svg", requires = "budget")]
+    /// With a budget: plot SIDM against the fraction of faces removed (SVG)
+    #[arg(long, value_name = "FILE.svg", requires = "perceptual")]
     pub plot: Option<PathBuf>,
     /// Freeze border vertices (they never move and are never removed)
     #[arg(long)]
@@ -57,8 +62,8 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let opts = decimate_options(&args)?;
-    if let Some(b) = args.budget {
-        return super::budget::run(&args, opts, b);
+    if args.budget.is_some() || args.image_budget.is_some() {
+        return super::budget::run(&args, opts);
     }
     let t0 = Instant::now();
     let loaded = load_mesh(&args.input)?;
@@ -116,7 +121,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// The decimator's options from the flags; range errors are usage errors (exit 2).
 pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
     let mut opts = DecimateOptions { preserve_boundary: args.preserve_boundary, ..Default::default() };
-    if args.budget.is_some() {
+    if args.budget.is_some() || args.image_budget.is_some() {
         opts.ratio = sidm::DEFAULT_FLOOR_RATIO;
     }
     if let Some(n) = args.faces {

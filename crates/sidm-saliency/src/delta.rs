@@ -1,0 +1,191 @@
+//! The delta update of the Gaussian sums (SPEC §3 sums kept current between the
+//! checkpoints of SPEC §5): subtract what the dirty vertices contributed, add what they
+//! contribute now.
+//!
+//! ```text
+//! for each dirty d (old x_o, C_o, used_o; new x_n, C_n, used_n):
+//!     used_o and used_n and x_o == x_n:  num-only source (x_o, a = C_n - C_o)
+//!     otherwise:  used_o: full source (x_o, a = -C_o, b = -1)
+//!                 used_n: full source (x_n, a =  C_n, b = +1)
+//! sources are binned into the cells of the target grid (the current used vertices)
+//! for each chunk of 8 sorted targets of one cell (rayon over layers; lanes = targets):
+//!     for each source within REACH cells (columns trimmed to the chunk's box, fixed order):
+//!         w_s = weights8(|x - source|^2)                 (same kernel as the full pass)
+//!         delta num_s += a w_s;  delta den_s += b w_s     (den only for full sources)
+//! sums(x) += delta(x)                   for every used x that kept its position
+//! sums(x)  = gather over the mesh       for x that moved or became used
+//! sums(x)  = 0                          for x that became unused
+//! ```
+//!
+//! A vertex that only changed curvature receives its own num-only source at distance 0
+//! (weight exactly 1): that is its self-term change `C_n - C_o`. Each target's delta is
+//! one sequential sum in a fixed order, so the result does not depend on the thread
+//! count. Errors do not compound: each update adds rounding of the order of one ulp of
+//! the sums (tests/sums.rs runs many successive updates against a full computation).
+
+use crate::exp::LANES;
+use crate::grid::{Grid, REACH};
+use crate::kernel::{Acc, Kernel};
+use rayon::prelude::*;
+
+/// The dirty vertices as signed point sources.
+#[derive(Default)]
+pub(crate) struct Sources {
+    /// Sources that change numerators and denominators: position, `a`, `b`.
+    pub(crate) full: Vec<([f64; 3], f64, f64)>,
+    /// Sources that change numerators only (the vertex kept its position): position, `a`.
+    pub(crate) num: Vec<([f64; 3], f64)>,
+}
+
+impl Sources {
+    pub(crate) fn len(&self) -> usize {
+        self.full.len() + self.num.len()
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Per sorted target of `grid`: `[delta num_0..7, delta den_0..7]`.
+pub(crate) fn deltas(grid: &Grid, kern: &Kernel, sources: &Sources) -> Vec<[f64; 16]> {
+    let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
+    let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
+    let full = grid.same_cells(&full_pos, &full_a);
+    let mut full_b: Vec<f64> = full.order.iter().map(|&i| sources.full[i as usize].2).collect();
+    full_b.resize(full.order.len() + LANES, 0.0);
+    let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
+    let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
+    let num = grid.same_cells(&num_pos, &num_a);
+    let src = SourceGrids { full, full_b, num };
+    let per_layer: Vec<Vec<[f64; 16]>> =
+        (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas(grid, kern, &src, l)).collect();
+    per_layer.concat()
+}
+
+struct SourceGrids {
+    full: Grid,
+    /// Denominator coefficients in `full`'s sorted order (padded).
+    full_b: Vec<f64>,
+    num: Grid,
+}
+
+fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { layer_deltas_avx2(grid, kern, src, layer) };
+        }
+    }
+    layer_deltas_portable(grid, kern, src, layer)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+    layer_deltas_portable(grid, kern, src, layer)
+}
+
+#[inline(always)]
+fn layer_deltas_portable(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+    let own = grid.layer(layer);
+    let mut out = vec![[0.0f64; 16]; own.len()];
+    let reach = kern.reach();
+    let d = grid.dims;
+    let span = |c: usize, k: usize| c.saturating_sub(REACH)..=(c + REACH).min(d[k] - 1);
+    for c1 in 0..d[1] {
+        for c2 in 0..d[2] {
+            let cell = grid.run(layer, c1, c2, c2);
+            let (lo2, hi2) = (c2.saturating_sub(REACH), (c2 + REACH).min(d[2] - 1));
+            let mut t = cell.start;
+            while t < cell.end {
+                let live = (cell.end - t).min(LANES);
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
+                for k in 0..live {
+                    let p = [grid.xs[t + k], grid.ys[t + k], grid.zs[t + k]];
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(p[a]);
+                        hi[a] = hi[a].max(p[a]);
+                    }
+                }
+                let mut acc: Acc = [[0.0; LANES]; 16];
+                let mut any = false;
+                for c0 in span(layer, 0) {
+                    for cc1 in span(c1, 1) {
+                        let r = src.full.trim_box(src.full.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
+                        for j in r {
+                            any |= source_lanes(
+                                grid,
+                                kern,
+                                t,
+                                live,
+                                &src.full,
+                                j,
+                                Some(src.full_b[j]),
+                                &mut acc,
+                            );
+                        }
+                        let r = src.num.trim_box(src.num.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
+                        for j in r {
+                            any |= source_lanes(grid, kern, t, live, &src.num, j, None, &mut acc);
+                        }
+                    }
+                }
+                if any {
+                    for k in 0..live {
+                        let o = &mut out[t + k - own.start];
+                        for (s, v) in o.iter_mut().enumerate() {
+                            *v = acc[s][k];
+                        }
+                    }
+                }
+                t += LANES;
+            }
+        }
+    }
+    out
+}
+
+/// Adds source `j` of `sg` (coefficient `a = sg.cs[j]`, optional denominator coefficient
+/// `b`) to the lanes of targets `t..t + live`. Returns whether any lane was in reach.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn source_lanes(
+    grid: &Grid,
+    kern: &Kernel,
+    t: usize,
+    live: usize,
+    sg: &Grid,
+    j: usize,
+    b: Option<f64>,
+    acc: &mut Acc,
+) -> bool {
+    let (sx, sy, sz, a) = (sg.xs[j], sg.ys[j], sg.zs[j], sg.cs[j]);
+    let xs: &[f64; LANES] = grid.xs[t..t + LANES].try_into().unwrap();
+    let ys: &[f64; LANES] = grid.ys[t..t + LANES].try_into().unwrap();
+    let zs: &[f64; LANES] = grid.zs[t..t + LANES].try_into().unwrap();
+    let mut d2 = [0.0; LANES];
+    for k in 0..LANES {
+        let dx = xs[k] - sx;
+        let dy = ys[k] - sy;
+        let dz = zs[k] - sz;
+        let v = dx * dx + dy * dy + dz * dz;
+        d2[k] = if k < live { v } else { f64::INFINITY };
+    }
+    let Some((w, first)) = kern.weights8(d2) else { return false };
+    for s in first..8 {
+        for k in 0..LANES {
+            acc[s][k] += a * w[s][k];
+        }
+    }
+    if let Some(b) = b {
+        for s in first..8 {
+            for k in 0..LANES {
+                acc[8 + s][k] += b * w[s][k];
+            }
+        }
+    }
+    true
+}
