@@ -156,7 +156,8 @@ impl Decimator {
                     StopReason::TargetReached
                 };
             }
-            let Some((key, corner)) = self.heap.pop() else {
+            // Peek, not pop: a stale key is re-keyed in place (one sift instead of two).
+            let Some((key, corner)) = self.heap.peek() else {
                 if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
                     self.stats.rescans += 1;
                     self.rebuild_queue();
@@ -168,6 +169,9 @@ impl Decimator {
             let cand = match self.evaluate(corner, key) {
                 Ok(c) => c,
                 Err(r) => {
+                    if !matches!(r, Reject::Stale(_)) {
+                        self.heap.pop();
+                    }
                     let rj = &mut self.stats.rejections;
                     match r {
                         Reject::Link => rj.link += 1,
@@ -189,6 +193,7 @@ impl Decimator {
                 self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
+            self.heap.pop();
             let record = self.collapse(cand.kept, cand.removed, cand.position);
             self.stats.max_error = self.stats.max_error.max(cand.error);
             let event = CollapseEvent {

@@ -33,6 +33,8 @@ use crate::delta::{deltas, Sources};
 use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
+#[cfg(target_arch = "x86_64")]
+use crate::kernel512;
 use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab};
 use crate::{SaliencyError, SaliencyMode};
 use rayon::prelude::*;
@@ -299,6 +301,13 @@ fn check(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<(), Sali
 /// One-sided sums at point `p` over all used vertices of `grid` (p itself included if it
 /// is one of them).
 pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if kernel512::available() {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { gather_sums_avx512(grid, kern, p) };
+        }
+    }
     let q = grid.to_grid_axes(p);
     let mut acc: Acc = [[0.0; LANES]; 16];
     grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |run| {
@@ -314,6 +323,17 @@ const NUM_ONLY_COST: f64 = 0.7;
 /// A delta update is done when its work is at most this fraction of the used vertices
 /// (a full pass costs about half a gather per vertex); above, a full computation.
 const DELTA_LIMIT: f64 = 0.5;
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn gather_sums_avx512(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
+    let q = grid.to_grid_axes(p);
+    let mut acc = kernel512::zero_acc();
+    grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |run| {
+        kernel512::gather_run(grid, kern, q, run, &mut acc)
+    });
+    kernel512::reduce512(&acc)
+}
 
 /// Target memory of the layer buffers computed together.
 const WAVE_BYTES: usize = 64 << 20;
@@ -382,12 +402,52 @@ fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]
 fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     #[cfg(target_arch = "x86_64")]
     {
+        if kernel512::available() {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { layer_sums_avx512(grid, kern, layer) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { layer_sums_avx2(grid, kern, layer) };
         }
     }
     layer_sums_portable(grid, kern, layer)
+}
+
+/// `layer_sums_portable` with the AVX-512 kernel (bit-identical, see kernel512.rs).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    let own = grid.layer(layer);
+    let last = (layer + REACH).min(grid.dims[0] - 1);
+    let end = grid.layer(last).end;
+    let base = own.start;
+    let len = end - base;
+    let stride = len + LANES;
+    let mut data = vec![0.0f64; 16 * stride];
+    let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
+    let reach = kern.reach();
+    for c1 in 0..grid.dims[1] {
+        for c2 in 0..grid.dims[2] {
+            let cell = grid.run(layer, c1, c2, c2);
+            for i in cell {
+                let mut acc = kernel512::zero_acc();
+                let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
+                let mut slab = Slab { base, stride, data: &mut data };
+                for run in &runs[..n] {
+                    kernel512::symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
+                }
+                let lanes = kernel512::reduce512(&acc);
+                let ci = grid.cs[i];
+                let o = i - base;
+                for s in 0..8 {
+                    data[s * stride + o] += lanes[s] + ci;
+                    data[(8 + s) * stride + o] += lanes[8 + s] + 1.0;
+                }
+            }
+        }
+    }
+    LayerBuf { base, len, stride, merged: 0, data }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -428,4 +488,55 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
         }
     }
     LayerBuf { base, len, stride, merged: 0, data }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic cloud on a wavy sheet with signed curvature-like values.
+    fn cloud(n: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
+        let mut s = 12345u64;
+        let mut next = || {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let p: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                let (x, y) = (next(), next());
+                [x, y, 0.1 * (7.0 * x).sin() * (5.0 * y).cos() + 0.01 * next()]
+            })
+            .collect();
+        let c = (0..n).map(|i| if i % 97 == 5 { f64::NAN } else { next() - 0.4 }).collect();
+        (p, c)
+    }
+
+    #[test]
+    fn simd_kernels_are_bit_identical_to_the_portable_ones() {
+        let (p, c) = cloud(6000);
+        let kern = Kernel::new(0.01);
+        let grid = Grid::new(&p, &c, kern.reach());
+        for layer in 0..grid.dims[0] {
+            let a = layer_sums_portable(&grid, &kern, layer);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if kernel512::available() {
+                    // SAFETY: checked just above.
+                    let b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a.data), bits(&b.data), "layer {layer}");
+                }
+            }
+        }
+        for v in (0..p.len()).step_by(37) {
+            let q = grid.to_grid_axes(p[v]);
+            let mut acc: Acc = [[0.0; LANES]; 16];
+            grid.for_each_neighbour_run(grid.cell_coords(p[v]), q, kern.reach(), |run| {
+                gather_run(&grid, &kern, q, run, &mut acc)
+            });
+            let portable = reduce(&acc);
+            let dispatched = gather_sums(&grid, &kern, p[v]);
+            assert_eq!(portable.map(f64::to_bits), dispatched.map(f64::to_bits), "vertex {v}");
+        }
+    }
 }

@@ -25,7 +25,7 @@ pub(crate) type Acc512 = [__m512d; 16];
 
 /// True when the CPU runs this module's code.
 pub(crate) fn available() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f")
+    std::arch::is_x86_feature_detected!("avx512f") && std::env::var_os("ZZ_NO512").is_none()
 }
 
 #[inline]
@@ -152,6 +152,8 @@ pub(crate) fn symmetric_run(g: &Grid, kern: &Kernel, i: usize, range: Range<usiz
     let buf = &mut *slab.data;
     let p = [g.xs[i], g.ys[i], g.zs[i]];
     let ci = _mm512_set1_pd(g.cs[i]);
+    // Every chunk's 8 lanes stay inside its stripe (the unsafe stores below rely on it).
+    assert!(range.start >= base && range.end + LANES <= base + stride + 1 && buf.len() >= 16 * stride);
     let mut t = range.start;
     while t < range.end {
         let d2 = d2_lanes(g, t, range.end - t, p);
@@ -159,7 +161,6 @@ pub(crate) fn symmetric_run(g: &Grid, kern: &Kernel, i: usize, range: Range<usiz
             // SAFETY: cs is padded; slab rows hold stride >= o + LANES entries.
             let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
             let o = t - base;
-            assert!((15 * stride + o + LANES) <= buf.len());
             for s in first..8 {
                 acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s]));
                 acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s]);

@@ -72,6 +72,7 @@ mod fast;
 mod gaussian_sums;
 mod grid;
 mod kernel;
+mod kernel512;
 mod saliency;
 mod suppression;
 mod taubin;
