@@ -4,15 +4,16 @@
 //! calls a [`sidm_qem::StopRule`] at checkpoints, `sidm-saliency` computes SIDM. This crate
 //! joins them: [`SidmEvaluator`] re-evaluates SIDM incrementally on the decimator's state,
 //! and [`simplify_to_budget`] is the SPEC §5 loop (checkpoints, patience, rollback and
-//! bisection by replay, a from-scratch check of the output).
+//! bisection by replay, a from-scratch check of the output), with SIDM and/or the image
+//! error of `sidm-render` (issue 8) as its budgets.
 //!
 //! ```no_run
 //! use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions};
 //! let mesh = sidm::shapes::demo();
 //! let floor = DecimateOptions { ratio: sidm::DEFAULT_FLOOR_RATIO, ..Default::default() };
-//! let r = simplify_to_budget(&mesh, &floor, &BudgetOptions { budget: 0.05, ..Default::default() }, &mut |_| {})
-//!     .unwrap();
-//! assert!(r.sidm <= 0.05);
+//! let opts = BudgetOptions { budget: Some(0.05), ..Default::default() };
+//! let r = simplify_to_budget(&mesh, &floor, &opts, &mut |_| {}).unwrap();
+//! assert!(r.sidm.unwrap() <= 0.05);
 //! ```
 
 mod budget;
