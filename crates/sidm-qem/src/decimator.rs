@@ -77,10 +77,6 @@ pub struct Decimator {
     pub(crate) zero_area_faces: bool,
     pub(crate) live_vertices: usize,
     pub(crate) heap: IndexedHeap,
-    /// One bit per corner: its queue key includes the quality penalty (set when a pop
-    /// re-keys with a penalised priority). Such keys are not lower bounds after the
-    /// neighbourhood changes, so `rekey_around` recomputes them instead of keeping them.
-    pub(crate) penalized: Vec<u64>,
     pub(crate) cos_max_turn: f64,
     // Scratch (reused, never reallocated in steady state).
     pub(crate) ring: Vec<u32>,
@@ -95,6 +91,13 @@ pub struct Decimator {
     pub(crate) stats: DecimateStats,
 }
 
+/// The next two pops, most likely (see the software pipeline in `run`).
+#[derive(Debug, Clone, Copy)]
+struct Ahead {
+    n1: Option<u32>,
+    n2: Option<u32>,
+}
+
 /// A validated collapse, ready to apply.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Candidate {
@@ -106,13 +109,11 @@ pub(crate) struct Candidate {
 }
 
 /// Why a popped collapse was refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Reject {
     Link,
     NormalTurn,
     Quality,
-    /// The key was a stale lower bound: re-key with this (unpenalised) cost, not a rejection.
-    Stale(f32),
 }
 
 /// The compacted result of a decimation.
@@ -156,8 +157,7 @@ impl Decimator {
                     StopReason::TargetReached
                 };
             }
-            // Peek, not pop: a stale key is re-keyed in place (one sift instead of two).
-            let Some((key, corner)) = self.heap.peek() else {
+            let Some((key, corner)) = self.heap.pop() else {
                 if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
                     self.stats.rescans += 1;
                     self.rebuild_queue();
@@ -166,22 +166,23 @@ impl Decimator {
                 break StopReason::NoValidCollapse;
             };
             self.stats.pops += 1;
-            let cand = match self.evaluate(corner, key) {
+            // Software pipeline over the next two pops (almost always the current top and
+            // the best of its children): each stage fetches what the next one reads.
+            let ahead = Ahead { n1: self.heap.peek().map(|(_, c)| c), n2: self.heap.second() };
+            if let Some(n) = ahead.n2 {
+                prefetch(&self.faces[(n / 3) as usize]);
+            }
+            if let Some(n) = ahead.n1 {
+                self.prefetch_ring_faces(n);
+            }
+            let cand = match self.evaluate(corner, ahead.n2) {
                 Ok(c) => c,
                 Err(r) => {
-                    if !matches!(r, Reject::Stale(_)) {
-                        self.heap.pop();
-                    }
                     let rj = &mut self.stats.rejections;
                     match r {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
                         Reject::Quality => rj.quality += 1,
-                        Reject::Stale(cost) => {
-                            self.stats.rekeys += 1;
-                            self.set_penalized(corner, false);
-                            self.heap.set(corner, cost);
-                        }
                     }
                     continue;
                 }
@@ -189,12 +190,10 @@ impl Decimator {
             // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
             if queue_key(cand.priority) > key {
                 self.stats.rekeys += 1;
-                self.set_penalized(corner, true);
                 self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
-            self.heap.pop();
-            let record = self.collapse(cand.kept, cand.removed, cand.position);
+            let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, ahead);
             self.stats.max_error = self.stats.max_error.max(cand.error);
             let event = CollapseEvent {
                 record,
@@ -330,7 +329,6 @@ impl Decimator {
             + self.faces.capacity() * (size_of::<[u32; 3]>() + 1)
             + self.lists.bytes()
             + self.heap.heap_bytes()
-            + self.penalized.capacity() * 8
             + self.dirty.capacity() * 4
             + self.records.capacity() * size_of::<CollapseRecord>()
     }
@@ -393,6 +391,78 @@ impl Decimator {
         [x[0] * s + self.center[0], x[1] * s + self.center[1], x[2] * s + self.center[2]]
     }
 
+    /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots.
+    #[inline]
+    fn prefetch_edge(&self, corner: u32) {
+        let t = self.faces[(corner / 3) as usize];
+        let k = (corner % 3) as usize;
+        for w in [t[k], t[(k + 1) % 3]] {
+            let q = &self.quadric[w as usize] as *const Quadric as *const u8;
+            prefetch_ptr(q);
+            prefetch_ptr(q.wrapping_add(64));
+            prefetch(&self.pos[w as usize]);
+            prefetch(&self.vflags[w as usize]);
+            self.lists.prefetch_slot(w);
+        }
+    }
+
+    /// Stage 3 of the pop pipeline: the endpoints' corner lists.
+    #[inline]
+    fn prefetch_lists(&self, corner: u32) {
+        let t = self.faces[(corner / 3) as usize];
+        let k = (corner % 3) as usize;
+        for w in [t[k], t[(k + 1) % 3]] {
+            if let Some(c) = self.lists.get(w).first() {
+                prefetch(c);
+            }
+        }
+    }
+
+    /// Before a collapse of `u`–`v`: what `rekey_around` will read, the 1-ring's quadrics
+    /// and the queue slots of the edges' corners.
+    #[inline]
+    fn prefetch_rekey_area(&self, u: u32, v: u32) {
+        for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
+            let t = self.faces[(c / 3) as usize];
+            let k = c % 3;
+            self.heap.prefetch_slot(c);
+            self.heap.prefetch_slot(3 * (c / 3) + (k + 2) % 3);
+            let w = t[((k + 1) % 3) as usize];
+            let q = &self.quadric[w as usize] as *const Quadric as *const u8;
+            prefetch_ptr(q);
+            prefetch_ptr(q.wrapping_add(64));
+            prefetch(&self.vflags[w as usize]);
+        }
+    }
+
+    /// Stage 4 of the pop pipeline: the faces around the endpoints.
+    #[inline]
+    fn prefetch_ring_faces(&self, corner: u32) {
+        let (a, b) = self.edge_of(corner);
+        for &c in self.lists.get(a).iter().chain(self.lists.get(b)) {
+            prefetch(&self.faces[(c / 3) as usize]);
+        }
+    }
+
+    /// Stage 5 of the pop pipeline: the positions of the endpoints' 1-rings.
+    #[inline]
+    fn prefetch_ring_positions(&self, corner: u32) {
+        let (a, b) = self.edge_of(corner);
+        for &c in self.lists.get(a).iter().chain(self.lists.get(b)) {
+            let t = self.faces[(c / 3) as usize];
+            let k = (c % 3) as usize;
+            prefetch(&self.pos[t[(k + 1) % 3] as usize]);
+            prefetch(&self.pos[t[(k + 2) % 3] as usize]);
+        }
+    }
+
+    #[inline]
+    fn edge_of(&self, corner: u32) -> (u32, u32) {
+        let t = self.faces[(corner / 3) as usize];
+        let k = (corner % 3) as usize;
+        (t[k], t[(k + 1) % 3])
+    }
+
     /// Lower bound of the priority of collapsing `u`–`v`: the placement's quadric error
     /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
     #[inline]
@@ -437,7 +507,7 @@ impl Decimator {
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
     /// checks and the true priority.
-    fn evaluate(&mut self, corner: u32, key: f32) -> Result<Candidate, Reject> {
+    fn evaluate(&mut self, corner: u32, ahead2: Option<u32>) -> Result<Candidate, Reject> {
         let f = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
@@ -447,20 +517,18 @@ impl Decimator {
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             prefetch(&self.faces[(c / 3) as usize]);
         }
+        prefetch(&self.quadric[u as usize]);
+        prefetch(&self.quadric[v as usize]);
+        self.check_link(u, v)?;
+        if let Some(n) = ahead2 {
+            self.prefetch_edge(n);
+        }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
         let pu = self.local(self.pos[u as usize]);
         let pv = self.local(self.pos[v as usize]);
         let placed = place(&q, pu, pv, pin);
-        let degenerate = self.edge_on_zero_area_face(u, v);
-        let cost = if degenerate { 0.0 } else { placed.error + LENGTH_TERM * dist2(pu, pv) };
-        // Keys around a collapse are kept as lower bounds (rekey_around): a stale one
-        // pops early and is re-keyed here, before the (costlier) checks.
-        if queue_key(cost) > key {
-            return Err(Reject::Stale(queue_key(cost)));
-        }
-        self.check_link(u, v)?;
         let (kept, removed, position) = match pin {
             Pinned::U => (u, v, self.pos[u as usize]),
             Pinned::V => (v, u, self.pos[v as usize]),
@@ -476,9 +544,10 @@ impl Decimator {
             }
         };
         let q_min = self.check_faces(u, v, position)?;
-        let priority = if degenerate {
+        let priority = if self.edge_on_zero_area_face(u, v) {
             0.0
         } else {
+            let cost = placed.error + LENGTH_TERM * dist2(pu, pv);
             let qt = self.opts.quality_threshold;
             if qt > 0.0 && q_min < qt {
                 cost * qt / q_min.max(1e-9)
@@ -491,7 +560,26 @@ impl Decimator {
 
     /// Collapse `removed` into `kept`, moving `kept` to `position`; returns the record.
     pub(crate) fn collapse(&mut self, kept: u32, removed: u32, position: [f64; 3]) -> CollapseRecord {
+        self.collapse_prefetching(kept, removed, position, Ahead { n1: None, n2: None })
+    }
+
+    /// [`Self::collapse`], fetching the neighbourhood of the half-edge `next` (the next pop,
+    /// most likely) in stages between the steps, so its evaluation finds it in cache.
+    fn collapse_prefetching(
+        &mut self,
+        kept: u32,
+        removed: u32,
+        position: [f64; 3],
+        ahead: Ahead,
+    ) -> CollapseRecord {
         let (u, v) = (kept, removed);
+        self.prefetch_rekey_area(u, v);
+        if let Some(n) = ahead.n2 {
+            self.prefetch_lists(n);
+        }
+        if let Some(n) = ahead.n1 {
+            self.prefetch_ring_positions(n);
+        }
         // 1. Relabel v's faces, find the dead ones (those that also hold u).
         let mut dead = [NONE; 2];
         let mut ndead = 0;
@@ -557,77 +645,32 @@ impl Decimator {
             pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
         }
         pairs.sort_unstable();
+        // The neighbours' quadrics are cold: ask for all of them before the first is used.
+        // The neighbours' quadrics and queue slots were asked for before the collapse
+        // (`prefetch_rekey_area`); now the queue entries behind those slots.
+        for &(_, c) in &pairs {
+            self.heap.prefetch_item(c);
+        }
         let mut i = 0;
         while i < pairs.len() {
             let (w, canonical) = pairs[i];
+            let mut degenerate = self.corner_face_is_zero_area(canonical);
             let mut j = i + 1;
             while j < pairs.len() && pairs[j].0 == w {
+                degenerate |= self.corner_face_is_zero_area(pairs[j].1);
+                self.heap.remove(pairs[j].1);
                 j += 1;
             }
-            let mut degenerate = false;
-            for &(_, c) in &pairs[i..j] {
-                degenerate |= self.corner_face_is_zero_area(c);
-            }
-            if !self.eligible(u, w) {
-                for &(_, c) in &pairs[i..j] {
-                    self.heap.remove(c);
-                }
-            } else if degenerate {
-                for &(_, c) in &pairs[i + 1..j] {
-                    self.heap.remove(c);
-                }
-                self.set_penalized(canonical, false);
-                self.heap.set(canonical, 0.0);
-            } else if j == i + 2 && self.heap.contains(canonical) && !self.is_penalized(canonical)
-                && !self.heap.contains(pairs[i + 1].1)
-            {
-                // The usual case: the edge keeps its entry and its key, a lower bound of
-                // its new cost since the merged quadric only grows (a stale key pops
-                // early and is re-keyed by `evaluate`).
+            if self.eligible(u, w) {
+                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
+                self.heap.set(canonical, queue_key(cost));
             } else {
-                // Entries at other corners (an edge merged from v's side) fold into the
-                // canonical one: the smallest unpenalised key, or a fresh cost.
-                let mut lazy: Option<f32> = None;
-                let mut exact = true;
-                for &(_, c) in &pairs[i..j] {
-                    if let Some(k) = self.heap.priority(c) {
-                        if self.is_penalized(c) {
-                            exact = false;
-                        }
-                        lazy = Some(lazy.map_or(k, |l: f32| l.min(k)));
-                    }
-                }
-                for &(_, c) in &pairs[i + 1..j] {
-                    self.heap.remove(c);
-                }
-                let key = match lazy {
-                    Some(k) if exact => k,
-                    _ => queue_key(self.edge_cost(u, w)),
-                };
-                self.set_penalized(canonical, false);
-                self.heap.set(canonical, key);
+                self.heap.remove(canonical);
             }
             self.touch(w);
             i = j;
         }
         self.pairs = pairs;
-    }
-}
-
-impl Decimator {
-    #[inline]
-    fn is_penalized(&self, corner: u32) -> bool {
-        self.penalized[(corner / 64) as usize] >> (corner % 64) & 1 != 0
-    }
-
-    #[inline]
-    fn set_penalized(&mut self, corner: u32, on: bool) {
-        let (w, b) = ((corner / 64) as usize, corner % 64);
-        if on {
-            self.penalized[w] |= 1 << b;
-        } else {
-            self.penalized[w] &= !(1 << b);
-        }
     }
 }
 
@@ -637,6 +680,20 @@ impl Decimator {
 #[inline]
 pub(crate) fn queue_key(priority: f64) -> f32 {
     priority as f32
+}
+
+/// Hint the cache to fetch the line at `p` (no-op off x86-64).
+#[inline(always)]
+fn prefetch_ptr(p: *const u8) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint; it never faults, even on an invalid address.
+    #[allow(unused_unsafe)]
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 /// Hint the cache to fetch the line holding `x` (no-op off x86-64).

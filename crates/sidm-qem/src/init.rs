@@ -66,7 +66,6 @@ impl Decimator {
             zero_area_faces: true,
             live_vertices: 0,
             heap: IndexedHeap::new(0),
-            penalized: vec![0; (3 * nf).div_ceil(64)],
             cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
             ring: Vec::new(),
             pairs: Vec::new(),
@@ -265,7 +264,6 @@ impl Decimator {
             items.extend(c);
         }
         self.heap = IndexedHeap::from_items(3 * self.faces.len(), items);
-        self.penalized.fill(0);
         self.collapses_at_build = self.collapses;
     }
 

@@ -73,12 +73,103 @@ struct SourceGrids {
 fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
     #[cfg(target_arch = "x86_64")]
     {
+        if crate::kernel512::available() {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { layer_deltas_avx512(grid, kern, src, layer) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { layer_deltas_avx2(grid, kern, src, layer) };
         }
     }
     layer_deltas_portable(grid, kern, src, layer)
+}
+
+/// `layer_deltas_portable` with the AVX-512 kernel (bit-identical: same operations).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+    use crate::kernel512::{d2_lanes, weights, zero_acc};
+    use std::arch::x86_64::*;
+    let own = grid.layer(layer);
+    let mut out = vec![[0.0f64; 16]; own.len()];
+    let reach = kern.reach();
+    let d = grid.dims;
+    let span = |c: usize, k: usize| c.saturating_sub(REACH)..=(c + REACH).min(d[k] - 1);
+    for c1 in 0..d[1] {
+        for c2 in 0..d[2] {
+            let cell = grid.run(layer, c1, c2, c2);
+            let (lo2, hi2) = (c2.saturating_sub(REACH), (c2 + REACH).min(d[2] - 1));
+            let mut t = cell.start;
+            while t < cell.end {
+                let live = (cell.end - t).min(LANES);
+                let (lo, hi) = chunk_box(grid, t, live);
+                let mut acc = zero_acc();
+                let mut any = false;
+                for c0 in span(layer, 0) {
+                    for cc1 in span(c1, 1) {
+                        let r = src.full.trim_box(src.full.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
+                        for j in r {
+                            let (sg, b) = (&src.full, src.full_b[j]);
+                            let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
+                            if let Some((w, _)) = weights(kern, [d2]) {
+                                any = true;
+                                let (a, b) = (_mm512_set1_pd(sg.cs[j]), _mm512_set1_pd(b));
+                                // Every scale (skipped ones add exact zeros): the lanes stay
+                                // in registers.
+                                for s in 0..8 {
+                                    acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(a, w[s][0]));
+                                    acc[8 + s] = _mm512_add_pd(acc[8 + s], _mm512_mul_pd(b, w[s][0]));
+                                }
+                            }
+                        }
+                        let r = src.num.trim_box(src.num.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
+                        for j in r {
+                            let sg = &src.num;
+                            let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
+                            if let Some((w, _)) = weights(kern, [d2]) {
+                                any = true;
+                                let a = _mm512_set1_pd(sg.cs[j]);
+                                for s in 0..8 {
+                                    acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(a, w[s][0]));
+                                }
+                            }
+                        }
+                    }
+                }
+                if any {
+                    let mut lanes = [[0.0f64; LANES]; 16];
+                    for (l, a) in lanes.iter_mut().zip(&acc) {
+                        // SAFETY: `l` holds 8 f64.
+                        unsafe { _mm512_storeu_pd(l.as_mut_ptr(), *a) };
+                    }
+                    for k in 0..live {
+                        let o = &mut out[t + k - own.start];
+                        for (s, v) in o.iter_mut().enumerate() {
+                            *v = lanes[s][k];
+                        }
+                    }
+                }
+                t += LANES;
+            }
+        }
+    }
+    out
+}
+
+/// Bounding box (grid axes) of sorted targets `t..t + live`.
+#[inline(always)]
+fn chunk_box(grid: &Grid, t: usize, live: usize) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for k in 0..live {
+        let p = [grid.xs[t + k], grid.ys[t + k], grid.zs[t + k]];
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (lo, hi)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -101,15 +192,7 @@ fn layer_deltas_portable(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: u
             let mut t = cell.start;
             while t < cell.end {
                 let live = (cell.end - t).min(LANES);
-                let mut lo = [f64::INFINITY; 3];
-                let mut hi = [f64::NEG_INFINITY; 3];
-                for k in 0..live {
-                    let p = [grid.xs[t + k], grid.ys[t + k], grid.zs[t + k]];
-                    for a in 0..3 {
-                        lo[a] = lo[a].min(p[a]);
-                        hi[a] = hi[a].max(p[a]);
-                    }
-                }
+                let (lo, hi) = chunk_box(grid, t, live);
                 let mut acc: Acc = [[0.0; LANES]; 16];
                 let mut any = false;
                 for c0 in span(layer, 0) {
@@ -188,4 +271,54 @@ fn source_lanes(
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simd_deltas_are_bit_identical_to_the_portable_ones() {
+        let mut s = 99u64;
+        let mut next = || {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let p: Vec<[f64; 3]> = (0..5000).map(|_| [next(), next(), 0.05 * next()]).collect();
+        let c: Vec<f64> = (0..p.len()).map(|_| next() - 0.5).collect();
+        let kern = Kernel::new(0.01);
+        let grid = Grid::new(&p, &c, kern.reach());
+        let mut sources = Sources::default();
+        for v in (0..p.len()).step_by(13) {
+            sources.num.push((p[v], next() - 0.5));
+        }
+        for v in (5..p.len()).step_by(41) {
+            sources.full.push((p[v], -c[v], -1.0));
+            sources.full.push(([p[v][0] + 0.003, p[v][1], p[v][2]], c[v], 1.0));
+        }
+        let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
+        let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
+        let full = grid.same_cells(&full_pos, &full_a);
+        let mut full_b: Vec<f64> = full.order.iter().map(|&i| sources.full[i as usize].2).collect();
+        full_b.resize(full.order.len() + LANES, 0.0);
+        let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
+        let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
+        let src = SourceGrids { full, full_b, num: grid.same_cells(&num_pos, &num_a) };
+        let mut nonzero = 0;
+        for layer in 0..grid.dims[0] {
+            let a = layer_deltas_portable(&grid, &kern, &src, layer);
+            nonzero += a.iter().filter(|r| r.iter().any(|&x| x != 0.0)).count();
+            #[cfg(target_arch = "x86_64")]
+            {
+                if crate::kernel512::available() {
+                    // SAFETY: checked just above.
+                    let b = unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) };
+                    let bits =
+                        |v: &[[f64; 16]]| v.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "layer {layer}");
+                }
+            }
+        }
+        assert!(nonzero > p.len() / 2, "only {nonzero} targets received a delta");
+    }
 }

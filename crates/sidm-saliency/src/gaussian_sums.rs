@@ -19,23 +19,28 @@
 //! Each buffer is filled by one sequential loop and merged in a fixed order, so the sums
 //! are bit-identical for any thread count.
 //!
-//! Update ([`GaussianSums::update`]): the sums of a vertex depend only on the vertices
-//! within 24 eps. For a dirty set D (moved, removed, re-curved or new vertices) the
-//! *affected* set is every used vertex within 24 eps of the old or the new position of a
-//! vertex of D, plus D itself; those sums are recomputed from scratch by a one-sided
-//! gather over the current mesh, all others are kept. Nothing is subtracted, so there is
-//! no drift over many updates: the result differs from a full computation by summation
-//! order only (~1e-15 relative; tested to 1e-9). When the affected set is more than half
-//! of the used vertices, a full computation is cheaper (pairs are visited once there) and
-//! is done instead.
+//! Update ([`GaussianSums::update`]), a delta (`delta.rs`):
+//!
+//! ```text
+//! for each dirty d: kept position, both used   -> num-only source (x, C_new - C_old)
+//!                   otherwise                  -> full sources (x_old, -C_old, -1) if
+//!                                                 used before, (x_new, C_new, +1) if now
+//! work := full + 0.7 num-only + regathers;  work > n_used / 2  -> full computation
+//! sums(x) += delta(x) for every used x   (gathered from the sources, fixed order)
+//! sums(x)  = gather(x) for x that moved or became used;  0 for x that became unused
+//! ```
+//!
+//! Each target's delta is one sequential sum, so the update is bit-identical for any
+//! thread count; errors do not compound beyond ~1 ulp of the sums per update (tested
+//! over 40 successive updates).
 
 use crate::delta::{deltas, Sources};
 use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
+use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab};
 #[cfg(target_arch = "x86_64")]
 use crate::kernel512;
-use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab};
 use crate::{SaliencyError, SaliencyMode};
 use rayon::prelude::*;
 use std::ops::Range;

@@ -25,7 +25,7 @@ pub(crate) type Acc512 = [__m512d; 16];
 
 /// True when the CPU runs this module's code.
 pub(crate) fn available() -> bool {
-    std::arch::is_x86_feature_detected!("avx512f") && std::env::var_os("ZZ_NO512").is_none()
+    std::arch::is_x86_feature_detected!("avx512f")
 }
 
 #[inline]
@@ -61,8 +61,17 @@ fn mul(a: __m512d, b: __m512d) -> __m512d {
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn expm1_small(x: __m512d) -> __m512d {
-    const C: [f64; 9] =
-        [1.0 / 362_880.0, 1.0 / 40_320.0, 1.0 / 5_040.0, 1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0];
+    const C: [f64; 9] = [
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+    ];
     let mut p = _mm512_set1_pd(C[0]);
     for &c in &C[1..] {
         p = _mm512_add_pd(_mm512_mul_pd(p, x), _mm512_set1_pd(c));
@@ -70,26 +79,38 @@ fn expm1_small(x: __m512d) -> __m512d {
     _mm512_mul_pd(p, x)
 }
 
-/// `Kernel::weights8` on one register of squared distances.
+/// `Kernel::weights8` on `N` registers of squared distances at once (the symmetric
+/// pass uses `N = 2`: two independent chains interleave, ~10 % less CPU time on igea and
+/// nefertiti; the gathers use `N = 1`). A register whose lanes are all out of reach gets
+/// zero weights, which add exact zeros; scales below the returned first one are zero in
+/// every lane.
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub(crate) fn weights(kern: &Kernel, d2: __m512d) -> Option<([__m512d; 8], usize)> {
-    let lo = _mm512_reduce_min_pd(d2);
+pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option<([[__m512d; N]; 8], usize)> {
+    let mut lo = f64::INFINITY;
+    for d in d2 {
+        let m = _mm512_reduce_min_pd(d);
+        lo = if m < lo { m } else { lo };
+    }
     if lo >= kern.r2[7] {
         return None;
     }
     let one = _mm512_set1_pd(1.0);
-    let mask = |s: usize, m: __m512d| -> __m512d {
-        let k = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2, _mm512_set1_pd(kern.r2[s]));
-        _mm512_maskz_add_pd(k, one, m)
+    let mask = |s: usize, m: [__m512d; N]| -> [__m512d; N] {
+        std::array::from_fn(|r| {
+            let k = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2[r], _mm512_set1_pd(kern.r2[s]));
+            _mm512_maskz_add_pd(k, one, m[r])
+        })
     };
-    // -(d2 c) by flipping the sign bit (exact, like the portable negation).
-    let prod = _mm512_mul_pd(d2, _mm512_set1_pd(kern.c_base));
-    let arg = _mm512_castsi512_pd(_mm512_xor_si512(
-        _mm512_castpd_si512(prod),
-        _mm512_set1_epi64(i64::MIN),
-    ));
-    let m = expm1_small(arg);
+    let sq = |a: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| sq(a[r])) };
+    let mul = |a: [__m512d; N], b: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| mul(a[r], b[r])) };
+    let m: [__m512d; N] = std::array::from_fn(|r| {
+        // -(d2 c) by flipping the sign bit (exact, like the portable negation).
+        let prod = _mm512_mul_pd(d2[r], _mm512_set1_pd(kern.c_base));
+        let arg =
+            _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(prod), _mm512_set1_epi64(i64::MIN)));
+        expm1_small(arg)
+    });
     let m2 = sq(m);
     let m4 = sq(m2);
     let m8 = sq(m4);
@@ -98,7 +119,7 @@ pub(crate) fn weights(kern: &Kernel, d2: __m512d) -> Option<([__m512d; 8], usize
     let m100 = sq(sq(m25));
     let m400 = sq(sq(m100));
     let m1600 = sq(sq(m400));
-    let z = _mm512_setzero_pd();
+    let z = [_mm512_setzero_pd(); N];
     let mut w = [z; 8];
     w[7] = mask(7, m100);
     w[4] = mask(4, m400);
@@ -144,36 +165,79 @@ pub(crate) fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> __m512d 
     }
 }
 
-/// `kernel::symmetric_run` in registers.
+/// `kernel::symmetric_run` in registers, two chunks of 8 at a time (independent chains
+/// interleave).
 #[inline]
 #[target_feature(enable = "avx512f")]
-pub(crate) fn symmetric_run(g: &Grid, kern: &Kernel, i: usize, range: Range<usize>, slab: &mut Slab, acc: &mut Acc512) {
+pub(crate) fn symmetric_run(
+    g: &Grid,
+    kern: &Kernel,
+    i: usize,
+    range: Range<usize>,
+    slab: &mut Slab,
+    acc: &mut Acc512,
+) {
     let (base, stride) = (slab.base, slab.stride);
     let buf = &mut *slab.data;
     let p = [g.xs[i], g.ys[i], g.zs[i]];
     let ci = _mm512_set1_pd(g.cs[i]);
-    // Every chunk's 8 lanes stay inside its stripe (the unsafe stores below rely on it).
+    // Every chunk's lanes stay inside its stripe (the unsafe stores below rely on it).
     assert!(range.start >= base && range.end + LANES <= base + stride + 1 && buf.len() >= 16 * stride);
     let mut t = range.start;
     while t < range.end {
-        let d2 = d2_lanes(g, t, range.end - t, p);
-        if let Some((w, first)) = weights(kern, d2) {
-            // SAFETY: cs is padded; slab rows hold stride >= o + LANES entries.
-            let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
-            let o = t - base;
-            for s in first..8 {
-                acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s]));
-                acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s]);
-                let wn = _mm512_mul_pd(ci, w[s]);
-                unsafe {
-                    let pn = buf.as_mut_ptr().add(s * stride + o);
-                    _mm512_storeu_pd(pn, _mm512_add_pd(_mm512_loadu_pd(pn), wn));
-                    let pd = buf.as_mut_ptr().add((8 + s) * stride + o);
-                    _mm512_storeu_pd(pd, _mm512_add_pd(_mm512_loadu_pd(pd), w[s]));
+        if t + LANES < range.end {
+            let d2a = d2_lanes(g, t, range.end - t, p);
+            let d2b = d2_lanes(g, t + LANES, range.end - t - LANES, p);
+            if let Some((w, first)) = weights(kern, [d2a, d2b]) {
+                for h in 0..2 {
+                    let th = t + h * LANES;
+                    // SAFETY: as below.
+                    let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(th)) };
+                    unsafe { accumulate(buf, stride, th - base, first, &w.map(|x| x[h]), cj, ci, acc) };
                 }
             }
+            t += 2 * LANES;
+        } else {
+            let d2 = d2_lanes(g, t, range.end - t, p);
+            if let Some((w, first)) = weights(kern, [d2]) {
+                // SAFETY: cs is padded; t + LANES <= base + stride (asserted above).
+                let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
+                unsafe { accumulate(buf, stride, t - base, first, &w.map(|x| x[0]), cj, ci, acc) };
+            }
+            t += LANES;
         }
-        t += LANES;
+    }
+}
+
+/// Both sides of one chunk: the i-side lanes and the slab rows at offset `o`.
+///
+/// # Safety
+/// `15 * stride + o + LANES <= buf.len()` and AVX-512F.
+#[inline]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn accumulate(
+    buf: &mut [f64],
+    stride: usize,
+    o: usize,
+    first: usize,
+    w: &[__m512d; 8],
+    cj: __m512d,
+    ci: __m512d,
+    acc: &mut Acc512,
+) {
+    for s in first..8 {
+        let ws = w[s];
+        acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, ws));
+        acc[8 + s] = _mm512_add_pd(acc[8 + s], ws);
+        let wn = _mm512_mul_pd(ci, ws);
+        // SAFETY: by the contract.
+        unsafe {
+            let pn = buf.as_mut_ptr().add(s * stride + o);
+            _mm512_storeu_pd(pn, _mm512_add_pd(_mm512_loadu_pd(pn), wn));
+            let pd = buf.as_mut_ptr().add((8 + s) * stride + o);
+            _mm512_storeu_pd(pd, _mm512_add_pd(_mm512_loadu_pd(pd), ws));
+        }
     }
 }
 
@@ -184,12 +248,12 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
     let mut t = range.start;
     while t < range.end {
         let d2 = d2_lanes(g, t, range.end - t, p);
-        if let Some((w, first)) = weights(kern, d2) {
+        if let Some((w, first)) = weights(kern, [d2]) {
             // SAFETY: cs is padded with LANES entries.
             let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
             for s in first..8 {
-                acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s]));
-                acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s]);
+                acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s][0]));
+                acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s][0]);
             }
         }
         t += LANES;

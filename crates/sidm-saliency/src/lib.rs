@@ -29,16 +29,32 @@
 //! H_q   = salient_entropy(&S, bins_source)
 //! ```
 //!
-//! `update` recomputes, from scratch, the sums of every vertex within 24 eps of an old or
-//! new dirty position (nothing is subtracted, so there is no drift); it falls back to a
-//! full computation when that affects more than half the vertices.
+//! `update` is a delta update (`delta.rs`): it subtracts the dirty vertices' old
+//! contributions and adds their new ones (a vertex that only changed curvature changes
+//! numerators only), regathers the vertices that moved, and zeroes the removed ones. It
+//! matches a from-scratch computation to ~1e-15 relative after 40 successive random
+//! updates (tests/sums.rs). It falls back to a full computation when its work (full
+//! sources + 0.7 num-only sources + regathers) exceeds half the used vertices; the
+//! measured break-even is ~0.6.
+//!
+//! Measured (`cargo bench -p sidm --bench budget -- reevaluate`, 2 threads, load ~4.9
+//! from other builds): one SIDM re-evaluation after a 1 % batch at 30 % reduction,
+//! incremental against full: nefertiti 97 ms vs 167 ms, igea 269 ms vs 645 ms. The sums
+//! alone: 25-30 % of a full pass. A 1 % batch makes ~14 % of the vertices sources
+//! (500 collapses on nefertiti: 500 removed, 500 moved, 3,311 re-curved), each a
+//! one-sided pass over its 24 eps ball, against n/2 symmetric ones for a full pass; so
+//! about 2 x 14 % of the pair work is a floor for this exact scheme. Curvature and
+//! suppression (O(n), same in both) are the rest.
 //!
 //! # Exact and fast mode
 //!
 //! [`SaliencyMode::Exact`] is the definition to ~4e-15 (against an O(n²) brute force with
 //! `f64::exp`, tests/sums.rs); it reproduces the golden spot values to 2e-15. Cost: one
 //! symmetric pass over pairs closer than 24 eps (cells of 12 eps, runs trimmed to the
-//! sphere by binary search, scales skipped per 8-lane chunk once out of reach).
+//! sphere by binary search, scales skipped per 8-lane chunk once out of reach), in
+//! AVX-512 intrinsics when the CPU has them (`kernel512.rs`, bit-identical to the portable
+//! and AVX2 builds; about 1.4x faster than AVX2 here). igea 0.75-1.8 s and dragon 14.9 s on
+//! 2 threads at load 2-5 (other builds running).
 //! [`SaliencyMode::Fast`] aggregates both sides into cells of `sigma / 2` per scale
 //! (`fast.rs`).
 //!

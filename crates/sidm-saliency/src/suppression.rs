@@ -60,7 +60,8 @@ impl Rings {
 /// Final saliency per vertex from the Gaussians `G(v, sigma_s)` (rows of `NaN` for
 /// unused vertices, which get `NaN`).
 pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
-    let used: Vec<u32> = (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
+    let used: Vec<u32> =
+        (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
     let mut out = vec![f64::NAN; gaussians.len()];
     for &v in &used {
         out[v as usize] = 0.0;
