@@ -66,15 +66,7 @@ impl CornerLists {
     /// Hint the cache to fetch the list header of `v` (no-op off x86-64).
     #[inline(always)]
     pub fn prefetch_slot(&self, v: u32) {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: prefetching is a hint; it never faults, even on an invalid address.
-        #[allow(unused_unsafe)]
-        unsafe {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            _mm_prefetch::<_MM_HINT_T0>(self.slots.as_ptr().wrapping_add(v as usize) as *const i8);
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = v;
+        crate::decimator::prefetch_ptr(self.slots.as_ptr().wrapping_add(v as usize) as *const u8);
     }
 
     #[inline]

@@ -19,6 +19,27 @@
 //!     stop rule: after_collapse, at_checkpoint
 //! ```
 //!
+//! The loop is bound by memory latency (every pop lands somewhere else in the mesh), so it
+//! is software-pipelined: the next pop is, in ~98 % of the iterations, the entry on top of
+//! the queue right after this pop. Its neighbourhood is fetched in stages interleaved
+//! with the current pop's work, each stage reading what the previous one fetched:
+//!
+//! ```text
+//! after pop:            n = top;  prefetch face(n)                       (stage 1)
+//! evaluate, after link: read face(n): prefetch its endpoints' position,
+//!                       quadric, flags, list header                     (stage 2)
+//! collapse start:       read list headers: prefetch the corner lists    (stage 3)
+//!                       (and the 1-ring quadrics and queue slots the re-keying reads)
+//! after the dead faces: read the lists: prefetch their faces            (stage 4)
+//! before re-keying:     read those faces: prefetch the 1-ring positions (stage 5)
+//! ```
+//!
+//! Prefetches are hints: they change no result (the output is byte-identical with and
+//! without them). Measured on this machine (RAYON_NUM_THREADS=1, collapse CPU seconds,
+//! 10 %): igea 0.62 -> 0.37, dragon 2.85 -> 2.0. Tried and dropped: a Morton vertex order
+//! (dragon -10 %, igea 0 %), lazy re-keying (keys kept as lower bounds, re-keyed when
+//! popped: 4x the pops, each a cold visit; dragon +17 %), an 8-ary heap (within noise).
+//!
 //! Connectivity is a corner table with vertex→corner lists in one arena
 //! (`corner_lists.rs`): corner `c = 3f + k` is slot `k` of face `f`. Face ids are stable, so a corner id names a half-edge
 //! (`faces[f][k] -> faces[f][k+1]`) for the whole run, and the queue is keyed by the
@@ -91,13 +112,6 @@ pub struct Decimator {
     pub(crate) stats: DecimateStats,
 }
 
-/// The next two pops, most likely (see the software pipeline in `run`).
-#[derive(Debug, Clone, Copy)]
-struct Ahead {
-    n1: Option<u32>,
-    n2: Option<u32>,
-}
-
 /// A validated collapse, ready to apply.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Candidate {
@@ -166,16 +180,13 @@ impl Decimator {
                 break StopReason::NoValidCollapse;
             };
             self.stats.pops += 1;
-            // Software pipeline over the next two pops (almost always the current top and
-            // the best of its children): each stage fetches what the next one reads.
-            let ahead = Ahead { n1: self.heap.peek().map(|(_, c)| c), n2: self.heap.second() };
-            if let Some(n) = ahead.n2 {
+            // Software pipeline: the next pop is usually today's second-best entry, now the
+            // top; its neighbourhood is cold, so fetching starts here (stage 1: its face).
+            let next = self.heap.peek().map(|(_, c)| c);
+            if let Some(n) = next {
                 prefetch(&self.faces[(n / 3) as usize]);
             }
-            if let Some(n) = ahead.n1 {
-                self.prefetch_ring_faces(n);
-            }
-            let cand = match self.evaluate(corner, ahead.n2) {
+            let cand = match self.evaluate(corner, next) {
                 Ok(c) => c,
                 Err(r) => {
                     let rj = &mut self.stats.rejections;
@@ -193,7 +204,7 @@ impl Decimator {
                 self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
-            let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, ahead);
+            let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
             self.stats.max_error = self.stats.max_error.max(cand.error);
             let event = CollapseEvent {
                 record,
@@ -431,7 +442,6 @@ impl Decimator {
             let q = &self.quadric[w as usize] as *const Quadric as *const u8;
             prefetch_ptr(q);
             prefetch_ptr(q.wrapping_add(64));
-            prefetch(&self.vflags[w as usize]);
         }
     }
 
@@ -507,7 +517,7 @@ impl Decimator {
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
     /// checks and the true priority.
-    fn evaluate(&mut self, corner: u32, ahead2: Option<u32>) -> Result<Candidate, Reject> {
+    fn evaluate(&mut self, corner: u32, next: Option<u32>) -> Result<Candidate, Reject> {
         let f = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
@@ -520,7 +530,7 @@ impl Decimator {
         prefetch(&self.quadric[u as usize]);
         prefetch(&self.quadric[v as usize]);
         self.check_link(u, v)?;
-        if let Some(n) = ahead2 {
+        if let Some(n) = next {
             self.prefetch_edge(n);
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
@@ -560,7 +570,7 @@ impl Decimator {
 
     /// Collapse `removed` into `kept`, moving `kept` to `position`; returns the record.
     pub(crate) fn collapse(&mut self, kept: u32, removed: u32, position: [f64; 3]) -> CollapseRecord {
-        self.collapse_prefetching(kept, removed, position, Ahead { n1: None, n2: None })
+        self.collapse_prefetching(kept, removed, position, None)
     }
 
     /// [`Self::collapse`], fetching the neighbourhood of the half-edge `next` (the next pop,
@@ -570,15 +580,12 @@ impl Decimator {
         kept: u32,
         removed: u32,
         position: [f64; 3],
-        ahead: Ahead,
+        next: Option<u32>,
     ) -> CollapseRecord {
         let (u, v) = (kept, removed);
         self.prefetch_rekey_area(u, v);
-        if let Some(n) = ahead.n2 {
+        if let Some(n) = next {
             self.prefetch_lists(n);
-        }
-        if let Some(n) = ahead.n1 {
-            self.prefetch_ring_positions(n);
         }
         // 1. Relabel v's faces, find the dead ones (those that also hold u).
         let mut dead = [NONE; 2];
@@ -607,6 +614,9 @@ impl Decimator {
             }
         }
         self.live_faces -= ndead.min(2);
+        if let Some(n) = next {
+            self.prefetch_ring_faces(n);
+        }
         // 2. Append v's remaining corners to u's list.
         self.lists.merge(u, v);
         // 3. Merge vertex data.
@@ -618,6 +628,9 @@ impl Decimator {
         self.live_vertices -= 1;
         self.touch(u);
         self.touch(v);
+        if let Some(n) = next {
+            self.prefetch_ring_positions(n);
+        }
         // 4. Re-key every edge around u (one queue entry per edge, at its smallest corner).
         self.rekey_around(u);
         self.collapses += 1;
@@ -684,9 +697,10 @@ pub(crate) fn queue_key(priority: f64) -> f32 {
 
 /// Hint the cache to fetch the line at `p` (no-op off x86-64).
 #[inline(always)]
-fn prefetch_ptr(p: *const u8) {
+pub(crate) fn prefetch_ptr(p: *const u8) {
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint; it never faults, even on an invalid address.
+    // SAFETY: prefetching is a hint; it never faults, even on an invalid or dangling
+    // address, and reads nothing the program can observe.
     #[allow(unused_unsafe)]
     unsafe {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
@@ -699,16 +713,7 @@ fn prefetch_ptr(p: *const u8) {
 /// Hint the cache to fetch the line holding `x` (no-op off x86-64).
 #[inline(always)]
 fn prefetch<T>(x: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint; it never faults, even on an invalid address, and the
-    // pointer comes from a live reference.
-    #[allow(unused_unsafe)]
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(x as *const T as *const i8);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = x;
+    prefetch_ptr(x as *const T as *const u8);
 }
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).

@@ -8,6 +8,8 @@
 //! with the `priority-queue` crate on a decimation-like workload; this one won (see the
 //! numbers in ARCHITECTURE.md).
 
+use crate::decimator::prefetch_ptr;
+
 const NONE: u32 = u32::MAX;
 const ARITY: usize = 4;
 
@@ -72,11 +74,10 @@ impl IndexedHeap {
         (p != NONE).then(|| self.items[p as usize].0)
     }
 
-    /// The minimum `(priority, key)` without removing it.
     /// Hint the cache to fetch the index slot of `key` (no-op off x86-64).
     #[inline(always)]
     pub fn prefetch_slot(&self, key: u32) {
-        prefetch(self.pos.as_ptr().wrapping_add(key as usize));
+        prefetch_ptr(self.pos.as_ptr().wrapping_add(key as usize) as *const u8);
     }
 
     /// Hint the cache to fetch the entry of `key` (reads its index slot).
@@ -84,17 +85,11 @@ impl IndexedHeap {
     pub fn prefetch_item(&self, key: u32) {
         let p = self.pos[key as usize];
         if p != NONE {
-            prefetch(self.items.as_ptr().wrapping_add(p as usize));
+            prefetch_ptr(self.items.as_ptr().wrapping_add(p as usize) as *const u8);
         }
     }
 
-    /// The key that would be on top after a pop (the best child of the root).
-    #[inline]
-    pub fn second(&self) -> Option<u32> {
-        let kids = self.items.get(1..self.items.len().min(ARITY + 1))?;
-        kids.iter().copied().reduce(|a, b| if less(b, a) { b } else { a }).map(|x| x.1)
-    }
-
+    /// The minimum `(priority, key)` without removing it.
     pub fn peek(&self) -> Option<(f32, u32)> {
         self.items.first().copied()
     }
@@ -211,20 +206,6 @@ impl IndexedHeap {
         self.items[i] = it;
         self.pos[it.1 as usize] = i as u32;
     }
-}
-
-/// Hint the cache to fetch the line at `p`; a hint never faults.
-#[inline(always)]
-fn prefetch<T>(p: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint; it never faults, even on an invalid address.
-    #[allow(unused_unsafe)]
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
 }
 
 #[cfg(test)]

@@ -7,18 +7,15 @@ use plotters::prelude::*;
 use sidm::{BudgetResult, Checkpoint, CheckpointKind};
 use std::path::Path;
 
+/// Reads the plotted metric off a checkpoint.
+type Metric = fn(&Checkpoint) -> Option<f64>;
+
 pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
     // The metric on the y axis: SIDM when measured, else the image error.
-    let (metric, budget, output, name): (fn(&Checkpoint) -> Option<f64>, f64, f64, &str) =
-        match (r.budget, r.sidm) {
-            (Some(b), Some(s)) => (|c| c.sidm, b, s, "SIDM"),
-            _ => (
-                |c| c.image_error,
-                r.image_budget.unwrap_or(0.0),
-                r.image_error.unwrap_or(0.0),
-                "image error",
-            ),
-        };
+    let (metric, budget, output, name): (Metric, f64, f64, &str) = match (r.budget, r.sidm) {
+        (Some(b), Some(s)) => (|c| c.sidm, b, s, "SIDM"),
+        _ => (|c| c.image_error, r.image_budget.unwrap_or(0.0), r.image_error.unwrap_or(0.0), "image error"),
+    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
