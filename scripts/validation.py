@@ -250,7 +250,22 @@ def summarise(rows, meshes):
         cells = [f"{spearman([r[k] for r in sel], img)[0]:+.2f}"
                  for k in ("sidm_taubin", "sidm_cotan", "hausdorff_rms")]
         out.append(f"| {tool} | " + " | ".join(cells) + " |")
-    # What each stop rule would pick on this sweep (sidm order, first failing 5 % level).
+    # Which estimator is steadier: mean per-mesh rho and reversals summed over meshes.
+    out += ["", "| estimator | order | mean per-mesh ρ(SIDM, image) | steps where SIDM falls while "
+            "image error rises, all meshes |", "|---|---|---:|---:|"]
+    for key in ("sidm_taubin", "sidm_cotan"):
+        for tool in TOOLS:
+            rhos, rev, steps = [], 0, 0
+            for mesh in meshes:
+                img = series(rows, mesh, tool, "image_error")
+                if img.size == 0:
+                    continue
+                s = series(rows, mesh, tool, key)
+                rhos.append(spearman(s, img)[0])
+                rev += reversals(s, img)
+                steps += img.size - 1
+            out.append(f"| {key[5:]} | {tool} | {np.nanmean(rhos):+.2f} | {rev}/{steps} |")
+    # What each stop rule would pick on this sweep (sidm order, checkpoints every 5 %).
     out += ["", "| mesh (sidm order) | SIDM taubin ≤ 0.05 rule: removed, image error there "
             "| image error ≤ 0.01 rule: removed, SIDM taubin there |", "|---|---|---|"]
     for mesh in meshes:
@@ -262,12 +277,21 @@ def summarise(rows, meshes):
     return "\n".join(out)
 
 
-def last_pass(removed, rule, other, limit):
-    fail = np.nonzero(~(rule <= limit))[0]
-    k = (fail[0] if fail.size else len(rule)) - 1
-    if k < 0:
-        return "none (fails at 5 %)"
-    return f"{removed[k] * 100:.0f} %, {other[k]:.4f}"
+def last_pass(removed, rule, other, limit, patience=1):
+    """The level a stop rule `rule <= limit` picks on the sweep the way `sidm simplify
+    --budget` walks its checkpoints (SPEC section 5, patience 1), at 5 % resolution (no
+    bisection): the deepest passing level before `patience + 1` consecutive failures."""
+    best, fails = -1, 0
+    for k, value in enumerate(rule):
+        if value <= limit:
+            best, fails = k, 0
+        else:
+            fails += 1
+            if fails > patience:
+                break
+    if best < 0:
+        return "none (the first level fails)"
+    return f"{removed[best] * 100:.0f} %, {other[best]:.4f}"
 
 
 def plot(rows, meshes, path):
@@ -312,7 +336,9 @@ def plot(rows, meshes, path):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--sidm", default=str(REPO / "target" / "release" / "sidm"), help="the sidm binary")
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    p.add_argument("--sidm", default=str(target / "release" / "sidm"),
+                   help="the sidm binary (default: $CARGO_TARGET_DIR or target/, then release/sidm)")
     p.add_argument("--meshes-dir", default=str(REPO.parent / "shared" / "meshes"))
     p.add_argument("--meshes", default=",".join(DEFAULT_MESHES),
                    help="comma-separated names (dragon and igea are left out by default for time)")

@@ -26,7 +26,7 @@ use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimator, StateView, StopRule};
 use sidm_render::{ImageOptions, PreparedSource};
-use sidm_saliency::{compare, CompareOptions, CurvatureKind, SaliencyMode};
+use sidm_saliency::{saliency, salient_entropy, sidm, CurvatureKind, SaliencyMode, SaliencyOptions};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -156,7 +156,7 @@ pub struct BudgetTimes {
     pub image: f64,
     /// Replays and evaluations of the bisection.
     pub bisection: f64,
-    /// From-scratch SIDM of the output.
+    /// From-scratch SIDM (and image error) of the output.
     pub verify: f64,
 }
 
@@ -471,27 +471,26 @@ fn finish(
         }
         let out = snap.decimator.to_decimated();
         let m = &snap.measures;
+        // The output's saliency from scratch; H_p was computed from scratch at the start
+        // (the same computation `compare` would repeat).
         let cmp = match (&m.sidm, opts.budget) {
             (Some(e), Some(_)) => {
-                let copts = CompareOptions {
+                let so = SaliencyOptions {
                     curvature: opts.curvature,
-                    bins: Some(e.bins()),
+                    diagonal: Some(e.diagonal()),
                     mode: SaliencyMode::Exact,
                 };
-                Some(compare(
-                    (&source.positions, &source.faces),
-                    (&out.mesh.positions, &out.mesh.faces),
-                    &copts,
-                )?)
+                let s = saliency(&out.mesh.positions, &out.mesh.faces, &so)?;
+                let h_q = salient_entropy(&s.values, e.bins())?;
+                Some((sidm(e.h_p(), h_q)?, h_q))
             }
             _ => None,
         };
         let image = m.image.as_ref().map(|p| p.compare(&out.mesh).map(|e| e.error())).transpose()?;
-        let ok = opts.budget.zip(cmp).is_none_or(|(b, c)| c.sidm <= b)
+        let ok = opts.budget.zip(cmp).is_none_or(|(b, (s, _))| s <= b)
             && opts.image_budget.zip(image).is_none_or(|(b, e)| e <= b);
         if ok {
-            let v =
-                Verified { sidm: cmp.map(|c| c.sidm), h_output: cmp.map(|c| c.h_other), image_error: image };
+            let v = Verified { sidm: cmp.map(|c| c.0), h_output: cmp.map(|c| c.1), image_error: image };
             return Ok((out.mesh, out.vertex_birth, out.stats, snap.checkpoint, v));
         }
     }
