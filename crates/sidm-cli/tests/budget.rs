@@ -136,51 +136,7 @@ fn issue_5_degenerate_source_is_refused_with_a_hint() {
     // A regular icosahedron: every vertex alike, so the saliency is constant.
     let dir = tempfile::tempdir().unwrap();
     let src = dir.path().join("ico.obj");
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let v = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let f = [
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    let mut text = String::new();
-    for p in v {
-        text += &format!("v {} {} {}\n", p[0], p[1], p[2]);
-    }
-    for q in f {
-        text += &format!("f {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1);
-    }
-    fs::write(&src, text).unwrap();
+    sidm_io::write_mesh(&src, &sidm_mesh::shapes::icosphere(0, 1.0)).unwrap();
     let out = dir.path().join("o.obj");
     let o = sidm(&["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--budget", "0.05"]);
     assert_bad_input(&o, "ico.obj");
