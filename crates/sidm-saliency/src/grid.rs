@@ -197,27 +197,8 @@ impl Grid {
     /// widened by a relative 1e-9 so that it is always a superset.
     #[inline(always)]
     pub(crate) fn trim(&self, run: Range<usize>, c0: usize, c1: usize, q: [f64; 3], r: f64) -> Range<usize> {
-        let gap = |k: usize, c: usize| {
-            let lo = self.origin[k] + c as f64 * self.h;
-            let hi = lo + self.h;
-            let g = (lo - q[k]).max(q[k] - hi);
-            if g > 0.0 {
-                g
-            } else {
-                0.0
-            }
-        };
-        let r = r * (1.0 + 1e-9);
-        let dxy2 = gap(0, c0) * gap(0, c0) + gap(1, c1) * gap(1, c1);
-        if dxy2 >= r * r || run.is_empty() {
-            return run.start..run.start;
-        }
-        let half = (r * r - dxy2).sqrt() * (1.0 + 1e-9);
-        let (lo, hi) = (q[2] - half, q[2] + half);
-        let zs = &self.zs[run.clone()];
-        let a = zs.partition_point(|&z| z < lo);
-        let b = zs.partition_point(|&z| z <= hi);
-        run.start + a..run.start + b.max(a)
+        // A point is the box q..=q: the same arithmetic, so the same ranges.
+        self.trim_box(run, c0, c1, q, q, r)
     }
 
     /// The part of `run` (cells of column `(c0, c1)`, sorted by axis 2) that can lie within
