@@ -45,8 +45,7 @@ pub struct SidmEvaluator {
     bins: usize,
     h_p: f64,
     diagonal: f64,
-    curvature: Vec<f64>,
-    positions: Vec<[f64; 3]>,
+    /// The Gaussian sums with the positions and curvatures they were computed from.
     sums: GaussianSums,
     /// Per-vertex saliency of the last evaluation (`NaN` for unused vertices).
     saliency: Vec<f64>,
@@ -71,16 +70,7 @@ impl SidmEvaluator {
             }
             Err(e) => return Err(e.into()),
         };
-        Ok(SidmEvaluator {
-            kind,
-            bins,
-            h_p,
-            diagonal,
-            curvature,
-            positions: source.positions.clone(),
-            sums,
-            saliency,
-        })
+        Ok(SidmEvaluator { kind, bins, h_p, diagonal, sums, saliency })
     }
 
     pub fn h_p(&self) -> f64 {
@@ -91,9 +81,6 @@ impl SidmEvaluator {
     }
     pub fn diagonal(&self) -> f64 {
         self.diagonal
-    }
-    pub fn curvature_kind(&self) -> CurvatureKind {
-        self.kind
     }
     /// Saliency of the last evaluated state, by source vertex index.
     pub fn saliency(&self) -> &[f64] {
@@ -108,17 +95,8 @@ impl SidmEvaluator {
         let faces: Vec<[u32; 3]> = d.live_faces().collect();
         let positions = d.positions();
         let curvature = mean_curvature(positions, &faces, self.kind);
-        let mut changed: Vec<u32> = Vec::new();
-        for (v, (new, old)) in curvature.iter().zip(&self.curvature).enumerate() {
-            if new.to_bits() != old.to_bits() || positions[v] != self.positions[v] {
-                changed.push(v as u32);
-            }
-        }
+        let changed = self.sums.changed(positions, &curvature);
         let kind = self.sums.update(positions, &curvature, &changed)?;
-        self.curvature = curvature;
-        for &v in &changed {
-            self.positions[v as usize] = positions[v as usize];
-        }
         self.saliency = suppression_step(positions, &faces, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),

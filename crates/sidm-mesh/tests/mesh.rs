@@ -17,7 +17,11 @@ fn icosphere_is_closed_genus_0() {
         assert_eq!((i.non_manifold_edges, i.non_manifold_vertices), (0, 0));
         assert_eq!(i.components, 1);
         assert_eq!(i.euler_characteristic, 2);
-        assert!((i.diagonal - 2.0 * 3f64.sqrt() * 2.0 * 0.85).abs() < 2.0, "diag {}", i.diagonal);
+        // The bbox lies inside the cube of the sphere and contains the icosahedron's
+        // extreme coordinate t / sqrt(1 + t^2) (t the golden ratio) on each axis.
+        let t = (1.0 + 5f64.sqrt()) / 2.0;
+        let (lo, hi) = (2.0 * 2.0 * 3f64.sqrt() * t / (1.0 + t * t).sqrt(), 2.0 * 2.0 * 3f64.sqrt());
+        assert!(i.diagonal >= lo - 1e-12 && i.diagonal <= hi + 1e-12, "diag {}", i.diagonal);
     }
     // Every vertex of an icosphere lies on the sphere.
     let m = shapes::icosphere(3, 2.0);

@@ -66,7 +66,12 @@ impl Grid {
             h *= 2.0;
         }
         let dims = cells_for(h).map(|d| d as usize);
-        let geometry = Grid {
+        Grid::empty(dims, origin, h, axes).same_cells(positions, curvature)
+    }
+
+    /// The cell geometry without points.
+    fn empty(dims: [usize; 3], origin: [f64; 3], h: f64, axes: [usize; 3]) -> Grid {
+        Grid {
             dims,
             cell_start: Vec::new(),
             order: Vec::new(),
@@ -77,8 +82,7 @@ impl Grid {
             origin,
             h,
             axes,
-        };
-        geometry.same_cells(positions, curvature)
+        }
     }
 
     /// A grid with this grid's cells (origin, side, axes, dims) over the points whose
@@ -88,18 +92,7 @@ impl Grid {
     pub(crate) fn same_cells(&self, positions: &[[f64; 3]], values: &[f64]) -> Grid {
         let valid = |v: usize| values[v].is_finite();
         let (dims, axes) = (self.dims, self.axes);
-        let mut grid = Grid {
-            dims,
-            cell_start: Vec::new(),
-            order: Vec::new(),
-            xs: Vec::new(),
-            ys: Vec::new(),
-            zs: Vec::new(),
-            cs: Vec::new(),
-            origin: self.origin,
-            h: self.h,
-            axes,
-        };
+        let mut grid = Grid::empty(dims, self.origin, self.h, axes);
         let ncell = dims[0] * dims[1] * dims[2];
         let cell_of: Vec<u32> = positions
             .iter()
