@@ -126,7 +126,7 @@ impl Builder {
         } else {
             None
         };
-        Mesh { positions, faces: self.faces, uv, normals }
+        Mesh { positions, faces: self.faces, uv, normals, materials: None }
     }
 }
 

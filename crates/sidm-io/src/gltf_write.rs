@@ -174,6 +174,7 @@ mod tests {
                 corners: vec![[0, 1, 2], [3, 4, 5]],
             }),
             normals: Some(Wedges { values: vec![[0.0, 0.0, 1.0]], corners: vec![[0, 0, 0]; 2] }),
+            materials: None,
         }
     }
 

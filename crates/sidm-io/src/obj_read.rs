@@ -228,7 +228,7 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
         }
         _ => None,
     };
-    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals }, notes))
+    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials: None }, notes))
 }
 
 fn add_face(b: &mut Builder, corners: &[Corner]) {

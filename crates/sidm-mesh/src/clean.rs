@@ -55,6 +55,23 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
     }
     check_stream("uv", mesh.uv.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
     check_stream("normal", mesh.normals.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
+    if let Some(m) = &mesh.materials {
+        if m.face.len() != mesh.faces.len() {
+            return Err(MeshError::AttributeLength {
+                stream: "material",
+                corners: m.face.len(),
+                faces: mesh.faces.len(),
+            });
+        }
+        if let Some((face, &index)) = m.face.iter().enumerate().find(|(_, &i)| i as usize >= m.names.len()) {
+            return Err(MeshError::AttributeOutOfRange {
+                face,
+                stream: "material",
+                index: index as u64,
+                count: m.names.len(),
+            });
+        }
+    }
 
     let mut report = CleanReport::default();
     let mut keep = vec![true; mesh.faces.len()];
@@ -86,6 +103,9 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
         }
         if let Some(w) = mesh.normals.as_mut() {
             retain(&mut w.corners, &keep);
+        }
+        if let Some(m) = mesh.materials.as_mut() {
+            retain(&mut m.face, &keep);
         }
     }
     if mesh.faces.is_empty() {

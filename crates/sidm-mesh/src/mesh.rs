@@ -18,6 +18,33 @@ impl<const N: usize> Wedges<N> {
     }
 }
 
+/// Per-face material assignment (OBJ `usemtl`, glTF primitive `material`). A material
+/// boundary is treated like an attribute seam by the decimator.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Materials {
+    /// One entry per material slot, in order of first use: the OBJ `usemtl` name or the
+    /// glTF material's name (`material_<index>` when it has none).
+    pub names: Vec<String>,
+    /// `face[f]` indexes `names`; parallel to [`Mesh::faces`].
+    pub face: Vec<u32>,
+    /// Format-specific definitions the writers carry over (OBJ `mtllib` file names, the
+    /// glTF material objects as JSON text); opaque to everything but sidm-io.
+    pub source: MaterialSource,
+}
+
+/// Where the material definitions came from, kept so a writer can re-emit them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum MaterialSource {
+    /// Names only (a mesh built in code, or a format without material definitions).
+    #[default]
+    Names,
+    /// OBJ: the `mtllib` file names, as written in the source (relative to its folder).
+    Obj { libraries: Vec<String> },
+    /// glTF: per slot, the source material object as JSON text, and the source file's
+    /// folder-relative `textures`/`images`/`samplers` arrays as JSON text.
+    Gltf { materials: Vec<String>, textures: String, images: String, samplers: String },
+}
+
 /// An indexed triangle mesh.
 ///
 /// Invariants after [`crate::clean`]: every coordinate is finite, every face index is
@@ -33,6 +60,8 @@ pub struct Mesh {
     pub uv: Option<Wedges<2>>,
     /// Normals per corner (OBJ `vn`, glTF `NORMAL`).
     pub normals: Option<Wedges<3>>,
+    /// Material per face, when the source has more than none.
+    pub materials: Option<Materials>,
 }
 
 /// Axis-aligned bounding box.
@@ -58,7 +87,7 @@ impl Aabb {
 
 impl Mesh {
     pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> Self {
-        Mesh { positions, faces, uv: None, normals: None }
+        Mesh { positions, faces, uv: None, normals: None, materials: None }
     }
 
     pub fn vertex_count(&self) -> usize {
