@@ -20,11 +20,15 @@
 //! Snapshots are clones of the decimator and of the evaluator at the best passing
 //! checkpoint; the decimator records its collapses, so any prefix after a snapshot is
 //! replayed exactly ([`sidm_qem::Decimator::replay`]).
+//!
+//! Everything from "run the decimator" to the bisection is [`Search::run`], which starts
+//! from any passing snapshot: [`simplify_to_budget`] starts it from the source,
+//! [`crate::lod_chain`] from the previous level of the chain (issue 6).
 
 use crate::evaluator::{Evaluation, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
-use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimator, StateView, StopRule};
+use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopRule};
 use sidm_render::{ImageOptions, PreparedSource};
 use sidm_saliency::{saliency, salient_entropy, sidm, CurvatureKind, SaliencyMode, SaliencyOptions};
 use std::sync::Arc;
@@ -192,11 +196,11 @@ pub struct BudgetResult {
 /// The metrics of one run: SIDM (incremental state) and/or the image error (the source's
 /// renders, shared by every clone).
 #[derive(Clone)]
-struct Measures {
-    sidm: Option<SidmEvaluator>,
-    image: Option<Arc<PreparedSource>>,
-    budget: Option<f64>,
-    image_budget: Option<f64>,
+pub(crate) struct Measures {
+    pub(crate) sidm: Option<SidmEvaluator>,
+    pub(crate) image: Option<Arc<PreparedSource>>,
+    pub(crate) budget: Option<f64>,
+    pub(crate) image_budget: Option<f64>,
 }
 
 /// What [`Measures::measure`] found for one state.
@@ -248,10 +252,10 @@ impl Measures {
 
 /// A state that passed, kept for rollback.
 #[derive(Clone)]
-struct Snapshot {
-    decimator: Decimator,
-    measures: Measures,
-    checkpoint: Checkpoint,
+pub(crate) struct Snapshot {
+    pub(crate) decimator: Decimator,
+    pub(crate) measures: Measures,
+    pub(crate) checkpoint: Checkpoint,
 }
 
 struct BudgetRule<'a> {
@@ -341,77 +345,23 @@ pub fn simplify_to_budget(
     let floor_faces = decimator.target();
     let source_cp = source_checkpoint(mesh, &measures);
     progress(&source_cp);
-    let times = BudgetTimes { init: ms(t0), ..Default::default() };
+    let init = ms(t0);
 
-    // The collapse loop with checkpoints.
-    let t = Instant::now();
-    let mut d = decimator.clone();
-    let mut rule = BudgetRule {
-        every: ((opts.batch * source_faces as f64).ceil() as usize).max(1),
+    let search = Search {
+        every: checkpoint_spacing(opts.batch, source_faces),
         patience: opts.patience,
+        resolution: opts.resolution,
         source_faces,
-        measures: measures.clone(),
-        best: Snapshot { decimator, measures, checkpoint: source_cp },
-        fails: 0,
-        stopped: false,
-        checkpoints: vec![source_cp],
-        error: None,
-        times,
-        progress,
     };
-    d.run(&mut rule);
-    if let Some(e) = rule.error.take() {
-        return Err(e);
-    }
-    let mut stop = if rule.stopped {
-        BudgetStop::BudgetExceeded
-    } else if d.stats().reached_target {
-        BudgetStop::FloorReached
-    } else {
-        BudgetStop::NoValidCollapse
-    };
-    // The final state, when the decimator stopped between checkpoints.
-    if !rule.stopped && d.collapses() > rule.checkpoints.last().map_or(0, |c| c.collapses) {
-        rule.visit(CheckpointKind::Final, &d)?;
-    }
-    let mut times = rule.times;
-    times.collapse = ms(t) - times.saliency - times.image;
-
-    // Bisection inside the segment that failed after the best passing state.
-    let tb = Instant::now();
-    let best = rule.best.clone();
-    let records = d.records();
-    let after = rule.checkpoints.iter().find(|c| c.collapses > best.checkpoint.collapses).copied();
-    let mut chosen = best.clone();
-    let mut bisection = Vec::new();
-    if let Some(fail) = after {
-        // Some state after the best one failed (even if the floor was reached later).
-        stop = BudgetStop::BudgetExceeded;
-        let base = best.checkpoint.collapses;
-        let width = fail.collapses - base;
-        let resolution = opts.resolution.unwrap_or(((width as f64) * 0.01).ceil() as usize).max(1);
-        let (mut lo, mut hi) = (0usize, width);
-        while hi - lo > resolution {
-            let mid = lo + (hi - lo) / 2;
-            let mut state = chosen.clone();
-            state.decimator.replay(&records[base + lo..base + mid])?;
-            let m = state.measures.measure(&state.decimator)?;
-            let c = state.measures.checkpoint(CheckpointKind::Bisection, &state.decimator, source_faces, &m);
-            bisection.push(c);
-            if c.passed {
-                lo = mid;
-                state.checkpoint = c;
-                chosen = state;
-            } else {
-                hi = mid;
-            }
-        }
-    }
-    times.bisection = ms(tb);
+    let start = Snapshot { decimator, measures, checkpoint: source_cp };
+    let found = search.run(start, progress)?;
+    let mut times = found.times;
+    times.init = init;
 
     // The output, verified from scratch.
     let tv = Instant::now();
-    let (mesh_out, vertex_birth, stats, chosen_cp, verified) = finish(mesh, &chosen, &best, opts)?;
+    let (mesh_out, vertex_birth, stats, chosen_cp, verified) =
+        finish(mesh, &found.chosen, &found.best, opts)?;
     times.verify = ms(tv);
     Ok(BudgetResult {
         mesh: mesh_out,
@@ -424,16 +374,125 @@ pub fn simplify_to_budget(
         sidm: verified.sidm,
         image_error: verified.image_error,
         bins,
-        checkpoints: rule.checkpoints,
-        bisection,
+        checkpoints: found.checkpoints,
+        bisection: found.bisection,
         chosen: chosen_cp,
-        stop,
+        stop: found.stop,
         floor_faces,
         times,
     })
 }
 
-fn source_checkpoint(mesh: &Mesh, m: &Measures) -> Checkpoint {
+/// Checkpoint spacing in removed faces: `batch` of the source faces, at least 1.
+pub(crate) fn checkpoint_spacing(batch: f64, source_faces: usize) -> usize {
+    ((batch * source_faces as f64).ceil() as usize).max(1)
+}
+
+/// The SPEC §5 search (steps 2–6) from one passing state: collapses with a checkpoint every
+/// `every` removed faces, patience, then bisection inside the segment that failed after the
+/// best passing state. The budgets are those of the start snapshot's [`Measures`].
+pub(crate) struct Search {
+    pub(crate) every: usize,
+    pub(crate) patience: usize,
+    pub(crate) resolution: Option<usize>,
+    pub(crate) source_faces: usize,
+}
+
+/// What [`Search::run`] found.
+pub(crate) struct Found {
+    /// The largest passing reduction (best passing checkpoint + bisection).
+    pub(crate) chosen: Snapshot,
+    /// The best passing checkpoint (the fallback when `chosen` fails its from-scratch check).
+    pub(crate) best: Snapshot,
+    /// The start, every batch checkpoint and the final state, in order.
+    pub(crate) checkpoints: Vec<Checkpoint>,
+    pub(crate) bisection: Vec<Checkpoint>,
+    pub(crate) stop: BudgetStop,
+    /// `collapse`, `saliency`, `image` and `bisection` (the caller fills the rest).
+    pub(crate) times: BudgetTimes,
+}
+
+impl Search {
+    pub(crate) fn run(
+        &self,
+        start: Snapshot,
+        progress: &mut dyn FnMut(&Checkpoint),
+    ) -> Result<Found, BudgetError> {
+        // The collapse loop with checkpoints.
+        let t = Instant::now();
+        let mut d = start.decimator.clone();
+        let mut rule = BudgetRule {
+            every: self.every,
+            patience: self.patience,
+            source_faces: self.source_faces,
+            measures: start.measures.clone(),
+            checkpoints: vec![start.checkpoint],
+            best: start,
+            fails: 0,
+            stopped: false,
+            error: None,
+            times: BudgetTimes::default(),
+            progress,
+        };
+        d.run(&mut rule);
+        if let Some(e) = rule.error.take() {
+            return Err(e);
+        }
+        let mut stop = if rule.stopped {
+            BudgetStop::BudgetExceeded
+        } else if d.stats().reached_target {
+            BudgetStop::FloorReached
+        } else {
+            BudgetStop::NoValidCollapse
+        };
+        // The final state, when the decimator stopped between checkpoints.
+        if !rule.stopped && d.collapses() > rule.checkpoints.last().map_or(0, |c| c.collapses) {
+            rule.visit(CheckpointKind::Final, &d)?;
+        }
+        let mut times = rule.times;
+        times.collapse = ms(t) - times.saliency - times.image;
+
+        // Bisection inside the segment that failed after the best passing state.
+        let tb = Instant::now();
+        let best = rule.best;
+        let records = d.records();
+        let after = rule.checkpoints.iter().find(|c| c.collapses > best.checkpoint.collapses).copied();
+        let mut chosen = best.clone();
+        let mut bisection = Vec::new();
+        if let Some(fail) = after {
+            // Some state after the best one failed (even if the floor was reached later).
+            stop = BudgetStop::BudgetExceeded;
+            let base = best.checkpoint.collapses;
+            let width = fail.collapses - base;
+            let resolution = self.resolution.unwrap_or(((width as f64) * 0.01).ceil() as usize).max(1);
+            let (mut lo, mut hi) = (0usize, width);
+            while hi - lo > resolution {
+                let mid = lo + (hi - lo) / 2;
+                let mut state = chosen.clone();
+                state.decimator.replay(&records[base + lo..base + mid])?;
+                let m = state.measures.measure(&state.decimator)?;
+                let c = state.measures.checkpoint(
+                    CheckpointKind::Bisection,
+                    &state.decimator,
+                    self.source_faces,
+                    &m,
+                );
+                bisection.push(c);
+                if c.passed {
+                    lo = mid;
+                    state.checkpoint = c;
+                    chosen = state;
+                } else {
+                    hi = mid;
+                }
+            }
+        }
+        times.bisection = ms(tb);
+        Ok(Found { chosen, best, checkpoints: rule.checkpoints, bisection, stop, times })
+    }
+}
+
+pub(crate) fn source_checkpoint(mesh: &Mesh, m: &Measures) -> Checkpoint {
     Checkpoint {
         kind: CheckpointKind::Source,
         faces: mesh.faces.len(),
@@ -450,10 +509,10 @@ fn source_checkpoint(mesh: &Mesh, m: &Measures) -> Checkpoint {
 }
 
 /// The output's metrics measured from scratch.
-struct Verified {
-    sidm: Option<f64>,
-    h_output: Option<f64>,
-    image_error: Option<f64>,
+pub(crate) struct Verified {
+    pub(crate) sidm: Option<f64>,
+    pub(crate) h_output: Option<f64>,
+    pub(crate) image_error: Option<f64>,
 }
 
 /// Extract the chosen state and check it from scratch; if rounding put it over a budget
@@ -465,8 +524,31 @@ fn finish(
     best: &Snapshot,
     opts: &BudgetOptions,
 ) -> Result<(Mesh, Vec<u32>, DecimateStats, Checkpoint, Verified), BudgetError> {
-    for snap in [chosen, best] {
-        if snap.checkpoint.collapses == 0 {
+    if let Some((i, out, v)) = verify_first(&[chosen, best], 0, opts)? {
+        let snap = [chosen, best][i];
+        return Ok((out.mesh, out.vertex_birth, out.stats, snap.checkpoint, v));
+    }
+    // Nothing removed: the input itself.
+    let cp = source_checkpoint(source, &best.measures);
+    let mut stats = best.decimator.stats().clone();
+    stats.output_faces = source.faces.len();
+    stats.output_vertices = source.positions.len();
+    stats.collapses = 0;
+    let v = Verified { sidm: cp.sidm, h_output: cp.h_q, image_error: cp.image_error };
+    Ok((source.clone(), (0..source.positions.len() as u32).collect(), stats, cp, v))
+}
+
+/// Check `candidates` from scratch, in order, against the budgets of `opts`; stop at the
+/// first one with no more than `start_collapses` collapses (the start state, verified
+/// before). Returns the index of the first that holds every budget, its compacted mesh and
+/// its metrics, or `None`.
+pub(crate) fn verify_first(
+    candidates: &[&Snapshot],
+    start_collapses: usize,
+    opts: &BudgetOptions,
+) -> Result<Option<(usize, Decimated, Verified)>, BudgetError> {
+    for (i, snap) in candidates.iter().enumerate() {
+        if snap.checkpoint.collapses <= start_collapses {
             break;
         }
         let out = snap.decimator.to_decimated();
@@ -491,17 +573,10 @@ fn finish(
             && opts.image_budget.zip(image).is_none_or(|(b, e)| e <= b);
         if ok {
             let v = Verified { sidm: cmp.map(|c| c.0), h_output: cmp.map(|c| c.1), image_error: image };
-            return Ok((out.mesh, out.vertex_birth, out.stats, snap.checkpoint, v));
+            return Ok(Some((i, out, v)));
         }
     }
-    // Nothing removed: the input itself.
-    let cp = source_checkpoint(source, &best.measures);
-    let mut stats = best.decimator.stats().clone();
-    stats.output_faces = source.faces.len();
-    stats.output_vertices = source.positions.len();
-    stats.collapses = 0;
-    let v = Verified { sidm: cp.sidm, h_output: cp.h_q, image_error: cp.image_error };
-    Ok((source.clone(), (0..source.positions.len() as u32).collect(), stats, cp, v))
+    Ok(None)
 }
 
 fn ms(t: Instant) -> f64 {

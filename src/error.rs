@@ -17,4 +17,7 @@ pub enum BudgetError {
     Qem(#[from] sidm_qem::QemError),
     #[error(transparent)]
     Render(#[from] sidm_render::RenderError),
+    /// The geometric error of an LOD level could not be measured (a level without faces).
+    #[error(transparent)]
+    Spatial(#[from] sidm_spatial::SpatialError),
 }

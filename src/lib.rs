@@ -5,7 +5,8 @@
 //! joins them: [`SidmEvaluator`] re-evaluates SIDM incrementally on the decimator's state,
 //! and [`simplify_to_budget`] is the SPEC §5 loop (checkpoints, patience, rollback and
 //! bisection by replay, a from-scratch check of the output), with SIDM and/or the image
-//! error of `sidm-render` (issue 8) as its budgets.
+//! error of `sidm-render` (issue 8) as its budgets. [`lod_chain`] runs the same loop once
+//! per budget of an increasing list, each level continuing from the previous one (issue 6).
 //!
 //! ```no_run
 //! use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions};
@@ -19,6 +20,7 @@
 mod budget;
 mod error;
 mod evaluator;
+mod lod;
 
 pub use budget::{
     simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
@@ -26,6 +28,7 @@ pub use budget::{
 };
 pub use error::BudgetError;
 pub use evaluator::{Evaluation, SidmEvaluator};
+pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{decimate, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly};
 pub use sidm_saliency::CurvatureKind;

@@ -31,6 +31,8 @@ enum Command {
     Saliency(cmd::saliency::Args),
     /// SIDM between a source and a simplified mesh (salient information entropy)
     Compare(cmd::compare::Args),
+    /// LOD chains: one level per SIDM budget, in one decimation pass; files or directories in parallel
+    Lod(cmd::lod::Args),
     /// Contact sheet (PNG) of a mesh and its LODs, labelled with faces, SIDM, image error
     Render(cmd::render::Args),
 }
@@ -40,6 +42,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Info(a) => cmd::info::run(a),
         Command::Simplify(a) => cmd::simplify::run(a),
         Command::Render(a) => cmd::render::run(a),
+        Command::Lod(a) => cmd::lod::run(a),
         Command::Saliency(a) => cmd::saliency::run(a),
         Command::Compare(a) => cmd::compare::run(a),
     }

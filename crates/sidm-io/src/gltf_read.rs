@@ -14,7 +14,17 @@
 //!         indices (or 0..count) -> triangles; det(world) < 0 -> winding flipped
 //!         corner -> position welded when bit-identical (after the transform), so glTF's
 //!         per-vertex seams become wedges, not open borders; UV and normal values welded too
+//!         face -> material slot of the primitive's material (slots in first-use order)
+//! if any primitive has a material: Materials { names, face, MaterialSource::Gltf }
 //! ```
+//!
+//! Several primitives, meshes and nodes are merged into ONE mesh (positions welded across
+//! them, so a material boundary is a seam of the material stream, which the decimator keeps,
+//! not an open border). Each slot keeps its source material object as JSON text (slot
+//! `default` = `{}` for primitives without a material); the `textures` and `samplers`
+//! arrays are kept as they are, `images` with each relative URI resolved to an absolute
+//! path and each embedded image (bufferView, GLB) turned into a base64 data URI, so the
+//! writer can re-emit them from any output folder.
 //!
 //! UVs are kept as stored (glTF's origin is the top-left corner: v is *not* flipped to the
 //! OBJ convention). A mesh instanced by several nodes contributes one copy per instance.
@@ -26,7 +36,7 @@
 use crate::weld::Welder;
 use crate::IoError;
 use gltf::accessor::{DataType, Dimensions};
-use sidm_mesh::{Mesh, Wedges};
+use sidm_mesh::{MaterialSource, Materials, Mesh, Wedges};
 use std::path::Path;
 
 /// Extensions whose geometry we cannot decode.
@@ -87,7 +97,10 @@ pub(crate) fn read_gltf(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)
         (Some(name), true) => IoError::UnsupportedExtension { path: path.to_path_buf(), name: name.clone() },
         _ => fail(m),
     })?;
-    Ok((out.finish(&mut notes), notes))
+    let materials = out.materials(path, bytes, &document, &buffers)?;
+    let mut mesh = out.finish(&mut notes);
+    mesh.materials = materials;
+    Ok((mesh, notes))
 }
 
 #[derive(Default)]
@@ -102,9 +115,93 @@ struct Builder {
     prims: usize,
     prims_uv: usize,
     prims_normal: usize,
+    /// Source material index of each slot, in first-use order (None: no material).
+    slots: Vec<Option<usize>>,
+    /// Slot of each face.
+    face_slot: Vec<u32>,
 }
 
 impl Builder {
+    fn slot(&mut self, material: Option<usize>) -> u32 {
+        match self.slots.iter().position(|&s| s == material) {
+            Some(i) => i as u32,
+            None => {
+                self.slots.push(material);
+                self.slots.len() as u32 - 1
+            }
+        }
+    }
+
+    /// The material slots, or None when no primitive read has a material.
+    fn materials(
+        &self,
+        path: &Path,
+        bytes: &[u8],
+        doc: &gltf::Document,
+        buffers: &[Vec<u8>],
+    ) -> Result<Option<Materials>, IoError> {
+        if self.slots.iter().all(|s| s.is_none()) {
+            return Ok(None);
+        }
+        let fail = |m: String| IoError::parse(path, None, m);
+        let raw: serde_json::Value = if bytes.starts_with(b"glTF") {
+            let glb = gltf::binary::Glb::from_slice(bytes).map_err(|e| fail(format!("invalid GLB: {e}")))?;
+            serde_json::from_slice(&glb.json)
+        } else {
+            serde_json::from_slice(bytes)
+        }
+        .map_err(|e| fail(format!("invalid glTF JSON: {e}")))?;
+        let mut names = Vec::with_capacity(self.slots.len());
+        let mut objects = Vec::with_capacity(self.slots.len());
+        for s in &self.slots {
+            let (name, object) = match s {
+                None => ("default".to_string(), serde_json::json!({})),
+                Some(i) => {
+                    let o = raw["materials"][i].clone();
+                    let name = o["name"].as_str().map_or_else(|| format!("material_{i}"), str::to_owned);
+                    (name, o)
+                }
+            };
+            names.push(name);
+            objects.push(object.to_string());
+        }
+        let table = |key: &str| raw.get(key).cloned().unwrap_or_else(|| serde_json::json!([]));
+        let mut images = table("images");
+        let dir = path.parent().unwrap_or(Path::new(""));
+        for (i, image) in images.as_array_mut().into_iter().flatten().enumerate() {
+            let Some(obj) = image.as_object_mut() else { continue };
+            if let Some(uri) = obj.get("uri").and_then(|u| u.as_str()) {
+                if uri.starts_with("data:") || uri.contains("://") {
+                    continue;
+                }
+                let file = dir.join(percent_decode(uri));
+                let file =
+                    std::fs::canonicalize(&file).or_else(|_| std::path::absolute(&file)).unwrap_or(file);
+                obj.insert("uri".into(), file.to_string_lossy().into_owned().into());
+            } else if let Some(v) = obj.get("bufferView").and_then(|v| v.as_u64()) {
+                let view = doc
+                    .views()
+                    .nth(v as usize)
+                    .ok_or_else(|| fail(format!("image {i} refers to a missing bufferView {v}")))?;
+                let data = view_bytes(&view, buffers).map_err(|e| fail(format!("image {i}: {e}")))?;
+                let mime = obj.get("mimeType").and_then(|m| m.as_str()).unwrap_or("image/png").to_owned();
+                let uri = format!("data:{mime};base64,{}", crate::base64::encode(data));
+                obj.remove("bufferView");
+                obj.insert("uri".into(), uri.into());
+            }
+        }
+        Ok(Some(Materials {
+            names,
+            face: self.face_slot.clone(),
+            source: MaterialSource::Gltf {
+                materials: objects,
+                textures: table("textures").to_string(),
+                images: images.to_string(),
+                samplers: table("samplers").to_string(),
+            },
+        }))
+    }
+
     fn finish(self, notes: &mut Vec<String>) -> Mesh {
         let positions = self.positions.map_or(Vec::new(), |w| w.values);
         let stream = |name: &str, have: usize, notes: &mut Vec<String>| {
@@ -239,6 +336,8 @@ fn add_mesh(
                 })
                 .collect()
         });
+        let slot = out.slot(prim.material().index());
+        out.face_slot.extend(std::iter::repeat_n(slot, triangles.len()));
         out.prims += 1;
         out.prims_uv += uvmap.is_some() as usize;
         out.prims_normal += nmap.is_some() as usize;
@@ -292,7 +391,9 @@ fn load_buffers(path: &Path, doc: &gltf::Document, blob: Option<Vec<u8>>) -> Res
             gltf::buffer::Source::Uri(uri) => {
                 let rel = percent_decode(uri);
                 let file = path.parent().unwrap_or(Path::new("")).join(&rel);
-                std::fs::read(&file)
+                // at most byteLength bytes: a URI naming /dev/zero or a huge file must not
+                // fill the memory (issue 7)
+                read_at_most(&file, buffer.length() as u64)
                     .map_err(|e| fail(format!("buffer {i}: cannot read '{}': {e}", file.display())))?
             }
         };
@@ -305,6 +406,19 @@ fn load_buffers(path: &Path, doc: &gltf::Document, blob: Option<Vec<u8>>) -> Res
         }
         out.push(data);
     }
+    Ok(out)
+}
+
+/// The first `limit` bytes of the regular file `file` (all of it when shorter), without
+/// trusting `limit` for the allocation; a device, FIFO or directory is refused.
+fn read_at_most(file: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    if !std::fs::metadata(file)?.is_file() {
+        // checked before opening: opening a FIFO would block
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"));
+    }
+    let mut out = Vec::new();
+    std::fs::File::open(file)?.take(limit).read_to_end(&mut out)?;
     Ok(out)
 }
 
@@ -584,7 +698,7 @@ mod tests {
 
     /// A .gltf of `m` whose JSON is edited by `edit`.
     fn edited(m: &Mesh, edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
-        let bytes = crate::gltf_write::encode_gltf(m, false).unwrap();
+        let bytes = crate::gltf_write::encode_gltf(m, false, Path::new(".")).unwrap();
         let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
         edit(&mut v);
         serde_json::to_vec(&v).unwrap()
@@ -640,6 +754,22 @@ mod tests {
         });
         let e = read_gltf(Path::new("d.gltf"), &bytes).unwrap_err();
         assert!(e.to_string().contains("POSITION refers to accessor 7"), "{e}");
+    }
+
+    #[test]
+    fn required_draco_or_meshopt_is_an_unsupported_extension_error_naming_the_file() {
+        for name in UNSUPPORTED {
+            let bytes = edited(&tri(), |v| {
+                v["extensionsUsed"] = serde_json::json!([name]);
+                v["extensionsRequired"] = serde_json::json!([name]);
+            });
+            let e = read_gltf(Path::new("dir/c.gltf"), &bytes).unwrap_err();
+            assert!(matches!(&e, IoError::UnsupportedExtension { name: n, .. } if n == name), "{e}");
+            assert_eq!(
+                e.to_string(),
+                format!("dir/c.gltf: unsupported glTF extension {name} (decompress the file first)")
+            );
+        }
     }
 
     #[test]

@@ -15,13 +15,18 @@
 //! * non-finite coordinates, out-of-range or invalid indices, truncated or empty files are
 //!   an [`IoError`] whose one-line `Display` names the file (and the line for text formats).
 //!
-//! Format specifics are in the module docs: `obj_read` (why not tobj), `ply_read`,
-//! `gltf_read` (node transforms, welding), `gltf_write`, `stl`.
+//! * material slots ([`sidm_mesh::Materials`]): OBJ `usemtl`/`mtllib`, glTF primitive
+//!   materials (every primitive, mesh and node merged into one mesh); `None` without any.
+//!
+//! Format specifics are in the module docs: `obj_read` (why not tobj, `usemtl`), `obj_write`,
+//! `ply_read`, `gltf_read` (node transforms, welding, materials), `gltf_write` (primitives
+//! per slot, textures), `gltf_lod` (MSFT_lod chains), `stl`.
 
 mod atomic;
 mod base64;
 mod error;
 mod format;
+mod gltf_lod;
 mod gltf_read;
 mod gltf_write;
 mod obj_read;
@@ -35,6 +40,7 @@ mod weld;
 pub use atomic::write_atomic;
 pub use error::IoError;
 pub use format::Format;
+pub use gltf_lod::write_gltf_lods;
 pub use ply_write::{PlyFormat, PlyOptions, PlyPrecision};
 
 use sidm_mesh::{CleanReport, Mesh, MeshError};
@@ -59,6 +65,13 @@ pub fn read_mesh_with_notes(path: &Path) -> Result<(Mesh, Vec<String>), IoError>
     let format = Format::from_path(path)?;
     let bytes = read_bytes(path)?;
     decode(path, format, &bytes)
+}
+
+/// Decode a mesh from bytes already in memory, as [`read_mesh_with_notes`] does after
+/// reading the file (the byte-level entry point of the fuzz targets). `path` only names the
+/// file in errors and, for `.gltf`, is the folder external buffer URIs are relative to.
+pub fn read_mesh_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<(Mesh, Vec<String>), IoError> {
+    decode(path, format, bytes)
 }
 
 /// Read and clean a mesh (SPEC §1): [`read_mesh`] followed by [`sidm_mesh::clean`], with a
@@ -92,19 +105,21 @@ pub fn write_mesh(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
 /// file in the target directory and renamed over `path`. On any failure the temporary file
 /// is removed and an existing `path` is left untouched.
 ///
-/// What each format keeps: OBJ everything (lossless, shortest round-trip decimals); PLY
+/// What each format keeps: OBJ everything (lossless, shortest round-trip decimals; material
+/// slots as `usemtl` groups, `mtllib` names as in the source, .mtl files not copied); PLY
 /// positions and faces (lossless with the default double precision) plus normals and UVs
 /// when they have no seams (PLY attributes are per vertex); glTF/GLB positions
 /// as f32, UVs and normals (wedges are un-welded into glTF vertices, unreferenced vertices
-/// are dropped); STL positions as f32, triangles only.
+/// are dropped), one primitive per material slot with the source's material objects and
+/// textures; STL positions as f32, triangles only.
 pub fn write_mesh_with(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<(), IoError> {
     let format = Format::from_path(path)?;
     check_writable(path, mesh)?;
     let bytes = match format {
         Format::Obj => Ok(obj_write::encode_obj(mesh)),
         Format::Ply => Ok(ply_write::encode_ply(mesh, None, &options.ply)),
-        Format::Gltf => gltf_write::encode_gltf(mesh, false),
-        Format::Glb => gltf_write::encode_gltf(mesh, true),
+        Format::Gltf => gltf_write::encode_gltf(mesh, false, out_dir(path)),
+        Format::Glb => gltf_write::encode_gltf(mesh, true, out_dir(path)),
         Format::Stl => Ok(stl::encode_stl(mesh)),
     }
     .map_err(|message| IoError::Unwritable { path: path.to_path_buf(), message })?;
@@ -137,6 +152,10 @@ fn decode(path: &Path, format: Format, bytes: &[u8]) -> Result<(Mesh, Vec<String
         Format::Gltf | Format::Glb => gltf_read::read_gltf(path, bytes),
         Format::Stl => stl::parse_stl(bytes).map_err(|f| f.into_io(path)),
     }
+}
+
+fn out_dir(path: &Path) -> &Path {
+    path.parent().unwrap_or(Path::new(""))
 }
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>, IoError> {
@@ -172,12 +191,47 @@ fn check_writable(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
             return Err(bad(format!("{name} stream refers to a value past its {count} values")));
         }
     }
+    if let Some(m) = &mesh.materials {
+        if m.face.len() != mesh.faces.len() {
+            return Err(bad(format!(
+                "material stream has {} entries for {} faces",
+                m.face.len(),
+                mesh.faces.len()
+            )));
+        }
+        if m.face.iter().any(|&s| s as usize >= m.names.len()) {
+            return Err(bad(format!("material stream refers to a slot past its {} names", m.names.len())));
+        }
+    }
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use sidm_mesh::{MaterialSource, Materials};
+
+    /// The UV cube with its faces in two material slots.
+    fn two_material(source: MaterialSource) -> Mesh {
+        let mut m = sidm_mesh::shapes::uv_cube();
+        let face = (0..m.faces.len() as u32).map(|f| (f / 4) % 2).collect();
+        m.materials = Some(Materials { names: vec!["a".into(), "b".into()], face, source });
+        m
+    }
+
+    /// A glTF material source with an embedded (data URI) image.
+    fn embedded_image() -> MaterialSource {
+        MaterialSource::Gltf {
+            materials: vec![
+                r#"{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}"#.into(),
+                "{}".into(),
+            ],
+            textures: r#"[{"source":0}]"#.into(),
+            images: r#"[{"uri":"data:image/png;base64,iVBORw0KGgo="}]"#.into(),
+            samplers: "[]".into(),
+        }
+    }
 
     /// A poor man's fuzzer: every truncation and many single-byte corruptions of a valid file
     /// in every format decode to `Ok` or `Err`, never a panic, and an `Err` is one line
@@ -192,9 +246,17 @@ mod tests {
             (Format::Ply, ply(PlyFormat::Ascii)),
             (Format::Ply, ply(PlyFormat::BinaryLittleEndian)),
             (Format::Ply, ply(PlyFormat::BinaryBigEndian)),
-            (Format::Glb, gltf_write::encode_gltf(&m, true).unwrap()),
-            (Format::Gltf, gltf_write::encode_gltf(&m, false).unwrap()),
+            (Format::Glb, gltf_write::encode_gltf(&m, true, Path::new(".")).unwrap()),
+            (Format::Gltf, gltf_write::encode_gltf(&m, false, Path::new(".")).unwrap()),
             (Format::Stl, stl::encode_stl(&m)),
+            (
+                Format::Obj,
+                obj_write::encode_obj(&two_material(MaterialSource::Obj { libraries: vec!["a.mtl".into()] })),
+            ),
+            (
+                Format::Glb,
+                gltf_write::encode_gltf(&two_material(embedded_image()), true, Path::new(".")).unwrap(),
+            ),
         ];
         let path = Path::new("fuzz.bin");
         let check = |format: Format, bytes: &[u8]| {

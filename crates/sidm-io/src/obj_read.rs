@@ -9,10 +9,17 @@
 //!     vt u [v [w]]          -> uv_values.push(u, v)
 //!     vn x y z              -> normal_values.push(xyz)
 //!     f c0 c1 ... cn        -> c = v[/vt][/vn]; 1-based, negative = relative to the records
-//!                              read so far, 0 invalid; fan (c0, ck, ck+1), k = 1..n-2
-//!     anything else (o, g, s, usemtl, l, p, ...) -> ignored
+//!                              read so far, 0 invalid; fan (c0, ck, ck+1), k = 1..n-2;
+//!                              each triangle gets the current material slot
+//!     usemtl NAME           -> current slot = slot of NAME (new slots in first-use order)
+//!     mtllib A.mtl [B.mtl]  -> libraries += names (as written, relative to the file)
+//!     anything else (o, g, s, l, p, ...) -> ignored
 //! every index < its record count (forward references are allowed), else error
+//! materials = None without usemtl, else Materials { names, face, MaterialSource::Obj }
 //! ```
+//!
+//! Faces before the first `usemtl` of a file that has one go to a slot named `default`.
+//! The `.mtl` files are not read: their names are kept for the writer.
 //!
 //! Why not tobj: with `single_index: false` tobj renumbers positions per model in order of
 //! first use and drops unreferenced `v` records (bunny.obj comes out with 34,834 of its
@@ -30,7 +37,8 @@
 //! more with a [`LineMap`] to name the line.
 
 use crate::error::Failure;
-use sidm_mesh::{Mesh, Wedges};
+use sidm_mesh::{MaterialSource, Materials, Mesh, Wedges};
+use std::collections::HashMap;
 
 /// Where each record came from: `vertex[k]` is the 1-based line of the k-th `v` record,
 /// `face[t]` the line of the `f` record that produced triangle `t`.
@@ -124,6 +132,25 @@ struct Builder {
     max_vt: u32,
     max_vn: u32,
     short_faces: usize,
+    /// Material slot names in first-use order, and the slot of each face.
+    slot_names: Vec<String>,
+    slot_index: HashMap<String, u32>,
+    face_slot: Vec<u32>,
+    /// The slot of the last `usemtl` (None before the first one).
+    current: Option<u32>,
+    libraries: Vec<String>,
+}
+
+impl Builder {
+    fn slot(&mut self, name: &str) -> u32 {
+        if let Some(&s) = self.slot_index.get(name) {
+            return s;
+        }
+        let s = self.slot_names.len() as u32;
+        self.slot_names.push(name.to_owned());
+        self.slot_index.insert(name.to_owned(), s);
+        s
+    }
 }
 
 fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<String>), Failure> {
@@ -142,6 +169,11 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
         max_vt: 0,
         max_vn: 0,
         short_faces: 0,
+        slot_names: Vec::new(),
+        slot_index: HashMap::new(),
+        face_slot: Vec::new(),
+        current: None,
+        libraries: Vec::new(),
     };
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
     for (i, raw) in text.split('\n').enumerate() {
@@ -200,6 +232,22 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
                     map.face.resize(b.faces.len(), line_no as u32);
                 }
             }
+            "usemtl" => {
+                let name = tok.collect::<Vec<_>>().join(" ");
+                if b.current.is_none() && !b.faces.is_empty() {
+                    // the faces so far: slot 0, `default`
+                    b.slot("default");
+                    b.face_slot.resize(b.faces.len(), 0);
+                }
+                b.current = Some(b.slot(&name));
+            }
+            "mtllib" => {
+                for name in tok {
+                    if !b.libraries.iter().any(|l| l == name) {
+                        b.libraries.push(name.to_owned());
+                    }
+                }
+            }
             _ => {}
         }
     }
@@ -228,7 +276,12 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
         }
         _ => None,
     };
-    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials: None }, notes))
+    let materials = b.current.map(|_| Materials {
+        names: b.slot_names,
+        face: b.face_slot,
+        source: MaterialSource::Obj { libraries: b.libraries },
+    });
+    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials }, notes))
 }
 
 fn add_face(b: &mut Builder, corners: &[Corner]) {
@@ -241,6 +294,9 @@ fn add_face(b: &mut Builder, corners: &[Corner]) {
     }
     if b.normal == Stream::Partial {
         b.normal_corners = Vec::new();
+    }
+    if let Some(slot) = b.current {
+        b.face_slot.extend(std::iter::repeat_n(slot, corners.len() - 2));
     }
     let c0 = corners[0];
     for k in 1..corners.len() - 1 {

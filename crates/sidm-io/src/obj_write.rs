@@ -1,16 +1,25 @@
 //! Wavefront OBJ writer.
 //!
 //! ```text
+//! materials from an OBJ: "mtllib A.mtl B.mtl"   // the source's names, relative to it
 //! for p in positions: "v x y z"          // shortest round-trip decimal (ryu), so
 //! for t in uv values: "vt u v"           //   read(write(m)) == m bit for bit
 //! for n in normal values: "vn x y z"
-//! for each face: "f a b c" with a = v[/vt][/vn], 1-based
+//! order = face order, or a stable sort by material slot when the slots are not first used
+//!         in increasing order (so the reader, which numbers slots by first use, gets the
+//!         same slot numbers)
+//! for each face in order: "usemtl NAME" when its slot differs from the previous face's;
+//!     "f a b c" with a = v[/vt][/vn], 1-based
 //! ```
+//!
+//! The `.mtl` files are not copied: `mtllib` names them as the source did, so they resolve
+//! when the output is written next to the source (or the files are copied by hand).
+//! Slots without faces cannot be written (OBJ has no empty `usemtl` group).
 //!
 //! Everything goes into one buffer (ryu/itoa, no `fmt` machinery); the caller writes it
 //! atomically.
 
-use sidm_mesh::Mesh;
+use sidm_mesh::{MaterialSource, Mesh};
 
 /// Encode `mesh` as OBJ text.
 pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
@@ -20,6 +29,14 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
         mesh.positions.len() + uv.map_or(0, |w| w.values.len()) + nrm.map_or(0, |w| w.values.len());
     let mut out = Vec::with_capacity(32 + n_values * 30 + mesh.faces.len() * 3 * 16);
     out.extend_from_slice(b"# written by sidm\n");
+    let materials = mesh.materials.as_ref().filter(|m| m.face.len() == mesh.faces.len());
+    if let Some(MaterialSource::Obj { libraries }) = materials.map(|m| &m.source) {
+        if !libraries.is_empty() {
+            out.extend_from_slice(b"mtllib ");
+            out.extend_from_slice(libraries.join(" ").as_bytes());
+            out.push(b'\n');
+        }
+    }
     let mut fb = ryu::Buffer::new();
     let mut ib = itoa::Buffer::new();
     let mut vec_line = |out: &mut Vec<u8>, key: &[u8], xs: &[f64]| {
@@ -43,7 +60,19 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
             vec_line(&mut out, b"vn", n);
         }
     }
-    for (f, face) in mesh.faces.iter().enumerate() {
+    let order = face_order(mesh.faces.len(), materials.map(|m| m.face.as_slice()));
+    let mut previous = None;
+    for f in order {
+        let face = &mesh.faces[f];
+        if let Some(m) = materials {
+            let s = m.face[f];
+            if previous != Some(s) {
+                out.extend_from_slice(b"usemtl ");
+                out.extend_from_slice(m.names.get(s as usize).map_or("default", |n| n.as_str()).as_bytes());
+                out.push(b'\n');
+                previous = Some(s);
+            }
+        }
         out.push(b'f');
         for (k, &v) in face.iter().enumerate() {
             out.push(b' ');
@@ -69,6 +98,28 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
         out.push(b'\n');
     }
     out
+}
+
+/// The order faces are written in: as stored when the slots are first used in increasing
+/// order (or there are none), else stably sorted by slot.
+fn face_order(n: usize, slots: Option<&[u32]>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..n).collect();
+    let Some(slots) = slots else { return order };
+    let mut highest: Option<u32> = None;
+    let mut seen = std::collections::HashSet::new();
+    let in_first_use_order = slots.iter().all(|&s| {
+        if seen.insert(s) {
+            let ok = highest.is_none_or(|h| s > h);
+            highest = Some(s);
+            ok
+        } else {
+            true
+        }
+    });
+    if !in_first_use_order {
+        order.sort_by_key(|&f| slots[f]);
+    }
+    order
 }
 
 /// Shortest decimal that parses back to `x` exactly; `1.0` is written `1`.
@@ -97,5 +148,45 @@ mod tests {
             assert_eq!(a.to_bits(), b.to_bits());
         }
         assert!(String::from_utf8(bytes).unwrap().contains("\nv 0.1 -0 1\n"));
+    }
+}
+
+#[cfg(test)]
+mod material_tests {
+    use super::*;
+    use crate::obj_read::parse_obj;
+    use sidm_mesh::Materials;
+
+    fn quad_strip(slots: Vec<u32>) -> Mesh {
+        let n = slots.len() as u32;
+        let positions = (0..n + 2).map(|i| [i as f64, (i % 2) as f64, 0.0]).collect();
+        let faces = (0..n).map(|i| [i, i + 1, i + 2]).collect();
+        let mut m = Mesh::new(positions, faces);
+        m.materials = Some(Materials {
+            names: vec!["a".into(), "b b".into()],
+            face: slots,
+            source: MaterialSource::Obj { libraries: vec!["x.mtl".into(), "sub/y.mtl".into()] },
+        });
+        m
+    }
+
+    #[test]
+    fn face_order_is_kept_when_slots_are_in_first_use_order() {
+        let m = quad_strip(vec![0, 0, 1, 0, 1]);
+        let text = String::from_utf8(encode_obj(&m)).unwrap();
+        assert!(text.contains("mtllib x.mtl sub/y.mtl\n"), "{text}");
+        assert_eq!(text.matches("usemtl").count(), 4);
+        let (back, _) = parse_obj(text.as_bytes()).unwrap();
+        assert_eq!(back, m);
+    }
+
+    #[test]
+    fn faces_are_sorted_stably_when_slots_come_out_of_order() {
+        let m = quad_strip(vec![1, 0, 1, 0]);
+        let (back, _) = parse_obj(&encode_obj(&m)).unwrap();
+        let back_m = back.materials.as_ref().unwrap();
+        assert_eq!(back_m.names, m.materials.as_ref().unwrap().names);
+        assert_eq!(back_m.face, vec![0, 0, 1, 1]);
+        assert_eq!(back.faces, vec![m.faces[1], m.faces[3], m.faces[0], m.faces[2]]);
     }
 }

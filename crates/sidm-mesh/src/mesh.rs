@@ -41,7 +41,8 @@ pub enum MaterialSource {
     /// OBJ: the `mtllib` file names, as written in the source (relative to its folder).
     Obj { libraries: Vec<String> },
     /// glTF: per slot, the source material object as JSON text, and the source file's
-    /// folder-relative `textures`/`images`/`samplers` arrays as JSON text.
+    /// `textures`/`images`/`samplers` arrays as JSON text (image URIs made absolute,
+    /// embedded images turned into data URIs, so the writers can re-emit them anywhere).
     Gltf { materials: Vec<String>, textures: String, images: String, samplers: String },
 }
 

@@ -10,10 +10,12 @@
 //!     pop (key, edge); none left: rescan once if anything collapsed since the last
 //!                                 build, else stop (NoValidCollapse)
 //!     check link condition, place, check normal turn and quality      -> reject: count
+//!     (with attributes: seam rules choose the placement, UV flips rejected; seams.rs)
 //!     priority = (E + 1e-15·|e|²) / min(1, q_min / quality_threshold)
 //!                (0 for an edge of a zero-area face: degenerate faces go first)
 //!     if priority > key: re-key and continue     (lazy: keys are lower bounds)
 //!     collapse: relabel the removed vertex's faces, drop the 1–2 edge faces,
+//!               (relabel its corners' wedges, merge wedge values and quadrics),
 //!               splice vertex→face lists, merge quadrics
 //!     re-key every edge of the kept vertex; dirty-mark its 1-ring
 //!     stop rule: after_collapse, at_checkpoint
@@ -62,6 +64,7 @@ use crate::heap::IndexedHeap;
 use crate::placement::{place, Pinned};
 use crate::quadric::Quadric;
 use crate::stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule};
+use crate::wedges::CornerAttributes;
 use crate::{DecimateOptions, DecimateStats, QemError, StopReason};
 use sidm_mesh::Mesh;
 use std::time::Instant;
@@ -110,6 +113,9 @@ pub struct Decimator {
     pub(crate) collapses: usize,
     pub(crate) collapses_at_build: usize,
     pub(crate) stats: DecimateStats,
+    /// Wedges, attribute quadrics and materials (`wedges.rs`); None for a mesh without
+    /// attributes, which then runs exactly the geometry-only path.
+    pub(crate) attr: Option<Box<CornerAttributes>>,
 }
 
 /// A validated collapse, ready to apply.
@@ -128,6 +134,8 @@ pub(crate) enum Reject {
     Link,
     NormalTurn,
     Quality,
+    Seam,
+    UvFlip,
 }
 
 /// The compacted result of a decimation.
@@ -143,8 +151,9 @@ pub struct Decimated {
 }
 
 impl Decimator {
-    /// Build quadrics, flags and the queue for `mesh` (positions, faces; attributes are
-    /// ignored for now). Fails on bad options or an unclean mesh.
+    /// Build quadrics, flags, wedges and the queue for `mesh` (positions, faces, and the
+    /// UV / normal wedges and materials when present). Fails on bad options or an unclean
+    /// mesh.
     pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
         let t0 = Instant::now();
         let target = opts.target_for(mesh.faces.len())?;
@@ -194,6 +203,8 @@ impl Decimator {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
                         Reject::Quality => rj.quality += 1,
+                        Reject::Seam => rj.seam += 1,
+                        Reject::UvFlip => rj.uv_flip += 1,
                     }
                     continue;
                 }
@@ -342,9 +353,12 @@ impl Decimator {
             + self.heap.heap_bytes()
             + self.dirty.capacity() * 4
             + self.records.capacity() * size_of::<CollapseRecord>()
+            + self.attr.as_ref().map_or(0, |a| a.bytes())
     }
 
-    /// The compacted mesh with its birth maps.
+    /// The compacted mesh with its birth maps, and its UV / normal wedges (only the used
+    /// values, in first-use order, normals renormalised) and materials when the input had
+    /// them.
     pub fn to_decimated(&self) -> Decimated {
         let mut remap = vec![NONE; self.pos.len()];
         let mut positions = Vec::with_capacity(self.live_vertices);
@@ -367,7 +381,11 @@ impl Decimator {
         let mut stats = self.stats.clone();
         stats.output_faces = faces.len();
         stats.output_vertices = positions.len();
-        Decimated { mesh: Mesh::new(positions, faces), vertex_birth, face_birth, stats }
+        let mut mesh = Mesh::new(positions, faces);
+        if let Some(a) = &self.attr {
+            a.write_to(&mut mesh, &face_birth);
+        }
+        Decimated { mesh, vertex_birth, face_birth, stats }
     }
 
     /// The compacted mesh (see [`Self::to_decimated`] for the birth maps).
@@ -477,6 +495,9 @@ impl Decimator {
     /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
     #[inline]
     pub(crate) fn edge_cost(&self, u: u32, v: u32) -> f64 {
+        if let Some(a) = self.attr.as_deref() {
+            return self.seam_edge_cost(a, u, v);
+        }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pinned = pinned(fu, fv);
         let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
@@ -533,6 +554,9 @@ impl Decimator {
         if let Some(n) = next {
             self.prefetch_edge(n);
         }
+        if let Some(a) = self.attr.as_deref() {
+            return self.evaluate_with_seams(a, u, v);
+        }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
@@ -554,18 +578,24 @@ impl Decimator {
             }
         };
         let q_min = self.check_faces(u, v, position)?;
-        let priority = if self.edge_on_zero_area_face(u, v) {
+        let priority = self.penalised(u, v, placed.error + LENGTH_TERM * dist2(pu, pv), q_min);
+        Ok(Candidate { kept, removed, position, priority, error: rms_error(&q, placed.x) })
+    }
+
+    /// The true priority of a collapse of cost `cost` whose worst new face has quality
+    /// `q_min`: 0 on a zero-area face, else the soft quality penalty.
+    #[inline]
+    pub(crate) fn penalised(&self, u: u32, v: u32, cost: f64, q_min: f64) -> f64 {
+        if self.edge_on_zero_area_face(u, v) {
             0.0
         } else {
-            let cost = placed.error + LENGTH_TERM * dist2(pu, pv);
             let qt = self.opts.quality_threshold;
             if qt > 0.0 && q_min < qt {
                 cost * qt / q_min.max(1e-9)
             } else {
                 cost
             }
-        };
-        Ok(Candidate { kept, removed, position, priority, error: rms_error(&q, placed.x) })
+        }
     }
 
     /// Collapse `removed` into `kept`, moving `kept` to `position`; returns the record.
@@ -614,6 +644,10 @@ impl Decimator {
             }
         }
         self.live_faces -= ndead.min(2);
+        if self.attr.is_some() {
+            // 1b. Wedges: relabel v's surviving corners, merge the pairs (before u moves).
+            self.seam_collapse(u, v, [dead[0], if ndead >= 2 { dead[1] } else { NONE }], position);
+        }
         if let Some(n) = next {
             self.prefetch_ring_faces(n);
         }
@@ -717,7 +751,7 @@ fn prefetch<T>(x: &T) {
 }
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
-const LENGTH_TERM: f64 = 1e-15;
+pub(crate) const LENGTH_TERM: f64 = 1e-15;
 
 #[inline]
 pub(crate) fn pinned(fu: u8, fv: u8) -> Pinned {
@@ -735,7 +769,7 @@ pub(crate) fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 /// `sqrt(E(x) / weight)`: RMS plane distance in local units (fraction of the diagonal).
 #[inline]
-fn rms_error(q: &Quadric, x: [f64; 3]) -> f64 {
+pub(crate) fn rms_error(q: &Quadric, x: [f64; 3]) -> f64 {
     if q.weight > 0.0 {
         (q.eval(x) / q.weight).sqrt()
     } else {

@@ -27,4 +27,9 @@ pub enum QemError {
     /// from another run): its vertices are not both alive or not adjacent.
     #[error("replay record {index} does not apply: {why}")]
     ReplayMismatch { index: usize, why: &'static str },
+    /// An attribute stream (UV, normal or material) does not match the faces: wrong
+    /// length, an index out of range or a non-finite value. Occurs when a mesh is built by
+    /// hand without `sidm_mesh::clean`; clean it first.
+    #[error("the {stream} stream is invalid: {why}")]
+    BadAttribute { stream: &'static str, why: &'static str },
 }

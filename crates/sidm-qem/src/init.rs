@@ -10,6 +10,7 @@
 //!         2 opposite half-edges: interior, anything else: non-manifold
 //!     one fan of faces and 0 or 2 border edges, else non-manifold
 //!     quadric = Σ area·plane(face) + Σ boundary_weight·|e|²·plane(border edge)
+//! with attributes: weld corners into wedges, attribute quadrics    (wedges.rs)
 //! per vertex v, in parallel, for each neighbour w > v of an eligible edge:
 //!     (E(optimal placement), smallest corner of the edge)            [rayon]
 //! heapify
@@ -22,6 +23,7 @@ use crate::corner_lists::CornerLists;
 use crate::decimator::{queue_key, Decimator, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
+use crate::wedges::CornerAttributes;
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
@@ -75,6 +77,7 @@ impl Decimator {
             records: Vec::new(),
             collapses: 0,
             collapses_at_build: 0,
+            attr: None,
             stats: DecimateStats {
                 input_vertices: nv,
                 input_faces: nf,
@@ -85,6 +88,7 @@ impl Decimator {
         if opts.min_quality > 0.0 {
             d.zero_area_faces = (0..nf as u32).into_par_iter().any(|f| d.corner_face_is_zero_area(3 * f));
         }
+        d.attr = CornerAttributes::build(mesh, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
         d.classify_and_accumulate();
         d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
         d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();

@@ -23,10 +23,21 @@
 //! moved or removed); zero-area faces are removed only by collapses; unreferenced
 //! vertices are dropped from the output.
 //!
-//! Attributes: faces keep their ids through collapses and a [`CollapseRecord`] names the
-//! kept and removed vertex, so per-corner (wedge) attributes can later travel with the
-//! faces (issue 6).
+//! Attributes (issue 6): UV and normal wedges and per-face materials travel through the
+//! collapses and come out compacted in [`Decimated::mesh`] (`wedges.rs`). A corner's key is
+//! its welded (UV, normal, material) triple; seams (edges whose two faces disagree on a
+//! key, material boundaries included) are never torn: meshoptimizer-style vertex kinds
+//! decide which collapses are allowed (`seams.rs`): plain edges collapse freely, a seam
+//! edge only between two vertices of that seam with the new position on the edge segment,
+//! a seam vertex never leaves its seam (a plain vertex merged into it pins it), seam ends
+//! and corners never move. A collapse that would turn a UV triangle over is rejected.
+//! New wedge values are interpolated with the edge parameter of the new position, so a UV
+//! stays inside its chart's box. The cost adds `attribute_weight` × the attribute quadrics
+//! of Garland & Heckbert 1998 / Hoppe 1999 (`attribute_quadric.rs`); the placement stays
+//! geometric. A mesh without attributes runs the geometry-only path unchanged
+//! (byte-identical output, same speed).
 
+mod attribute_quadric;
 mod corner_lists;
 mod decimator;
 mod error;
@@ -40,8 +51,10 @@ mod options;
 pub mod placement;
 #[doc(hidden)]
 pub mod quadric;
+mod seams;
 mod stats;
 mod stop_rule;
+mod wedges;
 
 pub use decimator::{Decimated, Decimator};
 pub use error::QemError;

@@ -40,6 +40,15 @@ pub struct DecimateOptions {
     /// Keep a [`crate::CollapseRecord`] per collapse (for replay and rollback). Costs 40
     /// bytes per collapse; off by default.
     pub record_collapses: bool,
+    /// Weight of the UV attribute quadrics (Garland & Heckbert 1998) in the priority,
+    /// relative to the geometric quadric: a UV deviation of 1 texture unit from the faces'
+    /// linear interpolation costs as much as a distance of 1 bounding-box diagonal (both
+    /// area-weighted, diagonal-1 units). `≥ 0`; 0 = geometry only (seams are kept either
+    /// way). Ignored without UVs; normals are not in the cost. Default 1e-3: at 10 % it cut
+    /// human_neutral's 95th-percentile UV stretch by 9 % for +0.6 % mean collapse error
+    /// (spot: +4 % stretch, +0.7 % error, −10 % UV drift); 1e-2 gave −10 % / +2 % and
+    /// +15 % stretch on spot.
+    pub attribute_weight: f64,
 }
 
 impl Default for DecimateOptions {
@@ -53,6 +62,7 @@ impl Default for DecimateOptions {
             quality_threshold: 0.1,
             min_quality: 0.01,
             record_collapses: false,
+            attribute_weight: 1e-3,
         }
     }
 }
@@ -78,6 +88,9 @@ impl DecimateOptions {
         let bad = |name, value: f64, range| Err(QemError::BadOption { name, value, range });
         if !(self.boundary_weight >= 0.0 && self.boundary_weight.is_finite()) {
             return bad("boundary_weight", self.boundary_weight, ">= 0");
+        }
+        if !(self.attribute_weight >= 0.0 && self.attribute_weight.is_finite()) {
+            return bad("attribute_weight", self.attribute_weight, ">= 0");
         }
         if !(self.max_normal_turn_deg > 0.0 && self.max_normal_turn_deg <= 180.0) {
             return bad("max_normal_turn_deg", self.max_normal_turn_deg, "(0, 180]");

@@ -71,6 +71,32 @@ pub fn place(q: &Quadric, pu: [f64; 3], pv: [f64; 3], pinned: Pinned) -> Placeme
     best
 }
 
+/// The minimiser of `q` on the segment `pu`–`pv` (a seam edge's collapse, `seams.rs`):
+/// `E(pu + t·(pv - pu))` is a parabola in `t`, fitted from its values at 0, ½ and 1 and
+/// minimised over `[0, 1]`; the best of the three samples when it does not curve upward.
+pub fn place_on_segment(q: &Quadric, pu: [f64; 3], pv: [f64; 3]) -> Placement {
+    let at = |t: f64| [pu[0] + t * (pv[0] - pu[0]), pu[1] + t * (pv[1] - pu[1]), pu[2] + t * (pv[2] - pu[2])];
+    let (e0, e1, em) = (q.eval(pu), q.eval(pv), q.eval(at(0.5)));
+    let mut best = Placement { x: at(0.5), error: em };
+    for (x, e) in [(pu, e0), (pv, e1)] {
+        if e < best.error {
+            best = Placement { x, error: e };
+        }
+    }
+    // E(t) = α t² + β t + e0
+    let alpha = 2.0 * (e1 + e0 - 2.0 * em);
+    let beta = e1 - e0 - alpha;
+    if alpha > 0.0 {
+        let t = (-beta / (2.0 * alpha)).clamp(0.0, 1.0);
+        let x = at(t);
+        let e = q.eval(x);
+        if e < best.error {
+            best = Placement { x, error: e };
+        }
+    }
+    best
+}
+
 #[inline]
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
@@ -385,6 +411,21 @@ mod tests {
         let pv = [0.0, 0.01, 0.0];
         let p = place(&q, pu, pv, Pinned::None);
         assert!(p.x == pu || p.x == pv || p.x == [0.0, 0.005, 0.0]);
+    }
+
+    #[test]
+    fn segment_placement_stays_on_the_segment() {
+        // Planes x = 0.3 and y = 5: the free optimum is off the segment (0,0,0)-(1,0,0);
+        // on the segment the best point is (0.3, 0, 0).
+        let mut q = Quadric::plane([1.0, 0.0, 0.0], -0.3, 1.0);
+        q.add(&Quadric::plane([0.0, 1.0, 0.0], -5.0, 1.0));
+        let p = place_on_segment(&q, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+        assert!((p.x[0] - 0.3).abs() < 1e-12 && p.x[1] == 0.0 && p.x[2] == 0.0, "{:?}", p.x);
+        assert!((p.error - 25.0).abs() < 1e-9);
+        // Minimum beyond an end: clamped to it.
+        let q = Quadric::plane([1.0, 0.0, 0.0], -2.0, 1.0);
+        let p = place_on_segment(&q, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+        assert_eq!(p.x, [1.0, 0.0, 0.0]);
     }
 
     #[test]

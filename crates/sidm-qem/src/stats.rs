@@ -11,6 +11,11 @@ pub struct Rejections {
     pub normal_turn: usize,
     /// A new face would have quality below `min_quality`.
     pub quality: usize,
+    /// The collapse would tear or move an attribute seam (UV, normal or material; see the
+    /// seam rules in the crate docs). Always 0 for a mesh without attributes.
+    pub seam: usize,
+    /// A surviving face's UV triangle would turn over or become flat. Always 0 without UVs.
+    pub uv_flip: usize,
 }
 
 /// Why the collapse loop stopped.

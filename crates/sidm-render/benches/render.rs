@@ -3,6 +3,24 @@
 //! whole under 1 s on the project's 2-core machine.
 //!
 //! `cargo bench -p sidm-render --bench render` (skips with a message without the mesh).
+//!
+//! Measured 2026-12-13 (before -> after the render2 pass: one cache line per triangle,
+//! per-tile chunk culling, parallel split / validation / vertex normals, no global copies),
+//! CPU seconds of all threads from `examples/render_timing.rs`, median of 5 runs, the
+//! machine loaded by 5 other builds (load average 10-13 on 2 cores):
+//!
+//! | dragon, interpolated normals | 1 thread       | 2 threads      |
+//! |------------------------------|----------------|----------------|
+//! | scene (BVH) build            | 0.64 -> 0.61 s | 0.66 -> 0.66 s |
+//! | 24 renders                   | 0.71 -> 0.66 s | 0.71 -> 0.65 s |
+//! | total                        | 1.37 -> 1.30 s | 1.38 -> 1.34 s |
+//!
+//! Peak memory of that run (mesh included) 354 -> 242 MB. Images are bit-identical. Of the
+//! build, ~0.45 s is obvhs (PLOC, reinsertion, BVH2 -> CWBVH conversion); tracing is bound
+//! by memory latency (see `scene.rs`). With both cores free that is ~0.65 s of wall time
+//! (CPU / 2; every phase is parallel but Framing::of and the top split level, ~20 ms).
+//! The divan medians of this file under the same load are wall times of a third to half
+//! a core: `with_bvh` 3.55 / 3.76 s before, 3.28 / 3.43 s after (two alternating runs).
 
 use sidm_mesh::Mesh;
 use sidm_render::*;

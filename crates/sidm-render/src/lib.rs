@@ -58,7 +58,8 @@
 //! normals (radians, `atan2(|a x b|, a . b)`), or pi/2 where only one mesh covers the pixel.
 //!
 //! **Determinism.** The BVH is built single-threaded (obvhs without its `parallel`
-//! feature) and traversed per pixel; pixels are independent, so images are bit-identical for
+//! feature) and traversed per pixel; pixels are independent (chunks of big meshes are
+//! culled per 16 x 16 tile, conservatively), so images are bit-identical for
 //! any rayon thread count.
 
 mod error;

@@ -2,15 +2,28 @@
 //! and the per-face (and optionally per-corner) normals the shader reads.
 //!
 //! ```text
-//! tri_f    = (positions - framing.center) / framing.radius, as f32   // re-centred: f32 is safe
+//! verts    = (positions - framing.center) / framing.radius, as f32   // once per vertex
 //! chunks   = median splits of the face centroids along the longest axis, `depth` levels,
 //!            depth = clamp(floor(log2(faces / 65536)) + 1, 0, 3)     // 1..8 chunks, by size only
+//!            (the two halves of a level in parallel; each chunk's faces in index order)
 //! per chunk, in parallel (rayon, collected in chunk order):
 //!   bvh    = obvhs::cwbvh::build_cwbvh_from_tris(tris, very_fast_build)  // single-threaded
-//!   tris   = tris reordered by bvh.primitive_indices                 // leaf order: no indirection
-//! hit(ray) = for chunk in chunks hit by the ray, by (entry t, index):
+//!   prims  = per leaf slot of bvh.primitive_indices, one 64-byte line:
+//!            vertices, face normal, face index, corner-normal indices
+//! hit(ray) = for chunk in chunks hit by the ray (and not culled), by (entry t, index):
 //!              if entry < best_t: bvh.ray_traverse(ray with tmax = best_t, watertight)
 //! ```
+//!
+//! **Where the time goes** (dragon, 871k faces, 24 views at 256 px, one thread): the build
+//! is ~0.45 s of obvhs (PLOC, reinsertion and, the larger half, the BVH2 -> CWBVH
+//! conversion) plus ~0.1 s here; tracing is bound by memory latency, not arithmetic: a
+//! pixel covers ~25 triangles, so every primary ray meets triangles and leaves no other ray
+//! touches, and the samples gather on the first loads of a triangle and of a node. Hence
+//! one cache line per triangle with all a hit reads. Measured and not kept: tighter BVHs
+//! (higher PLOC search distance, more reinsertion: slower builds, same tracing), one BVH
+//! instead of chunks (slower both), BVHs over Morton-neighbour triangle pairs (build 0.17 s
+//! faster, tracing 0.22 s slower); tile order instead of row order alone did not speed up
+//! tracing (tiles are kept for culling chunks, see `render`).
 //!
 //! obvhs builds single-threaded without its `parallel` feature (not enabled in this
 //! workspace, and its parallel build is not promised to be deterministic), so big meshes are
@@ -29,7 +42,8 @@
 //! winding (`(b - a) x (c - a)`); zero-area faces get a zero normal (they are never hit:
 //! their determinant is zero). Interpolated normals use the mesh's normal wedges when
 //! present, otherwise area-weighted vertex normals (the sum of unnormalised face cross
-//! products, normalised, as in SPEC §2); a corner whose normal is zero uses the face normal.
+//! products, normalised, as in SPEC §2; summed in face order for every vertex, so the bits
+//! do not depend on the thread count); a corner whose normal is zero uses the face normal.
 
 use crate::framing::Framing;
 use crate::RenderError;
@@ -71,6 +85,33 @@ pub struct Hit {
 pub(crate) const CHUNK_FACES: usize = 65536;
 /// At most `2^MAX_SPLIT_DEPTH` chunks.
 pub(crate) const MAX_SPLIT_DEPTH: u32 = 3;
+const _: () = assert!(1 << MAX_SPLIT_DEPTH <= u8::BITS, "chunk masks are u8");
+
+/// One triangle in BVH leaf order with everything a hit reads, in one 64-byte cache line:
+/// tracing is bound by memory latency (a primary ray meets triangles no other ray of the
+/// view touches), so a triangle test and its hit cost one line fetch.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Prim {
+    /// Vertices in framing units.
+    v: [[f32; 3]; 3],
+    /// Unit face normal.
+    normal: [f32; 3],
+    /// Original face index.
+    face: u32,
+    /// Per corner, the index of its normal in [`Scene::corner_normals`] (unused with
+    /// face normals).
+    corners: [u32; 3],
+}
+
+const _: () = assert!(std::mem::size_of::<Prim>() == 64);
+
+impl Prim {
+    #[inline(always)]
+    fn triangle(&self) -> Triangle {
+        Triangle { v0: Vec3A::from(self.v[0]), v1: Vec3A::from(self.v[1]), v2: Vec3A::from(self.v[2]) }
+    }
+}
 
 /// Part of a mesh with its own BVH.
 struct Chunk {
@@ -79,19 +120,16 @@ struct Chunk {
     lo: Vec3A,
     hi: Vec3A,
     /// Triangles in BVH leaf order.
-    tris: Vec<Triangle>,
-    /// Original face index of each triangle.
-    faces: Vec<u32>,
-    /// Unit face normals, leaf order.
-    face_normals: Vec<Vec3A>,
-    /// Unit corner normals, leaf order, for [`NormalMode::Interpolated`].
-    corner_normals: Option<Vec<[Vec3A; 3]>>,
+    prims: Vec<Prim>,
 }
 
 /// A mesh ready for ray casting in the frame of a [`Framing`].
 pub struct Scene {
     framing: Framing,
     chunks: Vec<Chunk>,
+    /// For [`NormalMode::Interpolated`]: unit normals (zero where undefined) that
+    /// [`Prim::corners`] index, one per vertex or per normal wedge.
+    corner_normals: Option<Vec<Vec3A>>,
 }
 
 /// Check what the renderer relies on: at least one face, indices in range, used
@@ -101,8 +139,8 @@ pub(crate) fn validate(mesh: &Mesh) -> Result<(), RenderError> {
         return Err(RenderError::EmptyMesh);
     }
     let n = mesh.positions.len();
-    for (f, face) in mesh.faces.iter().enumerate() {
-        for &v in face {
+    let check = |f: usize| -> Result<(), RenderError> {
+        for &v in &mesh.faces[f] {
             if v as usize >= n {
                 return Err(RenderError::IndexOutOfRange { face: f, index: v, vertices: n });
             }
@@ -110,8 +148,13 @@ pub(crate) fn validate(mesh: &Mesh) -> Result<(), RenderError> {
                 return Err(RenderError::NonFinite { vertex: v as usize });
             }
         }
+        Ok(())
+    };
+    // The first bad face (lowest index) in parallel, then its error.
+    match (0..mesh.faces.len()).into_par_iter().position_first(|f| check(f).is_err()) {
+        Some(f) => check(f),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -127,6 +170,45 @@ fn unit_or_zero(a: [f64; 3]) -> Vec3A {
     }
 }
 
+/// `(b - a) x (c - a)` of face `f` in f64 from the original positions (twice the area
+/// vector; its direction is the winding normal).
+fn cross_of(mesh: &Mesh, f: u32) -> [f64; 3] {
+    let [a, b, c] = mesh.faces[f as usize].map(|v| mesh.positions[v as usize]);
+    let (u, w) = (sub(b, a), sub(c, a));
+    [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
+}
+
+/// Vertex bands of [`vertex_normal_sums`], each filled by one task.
+const VERTEX_BANDS: usize = 4;
+
+/// Per vertex, the sum of the cross products of its faces (area-weighted normal,
+/// unnormalised). Each band of vertices is summed by one task that walks all faces in
+/// order, so every sum adds its terms in face order: the same bits as one sequential pass,
+/// for any thread count.
+fn vertex_normal_sums(mesh: &Mesh) -> Vec<[f64; 3]> {
+    let n = mesh.positions.len();
+    let mut acc = vec![[0.0f64; 3]; n];
+    let band = n.div_ceil(VERTEX_BANDS).max(1);
+    acc.par_chunks_mut(band).enumerate().for_each(|(b, out)| {
+        let lo = b * band;
+        let hi = lo + out.len();
+        for (f, face) in mesh.faces.iter().enumerate() {
+            if face.iter().all(|&v| (v as usize) < lo || (v as usize) >= hi) {
+                continue;
+            }
+            let c = cross_of(mesh, f as u32);
+            for &v in face {
+                if let Some(a) = (v as usize).checked_sub(lo).and_then(|i| out.get_mut(i)) {
+                    for k in 0..3 {
+                        a[k] += c[k];
+                    }
+                }
+            }
+        }
+    });
+    acc
+}
+
 impl Scene {
     /// Build the scene of `mesh` in the frame of `framing` (normally the source's).
     ///
@@ -134,101 +216,86 @@ impl Scene {
     /// [`RenderError::NonFinite`] for meshes that break [`sidm_mesh::clean`]'s invariants.
     pub fn new(mesh: &Mesh, framing: &Framing, normals: NormalMode) -> Result<Scene, RenderError> {
         validate(mesh)?;
-        let p = |v: u32| {
-            let q = framing.normalize(mesh.positions[v as usize]);
-            vec3a(q[0] as f32, q[1] as f32, q[2] as f32)
+        // Each vertex once in framing units (unused vertices are never read).
+        let verts: Vec<Vec3A> = mesh
+            .positions
+            .par_iter()
+            .map(|&p| {
+                let q = framing.normalize(p);
+                vec3a(q[0] as f32, q[1] as f32, q[2] as f32)
+            })
+            .collect();
+        let tri = |f: u32| {
+            let [a, b, c] = mesh.faces[f as usize].map(|v| verts[v as usize]);
+            Triangle { v0: a, v1: b, v2: c }
         };
-        let tris: Vec<Triangle> =
-            mesh.faces.par_iter().map(|&[a, b, c]| Triangle { v0: p(a), v1: p(b), v2: p(c) }).collect();
-        let cross_of = |f: usize| {
-            let [a, b, c] = mesh.faces[f].map(|v| mesh.positions[v as usize]);
-            let (u, w) = (sub(b, a), sub(c, a));
-            [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
-        };
-        let face_normals: Vec<Vec3A> =
-            (0..mesh.faces.len()).into_par_iter().map(|f| unit_or_zero(cross_of(f))).collect();
-        let corner_normals: Option<Vec<[Vec3A; 3]>> = match normals {
-            NormalMode::Face => None,
-            NormalMode::Interpolated => {
-                let vertex_normals: Option<Vec<[f64; 3]>> = match &mesh.normals {
-                    Some(w) if w.corners.len() == mesh.faces.len() => None,
-                    _ => {
-                        let mut acc = vec![[0.0f64; 3]; mesh.positions.len()];
-                        for (f, face) in mesh.faces.iter().enumerate() {
-                            let c = cross_of(f);
-                            for &v in face {
-                                for k in 0..3 {
-                                    acc[v as usize][k] += c[k];
-                                }
-                            }
-                        }
-                        Some(acc)
-                    }
-                };
-                let corner = |f: usize, k: usize| match (&vertex_normals, &mesh.normals) {
-                    (Some(acc), _) => acc[mesh.faces[f][k] as usize],
-                    (None, Some(w)) => w.corner(f, k),
-                    (None, None) => unreachable!("one of the two normal sources exists"),
-                };
-                Some(
-                    (0..mesh.faces.len())
-                        .into_par_iter()
-                        .map(|f| {
-                            [0, 1, 2].map(|k| {
-                                let n = unit_or_zero(corner(f, k));
-                                if n == Vec3A::ZERO {
-                                    face_normals[f]
-                                } else {
-                                    n
-                                }
-                            })
-                        })
-                        .collect(),
-                )
+        // Corner normals: a table of unit normals and, per face corner, an index into it.
+        let wedges = mesh.normals.as_ref().filter(|w| w.corners.len() == mesh.faces.len());
+        let corner_normals: Option<Vec<Vec3A>> = match (normals, wedges) {
+            (NormalMode::Face, _) => None,
+            (NormalMode::Interpolated, Some(w)) => {
+                Some(w.values.par_iter().map(|&n| unit_or_zero(n)).collect())
+            }
+            (NormalMode::Interpolated, None) => {
+                Some(vertex_normal_sums(mesh).into_par_iter().map(unit_or_zero).collect())
             }
         };
+        let corner_index = |f: u32| match (normals, wedges) {
+            (NormalMode::Face, _) => [0; 3],
+            (NormalMode::Interpolated, Some(w)) => w.corners[f as usize],
+            (NormalMode::Interpolated, None) => mesh.faces[f as usize],
+        };
 
-        let depth = split_depth(tris.len());
-        let centroids: Vec<Vec3A> = tris.par_iter().map(|t| (t.v0 + t.v1 + t.v2) * (1.0 / 3.0)).collect();
-        let mut ids: Vec<u32> = (0..tris.len() as u32).collect();
-        let mut parts = Vec::with_capacity(1 << depth);
-        split(&centroids, &mut ids, depth, &mut parts);
+        let faces = mesh.faces.len();
+        let centroids: Vec<Vec3A> = (0..faces as u32)
+            .into_par_iter()
+            .map(|f| {
+                let t = tri(f);
+                (t.v0 + t.v1 + t.v2) * (1.0 / 3.0)
+            })
+            .collect();
+        let parts = split(&centroids, (0..faces as u32).collect(), split_depth(faces));
+        drop(centroids);
         let chunks = parts
-            .par_iter()
+            .into_par_iter()
             .map(|part| {
-                let local: Vec<Triangle> = part.iter().map(|&f| tris[f as usize]).collect();
+                let local: Vec<Triangle> = part.iter().map(|&f| tri(f)).collect();
                 // Preset measured on dragon, 24 views at 256 px, CPU seconds build + render:
                 // very_fast 0.67 + 0.71, fast 0.75 + 0.68, fastest 0.71 + 0.77 (BVH2
                 // instead of CWBVH: 0.52 + 0.87 at best). One checkpoint builds and renders
-                // once, so the sum is what counts.
+                // once, so the sum is what counts. Re-measured with one thread: PLOC search
+                // distance 2 / 6 / 14 and reinsertion 0 / 0.003 / 0.03 move the render by at
+                // most 0.03 s and the build by -0.03 to +0.16 s.
                 let bvh = build_cwbvh_from_tris(
                     &local,
                     BvhBuildParams::very_fast_build(),
                     &mut Duration::default(),
                 );
-                let order = &bvh.primitive_indices;
-                let faces: Vec<u32> = order.iter().map(|&i| part[i as usize]).collect();
-                let tris: Vec<Triangle> = faces.iter().map(|&f| tris[f as usize]).collect();
+                let prims: Vec<Prim> = bvh
+                    .primitive_indices
+                    .iter()
+                    .map(|&i| {
+                        let face = part[i as usize];
+                        let t = &local[i as usize];
+                        Prim {
+                            v: [t.v0, t.v1, t.v2].map(|v| v.to_array()),
+                            normal: unit_or_zero(cross_of(mesh, face)).to_array(),
+                            face,
+                            corners: corner_index(face),
+                        }
+                    })
+                    .collect();
+                drop(local);
                 let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
-                for t in &tris {
-                    lo = lo.min(t.v0).min(t.v1).min(t.v2);
-                    hi = hi.max(t.v0).max(t.v1).max(t.v2);
+                for v in prims.iter().flat_map(|p| p.v) {
+                    lo = lo.min(Vec3A::from(v));
+                    hi = hi.max(Vec3A::from(v));
                 }
                 let pad = Vec3A::splat(1e-5);
-                Chunk {
-                    face_normals: faces.iter().map(|&f| face_normals[f as usize]).collect(),
-                    corner_normals: corner_normals
-                        .as_ref()
-                        .map(|c| faces.iter().map(|&f| c[f as usize]).collect()),
-                    bvh,
-                    lo: lo - pad,
-                    hi: hi + pad,
-                    tris,
-                    faces,
-                }
+                Chunk { bvh, lo: lo - pad, hi: hi + pad, prims }
             })
             .collect();
-        Ok(Scene { framing: *framing, chunks })
+        Ok(Scene { framing: *framing, chunks, corner_normals })
     }
 
     /// The framing this scene was built in.
@@ -238,7 +305,7 @@ impl Scene {
 
     /// Number of triangles in the BVHs (= faces of the mesh).
     pub fn triangle_count(&self) -> usize {
-        self.chunks.iter().map(|c| c.tris.len()).sum()
+        self.chunks.iter().map(|c| c.prims.len()).sum()
     }
 
     /// Number of BVH chunks (1 up to 65,536 faces, one more split level per doubling, at
@@ -250,16 +317,28 @@ impl Scene {
     /// The closest hit of the ray `origin + t * dir` (framing units, `dir` of unit length),
     /// `t` in `(0, inf)`. `shear` must be [`Shear::new`]`(dir)`.
     pub fn trace(&self, origin: Vec3A, dir: Vec3A, shear: &Shear) -> Option<Hit> {
-        // `+ 0.0` turns a -0.0 component into +0.0: obvhs inverts it to -1/EPS but orders
-        // the node test by `dir < 0` (false for -0.0), and then misses every node.
-        let dir = dir + Vec3A::ZERO;
-        let ray = Ray::new(origin, dir, 0.0, f32::INFINITY);
+        self.trace_beam(origin, &Beam::new(dir, *shear), u8::MAX)
+    }
+
+    /// The padded box of each chunk, for culling ([`Scene::trace_beam`]'s `mask`).
+    pub(crate) fn chunk_boxes(&self) -> impl Iterator<Item = (Vec3A, Vec3A)> + '_ {
+        self.chunks.iter().map(|c| (c.lo, c.hi))
+    }
+
+    /// [`Scene::trace`] for a ray of `beam` from `origin`, testing only the chunks whose bit
+    /// is set in `mask` (bit k: chunk k). `mask` must include every chunk whose box the ray
+    /// enters; then the result is the same as with all chunks.
+    pub(crate) fn trace_beam(&self, origin: Vec3A, beam: &Beam, mask: u8) -> Option<Hit> {
+        let inv = beam.inv_direction;
         // Chunks the ray enters, nearest entry first (ties by index: deterministic).
         let mut order = [(0.0f32, 0usize); 1 << MAX_SPLIT_DEPTH];
         let mut n = 0;
         for (k, c) in self.chunks.iter().enumerate() {
-            let t1 = (c.lo - origin) * ray.inv_direction;
-            let t2 = (c.hi - origin) * ray.inv_direction;
+            if mask & (1 << k) == 0 {
+                continue;
+            }
+            let t1 = (c.lo - origin) * inv;
+            let t2 = (c.hi - origin) * inv;
             let (enter, exit) = (t1.min(t2).max_element(), t1.max(t2).min_element());
             if enter <= exit && exit > 0.0 {
                 order[n] = (enter, k);
@@ -268,6 +347,7 @@ impl Scene {
         }
         let order = &mut order[..n];
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let shear = &beam.shear;
         let (mut best_t, mut best) = (f32::INFINITY, None);
         for &(enter, k) in order.iter() {
             if enter >= best_t {
@@ -275,20 +355,31 @@ impl Scene {
             }
             let c = &self.chunks[k];
             let mut hit = RayHit::none();
-            let r = Ray::new(origin, dir, 0.0, best_t);
-            if c.bvh.ray_traverse(r, &mut hit, |r, i| shear.intersect(&c.tris[i], r.origin, r.tmax).0) {
+            let r = Ray { origin, direction: beam.direction, inv_direction: inv, tmin: 0.0, tmax: best_t };
+            if c.bvh
+                .ray_traverse(r, &mut hit, |r, i| shear.intersect(&c.prims[i].triangle(), r.origin, r.tmax).0)
+            {
                 best_t = hit.t;
                 best = Some((k, hit.primitive_id as usize));
             }
         }
         let (k, i) = best?;
         let c = &self.chunks[k];
-        let face_normal = c.face_normals[i];
-        let normal = match &c.corner_normals {
+        let p = &c.prims[i];
+        let face_normal = Vec3A::from(p.normal);
+        let normal = match &self.corner_normals {
             None => face_normal,
-            Some(cn) => {
-                let (_, b) = shear.intersect(&c.tris[i], origin, f32::INFINITY);
-                let n = (cn[i][0] * b[0] + cn[i][1] * b[1] + cn[i][2] * b[2]).normalize_or_zero();
+            Some(table) => {
+                let (_, b) = shear.intersect(&p.triangle(), origin, f32::INFINITY);
+                let n = p.corners.map(|k| {
+                    let n = table[k as usize];
+                    if n == Vec3A::ZERO {
+                        face_normal
+                    } else {
+                        n
+                    }
+                });
+                let n = (n[0] * b[0] + n[1] * b[1] + n[2] * b[2]).normalize_or_zero();
                 if n == Vec3A::ZERO {
                     face_normal
                 } else {
@@ -296,7 +387,27 @@ impl Scene {
                 }
             }
         };
-        Some(Hit { face: c.faces[i], t: best_t, face_normal, normal })
+        Some(Hit { face: p.face, t: best_t, face_normal, normal })
+    }
+}
+
+/// What all rays of one direction share: the direction, its obvhs inverse and the shear of
+/// the triangle test.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Beam {
+    direction: Vec3A,
+    inv_direction: Vec3A,
+    shear: Shear,
+}
+
+impl Beam {
+    /// The rays along `dir` (unit); `shear` must be [`Shear::new`]`(dir)`.
+    pub(crate) fn new(dir: Vec3A, shear: Shear) -> Beam {
+        // `+ 0.0` turns a -0.0 component into +0.0: obvhs inverts it to -1/EPS but orders
+        // the node test by `dir < 0` (false for -0.0), and then misses every node.
+        let direction = dir + Vec3A::ZERO;
+        let inv_direction = Ray::new(Vec3A::ZERO, direction, 0.0, f32::INFINITY).inv_direction;
+        Beam { direction, inv_direction, shear }
     }
 }
 
@@ -311,12 +422,13 @@ fn split_depth(faces: usize) -> u32 {
 }
 
 /// Median split of `ids` by centroid along the longest axis of their centroid box, `depth`
-/// levels; leaves are pushed in depth-first order. Ties order by face index, so the result
-/// depends only on the input.
-fn split(centroids: &[Vec3A], ids: &mut [u32], depth: u32, out: &mut Vec<Vec<u32>>) {
+/// levels; parts in depth-first order, each sorted by face index. Ties order by face
+/// index, so the parts depend only on the input. The two halves of a level are split in
+/// parallel.
+fn split(centroids: &[Vec3A], mut ids: Vec<u32>, depth: u32) -> Vec<Vec<u32>> {
     if depth == 0 || ids.len() < 2 {
-        out.push(ids.to_vec());
-        return;
+        ids.sort_unstable();
+        return vec![ids];
     }
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     for &f in ids.iter() {
@@ -331,13 +443,23 @@ fn split(centroids: &[Vec3A], ids: &mut [u32], depth: u32, out: &mut Vec<Vec<u32
     } else {
         2
     };
-    let mid = ids.len() / 2;
-    ids.select_nth_unstable_by(mid, |&a, &b| {
-        centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis]).then(a.cmp(&b))
-    });
-    let (left, right) = ids.split_at_mut(mid);
-    split(centroids, left, depth - 1, out);
-    split(centroids, right, depth - 1, out);
+    // Sort key: the centroid coordinate in `f32::total_cmp` order, then the face index.
+    let key = |f: u32| {
+        let b = centroids[f as usize][axis].to_bits();
+        let ordered = if b >> 31 == 1 { !b } else { b | 0x8000_0000 };
+        (u64::from(ordered) << 32) | u64::from(f)
+    };
+    let mut keys: Vec<u64> = ids.iter().map(|&f| key(f)).collect();
+    drop(ids);
+    let mid = keys.len() / 2;
+    keys.select_nth_unstable(mid);
+    let left: Vec<u32> = keys[..mid].iter().map(|&k| k as u32).collect();
+    let right: Vec<u32> = keys[mid..].iter().map(|&k| k as u32).collect();
+    drop(keys);
+    let (mut out, rest) =
+        rayon::join(|| split(centroids, left, depth - 1), || split(centroids, right, depth - 1));
+    out.extend(rest);
+    out
 }
 
 /// The per-direction part of the watertight ray–triangle test (Woop et al. 2013): the
@@ -433,12 +555,28 @@ mod tests {
         assert_eq!(scene.chunk_count(), 8);
         let mut seen = vec![false; m.faces.len()];
         for c in &scene.chunks {
-            assert_eq!(c.tris.len(), m.faces.len() / 8);
-            for &f in &c.faces {
+            assert_eq!(c.prims.len(), m.faces.len() / 8);
+            for f in c.prims.iter().map(|p| p.face) {
                 assert!(!std::mem::replace(&mut seen[f as usize], true), "face {f} twice");
             }
         }
         assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn vertex_normal_sums_add_in_face_order() {
+        // 37 * 23 = 851 vertices: bands of unequal size.
+        let m = sidm_mesh::shapes::torus(1.0, 0.35, 37, 23);
+        let mut want = vec![[0.0f64; 3]; m.positions.len()];
+        for (f, face) in m.faces.iter().enumerate() {
+            let c = cross_of(&m, f as u32);
+            for &v in face {
+                for k in 0..3 {
+                    want[v as usize][k] += c[k];
+                }
+            }
+        }
+        assert_eq!(vertex_normal_sums(&m), want);
     }
 
     #[test]

@@ -354,7 +354,12 @@ struct LayerBuf {
 }
 
 fn full_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 16]> {
-    let kern = Kernel::new(eps);
+    full_sums_with(positions, curvature, &Kernel::new(eps))
+}
+
+/// The symmetric pass with a given kernel (fast mode passes a truncated one).
+pub(crate) fn full_sums_with(positions: &[[f64; 3]], curvature: &[f64], kern: &Kernel) -> Vec<[f64; 16]> {
+    let kern = *kern;
     let grid = Grid::new(positions, curvature, kern.reach());
     let mut sorted = vec![[0.0f64; 16]; grid.len()];
     let layers = grid.dims[0];
@@ -519,20 +524,24 @@ mod tests {
     #[test]
     fn simd_kernels_are_bit_identical_to_the_portable_ones() {
         let (p, c) = cloud(6000);
-        let kern = Kernel::new(0.01);
-        let grid = Grid::new(&p, &c, kern.reach());
-        for layer in 0..grid.dims[0] {
-            let a = layer_sums_portable(&grid, &kern, layer);
-            #[cfg(target_arch = "x86_64")]
-            {
-                if kernel512::available() {
-                    // SAFETY: checked just above.
-                    let b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&a.data), bits(&b.data), "layer {layer}");
+        // The full kernel and the fast mode's truncated ones (short chain).
+        for kern in [Kernel::new(0.01), Kernel::truncated(0.01, 3), Kernel::truncated(0.01, 5)] {
+            let grid = Grid::new(&p, &c, kern.reach());
+            for layer in 0..grid.dims[0] {
+                let a = layer_sums_portable(&grid, &kern, layer);
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if kernel512::available() {
+                        // SAFETY: checked just above.
+                        let b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&a.data), bits(&b.data), "{} scales, layer {layer}", kern.scales);
+                    }
                 }
             }
         }
+        let kern = Kernel::new(0.01);
+        let grid = Grid::new(&p, &c, kern.reach());
         for v in (0..p.len()).step_by(37) {
             let q = grid.to_grid_axes(p[v]);
             let mut acc: Acc = [[0.0; LANES]; 16];

@@ -30,12 +30,19 @@ pub const SIGMA_MULTIPLES: [f64; 8] = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0]
 /// Per-vertex accumulators: numerators `0..8`, denominators `8..16`.
 pub(crate) type Acc = [[f64; LANES]; 16];
 
+/// A [`Kernel::truncated`] kernel of at most this many scales (sigma = 2, 3, 4 eps) takes
+/// the short chain: `exp(-d2 / (2 (k eps)^2)) = B^(576 / k^2)`, exponents 144, 64, 36.
+pub(crate) const FINE_SCALES: usize = 3;
+
 #[derive(Clone, Copy)]
 pub(crate) struct Kernel {
     /// Squared radii `(2 sigma_s)^2`.
     pub(crate) r2: [f64; 8],
-    /// `1 / (2 eps^2 14400)`: 14400 = lcm of the squared multiples.
+    /// `1 / (2 eps^2 14400)`: 14400 = lcm of the squared multiples (`1 / (2 eps^2 576)`
+    /// for a kernel of at most `FINE_SCALES` scales: 576 = 4 lcm(4, 9, 16)).
     pub(crate) c_base: f64,
+    /// Scales `0..scales` are computed (8, or fewer for [`Kernel::truncated`]).
+    pub(crate) scales: usize,
 }
 
 impl Kernel {
@@ -45,10 +52,25 @@ impl Kernel {
             let r = 2.0 * k * eps;
             r2[s] = r * r;
         }
-        Kernel { r2, c_base: 1.0 / (2.0 * eps * eps * 14400.0) }
+        Kernel { r2, c_base: 1.0 / (2.0 * eps * eps * 14400.0), scales: 8 }
     }
 
-    /// The largest radius (`2 * 12 eps`).
+    /// The kernel of the first `scales` scales only (fast mode's exact part): the reach is
+    /// the radius of scale `scales - 1` and the sums of the later scales stay 0.
+    pub(crate) fn truncated(eps: f64, scales: usize) -> Kernel {
+        let mut k = Kernel::new(eps);
+        k.scales = scales.clamp(1, 8);
+        for s in k.scales..8 {
+            k.r2[s] = k.r2[k.scales - 1];
+        }
+        if k.scales <= FINE_SCALES {
+            // The short chain of `weights8`: B = exp(-d2 / (2 eps^2 576)), |x| <= 64/1152.
+            k.c_base = 1.0 / (2.0 * eps * eps * 576.0);
+        }
+        k
+    }
+
+    /// The largest radius (`2 * 12 eps`, or the truncated kernel's).
     pub(crate) fn reach(&self) -> f64 {
         self.r2[7].sqrt()
     }
@@ -86,6 +108,16 @@ impl Kernel {
         // expm1 form ((1+a)(1+b) = 1 + (a + b + ab)), which keeps the relative accuracy
         // of m instead of amplifying it by the exponent.
         let m = expm1_small(arg(self.c_base));
+        if self.scales <= FINE_SCALES {
+            let m4 = sq(sq(m));
+            let m32 = sq(sq(sq(m4)));
+            let m36 = mul(m32, m4); // k = 4
+            w[2] = mask(2, m36);
+            w[1] = mask(1, sq(m32)); // k = 3
+            w[0] = mask(0, sq(sq(m36))); // k = 2
+            let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+            return Some((w, first));
+        }
         let m2 = sq(m);
         let m4 = sq(m2);
         let m8 = sq(m4);
@@ -97,7 +129,7 @@ impl Kernel {
         w[7] = mask(7, m100);
         w[4] = mask(4, m400);
         w[1] = mask(1, m1600);
-        if lo < self.r2[6] {
+        if lo < self.r2[6] && self.scales > 3 {
             let m144 = sq(sq(sq(sq(m9)))); // k = 10
             w[6] = mask(6, m144);
             w[3] = mask(3, sq(sq(m144))); // k = 5
@@ -163,14 +195,14 @@ pub(crate) fn symmetric_run(
             let o = t - base;
             let mut wn = [[0.0; LANES]; 8];
             // Skipped scales would only add exact zeros.
-            for s in first..8 {
+            for s in first..kern.scales {
                 for k in 0..LANES {
                     acc[s][k] += cj[k] * w[s][k];
                     acc[8 + s][k] += w[s][k];
                     wn[s][k] = ci * w[s][k];
                 }
             }
-            for s in first..8 {
+            for s in first..kern.scales {
                 add_lanes(&mut buf[s * stride + o..s * stride + o + LANES], &wn[s]);
                 add_lanes(&mut buf[(8 + s) * stride + o..(8 + s) * stride + o + LANES], &w[s]);
             }
@@ -188,7 +220,7 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
         let d2 = d2_lanes(g, t, live, p);
         if let Some((w, first)) = kern.weights8(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
-            for s in first..8 {
+            for s in first..kern.scales {
                 for k in 0..LANES {
                     acc[s][k] += cj[k] * w[s][k];
                     acc[8 + s][k] += w[s][k];

@@ -16,7 +16,7 @@
 
 use crate::exp::LANES;
 use crate::grid::Grid;
-use crate::kernel::{Kernel, Slab};
+use crate::kernel::{Kernel, Slab, FINE_SCALES};
 use std::arch::x86_64::*;
 use std::ops::Range;
 
@@ -111,6 +111,19 @@ pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option
             _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(prod), _mm512_set1_epi64(i64::MIN)));
         expm1_small(arg)
     });
+    let z = [_mm512_setzero_pd(); N];
+    let mut w = [z; 8];
+    if kern.scales <= FINE_SCALES {
+        // The short chain of Kernel::weights8 (same operations, same order).
+        let m4 = sq(sq(m));
+        let m32 = sq(sq(sq(m4)));
+        let m36 = mul(m32, m4);
+        w[2] = mask(2, m36);
+        w[1] = mask(1, sq(m32));
+        w[0] = mask(0, sq(sq(m36)));
+        let first = kern.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+        return Some((w, first));
+    }
     let m2 = sq(m);
     let m4 = sq(m2);
     let m8 = sq(m4);
@@ -119,12 +132,10 @@ pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option
     let m100 = sq(sq(m25));
     let m400 = sq(sq(m100));
     let m1600 = sq(sq(m400));
-    let z = [_mm512_setzero_pd(); N];
-    let mut w = [z; 8];
     w[7] = mask(7, m100);
     w[4] = mask(4, m400);
     w[1] = mask(1, m1600);
-    if lo < kern.r2[6] {
+    if lo < kern.r2[6] && kern.scales > 3 {
         let m144 = sq(sq(sq(sq(m9))));
         w[6] = mask(6, m144);
         w[3] = mask(3, sq(sq(m144)));
@@ -193,7 +204,9 @@ pub(crate) fn symmetric_run(
                     let th = t + h * LANES;
                     // SAFETY: as below.
                     let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(th)) };
-                    unsafe { accumulate(buf, stride, th - base, first, &w.map(|x| x[h]), cj, ci, acc) };
+                    unsafe {
+                        accumulate(buf, stride, th - base, first..kern.scales, &w.map(|x| x[h]), cj, ci, acc)
+                    };
                 }
             }
             t += 2 * LANES;
@@ -202,7 +215,9 @@ pub(crate) fn symmetric_run(
             if let Some((w, first)) = weights(kern, [d2]) {
                 // SAFETY: cs is padded; t + LANES <= base + stride (asserted above).
                 let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
-                unsafe { accumulate(buf, stride, t - base, first, &w.map(|x| x[0]), cj, ci, acc) };
+                unsafe {
+                    accumulate(buf, stride, t - base, first..kern.scales, &w.map(|x| x[0]), cj, ci, acc)
+                };
             }
             t += LANES;
         }
@@ -220,13 +235,13 @@ unsafe fn accumulate(
     buf: &mut [f64],
     stride: usize,
     o: usize,
-    first: usize,
+    scales: Range<usize>,
     w: &[__m512d; 8],
     cj: __m512d,
     ci: __m512d,
     acc: &mut Acc512,
 ) {
-    for s in first..8 {
+    for s in scales {
         let ws = w[s];
         acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, ws));
         acc[8 + s] = _mm512_add_pd(acc[8 + s], ws);
@@ -251,7 +266,7 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
         if let Some((w, first)) = weights(kern, [d2]) {
             // SAFETY: cs is padded with LANES entries.
             let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
-            for s in first..8 {
+            for s in first..kern.scales {
                 acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s][0]));
                 acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s][0]);
             }

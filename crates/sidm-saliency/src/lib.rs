@@ -55,27 +55,36 @@
 //! AVX-512 intrinsics when the CPU has them (`kernel512.rs`, bit-identical to the portable
 //! and AVX2 builds; about 1.4x faster than AVX2 here). igea 0.75-1.8 s and dragon 14.9 s on
 //! 2 threads at load 2-5 (other builds running).
-//! [`SaliencyMode::Fast`] aggregates both sides into cells of `sigma / 2` per scale
-//! (`fast.rs`).
+//! [`SaliencyMode::Fast`] (`fast.rs`) keeps the exact pass for the fine scales and, for
+//! every coarse scale whose cells of side `sigma / 4` hold on average at least
+//! [`FAST_MIN_OCCUPANCY`] = 4 used vertices, evaluates the Gaussian sums from cells of
+//! side `sigma / 2` (centroid + gradient, moved to each vertex) over cell aggregates of
+//! side `sigma / 4` (count, centroid, curvature sum, first and second moments), with the
+//! radius cut spread over the cells' widths. A mesh that is coarse against eps (bunny,
+//! spot, every 10 % copy here) is computed exactly: there fast mode is exact mode.
 //!
-//! Measured with `examples/saliency_time.rs MESH MESH-10%` (Taubin, RAYON_NUM_THREADS=2)
-//! on the shared 2-core machine while 4–6 other builds ran (load 4–9), so wall times are
-//! pessimistic; MESH-10% is MeshLab 2025.07's quadric decimation to 10 % (defaults). The
-//! errors are fast against exact: saliency relative L2 over used vertices, the source
-//! entropy, and SIDM(MESH, MESH-10%) with both meshes in fast mode.
+//! Measured with `examples/saliency_time.rs MESH reps=3` (Taubin, RAYON_NUM_THREADS=2,
+//! medians of 3; `saliency()` = curvature + sums + suppression) on the shared 2-vCPU
+//! machine at load 9–13 from other builds, so wall times are pessimistic (about 0.4 of
+//! a core per thread; user CPU is the steadier figure). The errors are fast against
+//! exact: saliency relative L2 over the used vertices, the source entropy, and
+//! SIDM(MESH, MESH-10%) with both meshes in each mode, MESH-10% = `sidm_qem::decimate`
+//! to 10 % of the faces (defaults).
 //!
-//! | mesh | vertices | exact sums | fast sums | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
-//! |---|---|---|---|---|---|---|
-//! | bunny | 35,947 | 0.16 s | 0.46 s | 3.5 % | 9.3e-4 | 1.7e-3 |
-//! | nefertiti | 49,971 | 0.33 s | 0.50 s | 5.1 % | 5.9e-3 | 1.8e-3 |
-//! | igea | 134,345 | 1.66 s | 1.45 s | 4.6 % | 1.8e-2 | 6.1e-5 |
-//! | dragon | 437,645 | 22–56 s | 1.85–2.1 s | 5.3 % | 1.3e-2 | 9.7e-3 |
+//! | mesh | vertices | aggregated σ | exact wall / user | fast wall / user | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
+//! |---|---|---|---|---|---|---|---|
+//! | spot | 2,930 | none | 0.003 s / 0.01 s | = exact | 0 | 0 | 0 |
+//! | bunny | 35,947 | none | 0.40 s / 0.14 s | = exact | 0 | 0 | 0 |
+//! | nefertiti | 49,971 | 12 ε | 0.67 s / 0.23 s | 0.58 s / 0.22 s | 1.0 % | 3.8e-3 | 6.0e-4 |
+//! | igea | 134,345 | 8–12 ε | 2.76 s / 1.05 s | 1.62 s / 0.61 s | 1.1 % | 3.9e-3 | 5.5e-4 |
+//! | dragon | 437,645 | 5–12 ε | 31.0 s / 12.4 s | 6.6 s / 2.3 s | 2.7 % | 2.6e-3 | 1.9e-4 |
 //!
-//! Single-thread time of the exact sums on igea: 1.65 s (the igea row had no second core
-//! free either); `cargo bench` (whole `saliency`, 2 threads, loaded): igea exact 0.94 s,
-//! fast 1.22 s; dragon fast 1.65 s. Fast mode pays off only on
-//! dense meshes (igea and up) and misses |ΔSIDM| <= 0.002 on dragon, whose 10 % copy is
-//! measured with 8,753 bins for 44k vertices (an entropy that small perturbations move).
+//! The previous fast mode (both sides in cells of `sigma / 2` at all scales), same
+//! machine and load: dragon 7.3 s wall / 2.7–2.9 s user, relative L2 5.3 %, |ΔSIDM| 7.9e-3.
+//! On dragon (one thread, `perf`), 33 % of fast mode is the exact pass of the three fine
+//! scales (pairs within 8 eps, short weight chain), 20 % the cell sums, ~10 % sorting and
+//! aggregating, ~10 % curvature and suppression. The 1 s dragon target is not shown on
+//! this loaded machine (fast is 5.3x less CPU than exact there).
 
 mod compare;
 mod cotan;
@@ -97,7 +106,7 @@ pub use compare::{compare, CompareOptions, Comparison};
 pub use curvature::{mean_curvature, CurvatureKind};
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
-pub use fast::{FAST_CELL, FAST_EVAL_CELL};
+pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_MIN_OCCUPANCY};
 pub use gaussian_sums::{GaussianSums, UpdateKind};
 pub use kernel::SIGMA_MULTIPLES;
 pub use saliency::{

@@ -21,8 +21,8 @@ pub enum SaliencyMode {
     /// The definition, to floating-point accuracy.
     #[default]
     Exact,
-    /// Neighbours aggregated into cells of side `FAST_CELL * sigma` per scale (see the
-    /// crate docs for its measured error); for large meshes.
+    /// Cell aggregates at the coarse scales of dense meshes, exact sums elsewhere (see
+    /// `fast.rs` and the crate docs for its measured error); for large meshes.
     Fast,
 }
 

@@ -186,4 +186,8 @@ fn fast_mode_is_close_to_exact_mode() {
     eprintln!("spot fast vs exact: saliency relative L2 {rel:e}, |dH| {dh:e}");
     assert!(rel < 0.1, "{rel}");
     assert!(dh < 0.02, "{dh}");
+    // spot is coarse against eps (cells of sigma / 4 hold < FAST_MIN_OCCUPANCY vertices
+    // even at 12 eps): fast mode computes it exactly, to the bit.
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&fast.values), bits(&exact.values));
 }

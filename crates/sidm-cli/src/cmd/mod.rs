@@ -3,6 +3,7 @@
 pub mod budget;
 pub mod compare;
 pub mod info;
+pub mod lod;
 pub mod plot;
 pub mod render;
 pub mod saliency;

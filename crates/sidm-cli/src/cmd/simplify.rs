@@ -1,7 +1,7 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
 //! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6). Without a target or a
-//! budget it keeps 50 % of the faces, like MeshLab.
+//! [--attribute-weight W] [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
@@ -52,6 +52,15 @@ pub struct Args {
     /// Freeze border vertices (they never move and are never removed)
     #[arg(long)]
     pub preserve_boundary: bool,
+    /// Weight of the UV error in the collapse cost, relative to the geometric error
+    /// (0 = geometry only; UV, normal and material seams are kept either way)
+    #[arg(
+        long,
+        value_name = "W",
+        allow_negative_numbers = true,
+        default_value_t = DecimateOptions::default().attribute_weight
+    )]
+    pub attribute_weight: f64,
     /// Write a JSON report (counts, time per phase, error reached, rejections)
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
@@ -120,7 +129,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// The decimator's options from the flags; range errors are usage errors (exit 2).
 pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
-    let mut opts = DecimateOptions { preserve_boundary: args.preserve_boundary, ..Default::default() };
+    if !(args.attribute_weight >= 0.0 && args.attribute_weight.is_finite()) {
+        return Err(CliError::Usage(format!(
+            "--attribute-weight must be >= 0, got {}",
+            args.attribute_weight
+        )));
+    }
+    let mut opts = DecimateOptions {
+        preserve_boundary: args.preserve_boundary,
+        attribute_weight: args.attribute_weight,
+        ..Default::default()
+    };
     if args.budget.is_some() || args.image_budget.is_some() {
         opts.ratio = sidm::DEFAULT_FLOOR_RATIO;
     }
@@ -152,6 +171,8 @@ pub fn stats_json(s: &DecimateStats) -> Value {
             "link": s.rejections.link,
             "normal_turn": s.rejections.normal_turn,
             "quality": s.rejections.quality,
+            "seam": s.rejections.seam,
+            "uv_flip": s.rejections.uv_flip,
         },
         "frozen_vertices": s.frozen_vertices,
         "non_manifold_vertices": s.non_manifold_vertices,

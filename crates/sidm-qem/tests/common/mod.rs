@@ -215,3 +215,69 @@ pub fn flipped_vs_nearest_face(input: &Mesh, out: &Mesh) -> usize {
         })
         .count()
 }
+
+/// Load `../shared/meshes/NAME` with its `vt` / `vn` streams (per-corner indices kept
+/// apart from positions, fan-triangulated) and clean it; `None` when absent.
+pub fn shared_mesh_with_attributes(name: &str) -> Option<Mesh> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/").to_string() + name;
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        eprintln!("skipping: {path} not found");
+        return None;
+    };
+    let (mut pos, mut vt, mut vn) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut faces, mut tc, mut nc) = (Vec::new(), Vec::new(), Vec::new());
+    let num = |it: std::str::SplitWhitespace, n: usize| -> Vec<f64> {
+        it.take(n).map(|x| x.parse().unwrap()).collect()
+    };
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let p = num(it, 3);
+                pos.push([p[0], p[1], p[2]]);
+            }
+            Some("vt") => {
+                let p = num(it, 2);
+                vt.push([p[0], p[1]]);
+            }
+            Some("vn") => {
+                let p = num(it, 3);
+                vn.push([p[0], p[1], p[2]]);
+            }
+            Some("f") => {
+                let idx = |s: Option<&str>, n: usize| -> u32 {
+                    match s {
+                        Some(s) if !s.is_empty() => {
+                            let i: i64 = s.parse().unwrap();
+                            (if i < 0 { n as i64 + i } else { i - 1 }) as u32
+                        }
+                        _ => u32::MAX,
+                    }
+                };
+                let c: Vec<[u32; 3]> = it
+                    .map(|s| {
+                        let mut p = s.split('/');
+                        [idx(p.next(), pos.len()), idx(p.next(), vt.len()), idx(p.next(), vn.len())]
+                    })
+                    .collect();
+                for k in 1..c.len() - 1 {
+                    let t = [c[0], c[k], c[k + 1]];
+                    faces.push(t.map(|x| x[0]));
+                    tc.push(t.map(|x| x[1]));
+                    nc.push(t.map(|x| x[2]));
+                }
+            }
+            _ => {}
+        }
+    }
+    let full = |c: &Vec<[u32; 3]>| !c.is_empty() && c.iter().flatten().all(|&i| i != u32::MAX);
+    let mut mesh = Mesh::new(pos, faces);
+    if full(&tc) {
+        mesh.uv = Some(sidm_mesh::Wedges { values: vt, corners: tc });
+    }
+    if full(&nc) {
+        mesh.normals = Some(sidm_mesh::Wedges { values: vn, corners: nc });
+    }
+    let (mesh, _) = sidm_mesh::clean(mesh).unwrap();
+    Some(mesh)
+}
