@@ -183,6 +183,18 @@ fn issue_6_bad_budgets_are_usage_errors() {
         assert_bad_input(&o, "budget");
         assert!(!out.exists(), "nothing written for {budgets}");
     }
+    let o = sidm(&[
+        "lod",
+        "demo:",
+        "--budgets",
+        "0.1",
+        "--attribute-weight",
+        "-1",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert_bad_input(&o, "attribute-weight");
+    assert!(!out.exists());
     // A lone bad input file: exit 2, one line naming it.
     let bad = dir.path().join("bad.obj");
     std::fs::write(&bad, "v 0 0 nan\n").unwrap();

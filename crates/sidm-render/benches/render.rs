@@ -21,6 +21,10 @@
 //! (CPU / 2; every phase is parallel but Framing::of and the top split level, ~20 ms).
 //! The divan medians of this file under the same load are wall times of a third to half
 //! a core: `with_bvh` 3.55 / 3.76 s before, 3.28 / 3.43 s after (two alternating runs).
+//!
+//! On the otherwise idle machine (2026-12-13 15:00, this bench, medians): `with_bvh` 652 ms
+//! (fastest 611 ms), `render_only` 321 ms, `scene_build` 322 ms, `checkpoint_compare`
+//! 711 ms: the 1 s target is met.
 
 use sidm_mesh::Mesh;
 use sidm_render::*;

@@ -100,6 +100,15 @@ pub struct Args {
     /// Freeze border vertices (they never move and are never removed)
     #[arg(long)]
     pub preserve_boundary: bool,
+    /// Weight of the UV error in the collapse cost, relative to the geometric error
+    /// (0 = geometry only; UV, normal and material seams are kept either way)
+    #[arg(
+        long,
+        value_name = "W",
+        allow_negative_numbers = true,
+        default_value_t = DecimateOptions::default().attribute_weight
+    )]
+    pub attribute_weight: f64,
     /// No progress bar and no summary table
     #[arg(long)]
     pub quiet: bool,
@@ -184,8 +193,15 @@ fn plan(args: &Args) -> Result<Plan, CliError> {
         bins: opts.bins,
     };
     check.validate().map_err(usage)?;
+    if !(args.attribute_weight >= 0.0 && args.attribute_weight.is_finite()) {
+        return Err(CliError::Usage(format!(
+            "--attribute-weight must be >= 0, got {}",
+            args.attribute_weight
+        )));
+    }
     let mut floor = DecimateOptions {
         preserve_boundary: args.preserve_boundary,
+        attribute_weight: args.attribute_weight,
         ratio: sidm::DEFAULT_FLOOR_RATIO,
         ..Default::default()
     };
