@@ -193,31 +193,13 @@ fn plan(args: &Args) -> Result<Plan, CliError> {
         bins: opts.bins,
     };
     check.validate().map_err(usage)?;
-    if !(args.attribute_weight >= 0.0 && args.attribute_weight.is_finite()) {
-        return Err(CliError::Usage(format!(
-            "--attribute-weight must be >= 0, got {}",
-            args.attribute_weight
-        )));
-    }
-    let mut floor = DecimateOptions {
-        preserve_boundary: args.preserve_boundary,
-        attribute_weight: args.attribute_weight,
-        ratio: sidm::DEFAULT_FLOOR_RATIO,
-        ..Default::default()
-    };
-    if let Some(n) = args.faces {
-        if n == 0 {
-            return Err(CliError::Usage("--faces must be at least 1".into()));
-        }
-        floor.target_faces = Some(n);
-    }
-    if let Some(r) = args.ratio {
-        if !(r > 0.0 && r <= 1.0) {
-            return Err(CliError::Usage(format!("--ratio must be in (0, 1], got {r}")));
-        }
-        floor.ratio = r;
-    }
-    floor.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    let floor = super::simplify::checked_options(
+        args.faces,
+        args.ratio,
+        sidm::DEFAULT_FLOOR_RATIO,
+        args.preserve_boundary,
+        args.attribute_weight,
+    )?;
     if args.out_dir.exists() && !args.out_dir.is_dir() {
         return Err(CliError::Usage(format!("--out-dir {}: not a directory", args.out_dir.display())));
     }

@@ -129,27 +129,36 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// The decimator's options from the flags; range errors are usage errors (exit 2).
 pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
-    if !(args.attribute_weight >= 0.0 && args.attribute_weight.is_finite()) {
-        return Err(CliError::Usage(format!(
-            "--attribute-weight must be >= 0, got {}",
-            args.attribute_weight
-        )));
-    }
-    let mut opts = DecimateOptions {
-        preserve_boundary: args.preserve_boundary,
-        attribute_weight: args.attribute_weight,
-        ..Default::default()
+    let base = if args.budget.is_some() || args.image_budget.is_some() {
+        sidm::DEFAULT_FLOOR_RATIO
+    } else {
+        DecimateOptions::default().ratio
     };
-    if args.budget.is_some() || args.image_budget.is_some() {
-        opts.ratio = sidm::DEFAULT_FLOOR_RATIO;
+    checked_options(args.faces, args.ratio, base, args.preserve_boundary, args.attribute_weight)
+}
+
+/// Decimator options shared by `simplify` and `lod`: `--faces N` / `--ratio R` (a target or
+/// a floor; `default_ratio` without either), `--preserve-boundary`, `--attribute-weight W`,
+/// each range-checked as a usage error.
+pub fn checked_options(
+    faces: Option<usize>,
+    ratio: Option<f64>,
+    default_ratio: f64,
+    preserve_boundary: bool,
+    attribute_weight: f64,
+) -> Result<DecimateOptions, CliError> {
+    if !(attribute_weight >= 0.0 && attribute_weight.is_finite()) {
+        return Err(CliError::Usage(format!("--attribute-weight must be >= 0, got {attribute_weight}")));
     }
-    if let Some(n) = args.faces {
+    let mut opts =
+        DecimateOptions { preserve_boundary, attribute_weight, ratio: default_ratio, ..Default::default() };
+    if let Some(n) = faces {
         if n == 0 {
             return Err(CliError::Usage("--faces must be at least 1".into()));
         }
         opts.target_faces = Some(n);
     }
-    if let Some(r) = args.ratio {
+    if let Some(r) = ratio {
         if !(r > 0.0 && r <= 1.0) {
             return Err(CliError::Usage(format!("--ratio must be in (0, 1], got {r}")));
         }
