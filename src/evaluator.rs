@@ -6,7 +6,9 @@
 //!               H_p = entropy(suppress(sums)); N from the source
 //! evaluate(decimator state):
 //!     faces   = live faces (by original vertex index)
-//!     C       = curvature(positions, faces)             O(F), cheap
+//!     touched = corners of every face slot whose corners or liveness changed, and of
+//!               every live face with a corner that moved        O(F + n)
+//!     C       = C_last, recomputed on touched                   (first time: all)
 //!     changed = { v : C(v) or x(v) differs bitwise from the last evaluation }
 //!     sums.update(positions, C, changed)                the expensive part, local
 //!     S       = suppress(sums, rings of faces)          O(n)
@@ -15,16 +17,17 @@
 //!
 //! The state is indexed by the source's vertex numbering (the decimator keeps it: removed
 //! vertices keep their last position and get `NaN` curvature), so nothing is renumbered
-//! between checkpoints. Recomputing every curvature is O(F) and removes any doubt about
-//! which second-ring curvatures a collapse changed: the changed set is taken from the
+//! between checkpoints. A vertex's curvature depends only on its non-zero-area faces and
+//! their corners' positions, so outside `touched` it is bitwise the last one (checked
+//! against a full recomputation in debug builds); the changed set is then taken from the
 //! values themselves.
 
 use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
-    bin_count, mean_curvature, salient_entropy, sidm, suppression_step, used_diagonal, CurvatureKind,
-    GaussianSums, SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
+    bin_count, mean_curvature, mean_curvature_update, salient_entropy, sidm, suppression_step, used_diagonal,
+    CurvatureKind, GaussianSums, SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
 };
 
 /// One evaluation's result.
@@ -49,7 +52,14 @@ pub struct SidmEvaluator {
     sums: GaussianSums,
     /// Per-vertex saliency of the last evaluation (`NaN` for unused vertices).
     saliency: Vec<f64>,
+    /// The face slots of the last evaluated state (`DEAD` for removed faces): the
+    /// source's faces at first, which the decimator's slots start from. Any mismatch only
+    /// marks more vertices (slots of another length: everything is recomputed).
+    slots: Vec<[u32; 3]>,
 }
+
+/// A removed face slot.
+const DEAD: [u32; 3] = [u32::MAX; 3];
 
 impl SidmEvaluator {
     /// Saliency, entropy and bins of the source (SPEC §5 step 1).
@@ -70,7 +80,7 @@ impl SidmEvaluator {
             }
             Err(e) => return Err(e.into()),
         };
-        Ok(SidmEvaluator { kind, bins, h_p, diagonal, sums, saliency })
+        Ok(SidmEvaluator { kind, bins, h_p, diagonal, sums, saliency, slots: source.faces.clone() })
     }
 
     pub fn h_p(&self) -> f64 {
@@ -94,7 +104,7 @@ impl SidmEvaluator {
     pub fn evaluate(&mut self, d: &Decimator) -> Result<Evaluation, BudgetError> {
         let faces: Vec<[u32; 3]> = d.live_faces().collect();
         let positions = d.positions();
-        let curvature = mean_curvature(positions, &faces, self.kind);
+        let curvature = self.curvature(d, &faces);
         let changed = self.sums.changed(positions, &curvature);
         let kind = self.sums.update(positions, &curvature, &changed)?;
         self.saliency = suppression_step(positions, &faces, &self.sums.gaussians());
@@ -107,5 +117,48 @@ impl SidmEvaluator {
             Err(e) => return Err(e.into()),
         };
         Ok(Evaluation { sidm, h_q, changed: changed.len(), full: matches!(kind, UpdateKind::Full) })
+    }
+
+    /// The curvature of the decimator's state, recomputed only where a stencil changed
+    /// since the last evaluation (see the module docs); records the face slots.
+    fn curvature(&mut self, d: &Decimator, faces: &[[u32; 3]]) -> Vec<f64> {
+        let positions = d.positions();
+        let slots: Vec<[u32; 3]> = (0..d.faces().len() as u32)
+            .map(|f| if d.face_alive(f) { d.faces()[f as usize] } else { DEAD })
+            .collect();
+        let (last_pos, last_c) = (self.sums.positions(), self.sums.curvature());
+        let n = positions.len();
+        let comparable = self.slots.len() == slots.len() && last_pos.len() == n && last_c.len() == n;
+        let curvature = if comparable {
+            let bits = |p: [f64; 3]| p.map(f64::to_bits);
+            let moved: Vec<bool> = (0..n).map(|v| bits(positions[v]) != bits(last_pos[v])).collect();
+            let mut touched = vec![false; n];
+            let mut mark = |f: [u32; 3]| {
+                if f != DEAD {
+                    f.iter().filter(|&&v| (v as usize) < n).for_each(|&v| touched[v as usize] = true);
+                }
+            };
+            for (&old, &new) in self.slots.iter().zip(&slots) {
+                if old != new {
+                    mark(old);
+                    mark(new);
+                } else if new != DEAD && new.iter().any(|&v| moved.get(v as usize) == Some(&true)) {
+                    mark(new);
+                }
+            }
+            let affected: Vec<u32> = (0..n as u32).filter(|&v| touched[v as usize]).collect();
+            mean_curvature_update(positions, faces, self.kind, last_c, &affected)
+        } else {
+            mean_curvature(positions, faces, self.kind)
+        };
+        debug_assert!(
+            curvature
+                .iter()
+                .zip(mean_curvature(positions, faces, self.kind))
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "incremental curvature differs from a full recomputation"
+        );
+        self.slots = slots;
+        curvature
     }
 }

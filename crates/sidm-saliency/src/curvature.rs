@@ -57,21 +57,65 @@ pub fn mean_curvature(positions: &[[f64; 3]], faces: &[[u32; 3]], kind: Curvatur
     (0..positions.len())
         .into_par_iter()
         .with_min_len(256)
-        .map(|v| {
-            let fs = ring.faces_of(v);
-            if fs.is_empty() {
-                return f64::NAN;
-            }
-            let n = vertex_normal(positions, faces, fs);
-            if n == [0.0; 3] {
-                return 0.0;
-            }
-            match kind {
-                CurvatureKind::Taubin => taubin::mean_curvature_at(positions, faces, fs, v, n),
-                CurvatureKind::Cotan => cotan::mean_curvature_at(positions, faces, fs, v, n),
+        .map(|v| curvature_at(positions, faces, &ring, v, kind))
+        .collect()
+}
+
+/// [`mean_curvature`] of a mesh that differs from a previous one only around the vertices
+/// in `affected`: those are recomputed, every other vertex keeps its value from
+/// `previous` (same length as `positions`). The caller guarantees that no other vertex's
+/// stencil changed (its non-zero-area faces and their corners' positions), so the result
+/// is bit-identical to [`mean_curvature`] on the new mesh; each vertex is one sequential
+/// loop either way. Indices out of range are ignored.
+pub fn mean_curvature_update(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    kind: CurvatureKind,
+    previous: &[f64],
+    affected: &[u32],
+) -> Vec<f64> {
+    let ring = FaceRing::new(positions, faces);
+    let mut out = previous.to_vec();
+    out.resize(positions.len(), f64::NAN);
+    let fresh: Vec<f64> = affected
+        .par_iter()
+        .with_min_len(256)
+        .map(|&v| {
+            if (v as usize) < positions.len() {
+                curvature_at(positions, faces, &ring, v as usize, kind)
+            } else {
+                f64::NAN
             }
         })
-        .collect()
+        .collect();
+    for (&v, c) in affected.iter().zip(fresh) {
+        if (v as usize) < positions.len() {
+            out[v as usize] = c;
+        }
+    }
+    out
+}
+
+/// The curvature of vertex `v` over its ring (`NaN` when no non-zero-area face uses it).
+fn curvature_at(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    ring: &FaceRing,
+    v: usize,
+    kind: CurvatureKind,
+) -> f64 {
+    let fs = ring.faces_of(v);
+    if fs.is_empty() {
+        return f64::NAN;
+    }
+    let n = vertex_normal(positions, faces, fs);
+    if n == [0.0; 3] {
+        return 0.0;
+    }
+    match kind {
+        CurvatureKind::Taubin => taubin::mean_curvature_at(positions, faces, fs, v, n),
+        CurvatureKind::Cotan => cotan::mean_curvature_at(positions, faces, fs, v, n),
+    }
 }
 
 /// Vertex → non-zero-area faces, as a CSR in face order.

@@ -261,6 +261,11 @@ impl GaussianSums {
         self.positions.is_empty()
     }
 
+    /// The positions the sums were computed from.
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
+
     /// The curvature the sums were computed from (`NaN` = unused vertex).
     pub fn curvature(&self) -> &[f64] {
         &self.curvature

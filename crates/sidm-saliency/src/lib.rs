@@ -85,6 +85,11 @@
 //! scales (pairs within 8 eps, short weight chain), 20 % the cell sums, ~10 % sorting and
 //! aggregating, ~10 % curvature and suppression. The 1 s dragon target is not shown on
 //! this loaded machine (fast is 5.3x less CPU than exact there).
+//!
+//! The same command on the otherwise idle machine (2026-12-13 15:01, wall / user, medians
+//! of 3): igea exact 0.631 s / 1.09 s, fast 0.494 s / 0.69 s (|ΔSIDM| 5.5e-4); dragon exact
+//! 7.52 s / 12.7 s, fast 1.94 s / 2.68 s (|ΔSIDM| 1.9e-4). The 1 s fast-dragon target is
+//! missed by 1.9x.
 
 mod compare;
 mod cotan;
@@ -103,7 +108,7 @@ mod suppression;
 mod taubin;
 
 pub use compare::{compare, CompareOptions, Comparison};
-pub use curvature::{mean_curvature, CurvatureKind};
+pub use curvature::{mean_curvature, mean_curvature_update, CurvatureKind};
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
 pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_MIN_OCCUPANCY};

@@ -15,6 +15,7 @@
 //! 1-ring is the edges of the faces used for curvature (non-zero area).
 
 use crate::curvature::FaceRing;
+use rayon::prelude::*;
 
 /// The tie tolerance of SPEC §3.
 pub const TIE: f64 = 1e-9;
@@ -22,7 +23,8 @@ pub const TIE: f64 = 1e-9;
 /// `(sigma, 2 sigma)` as indices into `SIGMA_MULTIPLES`.
 const PAIRS: [(usize, usize); 5] = [(0, 2), (1, 4), (2, 5), (3, 6), (4, 7)];
 
-/// Vertex → 1-ring neighbours over the non-zero-area faces (sorted, unique).
+/// Vertex → 1-ring neighbours over the non-zero-area faces (unique, in face-ring order:
+/// the local-maximum test only asks "all" and "any" over the ring, so the order is free).
 pub(crate) struct Rings {
     start: Vec<u32>,
     list: Vec<u32>,
@@ -31,21 +33,22 @@ pub(crate) struct Rings {
 impl Rings {
     pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rings {
         let ring = FaceRing::new(positions, faces);
-        // One sequential pass into the CSR (a small sort per vertex; no allocation per
-        // vertex).
+        // One sequential pass into the CSR; duplicates are dropped with a last-seen mark
+        // per vertex (no sort, no allocation per vertex).
         let n = positions.len();
         let mut start = Vec::with_capacity(n + 1);
         start.push(0u32);
         let mut list = Vec::with_capacity(3 * faces.len());
-        let mut buf: Vec<u32> = Vec::with_capacity(64);
+        let mut seen_by = vec![u32::MAX; n];
         for v in 0..n {
-            buf.clear();
             for &f in ring.faces_of(v) {
-                buf.extend(faces[f as usize].iter().copied().filter(|&u| u as usize != v));
+                for &u in &faces[f as usize] {
+                    if u as usize != v && seen_by[u as usize] != v as u32 {
+                        seen_by[u as usize] = v as u32;
+                        list.push(u);
+                    }
+                }
             }
-            buf.sort_unstable();
-            buf.dedup();
-            list.extend_from_slice(&buf);
             start.push(list.len() as u32);
         }
         Rings { start, list }
@@ -58,49 +61,56 @@ impl Rings {
 }
 
 /// Final saliency per vertex from the Gaussians `G(v, sigma_s)` (rows of `NaN` for
-/// unused vertices, which get `NaN`).
+/// unused vertices, which get `NaN`). The five scales are independent (rayon, one task
+/// each); their terms are added per vertex in scale order, as a sequential loop would.
 pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
     let used: Vec<u32> =
         (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
+    let terms: Vec<(Vec<f64>, f64)> =
+        PAIRS.par_iter().map(|&(a, b)| scale_term(gaussians, rings, &used, a, b)).collect();
     let mut out = vec![f64::NAN; gaussians.len()];
     for &v in &used {
         out[v as usize] = 0.0;
     }
-    let mut norm = vec![f64::NAN; gaussians.len()];
-    for &(a, b) in &PAIRS {
-        let s = |v: u32| {
-            let g = &gaussians[v as usize];
-            (g[a] - g[b]).abs()
-        };
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &v in &used {
-            let x = s(v);
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        let mut big_m = f64::NEG_INFINITY;
-        for &v in &used {
-            let x = if hi > lo { (s(v) - lo) / (hi - lo) } else { 0.0 };
-            norm[v as usize] = x;
-            big_m = big_m.max(x);
-        }
-        // Local maxima (an unused neighbour keeps its NaN and fails `>=`).
-        let (mut sum, mut count) = (0.0, 0usize);
-        for &v in &used {
-            let x = norm[v as usize];
-            let ring = rings.of(v as usize);
-            let ge_all = ring.iter().all(|&u| x >= norm[u as usize] - TIE);
-            let gt_one = ring.iter().any(|&u| x > norm[u as usize] + TIE);
-            if ge_all && gt_one && x < big_m - TIE {
-                sum += x;
-                count += 1;
-            }
-        }
-        let small_m = if count > 0 { sum / count as f64 } else { 0.0 };
-        let factor = (big_m - small_m) * (big_m - small_m);
+    for (norm, factor) in &terms {
         for &v in &used {
             out[v as usize] += norm[v as usize] * factor;
         }
     }
     out
+}
+
+/// One scale pair `(a, b)`: `N_i` per vertex (`NaN` for unused ones) and `(M_i - m_i)^2`.
+fn scale_term(gaussians: &[[f64; 8]], rings: &Rings, used: &[u32], a: usize, b: usize) -> (Vec<f64>, f64) {
+    let mut norm = vec![f64::NAN; gaussians.len()];
+    let s = |v: u32| {
+        let g = &gaussians[v as usize];
+        (g[a] - g[b]).abs()
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in used {
+        let x = s(v);
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    let mut big_m = f64::NEG_INFINITY;
+    for &v in used {
+        let x = if hi > lo { (s(v) - lo) / (hi - lo) } else { 0.0 };
+        norm[v as usize] = x;
+        big_m = big_m.max(x);
+    }
+    // Local maxima (an unused neighbour keeps its NaN and fails `>=`).
+    let (mut sum, mut count) = (0.0, 0usize);
+    for &v in used {
+        let x = norm[v as usize];
+        let ring = rings.of(v as usize);
+        let ge_all = ring.iter().all(|&u| x >= norm[u as usize] - TIE);
+        let gt_one = ring.iter().any(|&u| x > norm[u as usize] + TIE);
+        if ge_all && gt_one && x < big_m - TIE {
+            sum += x;
+            count += 1;
+        }
+    }
+    let small_m = if count > 0 { sum / count as f64 } else { 0.0 };
+    (norm, (big_m - small_m) * (big_m - small_m))
 }
