@@ -97,18 +97,8 @@ pub struct Args {
     /// Entropy bin count (default: 2 % of the input's used vertices)
     #[arg(long, value_name = "N")]
     pub bins: Option<usize>,
-    /// Freeze border vertices (they never move and are never removed)
-    #[arg(long)]
-    pub preserve_boundary: bool,
-    /// Weight of the UV error in the collapse cost, relative to the geometric error
-    /// (0 = geometry only; UV, normal and material seams are kept either way)
-    #[arg(
-        long,
-        value_name = "W",
-        allow_negative_numbers = true,
-        default_value_t = DecimateOptions::default().attribute_weight
-    )]
-    pub attribute_weight: f64,
+    #[command(flatten)]
+    pub decimation: super::simplify::DecimationFlags,
     /// No progress bar and no summary table
     #[arg(long)]
     pub quiet: bool,
@@ -197,8 +187,7 @@ fn plan(args: &Args) -> Result<Plan, CliError> {
         args.faces,
         args.ratio,
         sidm::DEFAULT_FLOOR_RATIO,
-        args.preserve_boundary,
-        args.attribute_weight,
+        &args.decimation,
     )?;
     if args.out_dir.exists() && !args.out_dir.is_dir() {
         return Err(CliError::Usage(format!("--out-dir {}: not a directory", args.out_dir.display())));

@@ -10,6 +10,23 @@ use sidm_qem::{DecimateOptions, DecimateStats};
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Decimator flags shared by `simplify` and `lod`.
+#[derive(clap::Args, Debug)]
+pub struct DecimationFlags {
+    /// Freeze border vertices (they never move and are never removed)
+    #[arg(long)]
+    pub preserve_boundary: bool,
+    /// Weight of the UV error in the collapse cost, relative to the geometric error
+    /// (0 = geometry only; UV, normal and material seams are kept either way)
+    #[arg(
+        long,
+        value_name = "W",
+        allow_negative_numbers = true,
+        default_value_t = DecimateOptions::default().attribute_weight
+    )]
+    pub attribute_weight: f64,
+}
+
 #[derive(clap::Args, Debug)]
 #[command(group = clap::ArgGroup::new("perceptual").multiple(true))]
 pub struct Args {
@@ -49,18 +66,8 @@ pub struct Args {
     /// With a budget: plot SIDM against the fraction of faces removed (SVG)
     #[arg(long, value_name = "FILE.svg", requires = "perceptual")]
     pub plot: Option<PathBuf>,
-    /// Freeze border vertices (they never move and are never removed)
-    #[arg(long)]
-    pub preserve_boundary: bool,
-    /// Weight of the UV error in the collapse cost, relative to the geometric error
-    /// (0 = geometry only; UV, normal and material seams are kept either way)
-    #[arg(
-        long,
-        value_name = "W",
-        allow_negative_numbers = true,
-        default_value_t = DecimateOptions::default().attribute_weight
-    )]
-    pub attribute_weight: f64,
+    #[command(flatten)]
+    pub decimation: DecimationFlags,
     /// Write a JSON report (counts, time per phase, error reached, rejections)
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
@@ -134,19 +141,19 @@ pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
     } else {
         DecimateOptions::default().ratio
     };
-    checked_options(args.faces, args.ratio, base, args.preserve_boundary, args.attribute_weight)
+    checked_options(args.faces, args.ratio, base, &args.decimation)
 }
 
 /// Decimator options shared by `simplify` and `lod`: `--faces N` / `--ratio R` (a target or
-/// a floor; `default_ratio` without either), `--preserve-boundary`, `--attribute-weight W`,
-/// each range-checked as a usage error.
+/// a floor; `default_ratio` without either) and the [`DecimationFlags`], each range-checked
+/// as a usage error.
 pub fn checked_options(
     faces: Option<usize>,
     ratio: Option<f64>,
     default_ratio: f64,
-    preserve_boundary: bool,
-    attribute_weight: f64,
+    flags: &DecimationFlags,
 ) -> Result<DecimateOptions, CliError> {
+    let DecimationFlags { preserve_boundary, attribute_weight } = *flags;
     if !(attribute_weight >= 0.0 && attribute_weight.is_finite()) {
         return Err(CliError::Usage(format!("--attribute-weight must be >= 0, got {attribute_weight}")));
     }
