@@ -22,7 +22,7 @@
 //! fall every `batch` of the *source* faces counted from the level's start.
 
 use crate::budget::{
-    checkpoint_spacing, source_checkpoint, verify_first, BudgetStop, BudgetTimes, Checkpoint, Measures,
+    checkpoint_spacing, ms, source_checkpoint, verify_first, BudgetStop, BudgetTimes, Checkpoint, Measures,
     Search, Snapshot,
 };
 use crate::evaluator::SidmEvaluator;
@@ -253,10 +253,6 @@ pub fn lod_chain(
         start = next;
     }
     Ok(LodChain { h_source, bins, floor_faces, levels, init_ms })
-}
-
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
 }
 
 #[cfg(test)]

@@ -28,7 +28,7 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
     let load_ms = ms(t0);
     let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
 
-    let bar = progress_bar(args.quiet, (1.0 / opts.batch).ceil() as u64);
+    let bar = progress_bar(args.quiet, (1.0 / opts.batch).ceil() as u64, "checkpoints");
     let mut on_checkpoint = |c: &Checkpoint| {
         if let Some(b) = &bar {
             if c.kind != CheckpointKind::Source {
@@ -156,17 +156,19 @@ fn checkpoint_json(c: &Checkpoint) -> Value {
     })
 }
 
-/// A bar on stderr when it is a terminal (and not --quiet): checkpoints done, current
-/// faces, current SIDM.
-fn progress_bar(quiet: bool, len: u64) -> Option<ProgressBar> {
+/// A bar on stderr when it is a terminal (and not --quiet): `unit` done (checkpoints for
+/// `simplify --budget`, files for `lod`) and a message (current faces, SIDM).
+pub fn progress_bar(quiet: bool, len: u64, unit: &str) -> Option<ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
     let b = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
     b.set_style(
-        ProgressStyle::with_template("{spinner} checkpoints {pos}/{len} [{bar:30}] {msg} ({elapsed})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {unit} {{pos}}/{{len}} [{{bar:30}}] {{msg}} ({{elapsed}})"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
     );
     Some(b)
 }

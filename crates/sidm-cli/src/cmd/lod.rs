@@ -23,13 +23,14 @@
 //! `min(0.5 · sqrt(F_n / F_0), 0.01)`. Reused levels (no fewer faces than the previous one)
 //! are left out of that file, whose hints must strictly decrease.
 
+use super::budget::progress_bar;
+use super::simplify::ms;
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text, DEMO};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use sidm::{lod_chain, sorted_budgets, BudgetError, DecimateOptions, LodChain, LodOptions, Mesh};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -134,7 +135,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let plan = plan(&args)?;
     let jobs = expand(&args.inputs)?;
     let t0 = Instant::now();
-    let bar = progress_bar(args.quiet, jobs.len() as u64);
+    let bar = progress_bar(args.quiet, jobs.len() as u64, "files");
     let results: Vec<Result<Done, CliError>> = jobs
         .par_iter()
         .map(|job| {
@@ -478,23 +479,4 @@ fn names_file(e: CliError, path: &Path) -> CliError {
         CliError::Other(e) if !format!("{e:#}").contains(&file) => CliError::Other(e.context(file)),
         e => e,
     }
-}
-
-/// One bar on stderr when it is a terminal (and not --quiet): files done, the latest
-/// checkpoint.
-fn progress_bar(quiet: bool, len: u64) -> Option<ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let b = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    b.set_style(
-        ProgressStyle::with_template("{spinner} files {pos}/{len} [{bar:30}] {msg} ({elapsed})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    Some(b)
-}
-
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
 }
