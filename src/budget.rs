@@ -17,9 +17,16 @@
 //! output := state(best + lo); SIDM re-evaluated from scratch on it, must be ≤ B
 //! ```
 //!
-//! Snapshots are clones of the decimator and of the evaluator at the best passing
-//! checkpoint; the decimator records its collapses, so any prefix after a snapshot is
-//! replayed exactly ([`sidm_qem::Decimator::replay`]).
+//! Snapshots are clones of the decimator at a checkpoint; the decimator records its
+//! collapses, so any prefix after a snapshot is replayed exactly
+//! ([`sidm_qem::Decimator::replay`]). There is one evaluator: it follows whichever state
+//! it is given (a later checkpoint, or an earlier bisection state), see `evaluator.rs`.
+//!
+//! Pipelining: a checkpoint's snapshot is measured on a worker thread while the decimator
+//! collapses the next batch; the verdict is taken at the next checkpoint (or when the
+//! decimator stops). A verdict that ends the run wastes the one batch collapsed meanwhile;
+//! the states measured and the decisions are exactly those of the sequential loop, so the
+//! output does not depend on the overlap.
 //!
 //! Everything from "run the decimator" to the bisection is [`Search::run`], which starts
 //! from any passing snapshot: [`simplify_to_budget`] starts it from the source,
@@ -152,9 +159,10 @@ pub enum BudgetStop {
 pub struct BudgetTimes {
     /// Source saliency, entropy and the decimator's set-up.
     pub init: f64,
-    /// Collapses (without the evaluations at checkpoints).
+    /// The collapse loop, without the time it waited for a checkpoint's measurement
+    /// (measurements overlap the next batch's collapses on another thread).
     pub collapse: f64,
-    /// Incremental SIDM evaluations at checkpoints.
+    /// Incremental SIDM evaluations at checkpoints (on the worker thread).
     pub saliency: f64,
     /// Renders and SSIM at checkpoints.
     pub image: f64,
@@ -254,39 +262,86 @@ impl Measures {
 #[derive(Clone)]
 pub(crate) struct Snapshot {
     pub(crate) decimator: Decimator,
-    pub(crate) measures: Measures,
     pub(crate) checkpoint: Checkpoint,
+}
+
+/// What measuring one checkpoint gives back: the metrics (moved in and back out), the
+/// clone of the decimator they measured, and the result.
+type JobResult = (Measures, Decimator, Result<Measured, BudgetError>);
+
+/// One checkpoint's measurement: running on a worker thread, or already done.
+enum Job {
+    Thread(std::thread::JoinHandle<JobResult>),
+    Done(Box<JobResult>),
+}
+
+/// Overlap work on a plain thread only when not called from a rayon worker: a worker
+/// blocked waiting for a thread that needs the (busy) pool would deadlock it, e.g. the
+/// files of `sidm lod` running in parallel. There the work runs in sequence.
+fn overlap_allowed() -> bool {
+    rayon::current_thread_index().is_none()
 }
 
 struct BudgetRule<'a> {
     every: usize,
     patience: usize,
     source_faces: usize,
-    measures: Measures,
+    /// `None` while a [`Job`] holds them.
+    measures: Option<Measures>,
+    pending: Option<(CheckpointKind, Job)>,
     best: Snapshot,
     fails: usize,
     stopped: bool,
     checkpoints: Vec<Checkpoint>,
     error: Option<BudgetError>,
     times: BudgetTimes,
+    /// Time the collapse loop waited for a checkpoint's measurement, ms.
+    waited: f64,
     progress: &'a mut dyn FnMut(&Checkpoint),
 }
 
 impl BudgetRule<'_> {
-    /// Measure the state, record the checkpoint, keep a snapshot when it passes.
-    fn visit(&mut self, kind: CheckpointKind, d: &Decimator) -> Result<Checkpoint, BudgetError> {
-        let m = self.measures.measure(d)?;
+    /// Start measuring a snapshot (clone) of `d` on a worker thread; the decimator goes on
+    /// meanwhile. At most one measurement is pending.
+    fn start(&mut self, kind: CheckpointKind, d: &Decimator) {
+        let mut snap = d.clone();
+        snap.reset_dirty();
+        let mut measures = self.measures.take().expect("one checkpoint measured at a time");
+        let job = move || {
+            let m = measures.measure(&snap);
+            (measures, snap, m)
+        };
+        self.pending = Some((
+            kind,
+            if overlap_allowed() { Job::Thread(std::thread::spawn(job)) } else { Job::Done(Box::new(job())) },
+        ));
+    }
+
+    /// Wait for the pending measurement, record its checkpoint, keep its snapshot when it
+    /// passes, count failures (SPEC §5 step 5).
+    fn finish(&mut self) -> Result<Option<Checkpoint>, BudgetError> {
+        let Some((kind, job)) = self.pending.take() else { return Ok(None) };
+        let t = Instant::now();
+        let (measures, snap, m) = match job {
+            Job::Thread(h) => h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            Job::Done(r) => *r,
+        };
+        self.waited += ms(t);
+        let m = m?;
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
-        let c = self.measures.checkpoint(kind, d, self.source_faces, &m);
+        let c = measures.checkpoint(kind, &snap, self.source_faces, &m);
+        self.measures = Some(measures);
         self.checkpoints.push(c);
         (self.progress)(&c);
         if c.passed {
-            let mut decimator = d.clone();
-            decimator.reset_dirty();
-            self.best = Snapshot { decimator, measures: self.measures.clone(), checkpoint: c };
+            self.fails = 0;
+            self.best = Snapshot { decimator: snap, checkpoint: c };
+        } else if kind == CheckpointKind::Batch {
+            self.fails += 1;
+            self.stopped = self.fails > self.patience;
         }
-        Ok(c)
+        Ok(Some(c))
     }
 }
 
@@ -295,26 +350,18 @@ impl StopRule for BudgetRule<'_> {
         Some(self.every)
     }
 
+    /// The previous checkpoint's verdict decides; this one's measurement starts and runs
+    /// while the next batch collapses (a verdict that stops the run wastes that batch).
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
-        match self.visit(CheckpointKind::Batch, view.decimator()) {
-            Err(e) => {
-                self.error = Some(e);
-                Control::Stop
-            }
-            Ok(c) if c.passed => {
-                self.fails = 0;
-                Control::Continue
-            }
-            Ok(_) => {
-                self.fails += 1;
-                self.stopped = self.fails > self.patience;
-                if self.stopped {
-                    Control::Stop
-                } else {
-                    Control::Continue
-                }
-            }
+        if let Err(e) = self.finish() {
+            self.error = Some(e);
+            return Control::Stop;
         }
+        if self.stopped {
+            return Control::Stop;
+        }
+        self.start(CheckpointKind::Batch, view.decimator());
+        Control::Continue
     }
 }
 
@@ -332,16 +379,20 @@ pub fn simplify_to_budget(
     opts.validate()?;
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
-    let sidm = opts.budget.map(|_| SidmEvaluator::new(mesh, opts.curvature, opts.bins)).transpose()?;
-    let image = match opts.image_budget {
-        Some(_) => Some(Arc::new(PreparedSource::new(mesh, &ImageOptions::default())?)),
-        None => None,
-    };
-    let measures = Measures { sidm, image, budget: opts.budget, image_budget: opts.image_budget };
+    let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
+    let ((sidm, image), decimator) = beside_decimator(mesh, &dec_opts, || {
+        let sidm = opts.budget.map(|_| SidmEvaluator::new(mesh, opts.curvature, opts.bins)).transpose();
+        let image = match opts.image_budget {
+            Some(_) => PreparedSource::new(mesh, &ImageOptions::default()).map(|p| Some(Arc::new(p))),
+            None => Ok(None),
+        };
+        (sidm, image)
+    });
+    let measures =
+        Measures { sidm: sidm?, image: image?, budget: opts.budget, image_budget: opts.image_budget };
     let h_p = measures.sidm.as_ref().map(|e| e.h_p());
     let bins = measures.sidm.as_ref().map(|e| e.bins());
-    let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
-    let decimator = Decimator::new(mesh, &dec_opts)?;
+    let decimator = decimator?;
     let floor_faces = decimator.target();
     let source_cp = source_checkpoint(mesh, &measures);
     progress(&source_cp);
@@ -353,15 +404,15 @@ pub fn simplify_to_budget(
         resolution: opts.resolution,
         source_faces,
     };
-    let start = Snapshot { decimator, measures, checkpoint: source_cp };
-    let found = search.run(start, progress)?;
+    let start = Snapshot { decimator, checkpoint: source_cp };
+    let found = search.run(start, measures, progress)?;
     let mut times = found.times;
     times.init = init;
 
     // The output, verified from scratch.
     let tv = Instant::now();
     let (mesh_out, vertex_birth, stats, chosen_cp, verified) =
-        finish(mesh, &found.chosen, &found.best, opts)?;
+        finish(mesh, &found.chosen, &found.best, &found.measures, opts)?;
     times.verify = ms(tv);
     Ok(BudgetResult {
         mesh: mesh_out,
@@ -380,6 +431,24 @@ pub fn simplify_to_budget(
         stop: found.stop,
         floor_faces,
         times,
+    })
+}
+
+/// `Decimator::new(mesh, opts)` on a scoped thread while `source_work` (the source's
+/// saliency, renders) runs on this one (in sequence inside a rayon worker); both results
+/// are returned, so the caller reports errors in its own order.
+pub(crate) fn beside_decimator<A: Send>(
+    mesh: &Mesh,
+    opts: &DecimateOptions,
+    source_work: impl FnOnce() -> A,
+) -> (A, Result<Decimator, sidm_qem::QemError>) {
+    if !overlap_allowed() {
+        return (source_work(), Decimator::new(mesh, opts));
+    }
+    std::thread::scope(|s| {
+        let d = s.spawn(|| Decimator::new(mesh, opts));
+        let a = source_work();
+        (a, d.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     })
 }
 
@@ -404,6 +473,8 @@ pub(crate) struct Found {
     pub(crate) chosen: Snapshot,
     /// The best passing checkpoint (the fallback when `chosen` fails its from-scratch check).
     pub(crate) best: Snapshot,
+    /// The metrics, following the last state they measured.
+    pub(crate) measures: Measures,
     /// The start, every batch checkpoint and the final state, in order.
     pub(crate) checkpoints: Vec<Checkpoint>,
     pub(crate) bisection: Vec<Checkpoint>,
@@ -416,6 +487,7 @@ impl Search {
     pub(crate) fn run(
         &self,
         start: Snapshot,
+        measures: Measures,
         progress: &mut dyn FnMut(&Checkpoint),
     ) -> Result<Found, BudgetError> {
         // The collapse loop with checkpoints.
@@ -425,19 +497,23 @@ impl Search {
             every: self.every,
             patience: self.patience,
             source_faces: self.source_faces,
-            measures: start.measures.clone(),
+            measures: Some(measures),
+            pending: None,
             checkpoints: vec![start.checkpoint],
             best: start,
             fails: 0,
             stopped: false,
             error: None,
             times: BudgetTimes::default(),
+            waited: 0.0,
             progress,
         };
         d.run(&mut rule);
+        let last = rule.finish();
         if let Some(e) = rule.error.take() {
             return Err(e);
         }
+        last?;
         let mut stop = if rule.stopped {
             BudgetStop::BudgetExceeded
         } else if d.stats().reached_target {
@@ -447,10 +523,12 @@ impl Search {
         };
         // The final state, when the decimator stopped between checkpoints.
         if !rule.stopped && d.collapses() > rule.checkpoints.last().map_or(0, |c| c.collapses) {
-            rule.visit(CheckpointKind::Final, &d)?;
+            rule.start(CheckpointKind::Final, &d);
+            rule.finish()?;
         }
         let mut times = rule.times;
-        times.collapse = ms(t) - times.saliency - times.image;
+        times.collapse = ms(t) - rule.waited;
+        let mut measures = rule.measures.take().expect("no measurement pending");
 
         // Bisection inside the segment that failed after the best passing state.
         let tb = Instant::now();
@@ -470,13 +548,9 @@ impl Search {
                 let mid = lo + (hi - lo) / 2;
                 let mut state = chosen.clone();
                 state.decimator.replay(&records[base + lo..base + mid])?;
-                let m = state.measures.measure(&state.decimator)?;
-                let c = state.measures.checkpoint(
-                    CheckpointKind::Bisection,
-                    &state.decimator,
-                    self.source_faces,
-                    &m,
-                );
+                let m = measures.measure(&state.decimator)?;
+                let c =
+                    measures.checkpoint(CheckpointKind::Bisection, &state.decimator, self.source_faces, &m);
                 bisection.push(c);
                 if c.passed {
                     lo = mid;
@@ -488,7 +562,7 @@ impl Search {
             }
         }
         times.bisection = ms(tb);
-        Ok(Found { chosen, best, checkpoints: rule.checkpoints, bisection, stop, times })
+        Ok(Found { chosen, best, measures, checkpoints: rule.checkpoints, bisection, stop, times })
     }
 }
 
@@ -522,14 +596,15 @@ fn finish(
     source: &Mesh,
     chosen: &Snapshot,
     best: &Snapshot,
+    measures: &Measures,
     opts: &BudgetOptions,
 ) -> Result<(Mesh, Vec<u32>, DecimateStats, Checkpoint, Verified), BudgetError> {
-    if let Some((i, out, v)) = verify_first(&[chosen, best], 0, opts)? {
+    if let Some((i, out, v)) = verify_first(&[chosen, best], 0, measures, opts)? {
         let snap = [chosen, best][i];
         return Ok((out.mesh, out.vertex_birth, out.stats, snap.checkpoint, v));
     }
     // Nothing removed: the input itself.
-    let cp = source_checkpoint(source, &best.measures);
+    let cp = source_checkpoint(source, measures);
     let mut stats = best.decimator.stats().clone();
     stats.output_faces = source.faces.len();
     stats.output_vertices = source.positions.len();
@@ -545,6 +620,7 @@ fn finish(
 pub(crate) fn verify_first(
     candidates: &[&Snapshot],
     start_collapses: usize,
+    m: &Measures,
     opts: &BudgetOptions,
 ) -> Result<Option<(usize, Decimated, Verified)>, BudgetError> {
     for (i, snap) in candidates.iter().enumerate() {
@@ -552,7 +628,6 @@ pub(crate) fn verify_first(
             break;
         }
         let out = snap.decimator.to_decimated();
-        let m = &snap.measures;
         // The output's saliency from scratch; H_p was computed from scratch at the start
         // (the same computation `compare` would repeat).
         let cmp = match (&m.sidm, opts.budget) {

@@ -22,13 +22,13 @@
 //! fall every `batch` of the *source* faces counted from the level's start.
 
 use crate::budget::{
-    checkpoint_spacing, ms, source_checkpoint, verify_first, BudgetStop, BudgetTimes, Checkpoint, Measures,
-    Search, Snapshot,
+    beside_decimator, checkpoint_spacing, ms, source_checkpoint, verify_first, BudgetStop, BudgetTimes,
+    Checkpoint, Measures, Search, Snapshot,
 };
 use crate::evaluator::SidmEvaluator;
 use crate::{BudgetError, BudgetOptions};
 use sidm_mesh::Mesh;
-use sidm_qem::{DecimateOptions, Decimator};
+use sidm_qem::DecimateOptions;
 use sidm_saliency::CurvatureKind;
 use sidm_spatial::{two_sided_error, ErrorOptions};
 use std::time::Instant;
@@ -166,12 +166,14 @@ pub fn lod_chain(
     opts.level(budgets[0]).validate()?;
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
-    let evaluator = SidmEvaluator::new(mesh, opts.curvature, opts.bins)?;
-    let (h_source, bins) = (evaluator.h_p(), evaluator.bins());
-    let measures =
-        Measures { sidm: Some(evaluator), image: None, budget: Some(budgets[0]), image_budget: None };
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
-    let decimator = Decimator::new(mesh, &dec_opts)?;
+    let (evaluator, decimator) =
+        beside_decimator(mesh, &dec_opts, || SidmEvaluator::new(mesh, opts.curvature, opts.bins));
+    let evaluator = evaluator?;
+    let (h_source, bins) = (evaluator.h_p(), evaluator.bins());
+    let mut measures =
+        Measures { sidm: Some(evaluator), image: None, budget: Some(budgets[0]), image_budget: None };
+    let decimator = decimator?;
     let floor_faces = decimator.target();
     let source_cp = source_checkpoint(mesh, &measures);
     progress(0, &source_cp);
@@ -183,16 +185,18 @@ pub fn lod_chain(
         resolution: opts.resolution,
         source_faces,
     };
-    let mut start = Snapshot { decimator, measures, checkpoint: source_cp };
+    let mut start = Snapshot { decimator, checkpoint: source_cp };
     let mut levels: Vec<LodLevel> = Vec::with_capacity(budgets.len());
     for (i, &budget) in budgets.iter().enumerate() {
         let level = i + 1;
-        start.measures.budget = Some(budget);
+        measures.budget = Some(budget);
         let start_collapses = start.checkpoint.collapses;
-        let found = search.run(start.clone(), &mut |c| progress(level, c))?;
+        let found = search.run(start.clone(), measures, &mut |c| progress(level, c))?;
+        measures = found.measures;
         let mut times = found.times;
         let tv = Instant::now();
-        let verified = verify_first(&[&found.chosen, &found.best], start_collapses, &opts.level(budget))?;
+        let verified =
+            verify_first(&[&found.chosen, &found.best], start_collapses, &measures, &opts.level(budget))?;
         let (next, lod) = match verified {
             Some((k, out, v)) => {
                 let snap = if k == 0 { found.chosen } else { found.best };
