@@ -40,7 +40,21 @@
 //! without them). Measured on this machine (RAYON_NUM_THREADS=1, collapse CPU seconds,
 //! 10 %): igea 0.62 -> 0.37, dragon 2.85 -> 2.0. Tried and dropped: a Morton vertex order
 //! (dragon -10 %, igea 0 %), lazy re-keying (keys kept as lower bounds, re-keyed when
-//! popped: 4x the pops, each a cold visit; dragon +17 %), an 8-ary heap (within noise).
+//! popped: 4x the pops, each a cold visit; dragon +17 %; tried again with a stale flag per
+//! corner and exact re-costing at the pop, eager re-keying only near the queue's frontier:
+//! bunny instructions -2.5 % at best, a stale pop costs a full sift-down), an 8-ary heap
+//! (within noise).
+//!
+//! Per-collapse cost (callgrind, bunny at 10 %, instructions per collapse in `run`,
+//! inclusive): 14.8k -> 13.5k from the sort-free grouping of the ring's half-edges, the
+//! root-free face checks and box test, and the packed `u64` queue entries (`heap.rs`);
+//! outputs unchanged (igea, fandisk, nefertiti, spot byte-identical; meshes with borders
+//! by round-off of the border-plane sums). A ridge-regularised placement `(A + 1e-5 tr A
+//! I)^-1` instead of the truncated pseudo-inverse would save another 2k per collapse at a
+//! lower RMS on all five gated meshes, but the issue fixes the truncated pseudo-inverse, so
+//! it was not kept. The hot per-vertex data (local position + quadric)
+//! is one 128-byte [`Vert`], so a ring vertex costs two adjacent lines instead of three
+//! scattered ones (the source-unit positions stay in `pos`, for the API and the output).
 //!
 //! Connectivity is a corner table with vertex→corner lists in one arena
 //! (`corner_lists.rs`): corner `c = 3f + k` is slot `k` of face `f`. Face ids are stable, so a corner id names a half-edge
@@ -90,7 +104,8 @@ pub struct Decimator {
     pub(crate) center: [f64; 3],
     pub(crate) scale: f64,
     pub(crate) inv_scale: f64,
-    pub(crate) quadric: Vec<Quadric>,
+    /// Per vertex, by original index: the quadric and the local position (hot data).
+    pub(crate) vert: Vec<Vert>,
     pub(crate) vflags: Vec<u8>,
     pub(crate) faces: Vec<[u32; 3]>,
     pub(crate) face_alive: Vec<bool>,
@@ -116,6 +131,16 @@ pub struct Decimator {
     /// Wedges, attribute quadrics and materials (`wedges.rs`); None for a mesh without
     /// attributes, which then runs exactly the geometry-only path.
     pub(crate) attr: Option<Box<CornerAttributes>>,
+}
+
+/// The hot per-vertex data of the collapse loop, two whole cache lines: the local position
+/// (`Decimator::local` of the source one: what the placement and the face checks read)
+/// and the quadric (what the placement and the re-keying read).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub(crate) struct Vert {
+    pub lp: [f64; 3],
+    pub q: Quadric,
 }
 
 /// A validated collapse, ready to apply.
@@ -276,7 +301,7 @@ impl Decimator {
             if !self.vertex_faces(r.removed).any(|f| self.faces[f as usize].contains(&r.kept)) {
                 return Err(QemError::ReplayMismatch { index, why: "vertices not adjacent" });
             }
-            let q = self.quadric[k].sum(&self.quadric[v]);
+            let q = self.vert[k].q.sum(&self.vert[v].q);
             let error = rms_error(&q, self.local(r.position));
             let done = self.collapse(r.kept, r.removed, r.position);
             if done.faces_removed != r.faces_removed {
@@ -347,7 +372,7 @@ impl Decimator {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let nv = self.pos.capacity();
-        nv * (size_of::<[f64; 3]>() + size_of::<Quadric>() + 1 + 1)
+        nv * (size_of::<[f64; 3]>() + size_of::<Vert>() + 1 + 1)
             + self.faces.capacity() * (size_of::<[u32; 3]>() + 1)
             + self.lists.bytes()
             + self.heap.heap_bytes()
@@ -420,16 +445,21 @@ impl Decimator {
         [x[0] * s + self.center[0], x[1] * s + self.center[1], x[2] * s + self.center[2]]
     }
 
+    /// Hint the cache to fetch both lines of `w`'s hot data.
+    #[inline(always)]
+    fn prefetch_vert(&self, w: u32) {
+        let p = self.vert.as_ptr().wrapping_add(w as usize) as *const u8;
+        prefetch_ptr(p);
+        prefetch_ptr(p.wrapping_add(64));
+    }
+
     /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots.
     #[inline]
     fn prefetch_edge(&self, corner: u32) {
         let t = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         for w in [t[k], t[(k + 1) % 3]] {
-            let q = &self.quadric[w as usize] as *const Quadric as *const u8;
-            prefetch_ptr(q);
-            prefetch_ptr(q.wrapping_add(64));
-            prefetch(&self.pos[w as usize]);
+            self.prefetch_vert(w);
             prefetch(&self.vflags[w as usize]);
             self.lists.prefetch_slot(w);
         }
@@ -456,10 +486,7 @@ impl Decimator {
             let k = c % 3;
             self.heap.prefetch_slot(c);
             self.heap.prefetch_slot(3 * (c / 3) + (k + 2) % 3);
-            let w = t[((k + 1) % 3) as usize];
-            let q = &self.quadric[w as usize] as *const Quadric as *const u8;
-            prefetch_ptr(q);
-            prefetch_ptr(q.wrapping_add(64));
+            self.prefetch_vert(t[((k + 1) % 3) as usize]);
         }
     }
 
@@ -479,8 +506,8 @@ impl Decimator {
         for &c in self.lists.get(a).iter().chain(self.lists.get(b)) {
             let t = self.faces[(c / 3) as usize];
             let k = (c % 3) as usize;
-            prefetch(&self.pos[t[(k + 1) % 3] as usize]);
-            prefetch(&self.pos[t[(k + 2) % 3] as usize]);
+            prefetch(&self.vert[t[(k + 1) % 3] as usize].lp);
+            prefetch(&self.vert[t[(k + 2) % 3] as usize].lp);
         }
     }
 
@@ -500,9 +527,9 @@ impl Decimator {
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pinned = pinned(fu, fv);
-        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
-        let pu = self.local(self.pos[u as usize]);
-        let pv = self.local(self.pos[v as usize]);
+        let (a, b) = (&self.vert[u as usize], &self.vert[v as usize]);
+        let q = a.q.sum(&b.q);
+        let (pu, pv) = (a.lp, b.lp);
         let p = place(&q, pu, pv, pinned);
         p.error + LENGTH_TERM * dist2(pu, pv)
     }
@@ -548,8 +575,8 @@ impl Decimator {
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             prefetch(&self.faces[(c / 3) as usize]);
         }
-        prefetch(&self.quadric[u as usize]);
-        prefetch(&self.quadric[v as usize]);
+        self.prefetch_vert(u);
+        self.prefetch_vert(v);
         self.check_link(u, v)?;
         if let Some(n) = next {
             self.prefetch_edge(n);
@@ -559,9 +586,8 @@ impl Decimator {
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
-        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
-        let pu = self.local(self.pos[u as usize]);
-        let pv = self.local(self.pos[v as usize]);
+        let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
+        let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
         let placed = place(&q, pu, pv, pin);
         let (kept, removed, position) = match pin {
             Pinned::U => (u, v, self.pos[u as usize]),
@@ -577,7 +603,7 @@ impl Decimator {
                 }
             }
         };
-        let q_min = self.check_faces(u, v, position)?;
+        let q_min = self.check_faces(u, v, self.local(position))?;
         let priority = self.penalised(u, v, placed.error + LENGTH_TERM * dist2(pu, pv), q_min);
         Ok(Candidate { kept, removed, position, priority, error: rms_error(&q, placed.x) })
     }
@@ -654,8 +680,11 @@ impl Decimator {
         // 2. Append v's remaining corners to u's list.
         self.lists.merge(u, v);
         // 3. Merge vertex data.
-        let qv = self.quadric[v as usize];
-        self.quadric[u as usize].add(&qv);
+        let qv = self.vert[v as usize].q;
+        let lp = self.local(position);
+        let vu = &mut self.vert[u as usize];
+        vu.q.add(&qv);
+        vu.lp = lp;
         self.pos[u as usize] = position;
         self.vflags[u as usize] |= self.vflags[v as usize] & BORDER;
         self.vflags[v as usize] &= !ALIVE;
@@ -691,22 +720,26 @@ impl Decimator {
             pairs.push((t[((k + 1) % 3) as usize], c));
             pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
         }
-        pairs.sort_unstable();
-        // The neighbours' quadrics are cold: ask for all of them before the first is used.
         // The neighbours' quadrics and queue slots were asked for before the collapse
         // (`prefetch_rekey_area`); now the queue entries behind those slots.
         for &(_, c) in &pairs {
             self.heap.prefetch_item(c);
         }
-        let mut i = 0;
-        while i < pairs.len() {
-            let (w, canonical) = pairs[i];
+        // Group the half-edges by neighbour with a quadratic scan (a ring holds ~16; no
+        // sort): the edge's entry is its smallest corner, the others leave the queue. The
+        // order of the queue operations does not matter (the queue order is total).
+        for i in 0..pairs.len() {
+            let (w, mut canonical) = pairs[i];
+            if w == NONE {
+                continue;
+            }
             let mut degenerate = self.corner_face_is_zero_area(canonical);
-            let mut j = i + 1;
-            while j < pairs.len() && pairs[j].0 == w {
-                degenerate |= self.corner_face_is_zero_area(pairs[j].1);
-                self.heap.remove(pairs[j].1);
-                j += 1;
+            for h in pairs[i + 1..].iter_mut().filter(|h| h.0 == w) {
+                let c = h.1;
+                degenerate |= self.corner_face_is_zero_area(c);
+                self.heap.remove(c.max(canonical));
+                canonical = c.min(canonical);
+                h.0 = NONE;
             }
             if self.eligible(u, w) {
                 let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
@@ -715,7 +748,6 @@ impl Decimator {
                 self.heap.remove(canonical);
             }
             self.touch(w);
-            i = j;
         }
         self.pairs = pairs;
     }

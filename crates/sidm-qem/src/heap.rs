@@ -3,6 +3,10 @@
 //! Priorities are `f32` (8-byte entries, half the memory and cache lines of `f64`): the
 //! exact order of nearly equal costs does not matter, only that it is deterministic.
 //!
+//! An entry is one `u64`: the priority's order-preserving bits above the key, so the
+//! `(priority, key)` order is a single integer comparison (no float compare, no tie
+//! branch) and the 4-way child selection is branch-free.
+//!
 //! `pos[key]` is the key's slot in the heap array (or `NONE`), which makes `remove` and
 //! `set` (insert or re-key) O(log n) without a hash map. `benches/heap.rs` compares it
 //! with the `priority-queue` crate on a decimation-like workload; this one won (see the
@@ -17,15 +21,41 @@ const ARITY: usize = 4;
 /// cache line); keys are `0..capacity`.
 #[derive(Debug, Clone, Default)]
 pub struct IndexedHeap {
-    /// `(priority, key)` in heap order.
-    items: Vec<(f32, u32)>,
+    /// Packed `(priority, key)` entries ([`pack`]) in heap order.
+    items: Vec<u64>,
     /// Slot of each key in `items`, `NONE` when absent.
     pos: Vec<u32>,
 }
 
+/// The `u32` whose unsigned order is the total order of `p` (`-0.0` taken as `0.0`).
 #[inline]
-fn less(a: (f32, u32), b: (f32, u32)) -> bool {
-    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+fn ordered_bits(p: f32) -> u32 {
+    let b = (p + 0.0).to_bits();
+    if b & 0x8000_0000 != 0 {
+        !b
+    } else {
+        b | 0x8000_0000
+    }
+}
+
+#[inline]
+fn from_ordered_bits(o: u32) -> f32 {
+    f32::from_bits(if o & 0x8000_0000 != 0 { o & 0x7fff_ffff } else { !o })
+}
+
+#[inline]
+fn pack(priority: f32, key: u32) -> u64 {
+    ((ordered_bits(priority) as u64) << 32) | key as u64
+}
+
+#[inline]
+fn key_of(e: u64) -> u32 {
+    e as u32
+}
+
+#[inline]
+fn unpack(e: u64) -> (f32, u32) {
+    (from_ordered_bits((e >> 32) as u32), e as u32)
 }
 
 impl IndexedHeap {
@@ -37,10 +67,11 @@ impl IndexedHeap {
     /// Build in O(n) from `(priority, key)` pairs with distinct keys `< capacity`.
     /// Priorities must not be NaN.
     pub fn from_items(capacity: usize, items: Vec<(f32, u32)>) -> Self {
+        let items = items.into_iter().map(|(p, k)| pack(p, k)).collect();
         let mut h = IndexedHeap { items, pos: vec![NONE; capacity] };
-        for (i, it) in h.items.iter().enumerate() {
-            debug_assert!(h.pos[it.1 as usize] == NONE, "duplicate key {}", it.1);
-            h.pos[it.1 as usize] = i as u32;
+        for (i, &it) in h.items.iter().enumerate() {
+            debug_assert!(h.pos[key_of(it) as usize] == NONE, "duplicate key {}", key_of(it));
+            h.pos[key_of(it) as usize] = i as u32;
         }
         let n = h.items.len();
         for i in (0..n.div_ceil(ARITY)).rev() {
@@ -59,7 +90,7 @@ impl IndexedHeap {
 
     /// Bytes held by the heap's arrays.
     pub fn heap_bytes(&self) -> usize {
-        self.items.capacity() * std::mem::size_of::<(f32, u32)>() + self.pos.capacity() * 4
+        self.items.capacity() * std::mem::size_of::<u64>() + self.pos.capacity() * 4
     }
 
     #[inline]
@@ -71,7 +102,7 @@ impl IndexedHeap {
     #[inline]
     pub fn priority(&self, key: u32) -> Option<f32> {
         let p = self.pos[key as usize];
-        (p != NONE).then(|| self.items[p as usize].0)
+        (p != NONE).then(|| unpack(self.items[p as usize]).0)
     }
 
     /// Hint the cache to fetch the index slot of `key` (no-op off x86-64).
@@ -91,31 +122,32 @@ impl IndexedHeap {
 
     /// The minimum `(priority, key)` without removing it.
     pub fn peek(&self) -> Option<(f32, u32)> {
-        self.items.first().copied()
+        self.items.first().map(|&e| unpack(e))
     }
 
     /// Remove and return the minimum `(priority, key)`.
     pub fn pop(&mut self) -> Option<(f32, u32)> {
         let top = *self.items.first()?;
         self.remove_at(0);
-        Some(top)
+        Some(unpack(top))
     }
 
     /// Insert `key` or change its priority.
     #[inline]
     pub fn set(&mut self, key: u32, priority: f32) {
         debug_assert!(!priority.is_nan());
+        let e = pack(priority, key);
         let p = self.pos[key as usize];
         if p == NONE {
             let i = self.items.len();
-            self.items.push((priority, key));
+            self.items.push(e);
             self.pos[key as usize] = i as u32;
             self.sift_up(i);
         } else {
             let i = p as usize;
-            let old = self.items[i].0;
-            self.items[i].0 = priority;
-            if priority < old {
+            let old = self.items[i];
+            self.items[i] = e;
+            if e < old {
                 self.sift_up(i);
             } else {
                 self.sift_down(i);
@@ -136,15 +168,15 @@ impl IndexedHeap {
 
     /// Remove every key (keeps the allocation).
     pub fn clear(&mut self) {
-        for it in &self.items {
-            self.pos[it.1 as usize] = NONE;
+        for &it in &self.items {
+            self.pos[key_of(it) as usize] = NONE;
         }
         self.items.clear();
     }
 
     fn remove_at(&mut self, i: usize) {
         let last = self.items.len() - 1;
-        let key = self.items[i].1;
+        let key = key_of(self.items[i]);
         self.pos[key as usize] = NONE;
         if i == last {
             self.items.pop();
@@ -153,8 +185,8 @@ impl IndexedHeap {
         let moved = self.items[last];
         self.items.pop();
         self.items[i] = moved;
-        self.pos[moved.1 as usize] = i as u32;
-        if i > 0 && less(moved, self.items[(i - 1) / ARITY]) {
+        self.pos[key_of(moved) as usize] = i as u32;
+        if i > 0 && moved < self.items[(i - 1) / ARITY] {
             self.sift_up(i);
         } else {
             self.sift_down(i);
@@ -167,15 +199,15 @@ impl IndexedHeap {
         while i > 0 {
             let parent = (i - 1) / ARITY;
             let p = self.items[parent];
-            if !less(it, p) {
+            if it >= p {
                 break;
             }
             self.items[i] = p;
-            self.pos[p.1 as usize] = i as u32;
+            self.pos[key_of(p) as usize] = i as u32;
             i = parent;
         }
         self.items[i] = it;
-        self.pos[it.1 as usize] = i as u32;
+        self.pos[key_of(it) as usize] = i as u32;
     }
 
     #[inline]
@@ -187,24 +219,37 @@ impl IndexedHeap {
             if first >= n {
                 break;
             }
-            let mut c = first;
-            let mut ci = self.items[first];
-            for j in first + 1..(first + ARITY).min(n) {
-                let x = self.items[j];
-                if less(x, ci) {
-                    c = j;
-                    ci = x;
+            let (c, ci) = if first + ARITY <= n {
+                // Full family: a branch-free tournament of the four children.
+                let k = &self.items[first..first + ARITY];
+                let (a, ia) = if k[1] < k[0] { (k[1], 1) } else { (k[0], 0) };
+                let (b, ib) = if k[3] < k[2] { (k[3], 3) } else { (k[2], 2) };
+                if b < a {
+                    (first + ib, b)
+                } else {
+                    (first + ia, a)
                 }
-            }
-            if !less(ci, it) {
+            } else {
+                let mut c = first;
+                let mut ci = self.items[first];
+                for j in first + 1..n {
+                    let x = self.items[j];
+                    if x < ci {
+                        c = j;
+                        ci = x;
+                    }
+                }
+                (c, ci)
+            };
+            if ci >= it {
                 break;
             }
             self.items[i] = ci;
-            self.pos[ci.1 as usize] = i as u32;
+            self.pos[key_of(ci) as usize] = i as u32;
             i = c;
         }
         self.items[i] = it;
-        self.pos[it.1 as usize] = i as u32;
+        self.pos[key_of(it) as usize] = i as u32;
     }
 }
 
@@ -226,6 +271,20 @@ mod tests {
             out.push(x);
         }
         assert_eq!(out, vec![(0.25, 4), (1.0, 0), (1.0, 2), (9.0, 9)]);
+    }
+
+    #[test]
+    fn packed_order_is_the_float_order_then_the_key() {
+        let ps = [f32::NEG_INFINITY, -2.5, -1e-30, -0.0, 0.0, 1e-38, 1e-30, 0.5, 3.0, f32::INFINITY];
+        for &a in &ps {
+            for &b in &ps {
+                for (ka, kb) in [(1u32, 2u32), (2, 1), (7, 7)] {
+                    let want = a < b || (a == b && ka < kb);
+                    assert_eq!(pack(a, ka) < pack(b, kb), want, "{a} {ka} vs {b} {kb}");
+                }
+            }
+            assert_eq!(unpack(pack(a, 9)), (a + 0.0, 9));
+        }
     }
 
     #[test]

@@ -20,7 +20,7 @@
 //! the state is identical for any number of threads.
 
 use crate::corner_lists::CornerLists;
-use crate::decimator::{queue_key, Decimator, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
+use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::wedges::CornerAttributes;
@@ -30,6 +30,25 @@ use sidm_mesh::Mesh;
 
 /// Vertices per parallel job (fixed, so the work split never depends on the pool).
 const CHUNK: usize = 4096;
+
+/// Unit normal, offset and area of a face in the local frame.
+type Plane = ([f64; 3], f64, f64);
+
+/// Do the faces `(next, prev, corner)` around a vertex (every edge manifold, so `next`
+/// and `prev` values are distinct) form one fan? Walks across the edges `v -> next` from
+/// face `start` (a fan start when the vertex is on a border).
+fn single_fan(half: &[(u32, u32, u32)], start: usize) -> bool {
+    let mut i = start;
+    for seen in 1..=half.len() {
+        let a = half[i].0;
+        match half.iter().position(|h| h.1 == a) {
+            Some(j) if j == start => return seen == half.len(),
+            Some(j) => i = j,
+            None => return seen == half.len(),
+        }
+    }
+    false
+}
 
 impl Decimator {
     pub(crate) fn build(mesh: &Mesh, opts: &DecimateOptions, target: usize) -> Result<Self, QemError> {
@@ -59,7 +78,7 @@ impl Decimator {
             center,
             scale,
             inv_scale: 1.0 / scale,
-            quadric: vec![Quadric::default(); nv],
+            vert: Vec::new(),
             vflags: vec![0; nv],
             faces: mesh.faces.clone(),
             face_alive: vec![true; nf],
@@ -105,73 +124,91 @@ impl Decimator {
         self.local(self.pos[v as usize])
     }
 
-    /// Flags and quadric of every vertex (parallel, per vertex).
+    /// Flags and quadric of every vertex (parallel: the face planes per face, then per
+    /// vertex).
     fn classify_and_accumulate(&mut self) {
-        let mut quadric = std::mem::take(&mut self.quadric);
+        let planes: Vec<Option<Plane>> =
+            self.faces.par_iter().with_min_len(CHUNK).map(|&t| self.face_plane(t)).collect();
+        let mut vert: Vec<Vert> =
+            self.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default() }).collect();
         let mut vflags = std::mem::take(&mut self.vflags);
         {
             let this = &*self;
-            quadric.par_chunks_mut(CHUNK).zip(vflags.par_chunks_mut(CHUNK)).enumerate().for_each(
+            vert.par_chunks_mut(CHUNK).zip(vflags.par_chunks_mut(CHUNK)).enumerate().for_each(
                 |(ci, (qs, fs))| {
                     let mut scratch = Vec::new();
-                    for (i, (q, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
+                    for (i, (x, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
                         let v = (ci * CHUNK + i) as u32;
-                        (*q, *fl) = this.vertex_init(v, &mut scratch);
+                        (x.q, *fl) = this.vertex_init(v, &planes, &mut scratch);
                     }
                 },
             );
         }
-        self.quadric = quadric;
+        self.vert = vert;
         self.vflags = vflags;
     }
 
-    /// Quadric and flags of one vertex, from the input state.
-    fn vertex_init(&self, v: u32, half: &mut Vec<(u32, i8, u32)>) -> (Quadric, u8) {
+    /// Quadric and flags of one vertex, from the input state and the face planes.
+    ///
+    /// ```text
+    /// per face i of v: a_i = next vertex, b_i = previous vertex
+    /// a repeated a_i or b_i: two half-edges v->w (or w->v): non-manifold
+    /// next(i) = the face j with b_j == a_i (none: v->a_i is a border half-edge)
+    /// prev(i) exists iff some a_j == b_i        (none: b_i->v is a border half-edge)
+    /// manifold iff 0 or 2 border half-edges and walking next() from a fan start
+    /// (a face without prev, or face 0 when closed) visits every face: one fan
+    /// ```
+    fn vertex_init(
+        &self,
+        v: u32,
+        planes: &[Option<Plane>],
+        half: &mut Vec<(u32, u32, u32)>,
+    ) -> (Quadric, u8) {
         if self.lists.is_empty(v) {
             return (Quadric::default(), 0);
         }
         let mut q = Quadric::default();
-        // (other endpoint, +1 for v->w / -1 for w->v, corner of the half-edge)
+        // (next vertex, previous vertex, corner of v)
         half.clear();
-        let mut nfaces = 0usize;
         for &c in self.lists.get(v) {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
-            if let Some((n, d, area)) = self.face_plane(t) {
+            if let Some((n, d, area)) = planes[f as usize] {
                 q.add(&Quadric::plane(n, d, area));
             }
-            half.push((t[((k + 1) % 3) as usize], 1, c));
-            half.push((t[((k + 2) % 3) as usize], -1, 3 * f + (k + 2) % 3));
-            nfaces += 1;
+            half.push((t[((k + 1) % 3) as usize], t[((k + 2) % 3) as usize], c));
         }
-        half.sort_unstable();
+        let n = half.len();
         let mut flags = ALIVE;
         let mut borders = 0usize;
-        let mut i = 0;
-        while i < half.len() {
-            let mut j = i + 1;
-            while j < half.len() && half[j].0 == half[i].0 {
-                j += 1;
+        let mut start = 0usize;
+        for i in 0..n {
+            let (a, b, c) = half[i];
+            if half[..i].iter().any(|h| h.0 == a || h.1 == b) {
+                flags |= NON_MANIFOLD;
             }
-            match j - i {
-                1 => {
-                    borders += 1;
-                    if self.opts.boundary_weight > 0.0 {
-                        if let Some(bq) = self.border_quadric(half[i].2) {
-                            q.add(&bq);
-                        }
+            let mut border = [None; 2];
+            if !half.iter().any(|h| h.1 == a) {
+                border[0] = Some(c);
+            }
+            if !half.iter().any(|h| h.0 == b) {
+                border[1] = Some(3 * (c / 3) + (c % 3 + 2) % 3);
+                start = i;
+            }
+            for corner in border.into_iter().flatten() {
+                borders += 1;
+                if self.opts.boundary_weight > 0.0 {
+                    if let Some(bq) = self.border_quadric(corner, planes) {
+                        q.add(&bq);
                     }
                 }
-                2 if half[i].1 != half[i + 1].1 => {}
-                _ => flags |= NON_MANIFOLD,
             }
-            i = j;
         }
         if borders > 0 {
             flags |= BORDER;
         }
-        if flags & NON_MANIFOLD == 0 && (!(borders == 0 || borders == 2) || !self.single_fan(v, nfaces)) {
+        if flags & NON_MANIFOLD == 0 && (!(borders == 0 || borders == 2) || !single_fan(half, start)) {
             flags |= NON_MANIFOLD;
         }
         if flags & NON_MANIFOLD != 0 || (self.opts.preserve_boundary && borders > 0) {
@@ -181,7 +218,7 @@ impl Decimator {
     }
 
     /// Unit normal, offset and area of face `t` in the local frame (None if degenerate).
-    fn face_plane(&self, t: [u32; 3]) -> Option<([f64; 3], f64, f64)> {
+    fn face_plane(&self, t: [u32; 3]) -> Option<Plane> {
         let (a, b, c) = (self.lp(t[0]), self.lp(t[1]), self.lp(t[2]));
         let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
@@ -197,11 +234,11 @@ impl Decimator {
 
     /// The plane through the border half-edge at `corner`, orthogonal to its face,
     /// weighted by `boundary_weight · |e|²`.
-    fn border_quadric(&self, corner: u32) -> Option<Quadric> {
+    fn border_quadric(&self, corner: u32, planes: &[Option<Plane>]) -> Option<Quadric> {
         let f = (corner / 3) as usize;
         let k = (corner % 3) as usize;
         let t = self.faces[f];
-        let (n, _, _) = self.face_plane(t)?;
+        let (n, _, _) = planes[f]?;
         let a = self.lp(t[k]);
         let b = self.lp(t[(k + 1) % 3]);
         let e = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
@@ -214,38 +251,6 @@ impl Decimator {
         let d = -(m[0] * a[0] + m[1] * a[1] + m[2] * a[2]);
         let e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
         Some(Quadric::plane(m, d, self.opts.boundary_weight * e2))
-    }
-
-    /// True when the faces around `v` (all edges manifold) form one fan.
-    fn single_fan(&self, v: u32, nfaces: usize) -> bool {
-        // Walk across edges v->next from the first face in both directions.
-        let corners = self.lists.get(v);
-        let start = corners[0];
-        let mut seen = 1usize;
-        for forward in [true, false] {
-            let mut c = start;
-            loop {
-                let t = self.faces[(c / 3) as usize];
-                let k = (c % 3) as usize;
-                // Forward: across v->next, find the face with next->v. Backward: across prev->v.
-                let w = if forward { t[(k + 1) % 3] } else { t[(k + 2) % 3] };
-                let found = corners.iter().copied().find(|&n| {
-                    let s = self.faces[(n / 3) as usize];
-                    let j = (n % 3) as usize;
-                    n != c && if forward { s[(j + 2) % 3] == w } else { s[(j + 1) % 3] == w }
-                });
-                let Some(found) = found else { break };
-                if found == start {
-                    return seen == nfaces;
-                }
-                seen += 1;
-                if seen > nfaces {
-                    return false;
-                }
-                c = found;
-            }
-        }
-        seen == nfaces
     }
 
     /// Rebuild the queue from every eligible live edge (parallel, per vertex).
@@ -284,16 +289,20 @@ impl Decimator {
             half.push((t[((k + 1) % 3) as usize], c));
             half.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
         }
-        half.sort_unstable();
-        let mut i = 0;
-        while i < half.len() {
-            let (w, corner) = half[i];
-            let mut degenerate = false;
-            while i < half.len() && half[i].0 == w {
-                degenerate |= w > v && self.corner_face_is_zero_area(half[i].1);
-                i += 1;
+        // Group by neighbour (quadratic scan of ~12 half-edges, no sort); the edge's entry is
+        // its smallest corner.
+        for i in 0..half.len() {
+            let (w, mut corner) = half[i];
+            if w <= v || w == u32::MAX {
+                continue;
             }
-            if w > v && self.eligible(v, w) {
+            let mut degenerate = self.corner_face_is_zero_area(corner);
+            for h in half[i + 1..].iter_mut().filter(|h| h.0 == w) {
+                degenerate |= self.corner_face_is_zero_area(h.1);
+                corner = corner.min(h.1);
+                h.0 = u32::MAX;
+            }
+            if self.eligible(v, w) {
                 out.push((if degenerate { 0.0 } else { queue_key(self.edge_cost(v, w)) }, corner));
             }
         }

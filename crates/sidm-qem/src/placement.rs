@@ -41,6 +41,7 @@ pub struct Placement {
 }
 
 /// Optimal placement for the collapse of the edge `pu`–`pv` under the summed quadric `q`.
+#[inline]
 pub fn place(q: &Quadric, pu: [f64; 3], pv: [f64; 3], pinned: Pinned) -> Placement {
     match pinned {
         Pinned::U => return Placement { x: pu, error: q.eval(pu) },
@@ -51,14 +52,16 @@ pub fn place(q: &Quadric, pu: [f64; 3], pv: [f64; 3], pinned: Pinned) -> Placeme
     let am = q.mul_a(m);
     let r = [-q.b[0] - am[0], -q.b[1] - am[1], -q.b[2] - am[2]];
     let d = pseudo_solve(&q.a, r);
-    let x = [m[0] + d[0], m[1] + d[1], m[2] + d[2]];
-    let len = dist(pu, pv);
-    let inside = (0..3).all(|k| {
-        let lo = pu[k].min(pv[k]) - BOX_INFLATION * len;
-        let hi = pu[k].max(pv[k]) + BOX_INFLATION * len;
-        x[k] >= lo && x[k] <= hi
-    });
-    if inside && x.iter().all(|c| c.is_finite()) {
+    // The box is centred on m: |d_k| <= |pu_k - pv_k| / 2 + BOX_INFLATION·len, compared
+    // squared (no square root); NaN fails every comparison and falls back.
+    let e = [pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]];
+    let len2 = BOX_INFLATION * BOX_INFLATION * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    let out = |k: usize| {
+        let over = d[k].abs() - 0.5 * e[k].abs();
+        !(over <= 0.0 || over * over <= len2)
+    };
+    if !(out(0) || out(1) || out(2)) {
+        let x = [m[0] + d[0], m[1] + d[1], m[2] + d[2]];
         return Placement { x, error: q.eval(x) };
     }
     let mut best = Placement { x: m, error: q.eval(m) };
@@ -95,11 +98,6 @@ pub fn place_on_segment(q: &Quadric, pu: [f64; 3], pv: [f64; 3]) -> Placement {
         }
     }
     best
-}
-
-#[inline]
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// `A⁺ r` for the symmetric positive semi-definite `a = [a00, a01, a02, a11, a12, a22]`.

@@ -186,9 +186,8 @@ impl Decimator {
     pub(crate) fn seam_edge_cost(&self, a: &CornerAttributes, u: u32, v: u32) -> f64 {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
-        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
-        let pu = self.local(self.pos[u as usize]);
-        let pv = self.local(self.pos[v as usize]);
+        let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
+        let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
         let Some(mode) = self.seam_plan(a, u, v, pin) else {
             return place(&q, pu, pv, pin).error + LENGTH_TERM * dist2(pu, pv);
         };
@@ -206,9 +205,9 @@ impl Decimator {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let mode = self.seam_plan(a, u, v, pin).ok_or(Reject::Seam)?;
-        let q = self.quadric[u as usize].sum(&self.quadric[v as usize]);
+        let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (kept, removed, position, placed) = self.seam_place(&q, u, v, mode);
-        let q_min = self.check_faces(u, v, position)?;
+        let q_min = self.check_faces(u, v, self.local(position))?;
         if a.has_uv && self.flips_uv(a, kept, removed, position) {
             return Err(Reject::UvFlip);
         }

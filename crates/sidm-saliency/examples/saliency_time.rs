@@ -5,8 +5,10 @@
 //! Without OTHER the "other" mesh is `sidm_qem::decimate` of MESH to 10 % of its faces
 //! (cached as `$TMPDIR/sidm-saliency-time/NAME-qem10.obj`, outside the repository).
 //! Prints per mode the median wall and user-CPU time of `saliency` over `reps` runs
-//! (curvature + sums + suppression), then saliency relative L2 of fast against exact over
-//! the used vertices, |ΔH_source| and |ΔSIDM(MESH, OTHER)| with both meshes in each mode.
+//! (curvature + sums + suppression) and the load average after them, then saliency
+//! relative L2 of fast against exact over the used vertices, |ΔH_source| and
+//! |ΔSIDM(MESH, OTHER)| with both meshes in each mode. `cache` keeps the exact results in
+//! `$TMPDIR/sidm-saliency-time` (keyed by the mesh names).
 
 use sidm_saliency::*;
 use std::path::{Path, PathBuf};
@@ -22,6 +24,12 @@ fn user_cpu() -> f64 {
     let after = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
     // Fields after the command name: state is field 3, utime field 14.
     after.split_whitespace().nth(11).and_then(|t| t.parse::<f64>().ok()).unwrap_or(f64::NAN) / 100.0
+}
+
+/// The 1-minute load average (Linux `/proc/loadavg`): other processes on the machine.
+fn load_average() -> String {
+    let text = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    text.split_whitespace().next().unwrap_or("?").to_string()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -74,11 +82,12 @@ fn run(
         users.push(user_cpu() - u);
     }
     println!(
-        "{name}: {} vertices, {} threads, {mode:?}: saliency median {:.3} s wall, {:.2} s user ({reps} runs)",
+        "{name}: {} vertices, {} threads, {mode:?}: saliency median {:.3} s wall, {:.2} s user ({reps} runs, load {})",
         mesh.positions.len(),
         rayon::current_num_threads(),
         median(walls),
         median(users),
+        load_average(),
     );
     out.expect("reps >= 1")
 }
@@ -160,15 +169,19 @@ fn main() {
         (e2 / n2).sqrt(),
         (he - hf).abs()
     );
-    let other = match paths.get(1) {
-        Some(p) => load(Path::new(p.as_str())),
-        None => other_mesh(path, &mesh),
+    let (other, other_key) = match paths.get(1) {
+        Some(p) => {
+            let p = Path::new(p.as_str());
+            let name = p.file_stem().and_then(|s| s.to_str()).unwrap_or("other");
+            (load(p), format!("{stem}-vs-{name}"))
+        }
+        None => (other_mesh(path, &mesh), format!("{stem}-qem10")),
     };
     let diag = Some(fast.diagonal);
     let oname = format!("{stem}-other");
     let other_fast = run(&other, SaliencyMode::Fast, diag, 1, &oname).values;
     let other_exact = if cache {
-        cached_exact(&format!("{stem}-qem10"), || run(&other, SaliencyMode::Exact, diag, 1, &oname).values)
+        cached_exact(&other_key, || run(&other, SaliencyMode::Exact, diag, 1, &oname).values)
     } else {
         run(&other, SaliencyMode::Exact, diag, 1, &oname).values
     };

@@ -85,7 +85,7 @@ fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> 
     layer_deltas_portable(grid, kern, src, layer)
 }
 
-/// `layer_deltas_portable` with the AVX-512 kernel (bit-identical: same operations).
+/// `layer_deltas_portable` with the AVX-512 kernel (equal to rounding: FMA, kernel512.rs).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
@@ -118,8 +118,8 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
                                 // Every scale (skipped ones add exact zeros): the lanes stay
                                 // in registers.
                                 for s in 0..8 {
-                                    acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(a, w[s][0]));
-                                    acc[8 + s] = _mm512_add_pd(acc[8 + s], _mm512_mul_pd(b, w[s][0]));
+                                    acc[s] = _mm512_fmadd_pd(a, w[s][0], acc[s]);
+                                    acc[8 + s] = _mm512_fmadd_pd(b, w[s][0], acc[8 + s]);
                                 }
                             }
                         }
@@ -131,7 +131,7 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
                                 any = true;
                                 let a = _mm512_set1_pd(sg.cs[j]);
                                 for s in 0..8 {
-                                    acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(a, w[s][0]));
+                                    acc[s] = _mm512_fmadd_pd(a, w[s][0], acc[s]);
                                 }
                             }
                         }
@@ -278,7 +278,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn simd_deltas_are_bit_identical_to_the_portable_ones() {
+    fn simd_deltas_match_the_portable_ones() {
         let mut s = 99u64;
         let mut next = || {
             s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
@@ -313,9 +313,14 @@ mod tests {
                 if crate::kernel512::available() {
                     // SAFETY: checked just above.
                     let b = unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) };
-                    let bits =
-                        |v: &[[f64; 16]]| v.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
-                    assert_eq!(bits(&a), bits(&b), "layer {layer}");
+                    // FMA in the AVX-512 kernel: equal to rounding, against each sum's
+                    // largest value in the layer (deltas may cancel).
+                    for s in 0..16 {
+                        let top = a.iter().fold(0.0f64, |m, r| m.max(r[s].abs()));
+                        for (x, y) in a.iter().zip(&b) {
+                            assert!((x[s] - y[s]).abs() <= 1e-12 * top, "layer {layer} sum {s}");
+                        }
+                    }
                 }
             }
         }

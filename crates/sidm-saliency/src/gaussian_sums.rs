@@ -9,9 +9,11 @@
 //! ```text
 //! grid   := cells of side 24 eps / REACH over the used vertices, sorted by cell
 //! for each layer L of cells (rayon, in waves; one task and one buffer per layer):
-//!     buf_L := zero sums for the vertices of layers L ..= L + REACH
+//!     buf_L := zero sums for the vertices of layers L ..= L + REACH, in blocks of
+//!              8 sorted vertices x 16 sums (1 KB, 64-byte aligned)
 //!     for each vertex i of L, for each forward run of i (grid.forward_runs, trimmed):
-//!         kernel::symmetric_run  (i-side into lanes, j-side into buf_L)
+//!         kernel::symmetric_run  (chunks aligned to 8 sorted vertices, lanes outside the
+//!                                 run masked; i-side into lanes, j-side into one block)
 //!     buf_L[i] += lanes of i + the self term (C_i, 1)
 //! sums(v) := sum over the buffers holding v, in layer order (own layer last)
 //! ```
@@ -38,7 +40,7 @@ use crate::delta::{deltas, Sources};
 use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
-use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab};
+use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab, BLOCK};
 #[cfg(target_arch = "x86_64")]
 use crate::kernel512;
 use crate::{SaliencyError, SaliencyMode};
@@ -348,14 +350,41 @@ fn gather_sums_avx512(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
 /// Target memory of the layer buffers computed together.
 const WAVE_BYTES: usize = 64 << 20;
 
-/// The slab buffer of one layer: 16 stripes over sorted vertices `base..base + len`.
+/// The slab buffer of one layer (see `kernel::Slab`) over sorted vertices
+/// `start..start + len`, from block base `base = start` rounded down to `LANES`; the
+/// blocks are 64-byte aligned, so the AVX-512 kernel's accesses are aligned.
 struct LayerBuf {
     base: usize,
+    start: usize,
     len: usize,
-    stride: usize,
-    /// Leading vertices already added into the sorted sums.
+    /// Leading vertices (from `start`) already added into the sorted sums.
     merged: usize,
+    /// The blocks start at `data[off]` (64-byte aligned).
+    off: usize,
     data: Vec<f64>,
+}
+
+impl LayerBuf {
+    /// The zero buffer of layer `layer`: its vertices and those of the next `REACH` layers.
+    fn new(grid: &Grid, layer: usize) -> LayerBuf {
+        let own = grid.layer(layer);
+        let last = (layer + REACH).min(grid.dims[0] - 1);
+        let end = grid.layer(last).end;
+        let base = own.start / LANES * LANES;
+        let data = vec![0.0f64; (end - base).div_ceil(LANES) * BLOCK + LANES];
+        let off = (data.as_ptr() as usize).wrapping_neg() % 64 / 8;
+        LayerBuf { base, start: own.start, len: end - own.start, merged: 0, off, data }
+    }
+
+    fn slab(&mut self) -> Slab<'_> {
+        Slab { base: self.base, data: &mut self.data[self.off..] }
+    }
+
+    /// Entry `s` (numerators `0..8`, denominators `8..16`) of sorted vertex `t`.
+    #[inline]
+    fn at(&mut self, s: usize, t: usize) -> &mut f64 {
+        &mut self.data[self.off + Slab::index(self.base, s, t)]
+    }
 }
 
 fn full_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 16]> {
@@ -401,15 +430,14 @@ fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]
     }
     let hi = grid.layer(done_below - 1).end;
     for b in pending.iter_mut() {
-        let to = (b.base + b.len).min(hi);
-        let from = b.base + b.merged;
+        let to = (b.start + b.len).min(hi);
+        let from = b.start + b.merged;
         for (t, row) in sorted.iter_mut().enumerate().take(to).skip(from) {
-            let o = t - b.base;
             for (s, out) in row.iter_mut().enumerate() {
-                *out += b.data[s * b.stride + o];
+                *out += *b.at(s, t);
             }
         }
-        b.merged = b.merged.max(to.saturating_sub(b.base));
+        b.merged = b.merged.max(to.saturating_sub(b.start));
     }
     pending.retain(|b| b.merged < b.len);
 }
@@ -429,17 +457,11 @@ fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
     layer_sums_portable(grid, kern, layer)
 }
 
-/// `layer_sums_portable` with the AVX-512 kernel (bit-identical, see kernel512.rs).
+/// `layer_sums_portable` with the AVX-512 kernel (equal to rounding, see kernel512.rs).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
-    let own = grid.layer(layer);
-    let last = (layer + REACH).min(grid.dims[0] - 1);
-    let end = grid.layer(last).end;
-    let base = own.start;
-    let len = end - base;
-    let stride = len + LANES;
-    let mut data = vec![0.0f64; 16 * stride];
+    let mut buf = LayerBuf::new(grid, layer);
     let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
     let reach = kern.reach();
     for c1 in 0..grid.dims[1] {
@@ -448,21 +470,20 @@ fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
             for i in cell {
                 let mut acc = kernel512::zero_acc();
                 let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
-                let mut slab = Slab { base, stride, data: &mut data };
+                let mut slab = buf.slab();
                 for run in &runs[..n] {
                     kernel512::symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
                 }
                 let lanes = kernel512::reduce512(&acc);
                 let ci = grid.cs[i];
-                let o = i - base;
                 for s in 0..8 {
-                    data[s * stride + o] += lanes[s] + ci;
-                    data[(8 + s) * stride + o] += lanes[8 + s] + 1.0;
+                    *buf.at(s, i) += lanes[s] + ci;
+                    *buf.at(8 + s, i) += lanes[8 + s] + 1.0;
                 }
             }
         }
     }
-    LayerBuf { base, len, stride, merged: 0, data }
+    buf
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -473,13 +494,7 @@ unsafe fn layer_sums_avx2(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf 
 
 #[inline(always)]
 fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
-    let own = grid.layer(layer);
-    let last = (layer + REACH).min(grid.dims[0] - 1);
-    let end = grid.layer(last).end;
-    let base = own.start;
-    let len = end - base;
-    let stride = len + LANES;
-    let mut data = vec![0.0f64; 16 * stride];
+    let mut buf = LayerBuf::new(grid, layer);
     let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
     let reach = kern.reach();
     for c1 in 0..grid.dims[1] {
@@ -488,21 +503,20 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
             for i in cell {
                 let mut acc: Acc = [[0.0; LANES]; 16];
                 let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
-                let mut slab = Slab { base, stride, data: &mut data };
+                let mut slab = buf.slab();
                 for run in &runs[..n] {
                     symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
                 }
                 let lanes = reduce(&acc);
                 let ci = grid.cs[i];
-                let o = i - base;
                 for s in 0..8 {
-                    data[s * stride + o] += lanes[s] + ci;
-                    data[(8 + s) * stride + o] += lanes[8 + s] + 1.0;
+                    *buf.at(s, i) += lanes[s] + ci;
+                    *buf.at(8 + s, i) += lanes[8 + s] + 1.0;
                 }
             }
         }
     }
-    LayerBuf { base, len, stride, merged: 0, data }
+    buf
 }
 
 #[cfg(test)]
@@ -526,24 +540,43 @@ mod tests {
         (p, c)
     }
 
+    /// `|a - b|` against `tol` times the scale of sums row `s`: the denominator itself, or
+    /// for a numerator its denominator times `cmax` (numerators may cancel).
+    fn close(a: &[f64; 16], b: &[f64; 16], cmax: f64, tol: f64) -> bool {
+        (0..16).all(|s| {
+            let scale = if s < 8 { b[8 + s].abs() * cmax } else { b[s].abs() };
+            (a[s] - b[s]).abs() <= tol * scale.max(1e-300)
+        })
+    }
+
     #[test]
-    fn simd_kernels_are_bit_identical_to_the_portable_ones() {
+    fn simd_kernels_match_the_portable_ones() {
         let (p, c) = cloud(6000);
-        // The full kernel and the fast mode's truncated ones (short chain).
+        let cmax = c.iter().filter(|x| x.is_finite()).fold(0.0f64, |m, x| m.max(x.abs()));
+        // The full kernel and the fast mode's truncated ones (short chain). The AVX-512
+        // kernel uses FMA, the portable one does not: equal to rounding, not bitwise.
         for kern in [Kernel::new(0.01), Kernel::truncated(0.01, 3), Kernel::truncated(0.01, 5)] {
             let grid = Grid::new(&p, &c, kern.reach());
+            let mut nonzero = 0;
             for layer in 0..grid.dims[0] {
-                let a = layer_sums_portable(&grid, &kern, layer);
+                let mut a = layer_sums_portable(&grid, &kern, layer);
+                let rows = |b: &mut LayerBuf| -> Vec<[f64; 16]> {
+                    (b.start..b.start + b.len).map(|t| std::array::from_fn(|s| *b.at(s, t))).collect()
+                };
+                let ra = rows(&mut a);
+                nonzero += ra.iter().filter(|r| r[15] != 0.0).count();
                 #[cfg(target_arch = "x86_64")]
                 {
                     if kernel512::available() {
                         // SAFETY: checked just above.
-                        let b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
-                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                        assert_eq!(bits(&a.data), bits(&b.data), "{} scales, layer {layer}", kern.scales);
+                        let mut b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
+                        for (t, (x, y)) in ra.iter().zip(rows(&mut b)).enumerate() {
+                            assert!(close(x, &y, cmax, 1e-13), "{} scales, layer {layer}, +{t}", kern.scales);
+                        }
                     }
                 }
             }
+            assert!(nonzero > p.len() / 2, "{} scales: {nonzero} rows", kern.scales);
         }
         let kern = Kernel::new(0.01);
         let grid = Grid::new(&p, &c, kern.reach());
@@ -555,7 +588,7 @@ mod tests {
             });
             let portable = reduce(&acc);
             let dispatched = gather_sums(&grid, &kern, p[v]);
-            assert_eq!(portable.map(f64::to_bits), dispatched.map(f64::to_bits), "vertex {v}");
+            assert!(close(&dispatched, &portable, cmax, 1e-13), "vertex {v}");
         }
     }
 }

@@ -24,11 +24,12 @@ pub(crate) struct Grid {
     pub(crate) cell_start: Vec<u32>,
     /// Sorted index -> vertex id.
     pub(crate) order: Vec<u32>,
-    /// Sorted coordinates (grid axes) and curvature, padded with `LANES` zeros.
-    pub(crate) xs: Vec<f64>,
-    pub(crate) ys: Vec<f64>,
-    pub(crate) zs: Vec<f64>,
-    pub(crate) cs: Vec<f64>,
+    /// Sorted coordinates (grid axes) and curvature, padded with `LANES` zeros, 64-byte
+    /// aligned (a chunk of `LANES` from a multiple of `LANES` is one cache line).
+    pub(crate) xs: Lanes,
+    pub(crate) ys: Lanes,
+    pub(crate) zs: Lanes,
+    pub(crate) cs: Lanes,
     origin: [f64; 3],
     h: f64,
     axes: [usize; 3],
@@ -75,10 +76,10 @@ impl Grid {
             dims,
             cell_start: Vec::new(),
             order: Vec::new(),
-            xs: Vec::new(),
-            ys: Vec::new(),
-            zs: Vec::new(),
-            cs: Vec::new(),
+            xs: Lanes::default(),
+            ys: Lanes::default(),
+            zs: Lanes::default(),
+            cs: Lanes::default(),
             origin,
             h,
             axes,
@@ -125,16 +126,11 @@ impl Grid {
                 positions[a as usize][axes[2]].total_cmp(&positions[b as usize][axes[2]]).then(a.cmp(&b))
             });
         }
-        let coord = |k: usize| -> Vec<f64> {
-            let mut out: Vec<f64> = order.iter().map(|&v| positions[v as usize][axes[k]]).collect();
-            out.resize(m + LANES, 0.0);
-            out
-        };
+        let coord = |k: usize| Lanes::new(order.iter().map(|&v| positions[v as usize][axes[k]]), m + LANES);
         grid.xs = coord(0);
         grid.ys = coord(1);
         grid.zs = coord(2);
-        grid.cs = order.iter().map(|&v| values[v as usize]).collect();
-        grid.cs.resize(m + LANES, 0.0);
+        grid.cs = Lanes::new(order.iter().map(|&v| values[v as usize]), m + LANES);
         grid.cell_start = start;
         grid.order = order;
         grid
@@ -279,5 +275,36 @@ impl Grid {
             }
         }
         n
+    }
+}
+
+/// A 64-byte aligned `[f64]` (whole cache lines of `LANES` values).
+#[derive(Default)]
+pub(crate) struct Lanes {
+    lines: Vec<Line>,
+    len: usize,
+}
+
+#[derive(Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct Line([f64; LANES]);
+
+impl Lanes {
+    /// The values of `it`, then zeros up to `len`.
+    fn new(it: impl Iterator<Item = f64>, len: usize) -> Lanes {
+        let mut lines = vec![Line::default(); len.div_ceil(LANES)];
+        for (k, x) in it.take(len).enumerate() {
+            lines[k / LANES].0[k % LANES] = x;
+        }
+        Lanes { lines, len }
+    }
+}
+
+impl std::ops::Deref for Lanes {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        // SAFETY: `Line` is `repr(C)` of `LANES` f64 without padding, so the lines are
+        // `LANES * lines.len() >= len` contiguous f64.
+        unsafe { std::slice::from_raw_parts(self.lines.as_ptr().cast::<f64>(), self.len) }
     }
 }

@@ -6,19 +6,23 @@
 //! for 8 neighbours j at a time (one SIMD lane each):
 //!     d2 = |x_j - x_i|^2;  skip the chunk if every d2 >= radius_7^2
 //!     m  = expm1(-d2 / (2 eps^2 14400))       (one short Taylor series, |x| <= 0.02)
-//!     exp(-d2 / (2 sigma_s^2)) = (1 + m)^(14400 / k_s^2)   (exponents 3600 ... 100)
-//!         powers by squarings and products carried in expm1 form:
-//!         (1+a)^2 = 1 + a (2 + a),  (1+a)(1+b) = 1 + (a + b + ab)
-//!         (chains for k = 10, 5 and 8, 4, 2 only when a lane is within their reach)
+//!     exp(-d2 / (2 sigma_s^2)) = B^(14400 / k_s^2),  B = 1 + m   (exponents 3600 ... 100)
+//!         B^100 (k = 12), B^144 (k = 10), B^225 (k = 8) by squarings and products
+//!         carried in expm1 form:  (1+a)^2 = 1 + a (2 + a),  (1+a)(1+b) = 1 + (a + b + ab)
+//!         the rest as plain fourth powers:  B^400 = (B^100)^4, B^1600 = (B^400)^4,
+//!         B^576 = (B^144)^4, B^900 = (B^225)^4, B^3600 = (B^900)^4
+//!         (a scale's chain only when a lane is within its reach)
 //!     w_s = weight where d2 < radius_s^2, else 0
-//!     i-side lanes += (C_j w_s, w_s);  j-side sums += (C_i w_s, w_s)   (symmetric pass)
+//!     i-side lanes += (C_j w_s, w_s);  j-side slab block += (C_i w_s, w_s)   (symmetric)
 //! ```
 //!
 //! One series per pair instead of eight `exp`. Carrying the powers in expm1 form keeps the
-//! relative error of `m` (it grows by ~2 ulp per step, not by the exponent), so a weight is
-//! within ~1e-14 of `exp` of its own argument; the sums match a brute force with `f64::exp`
-//! to 4e-15 (tests/sums.rs). Lane order is fixed, every reduction is written out, and no
-//! FMA is used: the AVX2 build and the portable build are bit-identical.
+//! relative error of `m` (it grows by ~2 ulp per step, not by the exponent); a plain fourth
+//! power multiplies a relative error by 4, at most twice, so every weight is within 4e-15
+//! of `f64::exp` (unit test) and the sums match a brute force with `f64::exp` to 4e-15
+//! (tests/sums.rs). Lane order is fixed, every reduction is written out, and no FMA is
+//! used here: the AVX2 build and the portable build are bit-identical; the AVX-512 build
+//! (`kernel512.rs`, FMA) equals them to rounding.
 
 use crate::exp::LANES;
 use crate::grid::Grid;
@@ -107,48 +111,55 @@ impl Kernel {
         // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = 1 + m. Powers are carried in
         // expm1 form ((1+a)(1+b) = 1 + (a + b + ab)), which keeps the relative accuracy
         // of m instead of amplifying it by the exponent.
-        let m = expm1_small(arg(self.c_base));
-        if self.scales <= FINE_SCALES {
+        let short = self.scales <= FINE_SCALES;
+        let m = expm1_small(arg(self.c_base), short);
+        let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+        // Past exponents 36, 100, 144 and 225 the powers are plain products (w_t^2)^2: the
+        // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15.
+        let pow4 = |s: usize, w: [f64; LANES]| -> [f64; LANES] {
+            let mut out = [0.0; LANES];
+            for k in 0..LANES {
+                let h = w[k] * w[k];
+                out[k] = if d2[k] < self.r2[s] { h * h } else { 0.0 };
+            }
+            out
+        };
+        if short {
             let m4 = sq(sq(m));
             let m32 = sq(sq(sq(m4)));
-            let m36 = mul(m32, m4); // k = 4
-            w[2] = mask(2, m36);
-            w[1] = mask(1, sq(m32)); // k = 3
-            w[0] = mask(0, sq(sq(m36))); // k = 2
-            let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+            w[2] = mask(2, mul(m32, m4)); // k = 4: B^36
+            w[1] = mask(1, sq(m32)); // k = 3: B^64
+            w[0] = pow4(0, w[2]); // k = 2: B^144
             return Some((w, first));
         }
-        let m2 = sq(m);
-        let m4 = sq(m2);
+        let m4 = sq(sq(m));
         let m8 = sq(m4);
-        let m9 = mul(m8, m);
-        let m25 = mul(mul(sq(m8), m8), m);
-        let m100 = sq(sq(m25)); // k = 12
-        let m400 = sq(sq(m100)); // k = 6
-        let m1600 = sq(sq(m400)); // k = 3
-        w[7] = mask(7, m100);
-        w[4] = mask(4, m400);
-        w[1] = mask(1, m1600);
-        if lo < self.r2[6] && self.scales > 3 {
-            let m144 = sq(sq(sq(sq(m9)))); // k = 10
-            w[6] = mask(6, m144);
-            w[3] = mask(3, sq(sq(m144))); // k = 5
+        let m16 = sq(m8);
+        let m25 = mul(mul(m16, m8), m);
+        let m100 = sq(sq(m25));
+        w[7] = mask(7, m100); // k = 12: B^100
+        if first <= 4 {
+            w[4] = pow4(4, w[7]); // k = 6: B^400
+            w[1] = pow4(1, w[4]); // k = 3: B^1600
         }
-        if lo < self.r2[5] {
-            let m225 = mul(sq(sq(sq(m25))), m25); // k = 8
-            let m900 = sq(sq(m225)); // k = 4
-            w[5] = mask(5, m225);
-            w[2] = mask(2, m900);
-            w[0] = mask(0, sq(sq(m900))); // k = 2
+        if first <= 6 {
+            let m144 = sq(sq(mul(sq(m16), m4))); // B^36 = B^32 B^4 -> B^144
+            w[6] = mask(6, m144); // k = 10
+            w[3] = pow4(3, w[6]); // k = 5: B^576
         }
-        let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+        if first <= 5 {
+            w[5] = mask(5, mul(sq(m100), m25)); // k = 8: B^225
+            w[2] = pow4(2, w[5]); // k = 4: B^900
+            w[0] = pow4(0, w[2]); // k = 2: B^3600
+        }
         Some((w, first))
     }
 }
 
-/// Squared distances from `p` to sorted vertices `t..t + LANES`; `inf` for lanes `>= live`.
+/// Squared distances from `p` to sorted vertices `t..t + LANES`; `inf` for lanes `< skip`
+/// and `>= live`.
 #[inline(always)]
-fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> [f64; LANES] {
+fn d2_lanes(g: &Grid, t: usize, skip: usize, live: usize, p: [f64; 3]) -> [f64; LANES] {
     let xs: &[f64; LANES] = g.xs[t..t + LANES].try_into().unwrap();
     let ys: &[f64; LANES] = g.ys[t..t + LANES].try_into().unwrap();
     let zs: &[f64; LANES] = g.zs[t..t + LANES].try_into().unwrap();
@@ -158,21 +169,33 @@ fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> [f64; LANES] {
         let dy = ys[k] - p[1];
         let dz = zs[k] - p[2];
         let d = dx * dx + dy * dy + dz * dz;
-        d2[k] = if k < live { d } else { f64::INFINITY };
+        d2[k] = if k >= skip && k < live { d } else { f64::INFINITY };
     }
     d2
 }
 
-/// A slab buffer: 16 stripes of `stride` values, entry `j - base` of stripe `s` holds the
-/// j-side contributions to numerator (`s < 8`) or denominator `s - 8` of sorted vertex j.
+/// A slab buffer in blocks of `LANES` sorted vertices: block `b` holds vertices
+/// `base + LANES b ..` as 16 rows of `LANES` (numerators `0..8`, denominators `8..16`),
+/// so the rows one chunk touches are contiguous. `base` is a multiple of `LANES`.
 pub(crate) struct Slab<'a> {
     pub(crate) base: usize,
-    pub(crate) stride: usize,
     pub(crate) data: &'a mut [f64],
 }
 
+/// Values of one slab block.
+pub(crate) const BLOCK: usize = 16 * LANES;
+
+impl Slab<'_> {
+    /// Index of entry `s` of sorted vertex `t` in a slab block array starting at `base`.
+    #[inline(always)]
+    pub(crate) fn index(base: usize, s: usize, t: usize) -> usize {
+        (t - base) / LANES * BLOCK + s * LANES + (t - base) % LANES
+    }
+}
+
 /// Adds the pairs (i, j) for j in `range` to the lanes of `i` and, symmetrically, to the
-/// slab buffer entries of the j (`buf` holds 16 stripes of `stride`, index `j - base`).
+/// slab entries of the j. Chunks are aligned to `LANES` (lanes before `range.start` are
+/// out of reach), so each chunk is one slab block.
 #[inline(always)]
 pub(crate) fn symmetric_run(
     g: &Grid,
@@ -182,29 +205,24 @@ pub(crate) fn symmetric_run(
     slab: &mut Slab,
     acc: &mut Acc,
 ) {
-    let (base, stride) = (slab.base, slab.stride);
+    let base = slab.base;
     let buf = &mut *slab.data;
     let p = [g.xs[i], g.ys[i], g.zs[i]];
     let ci = g.cs[i];
-    let mut t = range.start;
+    let mut t = range.start / LANES * LANES;
     while t < range.end {
-        let live = range.end - t;
-        let d2 = d2_lanes(g, t, live, p);
+        let d2 = d2_lanes(g, t, range.start.saturating_sub(t), range.end - t, p);
         if let Some((w, first)) = kern.weights8(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
-            let o = t - base;
-            let mut wn = [[0.0; LANES]; 8];
+            let block = &mut buf[(t - base) * 16..(t - base) * 16 + BLOCK];
             // Skipped scales would only add exact zeros.
             for s in first..kern.scales {
                 for k in 0..LANES {
                     acc[s][k] += cj[k] * w[s][k];
                     acc[8 + s][k] += w[s][k];
-                    wn[s][k] = ci * w[s][k];
                 }
-            }
-            for s in first..kern.scales {
-                add_lanes(&mut buf[s * stride + o..s * stride + o + LANES], &wn[s]);
-                add_lanes(&mut buf[(8 + s) * stride + o..(8 + s) * stride + o + LANES], &w[s]);
+                add_lanes(&mut block[s * LANES..(s + 1) * LANES], &w[s].map(|x| ci * x));
+                add_lanes(&mut block[(8 + s) * LANES..(9 + s) * LANES], &w[s]);
             }
         }
         t += LANES;
@@ -216,8 +234,7 @@ pub(crate) fn symmetric_run(
 pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usize>, acc: &mut Acc) {
     let mut t = range.start;
     while t < range.end {
-        let live = range.end - t;
-        let d2 = d2_lanes(g, t, live, p);
+        let d2 = d2_lanes(g, t, 0, range.end - t, p);
         if let Some((w, first)) = kern.weights8(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             for s in first..kern.scales {
@@ -231,22 +248,42 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
     }
 }
 
-/// `expm1(x)` for `-0.02 <= x <= 0` (the 24 eps reach gives x >= -288 / 14400), Taylor
-/// to degree 9 (truncation < 1e-22 relative). Lanes outside are masked by the caller.
+/// Taylor coefficients of `expm1(x) / x`: `EXPM1_Q[k] = 1 / (k + 1)!`.
+pub(crate) const EXPM1_Q: [f64; 9] = [
+    1.0,
+    0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+];
+
+/// `expm1(x)` for `-0.02 <= x <= 0` (the 24 eps reach gives x >= -288 / 14400), Taylor to
+/// degree 7 (truncation `|x|^7 / 8! <= 3.2e-17` relative, which a weight's argument
+/// `<= 2` turns into `<= 6.4e-17`); `short`: for `-0.056 <= x <= 0` (the short chain,
+/// 8 eps of 1152 eps^2), degree 9 (< 2e-18). Estrin's scheme, degree 7:
+/// `x (((1 + x/2) + x^2 (1/6 + x/24)) + x^4 ((1/120 + x/720) + x^2 / 5040))`; degree 9
+/// writes `x^2 (1/5040 + x/40320)` for `x^2 / 5040` and adds `x^8 / 9!` inside the outer
+/// bracket.
+/// Lanes outside are masked by the caller.
 #[inline(always)]
-fn expm1_small(x: [f64; LANES]) -> [f64; LANES] {
+fn expm1_small(x: [f64; LANES], short: bool) -> [f64; LANES] {
+    let q = EXPM1_Q;
     let mut out = [0.0; LANES];
     for k in 0..LANES {
         let x = x[k];
-        let mut p = 1.0 / 362_880.0;
-        p = p * x + 1.0 / 40_320.0;
-        p = p * x + 1.0 / 5_040.0;
-        p = p * x + 1.0 / 720.0;
-        p = p * x + 1.0 / 120.0;
-        p = p * x + 1.0 / 24.0;
-        p = p * x + 1.0 / 6.0;
-        p = p * x + 0.5;
-        p = p * x + 1.0;
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        let b0 = (x * q[1] + q[0]) + x2 * (x * q[3] + q[2]);
+        let p = if short {
+            let b1 = (x * q[5] + q[4]) + x2 * (x * q[7] + q[6]);
+            (x4 * x4) * q[8] + (x4 * b1 + b0)
+        } else {
+            x4 * ((x * q[5] + q[4]) + x2 * q[6]) + b0
+        };
         out[k] = p * x;
     }
     out
@@ -287,4 +324,67 @@ pub(crate) fn reduce(acc: &Acc) -> [f64; 16] {
         *o = ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Worst relative error of `weights` against `f64::exp` over squared distances from 0
+    /// to past the reach (8 per call); panics on a wrong zero pattern or `first`.
+    fn worst_error(
+        kern: &Kernel,
+        eps: f64,
+        weights: impl Fn([f64; LANES]) -> Option<([[f64; LANES]; 8], usize)>,
+    ) -> f64 {
+        let mut worst = 0.0f64;
+        let n = 4000;
+        for call in 0..n / LANES {
+            let d2: [f64; LANES] = std::array::from_fn(|k| {
+                let u = (call * LANES + k) as f64 / n as f64;
+                // Near-zero, mid and beyond-reach distances mixed in one call.
+                [u * u, u, 1.0 - u * 0.5, u * 1.05][k % 4] * kern.r2[kern.scales - 1]
+            });
+            let Some((w, first)) = weights(d2) else {
+                assert!(d2.iter().all(|&d| d >= kern.r2[7]), "None with lanes in reach");
+                continue;
+            };
+            for (s, &k) in SIGMA_MULTIPLES.iter().enumerate().take(kern.scales) {
+                for l in 0..LANES {
+                    let want =
+                        if d2[l] < kern.r2[s] { (-d2[l] / (2.0 * (k * eps).powi(2))).exp() } else { 0.0 };
+                    if s < first {
+                        assert_eq!(want, 0.0, "scale {s} below first {first} is in reach");
+                        continue;
+                    }
+                    if want == 0.0 {
+                        assert_eq!(w[s][l], 0.0, "scale {s}: out of reach but {}", w[s][l]);
+                    } else {
+                        worst = worst.max((w[s][l] - want).abs() / want);
+                    }
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn weights_match_exp() {
+        let eps = 0.013;
+        for kern in [Kernel::new(eps), Kernel::truncated(eps, 3), Kernel::truncated(eps, 5)] {
+            let portable = worst_error(&kern, eps, |d2| kern.weights8(d2));
+            eprintln!("{} scales: portable worst relative error {portable:e}", kern.scales);
+            assert!(portable < 4e-15, "{} scales: portable {portable:e}", kern.scales);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if crate::kernel512::available() {
+                    // SAFETY: checked just above.
+                    let simd =
+                        worst_error(&kern, eps, |d2| unsafe { crate::kernel512::weights_lanes(&kern, d2) });
+                    eprintln!("{} scales: AVX-512 worst relative error {simd:e}", kern.scales);
+                    assert!(simd < 4e-15, "{} scales: AVX-512 {simd:e}", kern.scales);
+                }
+            }
+        }
+    }
 }

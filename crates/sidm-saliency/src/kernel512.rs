@@ -3,20 +3,26 @@
 //! stays the definition).
 //!
 //! ```text
-//! same operations, same order as kernel.rs:  d2 = (dx dx + dy dy) + dz dz
-//! m = expm1_small(-(d2 c)), the chain of squarings and products in expm1 form,
-//! w_s = d2 < r2_s ? 1 + m_s : 0 (masked add), acc += c w (mul, then add; never FMA)
+//! the same series and chain as kernel.rs, in FMA:
+//!   d2 = fma(dz, dz, fma(dy, dy, dx dx))           (dx = inf in masked lanes)
+//!   m  = expm1_small(d2 (-c)), Estrin's scheme      (depth 5)
+//!   sq(a) = fma(a, a, a + a),  mul(a, b) = fma(a, b, a + b)        (expm1 form)
+//!   masks k_s = d2 < r2_s, from s = 7 down; stop at the first empty one (first scale)
+//!   w_s = k_s ? 1 + m_s : 0  (masked add), or (w_t^2)^2 masked (plain tail)
+//! symmetric pass, per chunk pair (aligned, one 1 KB slab block each):
+//!   acc_i += (c_j w, w) (fma);  block_j += (c_i w, w) (fma, aligned load/store)
 //! ```
 //!
-//! Every operation is a correctly rounded IEEE `+`, `-` or `*` on the same operands as
-//! the portable loop, so the results are bit-identical to it (tests compare both builds
-//! through the thread-count and golden tests).
+//! FMA rounds once where the portable code rounds twice, so the results equal the
+//! portable (and AVX2) build's to rounding (~1e-15 relative; the tests bound it by 1e-13),
+//! not bitwise. Each build is deterministic and independent of the thread count, and
+//! the full pass and the delta updates (`delta.rs`) use the same [`weights`].
 
 #![cfg(target_arch = "x86_64")]
 
 use crate::exp::LANES;
 use crate::grid::Grid;
-use crate::kernel::{Kernel, Slab, FINE_SCALES};
+use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, FINE_SCALES};
 use std::arch::x86_64::*;
 use std::ops::Range;
 
@@ -46,108 +52,138 @@ pub(crate) fn reduce512(acc: &Acc512) -> [f64; 16] {
     crate::kernel::reduce(&lanes)
 }
 
+/// `(1 + a)^2 - 1 = a a + 2a` (one rounding).
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn sq(a: __m512d) -> __m512d {
-    _mm512_mul_pd(a, _mm512_add_pd(_mm512_set1_pd(2.0), a))
+    _mm512_fmadd_pd(a, a, _mm512_add_pd(a, a))
 }
 
+/// `(1 + a)(1 + b) - 1 = a b + (a + b)`.
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn mul(a: __m512d, b: __m512d) -> __m512d {
-    _mm512_add_pd(_mm512_add_pd(a, b), _mm512_mul_pd(a, b))
+    _mm512_fmadd_pd(a, b, _mm512_add_pd(a, b))
 }
 
+/// `kernel::expm1_small`: the same Taylor polynomial, Estrin's scheme in FMA (depth 5
+/// instead of 9 dependent steps).
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn expm1_small(x: __m512d) -> __m512d {
-    const C: [f64; 9] = [
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-    ];
-    let mut p = _mm512_set1_pd(C[0]);
-    for &c in &C[1..] {
-        p = _mm512_add_pd(_mm512_mul_pd(p, x), _mm512_set1_pd(c));
-    }
-    _mm512_mul_pd(p, x)
+fn expm1_small(x: __m512d, short: bool) -> __m512d {
+    let c = _mm512_set1_pd;
+    let f = |a, b, d| _mm512_fmadd_pd(a, b, d);
+    let x2 = _mm512_mul_pd(x, x);
+    let x4 = _mm512_mul_pd(x2, x2);
+    let a0 = f(x, c(EXPM1_Q[1]), c(EXPM1_Q[0]));
+    let a1 = f(x, c(EXPM1_Q[3]), c(EXPM1_Q[2]));
+    let a2 = f(x, c(EXPM1_Q[5]), c(EXPM1_Q[4]));
+    let b0 = f(x2, a1, a0);
+    let q = if short {
+        let a3 = f(x, c(EXPM1_Q[7]), c(EXPM1_Q[6]));
+        let q = f(x4, f(x2, a3, a2), b0);
+        f(_mm512_mul_pd(x4, x4), c(EXPM1_Q[8]), q)
+    } else {
+        f(x4, f(x2, c(EXPM1_Q[6]), a2), b0)
+    };
+    _mm512_mul_pd(x, q)
 }
 
 /// `Kernel::weights8` on `N` registers of squared distances at once (the symmetric
-/// pass uses `N = 2`: two independent chains interleave, ~10 % less CPU time on igea and
-/// nefertiti; the gathers use `N = 1`). A register whose lanes are all out of reach gets
-/// zero weights, which add exact zeros; scales below the returned first one are zero in
-/// every lane.
+/// pass uses `N = 2`: two independent chains interleave; the gathers use `N = 1`). A
+/// register whose lanes are all out of reach gets zero weights, which add exact zeros;
+/// scales below the returned first one are zero in every lane.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option<([[__m512d; N]; 8], usize)> {
-    let mut lo = f64::INFINITY;
-    for d in d2 {
-        let m = _mm512_reduce_min_pd(d);
-        lo = if m < lo { m } else { lo };
-    }
-    if lo >= kern.r2[7] {
+    // Lanes within radius s, and whether any is (the radii grow with s, so the tests go
+    // from the coarsest scale down and stop at the first empty one).
+    let within = |s: usize| -> [__mmask8; N] {
+        std::array::from_fn(|r| _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2[r], _mm512_set1_pd(kern.r2[s])))
+    };
+    let any = |k: &[__mmask8; N]| k.iter().fold(0u8, |a, &b| a | b) != 0;
+    let k7 = within(7);
+    if !any(&k7) {
         return None;
     }
     let one = _mm512_set1_pd(1.0);
-    let mask = |s: usize, m: [__m512d; N]| -> [__m512d; N] {
+    // w_s = 1 + m inside radius s, else 0.
+    let open = |k: [__mmask8; N], m: [__m512d; N]| -> [__m512d; N] {
+        std::array::from_fn(|r| _mm512_maskz_add_pd(k[r], one, m[r]))
+    };
+    // w_s = (w_t^2)^2 inside radius s (< radius t, so w_t's zeros stay zeros), else 0.
+    let pow4 = |k: [__mmask8; N], w: [__m512d; N]| -> [__m512d; N] {
         std::array::from_fn(|r| {
-            let k = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2[r], _mm512_set1_pd(kern.r2[s]));
-            _mm512_maskz_add_pd(k, one, m[r])
+            let h = _mm512_mul_pd(w[r], w[r]);
+            _mm512_maskz_mul_pd(k[r], h, h)
         })
     };
     let sq = |a: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| sq(a[r])) };
     let mul = |a: [__m512d; N], b: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| mul(a[r], b[r])) };
-    let m: [__m512d; N] = std::array::from_fn(|r| {
-        // -(d2 c) by flipping the sign bit (exact, like the portable negation).
-        let prod = _mm512_mul_pd(d2[r], _mm512_set1_pd(kern.c_base));
-        let arg =
-            _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(prod), _mm512_set1_epi64(i64::MIN)));
-        expm1_small(arg)
-    });
+    let short = kern.scales <= FINE_SCALES;
+    // -(d2 c) as d2 (-c): the same value (negation is exact).
+    let m: [__m512d; N] =
+        std::array::from_fn(|r| expm1_small(_mm512_mul_pd(d2[r], _mm512_set1_pd(-kern.c_base)), short));
     let z = [_mm512_setzero_pd(); N];
     let mut w = [z; 8];
-    if kern.scales <= FINE_SCALES {
-        // The short chain of Kernel::weights8 (same operations, same order).
-        let m4 = sq(sq(m));
+    let m4 = sq(sq(m));
+    if short {
+        // The short chain of Kernel::weights8 (radii 3..8 equal radius 2).
         let m32 = sq(sq(sq(m4)));
-        let m36 = mul(m32, m4);
-        w[2] = mask(2, m36);
-        w[1] = mask(1, sq(m32));
-        w[0] = mask(0, sq(sq(m36)));
-        let first = kern.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
+        let (k2, k1, k0) = (within(2), within(1), within(0));
+        w[2] = open(k2, mul(m32, m4));
+        w[1] = open(k1, sq(m32));
+        w[0] = pow4(k0, w[2]);
+        let first = if any(&k0) {
+            0
+        } else if any(&k1) {
+            1
+        } else {
+            2
+        };
         return Some((w, first));
     }
-    let m2 = sq(m);
-    let m4 = sq(m2);
     let m8 = sq(m4);
-    let m9 = mul(m8, m);
-    let m25 = mul(mul(sq(m8), m8), m);
+    let m16 = sq(m8);
+    let m25 = mul(mul(m16, m8), m);
     let m100 = sq(sq(m25));
-    let m400 = sq(sq(m100));
-    let m1600 = sq(sq(m400));
-    w[7] = mask(7, m100);
-    w[4] = mask(4, m400);
-    w[1] = mask(1, m1600);
-    if lo < kern.r2[6] && kern.scales > 3 {
-        let m144 = sq(sq(sq(sq(m9))));
-        w[6] = mask(6, m144);
-        w[3] = mask(3, sq(sq(m144)));
+    w[7] = open(k7, m100);
+    let mut first = 7;
+    let k6 = within(6);
+    if any(&k6) {
+        first = 6;
+        w[6] = open(k6, sq(sq(mul(sq(m16), m4))));
+        let k5 = within(5);
+        if any(&k5) {
+            first = 5;
+            w[5] = open(k5, mul(sq(m100), m25));
+            let k4 = within(4);
+            if any(&k4) {
+                first = 4;
+                w[4] = pow4(k4, w[7]);
+                let k3 = within(3);
+                if any(&k3) {
+                    first = 3;
+                    w[3] = pow4(k3, w[6]);
+                    let k2 = within(2);
+                    if any(&k2) {
+                        first = 2;
+                        w[2] = pow4(k2, w[5]);
+                        let k1 = within(1);
+                        if any(&k1) {
+                            first = 1;
+                            w[1] = pow4(k1, w[4]);
+                            let k0 = within(0);
+                            if any(&k0) {
+                                first = 0;
+                                w[0] = pow4(k0, w[2]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
-    if lo < kern.r2[5] {
-        let m225 = mul(sq(sq(sq(m25))), m25);
-        let m900 = sq(sq(m225));
-        w[5] = mask(5, m225);
-        w[2] = mask(2, m900);
-        w[0] = mask(0, sq(sq(m900)));
-    }
-    let first = kern.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
     Some((w, first))
 }
 
@@ -167,7 +203,7 @@ pub(crate) fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> __m512d 
     let dx = _mm512_sub_pd(x, _mm512_set1_pd(p[0]));
     let dy = _mm512_sub_pd(y, _mm512_set1_pd(p[1]));
     let dz = _mm512_sub_pd(z, _mm512_set1_pd(p[2]));
-    let d = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    let d = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
     if live >= LANES {
         d
     } else {
@@ -177,7 +213,8 @@ pub(crate) fn d2_lanes(g: &Grid, t: usize, live: usize, p: [f64; 3]) -> __m512d 
 }
 
 /// `kernel::symmetric_run` in registers, two chunks of 8 at a time (independent chains
-/// interleave).
+/// interleave). Chunks are aligned to `LANES` (lanes before `range.start` are masked), so
+/// each is one slab block.
 #[inline]
 #[target_feature(enable = "avx512f")]
 pub(crate) fn symmetric_run(
@@ -188,35 +225,46 @@ pub(crate) fn symmetric_run(
     slab: &mut Slab,
     acc: &mut Acc512,
 ) {
-    let (base, stride) = (slab.base, slab.stride);
+    if range.is_empty() {
+        return;
+    }
+    let base = slab.base;
     let buf = &mut *slab.data;
     let p = [g.xs[i], g.ys[i], g.zs[i]];
     let ci = _mm512_set1_pd(g.cs[i]);
-    // Every chunk's lanes stay inside its stripe (the unsafe stores below rely on it).
-    assert!(range.start >= base && range.end + LANES <= base + stride + 1 && buf.len() >= 16 * stride);
-    let mut t = range.start;
+    let mut t = range.start / LANES * LANES;
+    // Every chunk's block lies in the slab (the unsafe accesses below rely on it).
+    assert!(t >= base && (range.end - 1 - base) / LANES * BLOCK + BLOCK <= buf.len());
+    let keep = |t: usize| -> __mmask8 {
+        let lo = range.start.saturating_sub(t).min(LANES);
+        let hi = (range.end - t).min(LANES);
+        (((1u32 << hi) - 1) & !((1u32 << lo) - 1)) as u8
+    };
     while t < range.end {
         if t + LANES < range.end {
-            let d2a = d2_lanes(g, t, range.end - t, p);
-            let d2b = d2_lanes(g, t + LANES, range.end - t - LANES, p);
+            let d2a = d2_masked(g, t, keep(t), p);
+            let d2b = d2_masked(g, t + LANES, keep(t + LANES), p);
             if let Some((w, first)) = weights(kern, [d2a, d2b]) {
                 for h in 0..2 {
                     let th = t + h * LANES;
                     // SAFETY: as below.
-                    let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(th)) };
                     unsafe {
-                        accumulate(buf, stride, th - base, first..kern.scales, &w.map(|x| x[h]), cj, ci, acc)
+                        let cj = _mm512_loadu_pd(g.cs.as_ptr().add(th));
+                        let block = buf.as_mut_ptr().add((th - base) * 16);
+                        accumulate(block, first..kern.scales, &w.map(|x| x[h]), cj, ci, acc)
                     };
                 }
             }
             t += 2 * LANES;
         } else {
-            let d2 = d2_lanes(g, t, range.end - t, p);
+            let d2 = d2_masked(g, t, keep(t), p);
             if let Some((w, first)) = weights(kern, [d2]) {
-                // SAFETY: cs is padded; t + LANES <= base + stride (asserted above).
-                let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
+                // SAFETY: cs is padded with LANES entries; the block is in the slab
+                // (asserted above).
                 unsafe {
-                    accumulate(buf, stride, t - base, first..kern.scales, &w.map(|x| x[0]), cj, ci, acc)
+                    let cj = _mm512_loadu_pd(g.cs.as_ptr().add(t));
+                    let block = buf.as_mut_ptr().add((t - base) * 16);
+                    accumulate(block, first..kern.scales, &w.map(|x| x[0]), cj, ci, acc)
                 };
             }
             t += LANES;
@@ -224,17 +272,34 @@ pub(crate) fn symmetric_run(
     }
 }
 
-/// Both sides of one chunk: the i-side lanes and the slab rows at offset `o`.
-///
-/// # Safety
-/// `15 * stride + o + LANES <= buf.len()` and AVX-512F.
+/// Squared distances from `p` to sorted vertices `t..t + 8` of `g`; `inf` for the lanes
+/// not in `keep`.
 #[inline]
 #[target_feature(enable = "avx512f")]
-#[allow(clippy::too_many_arguments)]
+fn d2_masked(g: &Grid, t: usize, keep: __mmask8, p: [f64; 3]) -> __m512d {
+    // SAFETY: the grid arrays are padded with LANES entries past every sorted index.
+    let (x, y, z) = unsafe {
+        (
+            _mm512_loadu_pd(g.xs.as_ptr().add(t)),
+            _mm512_loadu_pd(g.ys.as_ptr().add(t)),
+            _mm512_loadu_pd(g.zs.as_ptr().add(t)),
+        )
+    };
+    // dx = inf outside `keep` (the mask rides on the subtraction).
+    let dx = _mm512_mask_sub_pd(_mm512_set1_pd(f64::INFINITY), keep, x, _mm512_set1_pd(p[0]));
+    let dy = _mm512_sub_pd(y, _mm512_set1_pd(p[1]));
+    let dz = _mm512_sub_pd(z, _mm512_set1_pd(p[2]));
+    _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)))
+}
+
+/// Both sides of one chunk: the i-side lanes and the slab block at `block`.
+///
+/// # Safety
+/// `block` points to `BLOCK` writable f64; AVX-512F.
+#[inline]
+#[target_feature(enable = "avx512f")]
 unsafe fn accumulate(
-    buf: &mut [f64],
-    stride: usize,
-    o: usize,
+    block: *mut f64,
     scales: Range<usize>,
     w: &[__m512d; 8],
     cj: __m512d,
@@ -243,14 +308,13 @@ unsafe fn accumulate(
 ) {
     for s in scales {
         let ws = w[s];
-        acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, ws));
+        acc[s] = _mm512_fmadd_pd(cj, ws, acc[s]);
         acc[8 + s] = _mm512_add_pd(acc[8 + s], ws);
-        let wn = _mm512_mul_pd(ci, ws);
         // SAFETY: by the contract.
         unsafe {
-            let pn = buf.as_mut_ptr().add(s * stride + o);
-            _mm512_storeu_pd(pn, _mm512_add_pd(_mm512_loadu_pd(pn), wn));
-            let pd = buf.as_mut_ptr().add((8 + s) * stride + o);
+            let pn = block.add(s * LANES);
+            _mm512_storeu_pd(pn, _mm512_fmadd_pd(ci, ws, _mm512_loadu_pd(pn)));
+            let pd = block.add((8 + s) * LANES);
             _mm512_storeu_pd(pd, _mm512_add_pd(_mm512_loadu_pd(pd), ws));
         }
     }
@@ -267,10 +331,24 @@ pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usiz
             // SAFETY: cs is padded with LANES entries.
             let cj = unsafe { _mm512_loadu_pd(g.cs.as_ptr().add(t)) };
             for s in first..kern.scales {
-                acc[s] = _mm512_add_pd(acc[s], _mm512_mul_pd(cj, w[s][0]));
+                acc[s] = _mm512_fmadd_pd(cj, w[s][0], acc[s]);
                 acc[8 + s] = _mm512_add_pd(acc[8 + s], w[s][0]);
             }
         }
         t += LANES;
     }
+}
+
+/// [`weights`] on one chunk in arrays (for the tests).
+#[cfg(test)]
+#[target_feature(enable = "avx512f")]
+pub(crate) fn weights_lanes(kern: &Kernel, d2: [f64; LANES]) -> Option<([[f64; LANES]; 8], usize)> {
+    // SAFETY: d2 holds 8 f64.
+    let (w, first) = weights(kern, [unsafe { _mm512_loadu_pd(d2.as_ptr()) }])?;
+    let mut out = [[0.0; LANES]; 8];
+    for (o, x) in out.iter_mut().zip(w) {
+        // SAFETY: o holds 8 f64.
+        unsafe { _mm512_storeu_pd(o.as_mut_ptr(), x[0]) };
+    }
+    Some((out, first))
 }

@@ -49,47 +49,60 @@
 //! # Exact and fast mode
 //!
 //! [`SaliencyMode::Exact`] is the definition to ~4e-15 (against an O(n²) brute force with
-//! `f64::exp`, tests/sums.rs); it reproduces the golden spot values to 2e-15. Cost: one
-//! symmetric pass over pairs closer than 24 eps (cells of 12 eps, runs trimmed to the
-//! sphere by binary search, scales skipped per 8-lane chunk once out of reach), in
-//! AVX-512 intrinsics when the CPU has them (`kernel512.rs`, bit-identical to the portable
-//! and AVX2 builds; about 1.4x faster than AVX2 here). igea 0.75-1.8 s and dragon 14.9 s on
-//! 2 threads at load 2-5 (other builds running).
-//! [`SaliencyMode::Fast`] (`fast.rs`) keeps the exact pass for the fine scales and, for
-//! every coarse scale whose cells of side `sigma / 4` hold on average at least
-//! [`FAST_MIN_OCCUPANCY`] = 4 used vertices, evaluates the Gaussian sums from cells of
-//! side `sigma / 2` (centroid + gradient, moved to each vertex) over cell aggregates of
-//! side `sigma / 4` (count, centroid, curvature sum, first and second moments), with the
-//! radius cut spread over the cells' widths. A mesh that is coarse against eps (bunny,
-//! spot, every 10 % copy here) is computed exactly: there fast mode is exact mode.
+//! `f64::exp`, tests/sums.rs; every weight within 4e-15 of `f64::exp`, a unit test); it
+//! reproduces the golden spot values to 2e-15. Cost: one symmetric pass over pairs closer
+//! than 24 eps (cells of 12 eps, runs trimmed to the sphere by binary search, scales
+//! skipped per 8-lane chunk once out of reach), in AVX-512 intrinsics with FMA when the
+//! CPU has them (`kernel512.rs`; equal to the portable and AVX2 builds to rounding, ~1e-15
+//! relative, tested ≤ 1e-13; portable and AVX2 stay bit-identical to each other, and every
+//! build is bit-identical for any thread count). Chunks are aligned to 8 sorted vertices
+//! and the j-side sums live in 1 KB blocks of 8 vertices × 16 sums, so each chunk updates
+//! one aligned block. igea: 0.62 s user on one thread (0.98 s before FMA and the blocks,
+//! same loaded machine).
+//! [`SaliencyMode::Fast`] (`fast.rs`) aggregates the scales of dense meshes into cells
+//! of side `sigma / 3` ([`FAST_CELL`]). A mesh is dense when its cells at 12 eps (4 eps
+//! wide) hold on average at least [`FAST_MIN_OCCUPANCY`] = 6 used vertices; then 12 eps
+//! and every finer scale down to 4 eps whose cells hold at least [`FAST_FINE_OCCUPANCY`]
+//! = 5 are aggregated, and, once all of those are, 3 and 2 eps while theirs hold at
+//! least [`FAST_FINEST_OCCUPANCY`] = 1.5 (the exact pass of the two short scales alone
+//! would cost as much as the rest); the other scales stay exact. An aggregated scale
+//! evaluates its Gaussian sums at cells of side `2 sigma / 3` (centroid + gradient, moved
+//! to each vertex) over cell aggregates of side `sigma / 3` (count, centroid, curvature
+//! sum, first and second moments; second-order Taylor), with the radius cut spread over
+//! the cells' widths, in 16-lane f32. Scales sigma, 2 sigma, 4 sigma share one Morton
+//! sort (their cells are octree levels). A mesh that is coarse against eps (bunny, spot,
+//! every 10 % copy here) is computed exactly: there fast mode is exact mode, to the bit
+//! (tests/fast.rs, tests/sidm.rs).
 //!
-//! Measured with `examples/saliency_time.rs MESH reps=3` (Taubin, RAYON_NUM_THREADS=2,
-//! medians of 3; `saliency()` = curvature + sums + suppression) on the shared 2-vCPU
-//! machine at load 9–13 from other builds, so wall times are pessimistic (about 0.4 of
-//! a core per thread; user CPU is the steadier figure). The errors are fast against
-//! exact: saliency relative L2 over the used vertices, the source entropy, and
-//! SIDM(MESH, MESH-10%) with both meshes in each mode, MESH-10% = `sidm_qem::decimate`
-//! to 10 % of the faces (defaults).
+//! Measured with `examples/saliency_time.rs MESH [exact|fast] reps=3` (Taubin,
+//! RAYON_NUM_THREADS=2, medians of 3; `saliency()` = curvature + sums + suppression; the
+//! example prints the load average) on the shared 2-vCPU machine on 2026-12-13 at load
+//! 3.8–4.1 from other builds, so wall times are pessimistic (user CPU is the steadier
+//! figure); the exact pass is the one of that day's main. The errors are fast against
+//! exact (`saliency_time MESH cache`): saliency relative L2 over the used vertices, the
+//! source entropy, and SIDM(MESH, MESH-10%) with both meshes in each mode, MESH-10% =
+//! `sidm_qem::decimate` to 10 % of the faces (defaults; exact in both modes).
 //!
 //! | mesh | vertices | aggregated σ | exact wall / user | fast wall / user | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
 //! |---|---|---|---|---|---|---|---|
-//! | spot | 2,930 | none | 0.003 s / 0.01 s | = exact | 0 | 0 | 0 |
-//! | bunny | 35,947 | none | 0.40 s / 0.14 s | = exact | 0 | 0 | 0 |
-//! | nefertiti | 49,971 | 12 ε | 0.67 s / 0.23 s | 0.58 s / 0.22 s | 1.0 % | 3.8e-3 | 6.0e-4 |
-//! | igea | 134,345 | 8–12 ε | 2.76 s / 1.05 s | 1.62 s / 0.61 s | 1.1 % | 3.9e-3 | 5.5e-4 |
-//! | dragon | 437,645 | 5–12 ε | 31.0 s / 12.4 s | 6.6 s / 2.3 s | 2.7 % | 2.6e-3 | 1.9e-4 |
+//! | spot | 2,930 | none | 0.005 s / 0.00 s | = exact | 0 | 0 | 0 |
+//! | bunny | 35,947 | none | 0.18 s / 0.11 s | = exact | 0 | 0 | 0 |
+//! | nefertiti | 49,971 | 10–12 ε | 0.34 s / 0.22 s | 0.30 s / 0.16 s | 1.8 % | 7.6e-4 | 1.2e-4 |
+//! | igea | 134,345 | 8–12 ε | 1.02 s / 0.96 s | 0.49 s / 0.45 s | 1.6 % | 1.2e-3 | 1.7e-4 |
+//! | dragon | 437,645 | 2–12 ε (all) | 14.3 s / 12.1 s | 1.04 s / 0.95 s | 5.7 % | 3.4e-3 | 2.5e-4 |
 //!
-//! The previous fast mode (both sides in cells of `sigma / 2` at all scales), same
-//! machine and load: dragon 7.3 s wall / 2.7–2.9 s user, relative L2 5.3 %, |ΔSIDM| 7.9e-3.
-//! On dragon (one thread, `perf`), 33 % of fast mode is the exact pass of the three fine
-//! scales (pairs within 8 eps, short weight chain), 20 % the cell sums, ~10 % sorting and
-//! aggregating, ~10 % curvature and suppression. The 1 s dragon target is not shown on
-//! this loaded machine (fast is 5.3x less CPU than exact there).
-//!
-//! The same command on the otherwise idle machine (2026-12-13 15:01, wall / user, medians
-//! of 3): igea exact 0.631 s / 1.09 s, fast 0.494 s / 0.69 s (|ΔSIDM| 5.5e-4); dragon exact
-//! 7.52 s / 12.7 s, fast 1.94 s / 2.68 s (|ΔSIDM| 1.9e-4). The 1 s fast-dragon target is
-//! missed by 1.9x.
+//! Dragon on one thread, same load: 1.09 s wall / 0.92 s user (the loaded machine gives
+//! two threads nothing here). Against intermediate QEM copies of dragon (`sidm simplify
+//! --ratio R`, dense enough to be aggregated too): |ΔSIDM(dragon, dragon-30 %)| 3.2e-5
+//! (the copy aggregates 8–12 ε), |ΔSIDM(dragon, dragon-60 %)| 6.1e-4 (5–12 ε). Aggregating the mid
+//! scales of such irregular copies down to 1.5 vertices per cell gave 2.3e-3 on the 30 %
+//! copy, hence the separate mid-scale threshold. The previous fast mode (cells of
+//! `sigma / 4`, f64 cell sums, aggregating while the cells held >= 4 vertices: nefertiti
+//! 12 ε, igea 8–12 ε, dragon 5–12 ε), same command, idle machine: dragon fast 1.78–1.94 s
+//! wall / 2.45–2.68 s user (2.33 s user at load 1 today), |ΔSIDM| nefertiti 6.0e-4, igea
+//! 5.5e-4, dragon 1.9e-4, against dragon-30 % / 60 % 4.8e-4 / 2.8e-4. About 30 % of dragon
+//! fast mode is now the cell sums (`fast::cell_sums_avx512`), the rest curvature,
+//! suppression, sorting and aggregating.
 
 mod compare;
 mod cotan;
@@ -111,7 +124,7 @@ pub use compare::{compare, CompareOptions, Comparison};
 pub use curvature::{mean_curvature, mean_curvature_update, CurvatureKind};
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
-pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_MIN_OCCUPANCY};
+pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_FINEST_OCCUPANCY, FAST_FINE_OCCUPANCY, FAST_MIN_OCCUPANCY};
 pub use gaussian_sums::{GaussianSums, UpdateKind};
 pub use kernel::SIGMA_MULTIPLES;
 pub use saliency::{

@@ -174,20 +174,12 @@ fn fast_mode_is_close_to_exact_mode() {
     let fast =
         saliency(&m.positions, &m.faces, &SaliencyOptions { mode: SaliencyMode::Fast, ..Default::default() })
             .unwrap();
-    let (mut e2, mut n2) = (0.0, 0.0);
-    for (a, b) in fast.values.iter().zip(&exact.values) {
-        e2 += (a - b) * (a - b);
-        n2 += b * b;
-    }
-    let rel = (e2 / n2).sqrt();
-    let bins = bin_count(exact.used);
-    let dh =
-        (salient_entropy(&fast.values, bins).unwrap() - salient_entropy(&exact.values, bins).unwrap()).abs();
+    let (rel, dh) = fast_vs_exact(&fast, &exact);
     eprintln!("spot fast vs exact: saliency relative L2 {rel:e}, |dH| {dh:e}");
     assert!(rel < 0.1, "{rel}");
     assert!(dh < 0.02, "{dh}");
-    // spot is coarse against eps (cells of sigma / 4 hold < FAST_MIN_OCCUPANCY vertices
-    // even at 12 eps): fast mode computes it exactly, to the bit.
+    // spot is coarse against eps (its cells of 4 eps, the 12 eps scale's, hold fewer than
+    // FAST_MIN_OCCUPANCY vertices): fast mode computes it exactly, to the bit.
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&fast.values), bits(&exact.values));
 }

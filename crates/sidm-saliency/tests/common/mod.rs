@@ -80,3 +80,18 @@ pub fn height_field(n: u32, size: f64, h: impl Fn(f64, f64) -> f64) -> TestMesh 
     }
     TestMesh { positions, faces }
 }
+
+/// Fast against exact saliency: relative L2 over the used vertices, and |ΔH| with the
+/// exact result's bin count.
+pub fn fast_vs_exact(fast: &sidm_saliency::Saliency, exact: &sidm_saliency::Saliency) -> (f64, f64) {
+    use sidm_saliency::{bin_count, salient_entropy};
+    let (mut e2, mut n2) = (0.0, 0.0);
+    for (a, b) in fast.values.iter().zip(&exact.values).filter(|(a, _)| a.is_finite()) {
+        e2 += (a - b) * (a - b);
+        n2 += b * b;
+    }
+    let bins = bin_count(exact.used);
+    let dh =
+        (salient_entropy(&fast.values, bins).unwrap() - salient_entropy(&exact.values, bins).unwrap()).abs();
+    ((e2 / n2).sqrt(), dh)
+}
