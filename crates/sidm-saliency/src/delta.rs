@@ -23,8 +23,8 @@
 //! count. Errors do not compound: each update adds rounding of the order of one ulp of
 //! the sums (tests/sums.rs runs many successive updates against a full computation).
 
-use crate::exp::LANES;
 use crate::grid::{Grid, REACH};
+use crate::kernel::LANES;
 use crate::kernel::{Acc, Kernel};
 use rayon::prelude::*;
 

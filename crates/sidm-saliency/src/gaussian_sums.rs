@@ -37,9 +37,9 @@
 //! over 40 successive updates).
 
 use crate::delta::{deltas, Sources};
-use crate::exp::LANES;
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
+use crate::kernel::LANES;
 use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab, BLOCK};
 #[cfg(target_arch = "x86_64")]
 use crate::kernel512;

@@ -8,7 +8,7 @@
 //! run of consecutive `c2` cells is one contiguous range of sorted vertices and a layer
 //! (fixed `c0`) is one contiguous range too.
 
-use crate::exp::LANES;
+use crate::kernel::LANES;
 use std::ops::Range;
 
 /// Cells per search radius along one axis.

@@ -24,9 +24,12 @@
 //! used here: the AVX2 build and the portable build are bit-identical; the AVX-512 build
 //! (`kernel512.rs`, FMA) equals them to rounding.
 
-use crate::exp::LANES;
 use crate::grid::Grid;
 use std::ops::Range;
+
+/// Lanes processed together by the saliency kernels: 8 f64, one `__m512d` of the AVX-512
+/// kernel, and the chunk of sorted vertices (and the sum block) the symmetric pass works on.
+pub(crate) const LANES: usize = 8;
 
 /// The eight distinct Gaussian scales, as multiples of eps.
 pub const SIGMA_MULTIPLES: [f64; 8] = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0];

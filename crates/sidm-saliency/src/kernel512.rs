@@ -20,8 +20,8 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use crate::exp::LANES;
 use crate::grid::Grid;
+use crate::kernel::LANES;
 use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, FINE_SCALES};
 use std::arch::x86_64::*;
 use std::ops::Range;

@@ -110,7 +110,6 @@ mod curvature;
 mod delta;
 mod entropy;
 mod error;
-mod exp;
 mod fast;
 mod gaussian_sums;
 mod grid;
