@@ -37,14 +37,17 @@
 //! sources + 0.7 num-only sources + regathers) exceeds half the used vertices; the
 //! measured break-even is ~0.6.
 //!
-//! Measured (`cargo bench -p sidm --bench budget -- reevaluate`, 2 threads, load ~4.9
-//! from other builds): one SIDM re-evaluation after a 1 % batch at 30 % reduction,
-//! incremental against full: nefertiti 97 ms vs 167 ms, igea 269 ms vs 645 ms. The sums
-//! alone: 25-30 % of a full pass. A 1 % batch makes ~14 % of the vertices sources
-//! (500 collapses on nefertiti: 500 removed, 500 moved, 3,311 re-curved), each a
-//! one-sided pass over its 24 eps ball, against n/2 symmetric ones for a full pass; so
-//! about 2 x 14 % of the pair work is a floor for this exact scheme. Curvature and
-//! suppression (O(n), same in both) are the rest.
+//! Measured (`cargo bench -p sidm --bench budget -- reevaluate`, 2 threads, medians of 5,
+//! 2026-12-13 17:31, nothing else running): one SIDM re-evaluation after a 1 % batch at
+//! 30 % reduction, incremental against full: nefertiti 38 ms vs 58 ms (0.66), igea 118 ms
+//! vs 216 ms (0.55). Single-thread profile of the incremental one on nefertiti: 30 % the
+//! delta kernel, ~7 % suppression, ~4 % regathers, the rest curvature, the changed-set
+//! scan and entropy. A 1 % batch makes ~9 % of the vertices sources (500 collapses on
+//! nefertiti: 500 removed, 500 moved, 3,311 re-curved), each a one-sided pass over its
+//! 24 eps ball, against n/2 symmetric ones for a full pass; so about 2 x 9 % of the pair
+//! work is a floor for this exact scheme, and curvature and suppression (O(n), the same
+//! in both) come on top: the 15 % is below that floor. The FMA kernel made the
+//! full pass 36 % cheaper and the delta pass less, so the ratios rose from 0.48 / 0.63.
 //!
 //! # Exact and fast mode
 //!
@@ -74,24 +77,26 @@
 //! every 10 % copy here) is computed exactly: there fast mode is exact mode, to the bit
 //! (tests/fast.rs, tests/sidm.rs).
 //!
-//! Measured with `examples/saliency_time.rs MESH [exact|fast] reps=3` (Taubin,
-//! RAYON_NUM_THREADS=2, medians of 3; `saliency()` = curvature + sums + suppression; the
-//! example prints the load average) on the shared 2-vCPU machine on 2026-12-13 at load
-//! 3.8–4.1 from other builds, so wall times are pessimistic (user CPU is the steadier
-//! figure); the exact pass is the one of that day's main. The errors are fast against
-//! exact (`saliency_time MESH cache`): saliency relative L2 over the used vertices, the
-//! source entropy, and SIDM(MESH, MESH-10%) with both meshes in each mode, MESH-10% =
-//! `sidm_qem::decimate` to 10 % of the faces (defaults; exact in both modes).
+//! Measured with `examples/saliency_time.rs MESH [exact|fast] reps=5` (Taubin,
+//! RAYON_NUM_THREADS=2, medians of 5, dragon exact of 3; `saliency()` = curvature + sums +
+//! suppression) on the shared 2-vCPU machine on 2026-12-13 17:13–17:15 with nothing else
+//! running. The errors are fast against exact (`saliency_time MESH cache`): saliency
+//! relative L2 over the used vertices, the source entropy, and SIDM(MESH, MESH-10%) with
+//! both meshes in each mode, MESH-10% = `sidm_qem::decimate` to 10 % of the faces
+//! (defaults; exact in both modes).
 //!
 //! | mesh | vertices | aggregated σ | exact wall / user | fast wall / user | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
 //! |---|---|---|---|---|---|---|---|
-//! | spot | 2,930 | none | 0.005 s / 0.00 s | = exact | 0 | 0 | 0 |
-//! | bunny | 35,947 | none | 0.18 s / 0.11 s | = exact | 0 | 0 | 0 |
-//! | nefertiti | 49,971 | 10–12 ε | 0.34 s / 0.22 s | 0.30 s / 0.16 s | 1.8 % | 7.6e-4 | 1.2e-4 |
-//! | igea | 134,345 | 8–12 ε | 1.02 s / 0.96 s | 0.49 s / 0.45 s | 1.6 % | 1.2e-3 | 1.7e-4 |
-//! | dragon | 437,645 | 2–12 ε (all) | 14.3 s / 12.1 s | 1.04 s / 0.95 s | 5.7 % | 3.4e-3 | 2.5e-4 |
+//! | spot | 2,930 | none | < 0.01 s | = exact | 0 | 0 | 0 |
+//! | bunny | 35,947 | none | 0.067 s / 0.10 s | = exact | 0 | 0 | 0 |
+//! | nefertiti | 49,971 | 10–12 ε | 0.116 s / 0.16 s | 0.129 s / 0.17 s | 1.8 % | 7.6e-4 | 1.2e-4 |
+//! | igea | 134,345 | 8–12 ε | 0.387 s / 0.64 s | 0.247 s / 0.35 s | 1.6 % | 1.2e-3 | 1.7e-4 |
+//! | dragon | 437,645 | 2–12 ε (all) | 4.82 s / 8.27 s | 0.690 s / 0.98 s | 5.7 % | 3.4e-3 | 2.5e-4 |
 //!
-//! Dragon on one thread, same load: 1.09 s wall / 0.92 s user (the loaded machine gives
+//! Fast mode is for large meshes: on nefertiti it aggregates two scales and is no faster
+//! than the exact pass. The same table at load 3.8–4.1 (other builds running): nefertiti
+//! exact 0.34 / fast 0.30 s, igea 1.02 / 0.49 s, dragon 14.3 / 1.04 s wall.
+//! Dragon on one thread at that load: 1.09 s wall / 0.92 s user (the loaded machine gives
 //! two threads nothing here). Against intermediate QEM copies of dragon (`sidm simplify
 //! --ratio R`, dense enough to be aggregated too): |ΔSIDM(dragon, dragon-30 %)| 3.2e-5
 //! (the copy aggregates 8–12 ε), |ΔSIDM(dragon, dragon-60 %)| 6.1e-4 (5–12 ε). Aggregating the mid
