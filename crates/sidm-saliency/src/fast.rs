@@ -49,8 +49,9 @@
 //! units of sigma relative to the sources' centre, an `exp` and a `1 / sqrt` built from
 //! `+ - *` and bit operations only. Each evaluation cell is one sequential sum with a
 //! fixed lane order and no FMA, reduced in f64 in a fixed order, and the results are
-//! collected in cell order, so the sums are bit-identical for any thread count and SIMD
-//! build.
+//! collected in cell order, so the cell sums are bit-identical for any thread count and
+//! SIMD build (scales left exact go through the exact kernel, whose AVX-512 build equals
+//! the others to rounding).
 
 use crate::gaussian_sums::full_sums_with;
 use crate::grid::{Grid, REACH};
