@@ -52,7 +52,11 @@
 //! by round-off of the border-plane sums). A ridge-regularised placement `(A + 1e-5 tr A
 //! I)^-1` instead of the truncated pseudo-inverse would save another 2k per collapse at a
 //! lower RMS on all five gated meshes, but the issue fixes the truncated pseudo-inverse, so
-//! it was not kept. The hot per-vertex data (local position + quadric)
+//! it was not kept. On meshes with zero-area faces (dragon) the re-keying's degenerate-face
+//! test reads the local positions in the vertex records, which the quadric sums pull into
+//! cache anyway, instead of the separate source-unit array: dragon at 10 %, collapse
+//! 2.12 -> 1.93 s (1 thread, medians of 4 interleaved runs), outputs byte-identical at 2, 10
+//! and 50 % on bunny, nefertiti and dragon and at 10 % on every shared mesh. The hot per-vertex data (local position + quadric)
 //! is one 128-byte [`Vert`], so a ring vertex costs two adjacent lines instead of three
 //! scattered ones (the source-unit positions stay in `pos`, for the API and the output).
 //!
@@ -534,15 +538,16 @@ impl Decimator {
         p.error + LENGTH_TERM * dist2(pu, pv)
     }
 
-    /// Is the face of half-edge `corner` zero-area (SPEC §1)? Such edges go first (priority
-    /// 0), so degenerate faces are removed by collapses early.
+    /// Is the face of half-edge `corner` zero-area (SPEC §1's test, on the local positions
+    /// the quadrics already pulled into cache)? Such edges go first (priority 0), so
+    /// degenerate faces are removed by collapses early.
     #[inline]
     pub(crate) fn corner_face_is_zero_area(&self, corner: u32) -> bool {
         if !self.zero_area_faces {
             return false;
         }
         let t = self.faces[(corner / 3) as usize];
-        let p = |k: usize| self.pos[t[k] as usize];
+        let p = |k: usize| self.vert[t[k] as usize].lp;
         sidm_mesh::is_zero_area(p(0), p(1), p(2))
     }
 

@@ -105,7 +105,11 @@ impl Decimator {
             },
         };
         if opts.min_quality > 0.0 {
-            d.zero_area_faces = (0..nf as u32).into_par_iter().any(|f| d.corner_face_is_zero_area(3 * f));
+            // In source units, as SPEC §1 defines it (the loop's checks use the local frame).
+            d.zero_area_faces = d.faces.par_iter().any(|t| {
+                let p = |k: usize| d.pos[t[k] as usize];
+                sidm_mesh::is_zero_area(p(0), p(1), p(2))
+            });
         }
         d.attr = CornerAttributes::build(mesh, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
         d.classify_and_accumulate();
