@@ -302,7 +302,8 @@ struct BudgetRule<'a> {
 
 impl BudgetRule<'_> {
     /// Start measuring a snapshot (clone) of `d` on a worker thread; the decimator goes on
-    /// meanwhile. At most one measurement is pending.
+    /// meanwhile (inside a rayon worker: measured right here). At most one measurement is
+    /// pending.
     fn start(&mut self, kind: CheckpointKind, d: &Decimator) {
         let mut snap = d.clone();
         snap.reset_dirty();
@@ -311,10 +312,16 @@ impl BudgetRule<'_> {
             let m = measures.measure(&snap);
             (measures, snap, m)
         };
-        self.pending = Some((
-            kind,
-            if overlap_allowed() { Job::Thread(std::thread::spawn(job)) } else { Job::Done(Box::new(job())) },
-        ));
+        let job = if overlap_allowed() {
+            Job::Thread(std::thread::spawn(job))
+        } else {
+            // In sequence: the collapse loop waits for all of it.
+            let t = Instant::now();
+            let done = job();
+            self.waited += ms(t);
+            Job::Done(Box::new(done))
+        };
+        self.pending = Some((kind, job));
     }
 
     /// Wait for the pending measurement, record its checkpoint, keep its snapshot when it
@@ -327,11 +334,12 @@ impl BudgetRule<'_> {
             Job::Done(r) => *r,
         };
         self.waited += ms(t);
+        self.measures = Some(measures);
         let m = m?;
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
+        let measures = self.measures.as_ref().expect("just put back");
         let c = measures.checkpoint(kind, &snap, self.source_faces, &m);
-        self.measures = Some(measures);
         self.checkpoints.push(c);
         (self.progress)(&c);
         if c.passed {
