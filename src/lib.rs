@@ -30,5 +30,7 @@ pub use error::BudgetError;
 pub use evaluator::{Evaluation, SidmEvaluator};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
 pub use sidm_mesh::{shapes, Mesh};
-pub use sidm_qem::{decimate, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly};
+pub use sidm_qem::{
+    decimate, decimate_owned, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly,
+};
 pub use sidm_saliency::CurvatureKind;

@@ -2,6 +2,7 @@
 //!
 //! Exit codes: 0 success, 2 bad input or usage (one line on stderr), 1 any other failure.
 
+mod alloc;
 mod cmd;
 mod error;
 mod load;
@@ -70,6 +71,10 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    match &cli.command {
+        Command::Simplify(a) if a.budget.is_none() && a.image_budget.is_none() => alloc::for_decimation(),
+        _ => alloc::for_saliency(),
+    }
     // A panic is a bug, never the answer to bad input; still, report it on one line.
     std::panic::set_hook(Box::new(|info| {
         let msg = info

@@ -186,7 +186,7 @@ impl Decimator {
     pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
         let t0 = Instant::now();
         let target = opts.target_for(mesh.faces.len())?;
-        let mut d = Self::build(mesh, opts, target)?;
+        let mut d = Self::build(mesh, opts, target, true)?;
         d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
         Ok(d)
     }
@@ -516,7 +516,7 @@ impl Decimator {
     }
 
     #[inline]
-    fn edge_of(&self, corner: u32) -> (u32, u32) {
+    pub(crate) fn edge_of(&self, corner: u32) -> (u32, u32) {
         let t = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         (t[k], t[(k + 1) % 3])

@@ -166,6 +166,11 @@ impl IndexedHeap {
         true
     }
 
+    /// Every `(priority, key)`, in heap-array order.
+    pub fn entries(&self) -> impl Iterator<Item = (f32, u32)> + '_ {
+        self.items.iter().map(|&e| unpack(e))
+    }
+
     /// Remove every key (keeps the allocation).
     pub fn clear(&mut self) {
         for &it in &self.items {

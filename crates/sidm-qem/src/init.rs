@@ -32,7 +32,19 @@ use sidm_mesh::Mesh;
 const CHUNK: usize = 4096;
 
 /// Unit normal, offset and area of a face in the local frame.
-type Plane = ([f64; 3], f64, f64);
+pub(crate) type Plane = ([f64; 3], f64, f64);
+
+/// How much of the decimator [`Decimator::build_owned`] builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Init {
+    /// Everything, queue included.
+    Full,
+    /// Everything but the queue ([`Decimator::rebuild_queue`] later).
+    NoQueue,
+    /// Connectivity and frame only: no vertex records, flags or queue (`partition.rs`
+    /// computes them part by part).
+    Lean,
+}
 
 /// Do the faces `(next, prev, corner)` around a vertex (every edge manifold, so `next`
 /// and `prev` values are distinct) form one fan? Walks across the edges `v -> next` from
@@ -51,7 +63,29 @@ fn single_fan(half: &[(u32, u32, u32)], start: usize) -> bool {
 }
 
 impl Decimator {
-    pub(crate) fn build(mesh: &Mesh, opts: &DecimateOptions, target: usize) -> Result<Self, QemError> {
+    /// Everything but the queue when `queue` is false (the caller builds it later with
+    /// [`Self::rebuild_queue`], e.g. after the parallel first phase of `partition.rs`).
+    pub(crate) fn build(
+        mesh: &Mesh,
+        opts: &DecimateOptions,
+        target: usize,
+        queue: bool,
+    ) -> Result<Self, QemError> {
+        let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
+        Self::build_owned(geometry, Some(mesh), opts, target, if queue { Init::Full } else { Init::NoQueue })
+    }
+
+    /// [`Self::build`] on the positions and faces of `geometry`, which move into the
+    /// decimator (no copy); the UV / normal wedges and materials come from `attributes`
+    /// (None: the mesh has none). `init` says how far to go.
+    pub(crate) fn build_owned(
+        geometry: Mesh,
+        attributes: Option<&Mesh>,
+        opts: &DecimateOptions,
+        target: usize,
+        init: Init,
+    ) -> Result<Self, QemError> {
+        let mesh = geometry;
         let nv = mesh.positions.len();
         let nf = mesh.faces.len();
         if nf >= (u32::MAX / 3) as usize || nv >= u32::MAX as usize {
@@ -71,23 +105,62 @@ impl Decimator {
             Some(b) => (b.center(), 1.0),
             None => ([0.0; 3], 1.0),
         };
-        let mut d = Decimator {
-            opts: opts.clone(),
+        let mut d =
+            Decimator::assemble(opts.clone(), target, mesh.positions, mesh.faces, lists, center, scale);
+        if opts.min_quality > 0.0 {
+            // In source units, as SPEC §1 defines it (the loop's checks use the local frame).
+            d.zero_area_faces = d.faces.par_iter().any(|t| {
+                let p = |k: usize| d.pos[t[k] as usize];
+                sidm_mesh::is_zero_area(p(0), p(1), p(2))
+            });
+        }
+        if let Some(m) = attributes {
+            d.attr = CornerAttributes::build(m, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
+        }
+        if init == Init::Lean {
+            return Ok(d);
+        }
+        d.classify_and_accumulate();
+        d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
+        d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
+        d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
+        d.stats.output_vertices = d.live_vertices;
+        d.stats.output_faces = nf;
+        if init == Init::Full {
+            d.rebuild_queue();
+        }
+        Ok(d)
+    }
+
+    /// A decimator over `pos` and `faces` in the frame (`center`, `scale`), before any
+    /// vertex record, flag or queue entry exists: every face alive, empty scratch.
+    pub(crate) fn assemble(
+        opts: DecimateOptions,
+        target: usize,
+        pos: Vec<[f64; 3]>,
+        faces: Vec<[u32; 3]>,
+        lists: CornerLists,
+        center: [f64; 3],
+        scale: f64,
+    ) -> Self {
+        let (nv, nf) = (pos.len(), faces.len());
+        Decimator {
+            cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
+            opts,
             target,
-            pos: mesh.positions.clone(),
+            pos,
             center,
             scale,
             inv_scale: 1.0 / scale,
             vert: Vec::new(),
             vflags: vec![0; nv],
-            faces: mesh.faces.clone(),
+            faces,
             face_alive: vec![true; nf],
             lists,
             live_faces: nf,
             zero_area_faces: true,
             live_vertices: 0,
             heap: IndexedHeap::new(0),
-            cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
             ring: Vec::new(),
             pairs: Vec::new(),
             track_dirty: false,
@@ -103,23 +176,7 @@ impl Decimator {
                 target_faces: target,
                 ..Default::default()
             },
-        };
-        if opts.min_quality > 0.0 {
-            // In source units, as SPEC §1 defines it (the loop's checks use the local frame).
-            d.zero_area_faces = d.faces.par_iter().any(|t| {
-                let p = |k: usize| d.pos[t[k] as usize];
-                sidm_mesh::is_zero_area(p(0), p(1), p(2))
-            });
         }
-        d.attr = CornerAttributes::build(mesh, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
-        d.classify_and_accumulate();
-        d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
-        d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
-        d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
-        d.stats.output_vertices = d.live_vertices;
-        d.stats.output_faces = nf;
-        d.rebuild_queue();
-        Ok(d)
     }
 
     /// Local position of vertex `v`.
@@ -143,7 +200,7 @@ impl Decimator {
                     let mut scratch = Vec::new();
                     for (i, (x, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
                         let v = (ci * CHUNK + i) as u32;
-                        (x.q, *fl) = this.vertex_init(v, &planes, &mut scratch);
+                        (x.q, *fl) = this.vertex_init(v, |f| planes[f], &mut scratch);
                     }
                 },
             );
@@ -162,10 +219,10 @@ impl Decimator {
     /// manifold iff 0 or 2 border half-edges and walking next() from a fan start
     /// (a face without prev, or face 0 when closed) visits every face: one fan
     /// ```
-    fn vertex_init(
+    pub(crate) fn vertex_init(
         &self,
         v: u32,
-        planes: &[Option<Plane>],
+        planes: impl Fn(usize) -> Option<Plane> + Copy,
         half: &mut Vec<(u32, u32, u32)>,
     ) -> (Quadric, u8) {
         if self.lists.is_empty(v) {
@@ -178,7 +235,7 @@ impl Decimator {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
-            if let Some((n, d, area)) = planes[f as usize] {
+            if let Some((n, d, area)) = planes(f as usize) {
                 q.add(&Quadric::plane(n, d, area));
             }
             half.push((t[((k + 1) % 3) as usize], t[((k + 2) % 3) as usize], c));
@@ -222,7 +279,7 @@ impl Decimator {
     }
 
     /// Unit normal, offset and area of face `t` in the local frame (None if degenerate).
-    fn face_plane(&self, t: [u32; 3]) -> Option<Plane> {
+    pub(crate) fn face_plane(&self, t: [u32; 3]) -> Option<Plane> {
         let (a, b, c) = (self.lp(t[0]), self.lp(t[1]), self.lp(t[2]));
         let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
@@ -238,11 +295,11 @@ impl Decimator {
 
     /// The plane through the border half-edge at `corner`, orthogonal to its face,
     /// weighted by `boundary_weight · |e|²`.
-    fn border_quadric(&self, corner: u32, planes: &[Option<Plane>]) -> Option<Quadric> {
+    fn border_quadric(&self, corner: u32, planes: impl Fn(usize) -> Option<Plane>) -> Option<Quadric> {
         let f = (corner / 3) as usize;
         let k = (corner % 3) as usize;
         let t = self.faces[f];
-        let (n, _, _) = planes[f]?;
+        let (n, _, _) = planes(f)?;
         let a = self.lp(t[k]);
         let b = self.lp(t[(k + 1) % 3]);
         let e = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
@@ -266,7 +323,7 @@ impl Decimator {
                 let mut out = Vec::new();
                 let mut half: Vec<(u32, u32)> = Vec::new();
                 for v in (ci * CHUNK)..((ci + 1) * CHUNK).min(nv) {
-                    self.vertex_edges(v as u32, &mut half, &mut out);
+                    self.vertex_edges(v as u32, &mut half, &mut out, |w| w > v as u32);
                 }
                 out
             })
@@ -280,8 +337,14 @@ impl Decimator {
         self.collapses_at_build = self.collapses;
     }
 
-    /// Queue entries `(cost, smallest corner)` of the eligible edges `v`–`w`, `w > v`.
-    fn vertex_edges(&self, v: u32, half: &mut Vec<(u32, u32)>, out: &mut Vec<(f32, u32)>) {
+    /// Queue entries `(cost, smallest corner)` of the eligible edges `v`–`w` with `take(w)`.
+    pub(crate) fn vertex_edges(
+        &self,
+        v: u32,
+        half: &mut Vec<(u32, u32)>,
+        out: &mut Vec<(f32, u32)>,
+        take: impl Fn(u32) -> bool,
+    ) {
         if self.vflags[v as usize] & ALIVE == 0 {
             return;
         }
@@ -297,7 +360,7 @@ impl Decimator {
         // its smallest corner.
         for i in 0..half.len() {
             let (w, mut corner) = half[i];
-            if w <= v || w == u32::MAX {
+            if w == u32::MAX || !take(w) {
                 continue;
             }
             let mut degenerate = self.corner_face_is_zero_area(corner);

@@ -7,9 +7,11 @@
 //!
 //! ```text
 //! decimate(mesh, opts):
-//!     d = Decimator::new(mesh, opts)   # quadrics, flags, queue   (init.rs)
-//!     d.run(&mut TargetOnly)           # the collapse loop       (decimator.rs)
-//!     d.to_decimated()                 # compacted mesh + birth maps + stats
+//!     d = the decimator without its queue   # quadrics, flags       (init.rs)
+//!     large mesh: four parts decimated in parallel, written back   (partition.rs)
+//!     d's queue (the parts' keys + the seam's edges)
+//!     d.run(&mut TargetOnly)                # the collapse loop     (decimator.rs)
+//!     d.to_decimated()                      # compacted mesh + birth maps + stats
 //! ```
 //!
 //! Units: positions stay in source units; quadrics live in a local frame centred on the
@@ -47,6 +49,7 @@ pub mod heap;
 mod init;
 mod link_condition;
 mod options;
+mod partition;
 #[doc(hidden)]
 pub mod placement;
 #[doc(hidden)]
@@ -62,11 +65,46 @@ pub use options::DecimateOptions;
 pub use stats::{DecimateStats, Rejections, StopReason};
 pub use stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule, TargetOnly};
 
+use init::Init;
 use sidm_mesh::Mesh;
 
 /// Decimate `mesh` to the target of `opts` (default: half the faces).
+/// Meshes of at least 20,000 faces without attributes are first decimated in four
+/// independent parts in parallel (`partition.rs`); the result depends on the mesh and the
+/// options only, never on the number of threads. [`Decimator`] runs one queue.
 pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
-    let mut d = Decimator::new(mesh, opts)?;
+    let t0 = std::time::Instant::now();
+    let target = opts.target_for(mesh.faces.len())?;
+    let attributes = mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some();
+    let split = partition::wanted(mesh.faces.len(), target, attributes);
+    let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
+    let init = if split { Init::Lean } else { Init::NoQueue };
+    finish(Decimator::build_owned(geometry, Some(mesh), opts, target, init)?, split, t0)
+}
+
+/// [`decimate`] on a mesh the caller gives away: its positions and faces move into the
+/// decimator instead of being copied (same result, less memory).
+pub fn decimate_owned(mut mesh: Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
+    if mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some() {
+        return decimate(&mesh, opts);
+    }
+    let t0 = std::time::Instant::now();
+    let target = opts.target_for(mesh.faces.len())?;
+    let split = partition::wanted(mesh.faces.len(), target, false);
+    let geometry = Mesh::new(std::mem::take(&mut mesh.positions), std::mem::take(&mut mesh.faces));
+    let init = if split { Init::Lean } else { Init::NoQueue };
+    finish(Decimator::build_owned(geometry, None, opts, target, init)?, split, t0)
+}
+
+fn finish(mut d: Decimator, split: bool, t0: std::time::Instant) -> Result<Decimated, QemError> {
+    d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
+    if split {
+        d.decimate_parts();
+    } else {
+        let t = std::time::Instant::now();
+        d.rebuild_queue();
+        d.stats.init_ms += t.elapsed().as_secs_f64() * 1e3;
+    }
     d.run(&mut TargetOnly);
     Ok(d.to_decimated())
 }

@@ -112,11 +112,18 @@ pub fn pseudo_solve(a: &[f64; 6], r: [f64; 3]) -> [f64; 3] {
     let c01 = a02 * a12 - a01 * a22;
     let c02 = a01 * a12 - a02 * a11;
     let det = a00 * c00 + a01 * c01 + a02 * c02;
-    // λ3 ≥ 4·det/tr² and λ1 ≤ tr, so this proves λ3 ≥ 1e-3·λ1: nothing would be truncated.
-    if det >= 0.25 * SINGULAR_CUTOFF * tr * tr * tr {
-        let c11 = a00 * a22 - a02 * a02;
+    let c11 = a00 * a22 - a02 * a02;
+    let c22 = a00 * a11 - a01 * a01;
+    // λ1 ≤ tr, and λ3 = det/(λ1λ2) with λ1λ2 ≤ min(tr²/4, c₂), c₂ = c00 + c11 + c22 =
+    // λ1λ2 + λ1λ3 + λ2λ3: either test proves λ3 ≥ 1e-3·λ1, so nothing would be truncated
+    // (the second one holds for the common λ1 ≫ λ2 spectra of a curved surface). The
+    // second needs c₂ well above its round-off (~1e-16·tr²): near rank 1, c₂ and det are
+    // noise and could pass it.
+    let c2 = c00 + c11 + c22;
+    let proven = det >= 0.25 * SINGULAR_CUTOFF * tr * tr * tr
+        || (c2 >= 1e-8 * tr * tr && det >= SINGULAR_CUTOFF * tr * c2);
+    if det > 0.0 && proven {
         let c12 = a01 * a02 - a00 * a12;
-        let c22 = a00 * a11 - a01 * a01;
         let inv = 1.0 / det;
         return [
             (c00 * r[0] + c01 * r[1] + c02 * r[2]) * inv,

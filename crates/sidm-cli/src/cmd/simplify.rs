@@ -87,7 +87,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
 
     let t = Instant::now();
-    let out = sidm_qem::decimate(&loaded.mesh, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
+    let out = sidm_qem::decimate_owned(loaded.mesh, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
     let decimate_ms = ms(t);
 
     let t = Instant::now();

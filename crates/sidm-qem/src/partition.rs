@@ -1,0 +1,358 @@
+//! The parallel first phase of [`crate::decimate`]: independent parts of the mesh are
+//! decimated side by side, then one queue over the whole mesh finishes the job.
+//!
+//! ```text
+//! decimate(mesh, opts), mesh with ≥ MIN_FACES faces and no attributes:
+//!     d = the whole decimator's connectivity and frame (Init::Lean)     (init.rs)
+//!     split the faces in 2^DEPTH parts by recursive median bisection of their
+//!         centroids, level k along the k-th longest axis (ties by face index)
+//!     seam = vertices whose faces lie in more than one part; their records and
+//!         flags from the whole mesh; d's corner lists dropped
+//!     per part, in parallel:                                              [rayon]
+//!         a decimator over the part's faces in d's frame, its records, flags and
+//!         queue computed over the part; seam vertices marked non-manifold (untouched)
+//!     d's positions and faces dropped while the parts
+//!         collapse to  faces_p - PHASE1 · (faces - target) · faces_p / faces
+//!         and shrink to their live data
+//!     d's records, positions, faces and flags rebuilt from the parts and the seam
+//!     d's corner lists; d's queue = the parts' keys + the seam's edges
+//!     run d to the target (one queue)                                     (decimator.rs)
+//! ```
+//!
+//! A collapse of two non-seam vertices reads and writes only their 1-rings (link
+//! condition, face checks, placement, re-keying), and every face of a non-seam vertex
+//! lies in its part, so a part's decimator sees exactly what the whole one would. What
+//! changes against one queue over the whole mesh is the order: each part stops at its
+//! share of the removals instead of at a common cost level, and the seam's edges wait for
+//! the second phase. The second phase, over the ~`(1 - PHASE1)` of the removals left,
+//! takes them in global cost order again.
+//!
+//! The split and the part targets depend on the mesh alone and every part runs in
+//! sequence inside itself, so the output is the same for any number of threads.
+
+use crate::corner_lists::CornerLists;
+use crate::decimator::{Decimator, Vert, ALIVE, FROZEN, NON_MANIFOLD};
+use crate::heap::IndexedHeap;
+use crate::quadric::Quadric;
+use crate::{DecimateStats, TargetOnly};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Meshes below this many faces run in one queue (the split would not pay for itself).
+pub(crate) const MIN_FACES: usize = 20_000;
+/// Levels of bisection: `2^DEPTH` parts. Measured at 2 %, 10 % and 50 % on bunny,
+/// nefertiti, igea, mountain and dragon: 4 parts kept every RMS within 3 % of one queue's
+/// (most within 1 %); 8 raised mountain's RMS at 2 % by a third.
+const DEPTH: u32 = 2;
+/// Share of the removals done in the parallel phase (0.95 was ~5 % faster on dragon and
+/// igea, with a few % more RMS on nefertiti and bunny at 2 %).
+const PHASE1: f64 = 0.9;
+
+/// Should [`crate::decimate`] split a mesh of `faces` faces decimated to `target`?
+pub(crate) fn wanted(faces: usize, target: usize, attributes: bool) -> bool {
+    !attributes && faces >= MIN_FACES && faces.saturating_sub(target) as f64 >= 0.05 * faces as f64
+}
+
+/// One part: its faces (ascending ids of the whole mesh), its vertices (ids of the whole
+/// mesh, in first-use order) and its decimator over local ids.
+struct Part {
+    faces: Vec<u32>,
+    verts: Vec<u32>,
+    d: Decimator,
+}
+
+/// What a decimated part leaves for the whole mesh.
+#[derive(Default)]
+struct Outcome {
+    /// Live non-seam vertices: id, record, source position, flags.
+    verts: Vec<(u32, Vert, [f64; 3], u8)>,
+    /// Removed vertices.
+    removed: Vec<u32>,
+    /// Live faces (ids and corners of the whole mesh) and removed faces.
+    faces: Vec<(u32, [u32; 3])>,
+    dead_faces: Vec<u32>,
+    /// Queue entries, in corners of the whole mesh.
+    items: Vec<(f32, u32)>,
+    stats: DecimateStats,
+    collapses: usize,
+}
+
+impl Decimator {
+    /// The parallel first phase on a decimator built with [`crate::init::Init::Lean`], then the flags,
+    /// records and queue of the whole mesh.
+    ///
+    /// Memory: a part computes its vertex records itself (its non-seam vertices have all
+    /// their faces in it), so the whole mesh's records exist only after the parts have
+    /// shrunk to their live data, and its corner lists only before and after the parts.
+    pub(crate) fn decimate_parts(&mut self) {
+        let t0 = Instant::now();
+        let nf = self.faces.len();
+        let nv = self.pos.len();
+        let removals = self.live_faces.saturating_sub(self.target);
+        let groups = split_faces(self, DEPTH);
+        let mut part_of = vec![0u8; nf];
+        for (p, g) in groups.iter().enumerate() {
+            for &f in g {
+                part_of[f as usize] = p as u8;
+            }
+        }
+        let seam: Vec<bool> = (0..nv as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                let mut parts = self.lists.get(v).iter().map(|&c| part_of[(c / 3) as usize]);
+                parts.next().is_some_and(|p0| parts.any(|p| p != p0))
+            })
+            .collect();
+        drop(part_of);
+        // The seam's records and flags, from the whole mesh.
+        let seam_vertices: Vec<u32> = (0..nv as u32).filter(|&v| seam[v as usize]).collect();
+        let seam_init: Vec<(Quadric, u8)> = seam_vertices
+            .par_chunks(1024)
+            .flat_map_iter(|vs| {
+                let mut half = Vec::new();
+                vs.iter()
+                    .map(|&v| self.vertex_init(v, |f| self.face_plane(self.faces[f]), &mut half))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        for (&v, &(_, flags)) in seam_vertices.iter().zip(&seam_init) {
+            self.vflags[v as usize] = flags;
+        }
+        self.lists = CornerLists::default();
+        let live = self.live_faces;
+        let this = &*self;
+        let mut parts: Vec<Part> = groups
+            .into_par_iter()
+            .map(|faces| {
+                let share = (PHASE1 * removals as f64 * faces.len() as f64 / live as f64) as usize;
+                let target = faces.len().saturating_sub(share).max(1);
+                this.part(faces, &seam, target)
+            })
+            .collect();
+        // While the parts run, they hold the positions and faces; keep the seam's positions.
+        let seam_pos: Vec<[f64; 3]> = seam_vertices.iter().map(|&v| self.pos[v as usize]).collect();
+        self.pos = Vec::new();
+        self.faces = Vec::new();
+        parts.par_iter_mut().for_each(|p| p.d.rebuild_queue());
+        let t1 = Instant::now();
+        self.stats.init_ms += t1.duration_since(t0).as_secs_f64() * 1e3;
+
+        let outcomes: Vec<Outcome> = parts
+            .into_par_iter()
+            .map(|mut p| {
+                p.d.run(&mut TargetOnly);
+                p.outcome(&seam)
+            })
+            .collect();
+        // Write the parts back, then the seam's records. Removed vertices keep a zero
+        // position and record, removed faces zero corners: nothing reads them.
+        self.vert = vec![Vert::default(); nv];
+        self.pos = vec![[0.0; 3]; nv];
+        self.faces = vec![[0; 3]; nf];
+        let mut items = Vec::new();
+        for o in outcomes {
+            self.absorb(o, &mut items);
+        }
+        for ((&v, (q, _)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
+            self.vert[v as usize] = Vert { lp: self.local(p), q };
+            self.pos[v as usize] = p;
+        }
+        self.lists = CornerLists::build_live(&self.faces, Some(&self.face_alive), nv);
+        self.live_faces = self.face_alive.iter().filter(|&&a| a).count();
+        self.live_vertices = self.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
+        self.stats.frozen_vertices = self.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
+        self.stats.non_manifold_vertices = self.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
+        // The edges at the seam, which no part queued.
+        let chunks: Vec<Vec<(f32, u32)>> = seam_vertices
+            .par_chunks(1024)
+            .map(|vs| {
+                let (mut half, mut out) = (Vec::new(), Vec::new());
+                for &v in vs {
+                    self.vertex_edges(v, &mut half, &mut out, |w| !seam[w as usize] || w > v);
+                }
+                out
+            })
+            .collect();
+        items.extend(chunks.into_iter().flatten());
+        self.heap = IndexedHeap::from_items(3 * nf, items);
+        self.collapses_at_build = self.collapses;
+        self.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
+    }
+
+    /// The decimator of one part, queue not built: `faces` (ids of the whole mesh) in this
+    /// decimator's frame, its vertex records and flags computed over the part (exact for the
+    /// non-seam vertices); `seam` vertices are marked non-manifold, so nothing touches them.
+    fn part(&self, faces: Vec<u32>, seam: &[bool], target: usize) -> Part {
+        let mut local = vec![u32::MAX; self.pos.len()];
+        let mut verts = Vec::new();
+        let mut tris = Vec::with_capacity(faces.len());
+        for &f in &faces {
+            tris.push(self.faces[f as usize].map(|v| {
+                let l = &mut local[v as usize];
+                if *l == u32::MAX {
+                    *l = verts.len() as u32;
+                    verts.push(v);
+                }
+                *l
+            }));
+        }
+        drop(local);
+        let n = verts.len();
+        let lists = CornerLists::build(&tris, n);
+        let pos: Vec<[f64; 3]> = verts.iter().map(|&v| self.pos[v as usize]).collect();
+        let opts = crate::DecimateOptions { record_collapses: false, ..self.opts.clone() };
+        let mut d = Decimator::assemble(opts, target, pos, tris, lists, self.center, self.scale);
+        d.vert = d.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default() }).collect();
+        d.zero_area_faces = self.zero_area_faces;
+        d.live_vertices = n;
+        // Face planes on the fly (each is computed by its three vertices): a table would
+        // add 48 bytes per face to the peak memory, for ~1 % of the time.
+        let mut half = Vec::new();
+        for l in 0..n {
+            if seam[verts[l] as usize] {
+                d.vflags[l] = ALIVE | NON_MANIFOLD;
+            } else {
+                let this = &d;
+                let (q, flags) = this.vertex_init(l as u32, |f| this.face_plane(this.faces[f]), &mut half);
+                d.vert[l].q = q;
+                d.vflags[l] = flags;
+            }
+        }
+        Part { faces, verts, d }
+    }
+
+    /// Write a part's outcome back: its non-seam vertices and faces, its queue entries
+    /// (to `items`) and its statistics.
+    fn absorb(&mut self, o: Outcome, items: &mut Vec<(f32, u32)>) {
+        for (v, x, p, flags) in o.verts {
+            self.vert[v as usize] = x;
+            self.pos[v as usize] = p;
+            self.vflags[v as usize] = flags;
+        }
+        for v in o.removed {
+            self.vflags[v as usize] &= !ALIVE;
+        }
+        for (f, t) in o.faces {
+            self.faces[f as usize] = t;
+        }
+        for f in o.dead_faces {
+            self.face_alive[f as usize] = false;
+        }
+        items.extend(o.items);
+        let (s, t) = (&mut self.stats, &o.stats);
+        s.max_error = s.max_error.max(t.max_error);
+        s.pops += t.pops;
+        s.rekeys += t.rekeys;
+        s.rescans += t.rescans;
+        let (r, q) = (&mut s.rejections, &t.rejections);
+        r.link += q.link;
+        r.normal_turn += q.normal_turn;
+        r.quality += q.quality;
+        self.collapses += o.collapses;
+    }
+}
+
+impl Part {
+    /// The live data of a decimated part, in ids of the whole mesh; frees the rest.
+    fn outcome(self, seam: &[bool]) -> Outcome {
+        let Part { faces, verts, d } = self;
+        let items = d.heap.entries().map(|(key, c)| (key, 3 * faces[(c / 3) as usize] + c % 3)).collect();
+        let mut o = Outcome { items, stats: d.stats.clone(), collapses: d.collapses, ..Default::default() };
+        for (l, &v) in verts.iter().enumerate() {
+            if seam[v as usize] {
+                continue;
+            }
+            if d.vflags[l] & ALIVE != 0 {
+                o.verts.push((v, d.vert[l], d.pos[l], d.vflags[l]));
+            } else {
+                o.removed.push(v);
+            }
+        }
+        for (l, &f) in faces.iter().enumerate() {
+            if d.face_alive[l] {
+                o.faces.push((f, d.faces[l].map(|v| verts[v as usize])));
+            } else {
+                o.dead_faces.push(f);
+            }
+        }
+        o
+    }
+}
+
+/// Split the faces of `d` in `2^depth` groups of (nearly) equal size by recursive median
+/// bisection of their centroids, level `k` along the `k`-th longest axis of the
+/// centroids' box (ties by face id, so the split is a function of the mesh). Each group
+/// is sorted.
+fn split_faces(d: &Decimator, depth: u32) -> Vec<Vec<u32>> {
+    let pos = &d.pos;
+    // Three times the centroid, in f32: enough to order faces for a split.
+    let c: Vec<[f32; 3]> = d
+        .faces
+        .par_iter()
+        .with_min_len(4096)
+        .map(|t| {
+            let s = |k: usize| pos[t[0] as usize][k] + pos[t[1] as usize][k] + pos[t[2] as usize][k];
+            [s(0) as f32, s(1) as f32, s(2) as f32]
+        })
+        .collect();
+    let (lo, hi) = c.iter().fold(([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]), |(lo, hi), x| {
+        (std::array::from_fn(|k| lo[k].min(x[k])), std::array::from_fn(|k| hi[k].max(x[k])))
+    });
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|&a, &b| (hi[b] - lo[b]).total_cmp(&(hi[a] - lo[a])).then(a.cmp(&b)));
+    let mut out = Vec::with_capacity(1 << depth);
+    let mut ids: Vec<u32> = (0..d.faces.len() as u32).collect();
+    bisect(&mut ids, &c, &axes, depth, &mut out);
+    out
+}
+
+/// `(order-preserving bits of x, id)` as one integer: sorting these sorts by `x`, ties by id.
+#[inline]
+fn sort_key(x: f32, id: u32) -> u64 {
+    let b = (x + 0.0).to_bits();
+    let o = if b & 0x8000_0000 != 0 { !b } else { b | 0x8000_0000 };
+    ((o as u64) << 32) | id as u64
+}
+
+fn bisect(ids: &mut [u32], c: &[[f32; 3]], axes: &[usize; 3], depth: u32, out: &mut Vec<Vec<u32>>) {
+    if depth == 0 || ids.len() < 2 {
+        let mut g = ids.to_vec();
+        g.sort_unstable();
+        out.push(g);
+        return;
+    }
+    let axis = axes[0];
+    let mut keys: Vec<u64> =
+        ids.par_iter().with_min_len(4096).map(|&f| sort_key(c[f as usize][axis], f)).collect();
+    let mid = keys.len() / 2;
+    keys.select_nth_unstable(mid);
+    ids.par_iter_mut().with_min_len(4096).zip(&keys).for_each(|(i, k)| *i = *k as u32);
+    drop(keys);
+    let next = [axes[1], axes[2], axes[0]];
+    let (left, right) = ids.split_at_mut(mid);
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    rayon::join(|| bisect(left, c, &next, depth - 1, &mut a), || bisect(right, c, &next, depth - 1, &mut b));
+    out.extend(a);
+    out.extend(b);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn split_is_balanced_and_covers_every_face() {
+        let pos: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, (i % 7) as f64, 0.0]).collect();
+        let faces: Vec<[u32; 3]> = (0..98).map(|i| [i, i + 1, i + 2]).collect();
+        let d = Decimator::build(&sidm_mesh::Mesh::new(pos, faces), &Default::default(), 10, false).unwrap();
+        let groups = split_faces(&d, 2);
+        assert_eq!(groups.len(), 4);
+        let mut all: Vec<u32> = groups.iter().flatten().copied().collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..98).collect::<Vec<_>>());
+        assert!(groups.iter().all(|g| g.len() == 24 || g.len() == 25));
+        // Along x first: the first two groups hold the smaller half of the centroids.
+        assert!(groups[0].iter().chain(&groups[1]).all(|&f| f < 49));
+    }
+}

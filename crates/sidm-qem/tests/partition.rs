@@ -1,0 +1,136 @@
+//! The parallel first phase of `decimate` (meshes of at least 20,000 faces, `partition.rs`):
+//! the guarantees of the one-queue decimator hold across the parts' seams, the result does
+//! not depend on the thread count, and it stays as good as one queue's.
+mod common;
+
+use common::*;
+use sidm_mesh::{shapes, Mesh};
+use sidm_qem::*;
+
+/// A 130 × 130 height field (33,800 faces, above the split threshold) with holes, some of
+/// which touch at a corner (bowtie non-manifold vertices).
+fn holey_field() -> Mesh {
+    let mut m = shapes::height_field(130, 130, 1.0, |x, y| 0.1 * (5.0 * x).sin() * (3.0 * y).cos());
+    jitter(&mut m, 1e-3);
+    let nf = m.faces.len();
+    let mut keep = vec![true; nf];
+    for h in [1_001usize, 1_002, 7_777, 15_000, 15_001, 15_260, 22_222, 30_003] {
+        keep[h % nf] = false;
+    }
+    m.faces = m.faces.iter().zip(&keep).filter(|(_, &k)| k).map(|(f, _)| *f).collect();
+    m
+}
+
+fn bits(m: &Mesh) -> Vec<u64> {
+    m.positions.iter().flat_map(|p| p.map(f64::to_bits)).collect()
+}
+
+#[test]
+fn parts_keep_topology_and_exact_targets() {
+    let m = holey_field();
+    assert!(m.faces.len() >= 20_000);
+    let before = topo(&m);
+    for ratio in [0.5, 0.1, 0.02] {
+        let out = decimate(&m, &DecimateOptions { ratio, ..Default::default() }).unwrap();
+        let target = (ratio * m.faces.len() as f64).round() as usize;
+        let f = out.mesh.faces.len();
+        assert!(f == target || f + 1 == target, "ratio {ratio}: {f} faces, target {target}");
+        assert!(out.stats.reached_target);
+        let after = topo(&out.mesh);
+        assert_eq!(after.non_manifold_edges, 0, "ratio {ratio}");
+        assert_eq!(after.euler(), before.euler(), "ratio {ratio}");
+        assert_eq!(after.border_loops, before.border_loops, "ratio {ratio}");
+        assert_eq!(flipped_faces(&m, &out), 0, "ratio {ratio}");
+        // Every collapse removes one vertex; the statistics add up over the parts.
+        assert_eq!(out.stats.collapses, m.positions.len() - out.mesh.positions.len());
+        assert_eq!(out.stats.output_faces, f);
+        assert!(out.stats.pops >= out.stats.collapses);
+        assert!(out.stats.init_ms > 0.0 && out.stats.collapse_ms > 0.0);
+    }
+}
+
+/// Vertices on border edges, and those on more than two (bowties: non-manifold).
+fn border_vertices(m: &Mesh) -> (Vec<u32>, Vec<u32>) {
+    let mut n = vec![0usize; m.positions.len()];
+    for ((a, b), c) in edge_counts(m) {
+        if c == 1 {
+            n[a as usize] += 1;
+            n[b as usize] += 1;
+        }
+    }
+    let on = |k: usize| (0..n.len() as u32).filter(|&v| n[v as usize] > k).collect();
+    (on(0), on(2))
+}
+
+/// Every vertex of `vs` is in the output, at its input position (bit-identical).
+fn kept_in_place(m: &Mesh, out: &Decimated, vs: &[u32]) {
+    for &v in vs {
+        let i = out.vertex_birth.iter().position(|&b| b == v).unwrap_or_else(|| panic!("vertex {v} removed"));
+        assert_eq!(
+            out.mesh.positions[i].map(f64::to_bits),
+            m.positions[v as usize].map(f64::to_bits),
+            "{v} moved"
+        );
+    }
+}
+
+#[test]
+fn non_manifold_vertices_stay_frozen_across_parts() {
+    let m = holey_field();
+    let (_, bowties) = border_vertices(&m);
+    assert!(!bowties.is_empty(), "the fixture has bowties");
+    let out = decimate(&m, &DecimateOptions { ratio: 0.05, ..Default::default() }).unwrap();
+    assert_eq!(out.stats.non_manifold_vertices, bowties.len());
+    assert_eq!(out.stats.frozen_vertices, bowties.len());
+    kept_in_place(&m, &out, &bowties);
+}
+
+#[test]
+fn preserve_boundary_keeps_border_vertices_across_parts() {
+    let m = holey_field();
+    let o = DecimateOptions { ratio: 0.1, preserve_boundary: true, ..Default::default() };
+    let out = decimate(&m, &o).unwrap();
+    let (border, _) = border_vertices(&m);
+    assert!(border.len() > 500);
+    kept_in_place(&m, &out, &border);
+}
+
+#[test]
+fn same_output_for_one_two_and_three_threads_and_owned_input() {
+    let m = holey_field();
+    let o = DecimateOptions { ratio: 0.1, ..Default::default() };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| decimate(&m, &o).unwrap())
+    };
+    let a = run(1);
+    for b in [run(2), run(3), decimate_owned(m.clone(), &o).unwrap()] {
+        assert_eq!(a.vertex_birth, b.vertex_birth);
+        assert_eq!(a.face_birth, b.face_birth);
+        assert_eq!(a.mesh.faces, b.mesh.faces);
+        assert_eq!(bits(&a.mesh), bits(&b.mesh));
+        assert_eq!(a.stats.collapses, b.stats.collapses);
+        assert_eq!(a.stats.rejections, b.stats.rejections);
+    }
+}
+
+/// Against one queue over the whole mesh (`Decimator::run`, what `decimate` did before the
+/// split): bunny at 10 % and 2 %, the largest collapse error stays within 5 % (measured:
+/// equal at 10 %, 1.0e-3 and 2.9e-3 at 2 %) and the topology is kept.
+#[test]
+fn bunny_matches_one_queue() {
+    let Some(m) = shared_mesh("bunny.obj") else { return };
+    for ratio in [0.1, 0.02] {
+        let o = DecimateOptions { ratio, ..Default::default() };
+        let split = decimate(&m, &o).unwrap();
+        let mut one = Decimator::new(&m, &o).unwrap();
+        one.run(&mut TargetOnly);
+        let one = one.to_decimated();
+        assert_eq!(split.mesh.faces.len(), one.mesh.faces.len());
+        let (a, b) = (split.stats.max_error, one.stats.max_error);
+        assert!(a <= 1.05 * b, "ratio {ratio}: max error {a} split against {b} in one queue");
+        let t = topo(&split.mesh);
+        assert_eq!(t.non_manifold_edges, 0);
+        assert_eq!(t.euler(), topo(&m).euler());
+    }
+}
