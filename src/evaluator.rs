@@ -26,8 +26,9 @@ use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
-    bin_count, mean_curvature, mean_curvature_update, salient_entropy, sidm, suppression_step, used_diagonal,
-    CurvatureKind, GaussianSums, SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
+    bin_count, mean_curvature, mean_curvature_in, mean_curvature_update_in, salient_entropy, sidm,
+    suppression_step_in, used_diagonal, CurvatureKind, GaussianSums, Neighbourhood, SaliencyError,
+    UpdateKind, EPS_PER_DIAGONAL,
 };
 
 /// One evaluation's result.
@@ -64,14 +65,15 @@ const DEAD: [u32; 3] = [u32::MAX; 3];
 impl SidmEvaluator {
     /// Saliency, entropy and bins of the source (SPEC §5 step 1).
     pub fn new(source: &Mesh, kind: CurvatureKind, bins: Option<usize>) -> Result<Self, BudgetError> {
-        let curvature = mean_curvature(&source.positions, &source.faces, kind);
+        let nb = Neighbourhood::new(&source.positions, &source.faces);
+        let curvature = mean_curvature_in(&nb, &source.positions, &source.faces, kind);
         let used = curvature.iter().filter(|c| c.is_finite()).count();
         if used == 0 {
             return Err(BudgetError::Saliency(SaliencyError::NoUsedVertices));
         }
         let diagonal = used_diagonal(&source.positions, &curvature);
         let sums = GaussianSums::compute(&source.positions, &curvature, EPS_PER_DIAGONAL * diagonal)?;
-        let saliency = suppression_step(&source.positions, &source.faces, &sums.gaussians());
+        let saliency = suppression_step_in(&nb, &sums.gaussians());
         let bins = bins.unwrap_or_else(|| bin_count(used));
         let h_p = match salient_entropy(&saliency, bins) {
             Ok(h) if h > 0.0 => h,
@@ -104,10 +106,11 @@ impl SidmEvaluator {
     pub fn evaluate(&mut self, d: &Decimator) -> Result<Evaluation, BudgetError> {
         let faces: Vec<[u32; 3]> = d.live_faces().collect();
         let positions = d.positions();
-        let curvature = self.curvature(d, &faces);
+        let nb = Neighbourhood::new(positions, &faces);
+        let curvature = self.curvature(d, &faces, &nb);
         let changed = self.sums.changed(positions, &curvature);
         let kind = self.sums.update(positions, &curvature, &changed)?;
-        self.saliency = suppression_step(positions, &faces, &self.sums.gaussians());
+        self.saliency = suppression_step_in(&nb, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
             // A state whose saliency is constant has lost all salient information.
@@ -121,7 +124,7 @@ impl SidmEvaluator {
 
     /// The curvature of the decimator's state, recomputed only where a stencil changed
     /// since the last evaluation (see the module docs); records the face slots.
-    fn curvature(&mut self, d: &Decimator, faces: &[[u32; 3]]) -> Vec<f64> {
+    fn curvature(&mut self, d: &Decimator, faces: &[[u32; 3]], nb: &Neighbourhood) -> Vec<f64> {
         let positions = d.positions();
         let slots: Vec<[u32; 3]> = (0..d.faces().len() as u32)
             .map(|f| if d.face_alive(f) { d.faces()[f as usize] } else { DEAD })
@@ -147,9 +150,9 @@ impl SidmEvaluator {
                 }
             }
             let affected: Vec<u32> = (0..n as u32).filter(|&v| touched[v as usize]).collect();
-            mean_curvature_update(positions, faces, self.kind, last_c, &affected)
+            mean_curvature_update_in(nb, positions, faces, self.kind, last_c, &affected)
         } else {
-            mean_curvature(positions, faces, self.kind)
+            mean_curvature_in(nb, positions, faces, self.kind)
         };
         debug_assert!(
             curvature

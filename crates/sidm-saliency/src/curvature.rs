@@ -14,6 +14,7 @@
 //! Each vertex is computed by one sequential loop over its own ring, so the result does not
 //! depend on the thread count.
 
+use crate::neighbourhood::Neighbourhood;
 use crate::{cotan, taubin};
 use rayon::prelude::*;
 use sidm_mesh::is_zero_area;
@@ -53,11 +54,29 @@ impl std::str::FromStr for CurvatureKind {
 /// face of non-zero area. `faces` indices must be `< positions.len()` (a
 /// [`sidm_mesh::clean`]ed mesh); out-of-range faces are ignored in release builds.
 pub fn mean_curvature(positions: &[[f64; 3]], faces: &[[u32; 3]], kind: CurvatureKind) -> Vec<f64> {
-    let ring = FaceRing::new(positions, faces);
+    curvature_over(positions, faces, &FaceRing::new(positions, faces), kind)
+}
+
+/// [`mean_curvature`] over the tables of `nb`, built for the same positions and faces.
+pub fn mean_curvature_in(
+    nb: &Neighbourhood,
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    kind: CurvatureKind,
+) -> Vec<f64> {
+    curvature_over(positions, faces, &nb.faces, kind)
+}
+
+fn curvature_over(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    ring: &FaceRing,
+    kind: CurvatureKind,
+) -> Vec<f64> {
     (0..positions.len())
         .into_par_iter()
         .with_min_len(256)
-        .map(|v| curvature_at(positions, faces, &ring, v, kind))
+        .map(|v| curvature_at(positions, faces, ring, v, kind))
         .collect()
 }
 
@@ -74,7 +93,29 @@ pub fn mean_curvature_update(
     previous: &[f64],
     affected: &[u32],
 ) -> Vec<f64> {
-    let ring = FaceRing::new(positions, faces);
+    update_over(positions, faces, &FaceRing::new(positions, faces), kind, previous, affected)
+}
+
+/// [`mean_curvature_update`] over the tables of `nb`, built for the new positions and faces.
+pub fn mean_curvature_update_in(
+    nb: &Neighbourhood,
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    kind: CurvatureKind,
+    previous: &[f64],
+    affected: &[u32],
+) -> Vec<f64> {
+    update_over(positions, faces, &nb.faces, kind, previous, affected)
+}
+
+fn update_over(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    ring: &FaceRing,
+    kind: CurvatureKind,
+    previous: &[f64],
+    affected: &[u32],
+) -> Vec<f64> {
     let mut out = previous.to_vec();
     out.resize(positions.len(), f64::NAN);
     let fresh: Vec<f64> = affected
@@ -82,7 +123,7 @@ pub fn mean_curvature_update(
         .with_min_len(256)
         .map(|&v| {
             if (v as usize) < positions.len() {
-                curvature_at(positions, faces, &ring, v as usize, kind)
+                curvature_at(positions, faces, ring, v as usize, kind)
             } else {
                 f64::NAN
             }

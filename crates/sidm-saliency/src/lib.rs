@@ -120,18 +120,23 @@ mod gaussian_sums;
 mod grid;
 mod kernel;
 mod kernel512;
+mod neighbourhood;
 mod saliency;
 mod suppression;
 mod taubin;
 
 pub use compare::{compare, CompareOptions, Comparison};
-pub use curvature::{mean_curvature, mean_curvature_update, CurvatureKind};
+pub use curvature::{
+    mean_curvature, mean_curvature_in, mean_curvature_update, mean_curvature_update_in, CurvatureKind,
+};
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
 pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_FINEST_OCCUPANCY, FAST_FINE_OCCUPANCY, FAST_MIN_OCCUPANCY};
 pub use gaussian_sums::{GaussianSums, UpdateKind};
 pub use kernel::SIGMA_MULTIPLES;
+pub use neighbourhood::Neighbourhood;
 pub use saliency::{
-    saliency, suppression_step, used_diagonal, Saliency, SaliencyMode, SaliencyOptions, EPS_PER_DIAGONAL,
+    saliency, suppression_step, suppression_step_in, used_diagonal, Saliency, SaliencyMode, SaliencyOptions,
+    EPS_PER_DIAGONAL,
 };
 pub use suppression::TIE;

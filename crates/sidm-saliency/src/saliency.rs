@@ -7,8 +7,9 @@
 //! S     := suppress(sums.gaussians(), 1-rings)
 //! ```
 
-use crate::curvature::{mean_curvature, CurvatureKind};
+use crate::curvature::{mean_curvature_in, CurvatureKind};
 use crate::gaussian_sums::GaussianSums;
+use crate::neighbourhood::Neighbourhood;
 use crate::suppression::{suppress, Rings};
 use crate::SaliencyError;
 
@@ -77,7 +78,8 @@ pub fn saliency(
     opts: &SaliencyOptions,
 ) -> Result<Saliency, SaliencyError> {
     check_faces(positions, faces)?;
-    let curvature = mean_curvature(positions, faces, opts.curvature);
+    let nb = Neighbourhood::new(positions, faces);
+    let curvature = mean_curvature_in(&nb, positions, faces, opts.curvature);
     let used = curvature.iter().filter(|c| c.is_finite()).count();
     if used == 0 {
         return Err(SaliencyError::NoUsedVertices);
@@ -88,7 +90,7 @@ pub fn saliency(
     }
     let eps = EPS_PER_DIAGONAL * diagonal;
     let gaussians = GaussianSums::compute_with(positions, &curvature, eps, opts.mode)?.gaussians();
-    let values = suppression_step(positions, faces, &gaussians);
+    let values = suppression_step_in(&nb, &gaussians);
     Ok(Saliency { values, curvature, diagonal, used })
 }
 
@@ -96,6 +98,11 @@ pub fn saliency(
 /// unused vertices), e.g. from an updated [`GaussianSums`].
 pub fn suppression_step(positions: &[[f64; 3]], faces: &[[u32; 3]], gaussians: &[[f64; 8]]) -> Vec<f64> {
     suppress(gaussians, &Rings::new(positions, faces))
+}
+
+/// [`suppression_step`] over the 1-rings of `nb` (built for the same mesh state).
+pub fn suppression_step_in(nb: &Neighbourhood, gaussians: &[[f64; 8]]) -> Vec<f64> {
+    suppress(gaussians, &nb.rings)
 }
 
 pub(crate) fn check_faces(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<(), SaliencyError> {

@@ -32,24 +32,42 @@ pub(crate) struct Rings {
 
 impl Rings {
     pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rings {
-        let ring = FaceRing::new(positions, faces);
-        // One sequential pass into the CSR; duplicates are dropped with a last-seen mark
-        // per vertex (no sort, no allocation per vertex).
-        let n = positions.len();
+        Self::from_face_ring(&FaceRing::new(positions, faces), faces, positions.len())
+    }
+
+    /// The CSR of unique neighbours over `ring`, in parallel blocks of vertices (fixed
+    /// size, concatenated in order: the same table for any thread count). Duplicates are
+    /// dropped by a scan of the vertex's own short list, so the first occurrence stays.
+    pub(crate) fn from_face_ring(ring: &FaceRing, faces: &[[u32; 3]], n: usize) -> Rings {
+        const BLOCK: usize = 4096;
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let vs = b * BLOCK..((b + 1) * BLOCK).min(n);
+                let mut lens = Vec::with_capacity(vs.len());
+                let mut list = Vec::new();
+                for v in vs {
+                    let first = list.len();
+                    for &f in ring.faces_of(v) {
+                        for &u in &faces[f as usize] {
+                            if u as usize != v && !list[first..].contains(&u) {
+                                list.push(u);
+                            }
+                        }
+                    }
+                    lens.push((list.len() - first) as u32);
+                }
+                (lens, list)
+            })
+            .collect();
         let mut start = Vec::with_capacity(n + 1);
         start.push(0u32);
-        let mut list = Vec::with_capacity(3 * faces.len());
-        let mut seen_by = vec![u32::MAX; n];
-        for v in 0..n {
-            for &f in ring.faces_of(v) {
-                for &u in &faces[f as usize] {
-                    if u as usize != v && seen_by[u as usize] != v as u32 {
-                        seen_by[u as usize] = v as u32;
-                        list.push(u);
-                    }
-                }
+        let mut list = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
+        for (lens, l) in blocks {
+            for len in lens {
+                start.push(start[start.len() - 1] + len);
             }
-            start.push(list.len() as u32);
+            list.extend(l);
         }
         Rings { start, list }
     }
