@@ -23,6 +23,7 @@
 //! values themselves.
 
 use crate::BudgetError;
+use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
@@ -73,7 +74,7 @@ impl SidmEvaluator {
         }
         let diagonal = used_diagonal(&source.positions, &curvature);
         let sums = GaussianSums::compute(&source.positions, &curvature, EPS_PER_DIAGONAL * diagonal)?;
-        let saliency = suppression_step_in(&nb, &sums.gaussians());
+        let saliency = suppression_step_in(&nb, &source.faces, &sums.gaussians());
         let bins = bins.unwrap_or_else(|| bin_count(used));
         let h_p = match salient_entropy(&saliency, bins) {
             Ok(h) if h > 0.0 => h,
@@ -110,7 +111,7 @@ impl SidmEvaluator {
         let curvature = self.curvature(d, &faces, &nb);
         let changed = self.sums.changed(positions, &curvature);
         let kind = self.sums.update(positions, &curvature, &changed)?;
-        self.saliency = suppression_step_in(&nb, &self.sums.gaussians());
+        self.saliency = suppression_step_in(&nb, &faces, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
             // A state whose saliency is constant has lost all salient information.
@@ -127,6 +128,8 @@ impl SidmEvaluator {
     fn curvature(&mut self, d: &Decimator, faces: &[[u32; 3]], nb: &Neighbourhood) -> Vec<f64> {
         let positions = d.positions();
         let slots: Vec<[u32; 3]> = (0..d.faces().len() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .map(|f| if d.face_alive(f) { d.faces()[f as usize] } else { DEAD })
             .collect();
         let (last_pos, last_c) = (self.sums.positions(), self.sums.curvature());
@@ -134,19 +137,28 @@ impl SidmEvaluator {
         let comparable = self.slots.len() == slots.len() && last_pos.len() == n && last_c.len() == n;
         let curvature = if comparable {
             let bits = |p: [f64; 3]| p.map(f64::to_bits);
-            let moved: Vec<bool> = (0..n).map(|v| bits(positions[v]) != bits(last_pos[v])).collect();
+            let moved: Vec<bool> = (0..n)
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|v| bits(positions[v]) != bits(last_pos[v]))
+                .collect();
+            // Slots whose face changed, or kept a face with a moved corner: their old and new
+            // faces' corners need new curvature (found in parallel, marked in order).
+            let old_slots = &self.slots;
+            let stale: Vec<usize> = (0..slots.len())
+                .into_par_iter()
+                .with_min_len(4096)
+                .filter(|&i| {
+                    let (old, new) = (old_slots[i], slots[i]);
+                    old != new || (new != DEAD && new.iter().any(|&v| moved.get(v as usize) == Some(&true)))
+                })
+                .collect();
             let mut touched = vec![false; n];
-            let mut mark = |f: [u32; 3]| {
-                if f != DEAD {
-                    f.iter().filter(|&&v| (v as usize) < n).for_each(|&v| touched[v as usize] = true);
-                }
-            };
-            for (&old, &new) in self.slots.iter().zip(&slots) {
-                if old != new {
-                    mark(old);
-                    mark(new);
-                } else if new != DEAD && new.iter().any(|&v| moved.get(v as usize) == Some(&true)) {
-                    mark(new);
+            for i in stale {
+                for f in [old_slots[i], slots[i]] {
+                    if f != DEAD {
+                        f.iter().filter(|&&v| (v as usize) < n).for_each(|&v| touched[v as usize] = true);
+                    }
                 }
             }
             let affected: Vec<u32> = (0..n as u32).filter(|&v| touched[v as usize]).collect();

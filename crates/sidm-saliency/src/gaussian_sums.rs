@@ -235,6 +235,8 @@ impl GaussianSums {
     pub fn changed(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<u32> {
         let bits = |p: [f64; 3]| p.map(f64::to_bits);
         (0..self.positions.len().min(positions.len()).min(curvature.len()))
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&v| {
                 bits(positions[v]) != bits(self.positions[v])
                     || curvature[v].to_bits() != self.curvature[v].to_bits()
@@ -281,7 +283,8 @@ impl GaussianSums {
     /// `G(v, sigma_s) = num_s / den_s` for every vertex, `NaN` rows for unused vertices.
     pub fn gaussians(&self) -> Vec<[f64; 8]> {
         self.sums
-            .iter()
+            .par_iter()
+            .with_min_len(4096)
             .zip(&self.curvature)
             .map(
                 |(s, c)| {

@@ -7,10 +7,11 @@
 //! S     := suppress(sums.gaussians(), 1-rings)
 //! ```
 
+use crate::curvature::FaceRing;
 use crate::curvature::{mean_curvature_in, CurvatureKind};
 use crate::gaussian_sums::GaussianSums;
 use crate::neighbourhood::Neighbourhood;
-use crate::suppression::{suppress, Rings};
+use crate::suppression::suppress;
 use crate::SaliencyError;
 
 /// The scale unit as a fraction of the bounding-box diagonal (SPEC §3).
@@ -90,19 +91,19 @@ pub fn saliency(
     }
     let eps = EPS_PER_DIAGONAL * diagonal;
     let gaussians = GaussianSums::compute_with(positions, &curvature, eps, opts.mode)?.gaussians();
-    let values = suppression_step_in(&nb, &gaussians);
+    let values = suppression_step_in(&nb, faces, &gaussians);
     Ok(Saliency { values, curvature, diagonal, used })
 }
 
 /// The suppression of SPEC §3 applied to Gaussians `G(v, sigma_s)` (rows of `NaN` for
 /// unused vertices), e.g. from an updated [`GaussianSums`].
 pub fn suppression_step(positions: &[[f64; 3]], faces: &[[u32; 3]], gaussians: &[[f64; 8]]) -> Vec<f64> {
-    suppress(gaussians, &Rings::new(positions, faces))
+    suppress(gaussians, &FaceRing::new(positions, faces), faces)
 }
 
-/// [`suppression_step`] over the 1-rings of `nb` (built for the same mesh state).
-pub fn suppression_step_in(nb: &Neighbourhood, gaussians: &[[f64; 8]]) -> Vec<f64> {
-    suppress(gaussians, &nb.rings)
+/// [`suppression_step`] over the face table of `nb` (built for the same `faces`).
+pub fn suppression_step_in(nb: &Neighbourhood, faces: &[[u32; 3]], gaussians: &[[f64; 8]]) -> Vec<f64> {
+    suppress(gaussians, &nb.faces, faces)
 }
 
 pub(crate) fn check_faces(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<(), SaliencyError> {

@@ -12,7 +12,9 @@
 //!
 //! `~` is the tie rule: values closer than 1e-9 are equal (`a >= b` means
 //! `a >= b - 1e-9`, `a > b` means `a > b + 1e-9`, below means `a < M - 1e-9`). The
-//! 1-ring is the edges of the faces used for curvature (non-zero area).
+//! 1-ring is the edges of the faces used for curvature (non-zero area), read off the
+//! vertex's face list (curvature.rs) without a table of its own: a neighbour met twice
+//! changes neither test.
 
 use crate::curvature::FaceRing;
 use rayon::prelude::*;
@@ -23,69 +25,14 @@ pub const TIE: f64 = 1e-9;
 /// `(sigma, 2 sigma)` as indices into `SIGMA_MULTIPLES`.
 const PAIRS: [(usize, usize); 5] = [(0, 2), (1, 4), (2, 5), (3, 6), (4, 7)];
 
-/// Vertex → 1-ring neighbours over the non-zero-area faces (unique, in face-ring order:
-/// the local-maximum test only asks "all" and "any" over the ring, so the order is free).
-pub(crate) struct Rings {
-    start: Vec<u32>,
-    list: Vec<u32>,
-}
-
-impl Rings {
-    pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rings {
-        Self::from_face_ring(&FaceRing::new(positions, faces), faces, positions.len())
-    }
-
-    /// The CSR of unique neighbours over `ring`, in parallel blocks of vertices (fixed
-    /// size, concatenated in order: the same table for any thread count). Duplicates are
-    /// dropped by a scan of the vertex's own short list, so the first occurrence stays.
-    pub(crate) fn from_face_ring(ring: &FaceRing, faces: &[[u32; 3]], n: usize) -> Rings {
-        const BLOCK: usize = 4096;
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let vs = b * BLOCK..((b + 1) * BLOCK).min(n);
-                let mut lens = Vec::with_capacity(vs.len());
-                let mut list = Vec::new();
-                for v in vs {
-                    let first = list.len();
-                    for &f in ring.faces_of(v) {
-                        for &u in &faces[f as usize] {
-                            if u as usize != v && !list[first..].contains(&u) {
-                                list.push(u);
-                            }
-                        }
-                    }
-                    lens.push((list.len() - first) as u32);
-                }
-                (lens, list)
-            })
-            .collect();
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0u32);
-        let mut list = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
-        for (lens, l) in blocks {
-            for len in lens {
-                start.push(start[start.len() - 1] + len);
-            }
-            list.extend(l);
-        }
-        Rings { start, list }
-    }
-
-    #[inline]
-    pub(crate) fn of(&self, v: usize) -> &[u32] {
-        &self.list[self.start[v] as usize..self.start[v + 1] as usize]
-    }
-}
-
 /// Final saliency per vertex from the Gaussians `G(v, sigma_s)` (rows of `NaN` for
 /// unused vertices, which get `NaN`). The five scales are independent (rayon, one task
 /// each); their terms are added per vertex in scale order, as a sequential loop would.
-pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
+pub(crate) fn suppress(gaussians: &[[f64; 8]], ring: &FaceRing, faces: &[[u32; 3]]) -> Vec<f64> {
     let used: Vec<u32> =
         (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
     let terms: Vec<(Vec<f64>, f64)> =
-        PAIRS.par_iter().map(|&(a, b)| scale_term(gaussians, rings, &used, a, b)).collect();
+        PAIRS.par_iter().map(|&(a, b)| scale_term(gaussians, ring, faces, &used, a, b)).collect();
     let mut out = vec![f64::NAN; gaussians.len()];
     for &v in &used {
         out[v as usize] = 0.0;
@@ -99,7 +46,14 @@ pub(crate) fn suppress(gaussians: &[[f64; 8]], rings: &Rings) -> Vec<f64> {
 }
 
 /// One scale pair `(a, b)`: `N_i` per vertex (`NaN` for unused ones) and `(M_i - m_i)^2`.
-fn scale_term(gaussians: &[[f64; 8]], rings: &Rings, used: &[u32], a: usize, b: usize) -> (Vec<f64>, f64) {
+fn scale_term(
+    gaussians: &[[f64; 8]],
+    ring: &FaceRing,
+    faces: &[[u32; 3]],
+    used: &[u32],
+    a: usize,
+    b: usize,
+) -> (Vec<f64>, f64) {
     let mut norm = vec![f64::NAN; gaussians.len()];
     let s = |v: u32| {
         let g = &gaussians[v as usize];
@@ -117,13 +71,15 @@ fn scale_term(gaussians: &[[f64; 8]], rings: &Rings, used: &[u32], a: usize, b: 
         norm[v as usize] = x;
         big_m = big_m.max(x);
     }
-    // Local maxima (an unused neighbour keeps its NaN and fails `>=`).
+    // Local maxima (an unused neighbour keeps its NaN and fails `>=`). The 1-ring is read
+    // off the vertex's faces: a neighbour seen twice changes neither "all" nor "any".
     let (mut sum, mut count) = (0.0, 0usize);
     for &v in used {
         let x = norm[v as usize];
-        let ring = rings.of(v as usize);
-        let ge_all = ring.iter().all(|&u| x >= norm[u as usize] - TIE);
-        let gt_one = ring.iter().any(|&u| x > norm[u as usize] + TIE);
+        let ring =
+            || ring.faces_of(v as usize).iter().flat_map(|&f| faces[f as usize]).filter(move |&u| u != v);
+        let ge_all = ring().all(|u| x >= norm[u as usize] - TIE);
+        let gt_one = ring().any(|u| x > norm[u as usize] + TIE);
         if ge_all && gt_one && x < big_m - TIE {
             sum += x;
             count += 1;
