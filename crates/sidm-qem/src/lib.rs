@@ -99,7 +99,10 @@ pub fn decimate_owned(mut mesh: Mesh, opts: &DecimateOptions) -> Result<Decimate
 fn finish(mut d: Decimator, split: bool, t0: std::time::Instant) -> Result<Decimated, QemError> {
     d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
     if split {
-        d.decimate_parts();
+        let (nv, nf) = (d.stats.input_vertices, d.stats.input_faces);
+        let mut c = d.decimate_parts();
+        c.d.run(&mut TargetOnly);
+        return Ok(c.to_decimated(nv, nf));
     } else {
         let t = std::time::Instant::now();
         d.rebuild_queue();

@@ -14,9 +14,10 @@
 //!     d's positions and faces dropped while the parts
 //!         collapse to  faces_p - PHASE1 · (faces - target) · faces_p / faces
 //!         and shrink to their live data
-//!     d's records, positions, faces and flags rebuilt from the parts and the seam
-//!     d's corner lists; d's queue = the parts' keys + the seam's edges
-//!     run d to the target (one queue)                                     (decimator.rs)
+//!     the second phase's decimator over the live vertices and faces only, renumbered
+//!     in their original order (the parts' live data + the seam); its queue = the
+//!     parts' keys + the seam's edges; run it to the target (one queue)    (decimator.rs)
+//!     output ids mapped back to the input's
 //! ```
 //!
 //! A collapse of two non-seam vertices reads and writes only their 1-rings (link
@@ -66,30 +67,53 @@ struct Part {
 struct Outcome {
     /// Live non-seam vertices: id, record, source position, flags.
     verts: Vec<(u32, Vert, [f64; 3], u8)>,
-    /// Removed vertices.
-    removed: Vec<u32>,
-    /// Live faces (ids and corners of the whole mesh) and removed faces.
+    /// Live faces: ids and corners of the whole mesh.
     faces: Vec<(u32, [u32; 3])>,
-    dead_faces: Vec<u32>,
     /// Queue entries, in corners of the whole mesh.
     items: Vec<(f32, u32)>,
     stats: DecimateStats,
     collapses: usize,
 }
 
+/// The decimator of the second phase, over the live vertices and faces renumbered in
+/// their original order, with the maps back.
+pub(crate) struct Compact {
+    pub d: Decimator,
+    /// `vertex_of[i]`: the input vertex compact vertex `i` is.
+    pub vertex_of: Vec<u32>,
+    /// `face_of[j]`: the input face compact face `j` is.
+    pub face_of: Vec<u32>,
+}
+
+impl Compact {
+    /// [`Decimator::to_decimated`] in the input's ids, with the input's counts.
+    pub fn to_decimated(&self, input_vertices: usize, input_faces: usize) -> crate::Decimated {
+        let mut out = self.d.to_decimated();
+        for v in &mut out.vertex_birth {
+            *v = self.vertex_of[*v as usize];
+        }
+        for f in &mut out.face_birth {
+            *f = self.face_of[*f as usize];
+        }
+        out.stats.input_vertices = input_vertices;
+        out.stats.input_faces = input_faces;
+        out
+    }
+}
+
 impl Decimator {
-    /// The parallel first phase on a decimator built with [`crate::init::Init::Lean`], then the flags,
-    /// records and queue of the whole mesh.
+    /// The parallel first phase on a decimator built with [`crate::init::Init::Lean`];
+    /// returns the second phase's decimator, queue built.
     ///
     /// Memory: a part computes its vertex records itself (its non-seam vertices have all
-    /// their faces in it), so the whole mesh's records exist only after the parts have
-    /// shrunk to their live data, and its corner lists only before and after the parts.
-    pub(crate) fn decimate_parts(&mut self) {
+    /// their faces in it), so the whole mesh's records never exist, and its corner lists
+    /// only before the parts.
+    pub(crate) fn decimate_parts(mut self) -> Compact {
         let t0 = Instant::now();
         let nf = self.faces.len();
         let nv = self.pos.len();
         let removals = self.live_faces.saturating_sub(self.target);
-        let groups = split_faces(self, DEPTH);
+        let groups = split_faces(&self, DEPTH);
         let mut part_of = vec![0u8; nf];
         for (p, g) in groups.iter().enumerate() {
             for &f in g {
@@ -121,7 +145,7 @@ impl Decimator {
         }
         self.lists = CornerLists::default();
         let live = self.live_faces;
-        let this = &*self;
+        let this = &self;
         let mut parts: Vec<Part> = groups
             .into_par_iter()
             .map(|faces| {
@@ -145,39 +169,89 @@ impl Decimator {
                 p.outcome(&seam)
             })
             .collect();
-        // Write the parts back, then the seam's records. Removed vertices keep a zero
-        // position and record, removed faces zero corners: nothing reads them.
-        self.vert = vec![Vert::default(); nv];
-        self.pos = vec![[0.0; 3]; nv];
-        self.faces = vec![[0; 3]; nf];
+        // The second phase runs on the live data alone, renumbered in the original order
+        // (so every comparison of ids, and the queue's tie-break by corner, is unchanged):
+        // five times fewer vertex records than the whole mesh's, in cache-friendlier arrays.
+        let mut verts: Vec<(u32, Vert, [f64; 3], u8)> = seam_vertices
+            .iter()
+            .zip(seam_init)
+            .zip(seam_pos)
+            .map(|((&v, (q, flags)), p)| (v, Vert { lp: self.local(p), q }, p, flags))
+            .collect();
+        let mut faces: Vec<(u32, [u32; 3])> = Vec::new();
         let mut items = Vec::new();
+        let mut collapses = 0;
         for o in outcomes {
-            self.absorb(o, &mut items);
+            verts.extend(o.verts);
+            faces.extend(o.faces);
+            items.extend(o.items);
+            self.merge_stats(&o.stats);
+            collapses += o.collapses;
         }
-        for ((&v, (q, _)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
-            self.vert[v as usize] = Vert { lp: self.local(p), q };
-            self.pos[v as usize] = p;
+        verts.par_sort_unstable_by_key(|x| x.0);
+        faces.par_sort_unstable_by_key(|x| x.0);
+        let mut new_id = vec![u32::MAX; nv];
+        for (i, x) in verts.iter().enumerate() {
+            new_id[x.0 as usize] = i as u32;
         }
-        self.lists = CornerLists::build_live(&self.faces, Some(&self.face_alive), nv);
-        self.live_faces = self.face_alive.iter().filter(|&&a| a).count();
-        self.live_vertices = self.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
-        self.stats.frozen_vertices = self.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
-        self.stats.non_manifold_vertices = self.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
-        // The edges at the seam, which no part queued.
-        let chunks: Vec<Vec<(f32, u32)>> = seam_vertices
+        let mut new_face = vec![u32::MAX; nf];
+        for (i, x) in faces.iter().enumerate() {
+            new_face[x.0 as usize] = i as u32;
+        }
+        let tris: Vec<[u32; 3]> = faces.iter().map(|(_, t)| t.map(|v| new_id[v as usize])).collect();
+        let n = verts.len();
+        let lists = CornerLists::build(&tris, n);
+        let pos = verts.iter().map(|x| x.2).collect();
+        let mut c =
+            Decimator::assemble(self.opts.clone(), self.target, pos, tris, lists, self.center, self.scale);
+        c.vert = verts.iter().map(|x| x.1).collect();
+        c.vflags = verts.iter().map(|x| x.3).collect();
+        c.zero_area_faces = self.zero_area_faces;
+        c.live_vertices = n;
+        c.collapses = collapses;
+        c.stats = DecimateStats {
+            frozen_vertices: c.vflags.iter().filter(|&&f| f & FROZEN != 0).count(),
+            non_manifold_vertices: c.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count(),
+            ..self.stats.clone()
+        };
+        // The parts' queue entries in the new corners, and the edges at the seam.
+        for it in &mut items {
+            it.1 = 3 * new_face[(it.1 / 3) as usize] + it.1 % 3;
+        }
+        let seam_new: Vec<u32> = seam_vertices.iter().map(|&v| new_id[v as usize]).collect();
+        let on_seam = |w: u32| seam[verts[w as usize].0 as usize];
+        let chunks: Vec<Vec<(f32, u32)>> = seam_new
             .par_chunks(1024)
             .map(|vs| {
                 let (mut half, mut out) = (Vec::new(), Vec::new());
                 for &v in vs {
-                    self.vertex_edges(v, &mut half, &mut out, |w| !seam[w as usize] || w > v);
+                    c.vertex_edges(v, &mut half, &mut out, |w| !on_seam(w) || w > v);
                 }
                 out
             })
             .collect();
         items.extend(chunks.into_iter().flatten());
-        self.heap = IndexedHeap::from_items(3 * nf, items);
-        self.collapses_at_build = self.collapses;
-        self.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
+        c.heap = IndexedHeap::from_items(3 * c.faces.len(), items);
+        c.collapses_at_build = c.collapses;
+        c.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
+        Compact {
+            d: c,
+            vertex_of: verts.iter().map(|x| x.0).collect(),
+            face_of: faces.iter().map(|x| x.0).collect(),
+        }
+    }
+
+    /// Add a part's counts to this decimator's statistics.
+    fn merge_stats(&mut self, t: &DecimateStats) {
+        let s = &mut self.stats;
+        s.max_error = s.max_error.max(t.max_error);
+        s.pops += t.pops;
+        s.rekeys += t.rekeys;
+        s.rescans += t.rescans;
+        let (r, q) = (&mut s.rejections, &t.rejections);
+        r.link += q.link;
+        r.normal_turn += q.normal_turn;
+        r.quality += q.quality;
     }
 
     /// The decimator of one part, queue not built: `faces` (ids of the whole mesh) in this
@@ -221,36 +295,6 @@ impl Decimator {
         }
         Part { faces, verts, d }
     }
-
-    /// Write a part's outcome back: its non-seam vertices and faces, its queue entries
-    /// (to `items`) and its statistics.
-    fn absorb(&mut self, o: Outcome, items: &mut Vec<(f32, u32)>) {
-        for (v, x, p, flags) in o.verts {
-            self.vert[v as usize] = x;
-            self.pos[v as usize] = p;
-            self.vflags[v as usize] = flags;
-        }
-        for v in o.removed {
-            self.vflags[v as usize] &= !ALIVE;
-        }
-        for (f, t) in o.faces {
-            self.faces[f as usize] = t;
-        }
-        for f in o.dead_faces {
-            self.face_alive[f as usize] = false;
-        }
-        items.extend(o.items);
-        let (s, t) = (&mut self.stats, &o.stats);
-        s.max_error = s.max_error.max(t.max_error);
-        s.pops += t.pops;
-        s.rekeys += t.rekeys;
-        s.rescans += t.rescans;
-        let (r, q) = (&mut s.rejections, &t.rejections);
-        r.link += q.link;
-        r.normal_turn += q.normal_turn;
-        r.quality += q.quality;
-        self.collapses += o.collapses;
-    }
 }
 
 impl Part {
@@ -260,20 +304,13 @@ impl Part {
         let items = d.heap.entries().map(|(key, c)| (key, 3 * faces[(c / 3) as usize] + c % 3)).collect();
         let mut o = Outcome { items, stats: d.stats.clone(), collapses: d.collapses, ..Default::default() };
         for (l, &v) in verts.iter().enumerate() {
-            if seam[v as usize] {
-                continue;
-            }
-            if d.vflags[l] & ALIVE != 0 {
+            if !seam[v as usize] && d.vflags[l] & ALIVE != 0 {
                 o.verts.push((v, d.vert[l], d.pos[l], d.vflags[l]));
-            } else {
-                o.removed.push(v);
             }
         }
         for (l, &f) in faces.iter().enumerate() {
             if d.face_alive[l] {
                 o.faces.push((f, d.faces[l].map(|v| verts[v as usize])));
-            } else {
-                o.dead_faces.push(f);
             }
         }
         o
