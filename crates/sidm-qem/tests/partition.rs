@@ -134,3 +134,41 @@ fn bunny_matches_one_queue() {
         assert_eq!(t.euler(), topo(&m).euler());
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 16, ..Default::default() })]
+
+    /// Random holes (some touching: bowties), random ratios, with and without frozen
+    /// borders, on meshes large enough to be split: the guarantees of one queue hold.
+    #[test]
+    fn random_holey_surfaces_keep_their_topology(
+        holes in proptest::collection::vec(0usize..40_000, 0..40),
+        seed in 0u64..1000,
+        ratio in 0.01f64..0.9,
+        preserve in proptest::bool::ANY,
+    ) {
+        let mut m = shapes::height_field(110, 110, 1.0, |x, y| 0.1 * (5.0 * x + seed as f64).sin() * (3.0 * y).cos());
+        jitter(&mut m, 1e-3);
+        let nf = m.faces.len();
+        let mut keep = vec![true; nf];
+        for &h in &holes {
+            keep[h % nf] = false;
+        }
+        m.faces = m.faces.iter().zip(&keep).filter(|(_, &k)| k).map(|(f, _)| *f).collect();
+        proptest::prop_assume!(m.faces.len() >= 20_000);
+        let before = topo(&m);
+        let o = DecimateOptions { ratio, preserve_boundary: preserve, ..Default::default() };
+        let out = decimate(&m, &o).unwrap();
+        let after = topo(&out.mesh);
+        proptest::prop_assert_eq!(after.non_manifold_edges, 0);
+        proptest::prop_assert_eq!(after.euler(), before.euler());
+        proptest::prop_assert_eq!(after.border_loops, before.border_loops);
+        let target = ((ratio * m.faces.len() as f64).round() as usize).max(1);
+        if out.stats.reached_target {
+            proptest::prop_assert!(out.mesh.faces.len() <= target);
+        } else {
+            proptest::prop_assert_eq!(out.stats.reason, StopReason::NoValidCollapse);
+        }
+        proptest::prop_assert_eq!(flipped_faces(&m, &out), 0);
+    }
+}
