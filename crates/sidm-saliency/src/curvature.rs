@@ -54,29 +54,20 @@ impl std::str::FromStr for CurvatureKind {
 /// face of non-zero area. `faces` indices must be `< positions.len()` (a
 /// [`sidm_mesh::clean`]ed mesh); out-of-range faces are ignored in release builds.
 pub fn mean_curvature(positions: &[[f64; 3]], faces: &[[u32; 3]], kind: CurvatureKind) -> Vec<f64> {
-    curvature_over(positions, faces, &FaceRing::new(positions, faces), kind)
+    mean_curvature_in(&Neighbourhood::new(positions, faces), positions, faces, kind)
 }
 
-/// [`mean_curvature`] over the tables of `nb`, built for the same positions and faces.
+/// [`mean_curvature`] over the face table of `nb`, built for the same positions and faces.
 pub fn mean_curvature_in(
     nb: &Neighbourhood,
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     kind: CurvatureKind,
 ) -> Vec<f64> {
-    curvature_over(positions, faces, &nb.faces, kind)
-}
-
-fn curvature_over(
-    positions: &[[f64; 3]],
-    faces: &[[u32; 3]],
-    ring: &FaceRing,
-    kind: CurvatureKind,
-) -> Vec<f64> {
     (0..positions.len())
         .into_par_iter()
         .with_min_len(256)
-        .map(|v| curvature_at(positions, faces, ring, v, kind))
+        .map(|v| curvature_at(positions, faces, &nb.faces, v, kind))
         .collect()
 }
 
@@ -93,10 +84,18 @@ pub fn mean_curvature_update(
     previous: &[f64],
     affected: &[u32],
 ) -> Vec<f64> {
-    update_over(positions, faces, &FaceRing::new(positions, faces), kind, previous, affected)
+    mean_curvature_update_in(
+        &Neighbourhood::new(positions, faces),
+        positions,
+        faces,
+        kind,
+        previous,
+        affected,
+    )
 }
 
-/// [`mean_curvature_update`] over the tables of `nb`, built for the new positions and faces.
+/// [`mean_curvature_update`] over the face table of `nb`, built for the new positions and
+/// faces.
 pub fn mean_curvature_update_in(
     nb: &Neighbourhood,
     positions: &[[f64; 3]],
@@ -105,17 +104,7 @@ pub fn mean_curvature_update_in(
     previous: &[f64],
     affected: &[u32],
 ) -> Vec<f64> {
-    update_over(positions, faces, &nb.faces, kind, previous, affected)
-}
-
-fn update_over(
-    positions: &[[f64; 3]],
-    faces: &[[u32; 3]],
-    ring: &FaceRing,
-    kind: CurvatureKind,
-    previous: &[f64],
-    affected: &[u32],
-) -> Vec<f64> {
+    let ring = &nb.faces;
     let mut out = previous.to_vec();
     out.resize(positions.len(), f64::NAN);
     let fresh: Vec<f64> = affected

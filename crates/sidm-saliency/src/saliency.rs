@@ -7,7 +7,6 @@
 //! S     := suppress(sums.gaussians(), 1-rings)
 //! ```
 
-use crate::curvature::FaceRing;
 use crate::curvature::{mean_curvature_in, CurvatureKind};
 use crate::gaussian_sums::GaussianSums;
 use crate::neighbourhood::Neighbourhood;
@@ -98,7 +97,7 @@ pub fn saliency(
 /// The suppression of SPEC §3 applied to Gaussians `G(v, sigma_s)` (rows of `NaN` for
 /// unused vertices), e.g. from an updated [`GaussianSums`].
 pub fn suppression_step(positions: &[[f64; 3]], faces: &[[u32; 3]], gaussians: &[[f64; 8]]) -> Vec<f64> {
-    suppress(gaussians, &FaceRing::new(positions, faces), faces)
+    suppression_step_in(&Neighbourhood::new(positions, faces), faces, gaussians)
 }
 
 /// [`suppression_step`] over the face table of `nb` (built for the same `faces`).
