@@ -140,9 +140,6 @@ impl Decimator {
                     .collect::<Vec<_>>()
             })
             .collect();
-        for (&v, &(_, flags)) in seam_vertices.iter().zip(&seam_init) {
-            self.vflags[v as usize] = flags;
-        }
         self.lists = CornerLists::default();
         let live = self.live_faces;
         let this = &self;
