@@ -26,65 +26,88 @@ pub const TIE: f64 = 1e-9;
 const PAIRS: [(usize, usize); 5] = [(0, 2), (1, 4), (2, 5), (3, 6), (4, 7)];
 
 /// Final saliency per vertex from the Gaussians `G(v, sigma_s)` (rows of `NaN` for
-/// unused vertices, which get `NaN`). The five scales are independent (rayon, one task
-/// each); their terms are added per vertex in scale order, as a sequential loop would.
+/// unused vertices, which get `NaN`). All five scales go through each pass together, one
+/// walk of the 1-rings for all of them; the passes run over vertex blocks in parallel.
+/// What depends on an order stays sequential and in vertex order: the sums of the
+/// local-maximum values (from per-vertex flags) and, per vertex, the terms in scale order.
+/// Minima and maxima do not depend on the order, so the result is bit-identical to one
+/// sequential loop per scale.
 pub(crate) fn suppress(gaussians: &[[f64; 8]], ring: &FaceRing, faces: &[[u32; 3]]) -> Vec<f64> {
-    let used: Vec<u32> =
-        (0..gaussians.len() as u32).filter(|&v| gaussians[v as usize][0].is_finite()).collect();
-    let terms: Vec<(Vec<f64>, f64)> =
-        PAIRS.par_iter().map(|&(a, b)| scale_term(gaussians, ring, faces, &used, a, b)).collect();
-    let mut out = vec![f64::NAN; gaussians.len()];
-    for &v in &used {
-        out[v as usize] = 0.0;
-    }
-    for (norm, factor) in &terms {
-        for &v in &used {
-            out[v as usize] += norm[v as usize] * factor;
-        }
-    }
-    out
-}
-
-/// One scale pair `(a, b)`: `N_i` per vertex (`NaN` for unused ones) and `(M_i - m_i)^2`.
-fn scale_term(
-    gaussians: &[[f64; 8]],
-    ring: &FaceRing,
-    faces: &[[u32; 3]],
-    used: &[u32],
-    a: usize,
-    b: usize,
-) -> (Vec<f64>, f64) {
-    let mut norm = vec![f64::NAN; gaussians.len()];
-    let s = |v: u32| {
-        let g = &gaussians[v as usize];
-        (g[a] - g[b]).abs()
+    const MIN: usize = 2048;
+    let s = |v: usize| -> [f64; 5] {
+        let g = &gaussians[v];
+        std::array::from_fn(|i| (g[PAIRS[i].0] - g[PAIRS[i].1]).abs())
     };
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &v in used {
-        let x = s(v);
-        lo = lo.min(x);
-        hi = hi.max(x);
-    }
-    let mut big_m = f64::NEG_INFINITY;
-    for &v in used {
-        let x = if hi > lo { (s(v) - lo) / (hi - lo) } else { 0.0 };
-        norm[v as usize] = x;
-        big_m = big_m.max(x);
-    }
-    // Local maxima (an unused neighbour keeps its NaN and fails `>=`). The 1-ring is read
-    // off the vertex's faces: a neighbour seen twice changes neither "all" nor "any".
-    let (mut sum, mut count) = (0.0, 0usize);
-    for &v in used {
-        let x = norm[v as usize];
-        let ring =
-            || ring.faces_of(v as usize).iter().flat_map(|&f| faces[f as usize]).filter(move |&u| u != v);
-        let ge_all = ring().all(|u| x >= norm[u as usize] - TIE);
-        let gt_one = ring().any(|u| x > norm[u as usize] + TIE);
-        if ge_all && gt_one && x < big_m - TIE {
-            sum += x;
-            count += 1;
+    let used: Vec<u32> = (0..gaussians.len() as u32)
+        .into_par_iter()
+        .with_min_len(MIN)
+        .filter(|&v| gaussians[v as usize][0].is_finite())
+        .collect();
+    let min_max = |a: ([f64; 5], [f64; 5]), b: ([f64; 5], [f64; 5])| {
+        (std::array::from_fn(|i| a.0[i].min(b.0[i])), std::array::from_fn(|i| a.1[i].max(b.1[i])))
+    };
+    let none = || ([f64::INFINITY; 5], [f64::NEG_INFINITY; 5]);
+    let (lo, hi) =
+        used.par_iter().with_min_len(MIN).map(|&v| (s(v as usize), s(v as usize))).reduce(none, min_max);
+    // N_i per vertex (NaN for unused ones) and M_i.
+    let norm: Vec<[f64; 5]> = (0..gaussians.len())
+        .into_par_iter()
+        .with_min_len(MIN)
+        .map(|v| {
+            if gaussians[v][0].is_finite() {
+                let x = s(v);
+                std::array::from_fn(|i| if hi[i] > lo[i] { (x[i] - lo[i]) / (hi[i] - lo[i]) } else { 0.0 })
+            } else {
+                [f64::NAN; 5]
+            }
+        })
+        .collect();
+    let big_m = used
+        .par_iter()
+        .with_min_len(MIN)
+        .map(|&v| norm[v as usize])
+        .reduce(|| [f64::NEG_INFINITY; 5], |a, b| std::array::from_fn(|i| a[i].max(b[i])));
+    // Local maxima (an unused neighbour would keep its NaN and fail `>=`), one bit per
+    // scale. The 1-ring is read off the vertex's faces: a neighbour seen twice changes
+    // neither "all" nor "any".
+    let maxima: Vec<u8> = used
+        .par_iter()
+        .with_min_len(MIN)
+        .map(|&v| {
+            let x = norm[v as usize];
+            let (mut ge_all, mut gt_one) = ([true; 5], [false; 5]);
+            for u in ring.faces_of(v as usize).iter().flat_map(|&f| faces[f as usize]).filter(|&u| u != v) {
+                let y = norm[u as usize];
+                for i in 0..5 {
+                    ge_all[i] &= x[i] >= y[i] - TIE;
+                    gt_one[i] |= x[i] > y[i] + TIE;
+                }
+            }
+            (0..5).filter(|&i| ge_all[i] && gt_one[i] && x[i] < big_m[i] - TIE).fold(0u8, |m, i| m | 1 << i)
+        })
+        .collect();
+    let (mut sum, mut count) = ([0.0; 5], [0usize; 5]);
+    for (&v, &m) in used.iter().zip(&maxima) {
+        for i in (0..5).filter(|&i| m & 1 << i != 0) {
+            sum[i] += norm[v as usize][i];
+            count[i] += 1;
         }
     }
-    let small_m = if count > 0 { sum / count as f64 } else { 0.0 };
-    (norm, (big_m - small_m) * (big_m - small_m))
+    let factor: [f64; 5] = std::array::from_fn(|i| {
+        let small_m = if count[i] > 0 { sum[i] / count[i] as f64 } else { 0.0 };
+        (big_m[i] - small_m) * (big_m[i] - small_m)
+    });
+    norm.par_iter()
+        .zip(gaussians)
+        .with_min_len(MIN)
+        .map(
+            |(x, g)| {
+                if g[0].is_finite() {
+                    (0..5).fold(0.0, |acc, i| acc + x[i] * factor[i])
+                } else {
+                    f64::NAN
+                }
+            },
+        )
+        .collect()
 }
