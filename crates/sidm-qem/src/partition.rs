@@ -336,8 +336,7 @@ fn split_faces(d: &Decimator, depth: u32) -> Vec<Vec<u32>> {
     let mut axes = [0usize, 1, 2];
     axes.sort_by(|&a, &b| (hi[b] - lo[b]).total_cmp(&(hi[a] - lo[a])).then(a.cmp(&b)));
     let mut out = Vec::with_capacity(1 << depth);
-    let mut ids: Vec<u32> = (0..d.faces.len() as u32).collect();
-    bisect(&mut ids, &c, &axes, depth, &mut out);
+    bisect((0..d.faces.len() as u32).collect(), &c, &axes, depth, &mut out);
     out
 }
 
@@ -349,22 +348,25 @@ fn sort_key(x: f32, id: u32) -> u64 {
     ((o as u64) << 32) | id as u64
 }
 
-fn bisect(ids: &mut [u32], c: &[[f32; 3]], axes: &[usize; 3], depth: u32, out: &mut Vec<Vec<u32>>) {
+/// Split `ids` (ascending) at the median of their keys along `axes[0]` and recurse; the
+/// halves are filtered in order, so every group comes out ascending without a sort.
+fn bisect(ids: Vec<u32>, c: &[[f32; 3]], axes: &[usize; 3], depth: u32, out: &mut Vec<Vec<u32>>) {
     if depth == 0 || ids.len() < 2 {
-        let mut g = ids.to_vec();
-        g.sort_unstable();
-        out.push(g);
+        out.push(ids);
         return;
     }
     let axis = axes[0];
-    let mut keys: Vec<u64> =
-        ids.par_iter().with_min_len(4096).map(|&f| sort_key(c[f as usize][axis], f)).collect();
+    let key = |f: u32| sort_key(c[f as usize][axis], f);
+    let mut keys: Vec<u64> = ids.par_iter().with_min_len(4096).map(|&f| key(f)).collect();
     let mid = keys.len() / 2;
-    keys.select_nth_unstable(mid);
-    ids.par_iter_mut().with_min_len(4096).zip(&keys).for_each(|(i, k)| *i = *k as u32);
+    let median = *keys.select_nth_unstable(mid).1;
     drop(keys);
+    let side = |below: bool| -> Vec<u32> {
+        ids.par_iter().with_min_len(4096).copied().filter(|&f| (key(f) < median) == below).collect()
+    };
+    let (left, right) = rayon::join(|| side(true), || side(false));
+    drop(ids);
     let next = [axes[1], axes[2], axes[0]];
-    let (left, right) = ids.split_at_mut(mid);
     let (mut a, mut b) = (Vec::new(), Vec::new());
     rayon::join(|| bisect(left, c, &next, depth - 1, &mut a), || bisect(right, c, &next, depth - 1, &mut b));
     out.extend(a);
