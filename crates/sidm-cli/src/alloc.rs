@@ -4,10 +4,11 @@
 //!
 //! ```text
 //! plain decimation (simplify --faces/--ratio):  fixed mmap threshold, 256 KB
-//!     the parallel phase frees its parts' arrays before the whole mesh's are built
-//!     again; by default glibc raises its mmap threshold after each large free (up to
-//!     32 MB) and the blocks freed by the rayon workers stay in their arenas.
-//!     dragon --ratio 0.1: peak RSS 240–250 MB by default, 132–138 MB fixed, ~2 % slower.
+//!     the parallel phase frees its parts' arrays before the second phase's are built;
+//!     by default glibc raises its mmap threshold after each large free (up to 32 MB) and
+//!     the blocks freed by the rayon workers stay in their arenas.
+//!     dragon --ratio 0.1 (3 interleaved runs each): peak RSS 191–202 MB by default,
+//!     132–135 MB fixed, wall 1.45–1.51 s against 1.52–1.59 s (page faults).
 //! everything else (budget loop, lod, compare, saliency, render):  top pad 64 MB
 //!     every saliency pass allocates and frees arrays of the mesh's size; with a 64 MB
 //!     pad the heap keeps them instead of returning and faulting them in again.

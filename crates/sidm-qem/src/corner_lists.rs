@@ -32,19 +32,11 @@ pub(crate) struct CornerLists {
 impl CornerLists {
     /// Lists of the corners of `faces`, ascending corner order per vertex.
     pub fn build(faces: &[[u32; 3]], nv: usize) -> Self {
-        Self::build_live(faces, None, nv)
-    }
-
-    /// [`Self::build`] over the faces `f` with `alive[f]` (all of them when `alive` is None).
-    pub fn build_live(faces: &[[u32; 3]], alive: Option<&[bool]>, nv: usize) -> Self {
-        let live = |f: usize| alive.is_none_or(|a| a[f]);
         let mut slots = vec![Slot::default(); nv];
-        let mut entries = 0;
-        for (_, t) in faces.iter().enumerate().filter(|(f, _)| live(*f)) {
-            for &v in t {
+        for f in faces {
+            for &v in f {
                 slots[v as usize].len += 1;
             }
-            entries += 3;
         }
         let mut start = 0u32;
         for s in &mut slots {
@@ -54,14 +46,14 @@ impl CornerLists {
             s.len = 0;
         }
         let mut arena = vec![0u32; start as usize];
-        for (f, t) in faces.iter().enumerate().filter(|(f, _)| live(*f)) {
+        for (f, t) in faces.iter().enumerate() {
             for (k, &v) in t.iter().enumerate() {
                 let s = &mut slots[v as usize];
                 arena[(s.start + s.len) as usize] = (3 * f + k) as u32;
                 s.len += 1;
             }
         }
-        CornerLists { slots, arena, entries }
+        CornerLists { slots, arena, entries: 3 * faces.len() }
     }
 
     /// The corners of `v`.

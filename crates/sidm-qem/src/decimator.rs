@@ -186,7 +186,7 @@ impl Decimator {
     pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
         let t0 = Instant::now();
         let target = opts.target_for(mesh.faces.len())?;
-        let mut d = Self::build(mesh, opts, target, true)?;
+        let mut d = Self::build(mesh, opts, target)?;
         d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
         Ok(d)
     }
@@ -516,7 +516,7 @@ impl Decimator {
     }
 
     #[inline]
-    pub(crate) fn edge_of(&self, corner: u32) -> (u32, u32) {
+    fn edge_of(&self, corner: u32) -> (u32, u32) {
         let t = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         (t[k], t[(k + 1) % 3])

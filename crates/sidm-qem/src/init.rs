@@ -39,8 +39,6 @@ pub(crate) type Plane = ([f64; 3], f64, f64);
 pub(crate) enum Init {
     /// Everything, queue included.
     Full,
-    /// Everything but the queue ([`Decimator::rebuild_queue`] later).
-    NoQueue,
     /// Connectivity and frame only: no vertex records, flags or queue (`partition.rs`
     /// computes them part by part).
     Lean,
@@ -63,16 +61,10 @@ fn single_fan(half: &[(u32, u32, u32)], start: usize) -> bool {
 }
 
 impl Decimator {
-    /// Everything but the queue when `queue` is false (the caller builds it later with
-    /// [`Self::rebuild_queue`], e.g. after the parallel first phase of `partition.rs`).
-    pub(crate) fn build(
-        mesh: &Mesh,
-        opts: &DecimateOptions,
-        target: usize,
-        queue: bool,
-    ) -> Result<Self, QemError> {
+    /// Quadrics, flags, wedges and the queue of `mesh` (copied).
+    pub(crate) fn build(mesh: &Mesh, opts: &DecimateOptions, target: usize) -> Result<Self, QemError> {
         let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
-        Self::build_owned(geometry, Some(mesh), opts, target, if queue { Init::Full } else { Init::NoQueue })
+        Self::build_owned(geometry, Some(mesh), opts, target, Init::Full)
     }
 
     /// [`Self::build`] on the positions and faces of `geometry`, which move into the

@@ -73,41 +73,43 @@ use sidm_mesh::Mesh;
 /// independent parts in parallel (`partition.rs`); the result depends on the mesh and the
 /// options only, never on the number of threads. [`Decimator`] runs one queue.
 pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
-    let t0 = std::time::Instant::now();
-    let target = opts.target_for(mesh.faces.len())?;
-    let attributes = mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some();
-    let split = partition::wanted(mesh.faces.len(), target, attributes);
     let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
-    let init = if split { Init::Lean } else { Init::NoQueue };
-    finish(Decimator::build_owned(geometry, Some(mesh), opts, target, init)?, split, t0)
+    decimate_geometry(geometry, has_attributes(mesh).then_some(mesh), opts)
 }
 
 /// [`decimate`] on a mesh the caller gives away: its positions and faces move into the
 /// decimator instead of being copied (same result, less memory).
 pub fn decimate_owned(mut mesh: Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
-    if mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some() {
+    if has_attributes(&mesh) {
         return decimate(&mesh, opts);
     }
-    let t0 = std::time::Instant::now();
-    let target = opts.target_for(mesh.faces.len())?;
-    let split = partition::wanted(mesh.faces.len(), target, false);
     let geometry = Mesh::new(std::mem::take(&mut mesh.positions), std::mem::take(&mut mesh.faces));
-    let init = if split { Init::Lean } else { Init::NoQueue };
-    finish(Decimator::build_owned(geometry, None, opts, target, init)?, split, t0)
+    decimate_geometry(geometry, None, opts)
 }
 
-fn finish(mut d: Decimator, split: bool, t0: std::time::Instant) -> Result<Decimated, QemError> {
+fn has_attributes(mesh: &Mesh) -> bool {
+    mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some()
+}
+
+/// `geometry`'s positions and faces with the attributes of `attributes`, if any.
+fn decimate_geometry(
+    geometry: Mesh,
+    attributes: Option<&Mesh>,
+    opts: &DecimateOptions,
+) -> Result<Decimated, QemError> {
+    let t0 = std::time::Instant::now();
+    let (nv, nf) = (geometry.positions.len(), geometry.faces.len());
+    let target = opts.target_for(nf)?;
+    let split = partition::wanted(nf, target, attributes.is_some());
+    let init = if split { Init::Lean } else { Init::Full };
+    let mut d = Decimator::build_owned(geometry, attributes, opts, target, init)?;
     d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
     if split {
-        let (nv, nf) = (d.stats.input_vertices, d.stats.input_faces);
         let mut c = d.decimate_parts();
         c.d.run(&mut TargetOnly);
-        return Ok(c.to_decimated(nv, nf));
+        Ok(c.to_decimated(nv, nf))
     } else {
-        let t = std::time::Instant::now();
-        d.rebuild_queue();
-        d.stats.init_ms += t.elapsed().as_secs_f64() * 1e3;
+        d.run(&mut TargetOnly);
+        Ok(d.to_decimated())
     }
-    d.run(&mut TargetOnly);
-    Ok(d.to_decimated())
 }

@@ -381,7 +381,7 @@ mod tests {
     fn split_is_balanced_and_covers_every_face() {
         let pos: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, (i % 7) as f64, 0.0]).collect();
         let faces: Vec<[u32; 3]> = (0..98).map(|i| [i, i + 1, i + 2]).collect();
-        let d = Decimator::build(&sidm_mesh::Mesh::new(pos, faces), &Default::default(), 10, false).unwrap();
+        let d = Decimator::new(&sidm_mesh::Mesh::new(pos, faces), &Default::default()).unwrap();
         let groups = split_faces(&d, 2);
         assert_eq!(groups.len(), 4);
         let mut all: Vec<u32> = groups.iter().flatten().copied().collect();

@@ -116,7 +116,7 @@ fn same_output_for_one_two_and_three_threads_and_owned_input() {
 
 /// Against one queue over the whole mesh (`Decimator::run`, what `decimate` did before the
 /// split): bunny at 10 % and 2 %, the largest collapse error stays within 5 % (measured:
-/// equal at 10 %, 1.0e-3 and 2.9e-3 at 2 %) and the topology is kept.
+/// equal, 1.05e-3 at 10 % and 3.01e-3 at 2 %) and the topology is kept.
 #[test]
 fn bunny_matches_one_queue() {
     let Some(m) = shared_mesh("bunny.obj") else { return };
