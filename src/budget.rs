@@ -19,14 +19,21 @@
 //!
 //! Snapshots are clones of the decimator at a checkpoint; the decimator records its
 //! collapses, so any prefix after a snapshot is replayed exactly
-//! ([`sidm_qem::Decimator::replay`]). There is one evaluator: it follows whichever state
-//! it is given (a later checkpoint, or an earlier bisection state), see `evaluator.rs`.
+//! ([`sidm_qem::Decimator::replay`]). There is one shared evaluator: it follows whichever
+//! state it is given (a later checkpoint, or an earlier bisection state), see
+//! `evaluator.rs`; a blank copy's evaluator replaces it once that copy's verdict is taken.
 //!
 //! Pipelining: a checkpoint's snapshot is measured on a worker thread while the decimator
 //! collapses the next batch; the verdict is taken at the next checkpoint (or when the
-//! decimator stops). A verdict that ends the run wastes the one batch collapsed meanwhile;
-//! the states measured and the decisions are exactly those of the sequential loop, so the
-//! output does not depend on the overlap.
+//! decimator stops). When a batch touched at least a quarter of the live vertices
+//! (`FRESH_FRACTION`), its checkpoint is measured from scratch by a blank copy of the
+//! metrics ([`SidmEvaluator::blank`]), which needs nothing from the measurement still in
+//! flight: up to `MAX_IN_FLIGHT` checkpoints are then measured at once, and the serial
+//! parts of one fill the cores the other leaves idle. Verdicts are still taken one by one
+//! in checkpoint order; measurements started after the verdict that ends the run are
+//! discarded (as is the batch collapsed meanwhile). Which path measures a state depends
+//! only on the collapse sequence, and the metrics follow the same states in the same
+//! order, so the output does not depend on the overlap or the thread count.
 //!
 //! Everything from "run the decimator" to the bisection is [`Search::run`], which starts
 //! from any passing snapshot: [`simplify_to_budget`] starts it from the source,
@@ -162,7 +169,8 @@ pub struct BudgetTimes {
     /// The collapse loop, without the time it waited for a checkpoint's measurement
     /// (measurements overlap the next batch's collapses on another thread).
     pub collapse: f64,
-    /// Incremental SIDM evaluations at checkpoints (on the worker thread).
+    /// SIDM evaluations at checkpoints, summed (on worker threads; up to three overlap,
+    /// so the sum can exceed the wall time of the chain).
     pub saliency: f64,
     /// Renders and SSIM at checkpoints.
     pub image: f64,
@@ -220,6 +228,16 @@ struct Measured {
 }
 
 impl Measures {
+    /// The same metrics without any measured state (see [`SidmEvaluator::blank`]).
+    fn blank(&self) -> Result<Measures, BudgetError> {
+        Ok(Measures {
+            sidm: self.sidm.as_ref().map(SidmEvaluator::blank).transpose()?,
+            image: self.image.clone(),
+            budget: self.budget,
+            image_budget: self.image_budget,
+        })
+    }
+
     fn measure(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
         let t = Instant::now();
         let sidm = self.sidm.as_mut().map(|e| e.evaluate(d)).transpose()?;
@@ -275,6 +293,31 @@ enum Job {
     Done(Box<JobResult>),
 }
 
+impl Job {
+    fn join(self) -> JobResult {
+        match self {
+            Job::Thread(h) => h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            Job::Done(r) => *r,
+        }
+    }
+}
+
+/// A measurement in flight: from the shared metrics (they come back with the result), or
+/// from a blank copy (its metrics replace the shared ones once its verdict is taken).
+struct Pending {
+    kind: CheckpointKind,
+    job: Job,
+    fresh: bool,
+}
+
+/// A checkpoint whose batch touched at least this fraction of the live vertices is
+/// measured from scratch (an incremental update costs about as much there: nefertiti's 5 %
+/// batches touch 35–50 %), which lets it start before the previous verdict.
+const FRESH_FRACTION: f64 = 0.25;
+
+/// Measurements running at once (each holds a snapshot of the decimator).
+const MAX_IN_FLIGHT: usize = 3;
+
 /// Overlap work on a plain thread only when not called from a rayon worker: a worker
 /// blocked waiting for a thread that needs the (busy) pool would deadlock it, e.g. the
 /// files of `sidm lod` running in parallel. There the work runs in sequence.
@@ -288,7 +331,10 @@ struct BudgetRule<'a> {
     source_faces: usize,
     /// `None` while a [`Job`] holds them.
     measures: Option<Measures>,
-    pending: Option<(CheckpointKind, Job)>,
+    /// The metrics' constants, for blank copies (`measures` may be in flight).
+    blank: Measures,
+    /// Oldest first.
+    pending: std::collections::VecDeque<Pending>,
     best: Snapshot,
     fails: usize,
     stopped: bool,
@@ -302,12 +348,24 @@ struct BudgetRule<'a> {
 
 impl BudgetRule<'_> {
     /// Start measuring a snapshot (clone) of `d` on a worker thread; the decimator goes on
-    /// meanwhile (inside a rayon worker: measured right here). At most one measurement is
-    /// pending.
-    fn start(&mut self, kind: CheckpointKind, d: &Decimator) {
+    /// meanwhile (inside a rayon worker: measured right here). A state that a blank copy of
+    /// the metrics measures (`fresh`) starts beside the measurement in flight; otherwise
+    /// every pending verdict is taken first (the shared metrics must be back).
+    fn start(&mut self, kind: CheckpointKind, d: &Decimator, fresh: bool) -> Result<(), BudgetError> {
+        let fresh = fresh && !self.pending.is_empty();
+        while !self.pending.is_empty() && (!fresh || self.pending.len() >= MAX_IN_FLIGHT) {
+            self.finish_one()?;
+            if self.stopped {
+                return Ok(());
+            }
+        }
         let mut snap = d.clone();
         snap.reset_dirty();
-        let mut measures = self.measures.take().expect("one checkpoint measured at a time");
+        let mut measures = if fresh {
+            self.blank.blank()?
+        } else {
+            self.measures.take().expect("every shared measurement finished")
+        };
         let job = move || {
             let m = measures.measure(&snap);
             (measures, snap, m)
@@ -321,35 +379,71 @@ impl BudgetRule<'_> {
             self.waited += ms(t);
             Job::Done(Box::new(done))
         };
-        self.pending = Some((kind, job));
+        self.pending.push_back(Pending { kind, job, fresh });
+        Ok(())
     }
 
-    /// Wait for the pending measurement, record its checkpoint, keep its snapshot when it
-    /// passes, count failures (SPEC §5 step 5).
-    fn finish(&mut self) -> Result<Option<Checkpoint>, BudgetError> {
-        let Some((kind, job)) = self.pending.take() else { return Ok(None) };
+    /// Take every pending verdict, in order; after one that stops the run, the rest are
+    /// discarded (the sequential loop would not have measured them).
+    fn finish(&mut self) -> Result<(), BudgetError> {
+        while !self.pending.is_empty() {
+            if self.stopped {
+                let t = Instant::now();
+                for p in std::mem::take(&mut self.pending) {
+                    // Only the oldest pending measurement can use the shared metrics.
+                    debug_assert!(p.fresh, "a shared measurement queued behind another");
+                    // Discarded, errors too: the sequential loop would not have measured it.
+                    let _ = p.job.join();
+                }
+                self.waited += ms(t);
+                return Ok(());
+            }
+            self.finish_one()?;
+        }
+        Ok(())
+    }
+
+    /// Wait for the oldest pending measurement, record its checkpoint, keep its snapshot
+    /// when it passes, count failures (SPEC §5 step 5).
+    fn finish_one(&mut self) -> Result<(), BudgetError> {
+        let Some(p) = self.pending.pop_front() else { return Ok(()) };
         let t = Instant::now();
-        let (measures, snap, m) = match job {
-            Job::Thread(h) => h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
-            Job::Done(r) => *r,
-        };
+        let (measures, snap, m) = p.job.join();
         self.waited += ms(t);
-        self.measures = Some(measures);
-        let m = m?;
+        let mut m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                if !p.fresh {
+                    self.measures = Some(measures);
+                }
+                return Err(e);
+            }
+        };
+        if p.fresh {
+            // Its metrics now follow the newest state; the count of changed vertices is
+            // taken against the state the shared metrics last measured.
+            let last = self.measures.as_ref().expect("the verdict before this one is taken");
+            if let (Some(e), Some(now), Some(prev)) = (m.sidm.as_mut(), &measures.sidm, &last.sidm) {
+                e.changed = now.changed_since(prev);
+            }
+            self.measures = Some(measures);
+        } else {
+            self.measures = Some(measures);
+        }
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
         let measures = self.measures.as_ref().expect("just put back");
-        let c = measures.checkpoint(kind, &snap, self.source_faces, &m);
+        let c = measures.checkpoint(p.kind, &snap, self.source_faces, &m);
         self.checkpoints.push(c);
         (self.progress)(&c);
         if c.passed {
             self.fails = 0;
             self.best = Snapshot { decimator: snap, checkpoint: c };
-        } else if kind == CheckpointKind::Batch {
+        } else if p.kind == CheckpointKind::Batch {
             self.fails += 1;
             self.stopped = self.fails > self.patience;
         }
-        Ok(Some(c))
+        Ok(())
     }
 }
 
@@ -358,17 +452,18 @@ impl StopRule for BudgetRule<'_> {
         Some(self.every)
     }
 
-    /// The previous checkpoint's verdict decides; this one's measurement starts and runs
-    /// while the next batch collapses (a verdict that stops the run wastes that batch).
+    /// The verdicts that are due decide; this checkpoint's measurement starts and runs
+    /// while the next batches collapse (a verdict that stops the run wastes them).
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
-        if let Err(e) = self.finish() {
+        let d = view.decimator();
+        let fresh = d.dirty().len() as f64 >= FRESH_FRACTION * d.vertex_count() as f64;
+        if let Err(e) = self.start(CheckpointKind::Batch, d, fresh) {
             self.error = Some(e);
             return Control::Stop;
         }
         if self.stopped {
             return Control::Stop;
         }
-        self.start(CheckpointKind::Batch, view.decimator());
         Control::Continue
     }
 }
@@ -505,8 +600,9 @@ impl Search {
             every: self.every,
             patience: self.patience,
             source_faces: self.source_faces,
+            blank: measures.blank()?,
             measures: Some(measures),
-            pending: None,
+            pending: std::collections::VecDeque::new(),
             checkpoints: vec![start.checkpoint],
             best: start,
             fails: 0,
@@ -531,7 +627,7 @@ impl Search {
         };
         // The final state, when the decimator stopped between checkpoints.
         if !rule.stopped && d.collapses() > rule.checkpoints.last().map_or(0, |c| c.collapses) {
-            rule.start(CheckpointKind::Final, &d);
+            rule.start(CheckpointKind::Final, &d, false)?;
             rule.finish()?;
         }
         let mut times = rule.times;

@@ -15,6 +15,11 @@
 //!     H_q     = entropy(S, N);  SIDM = |1 - H_q / H_p|
 //! ```
 //!
+//! A [`SidmEvaluator::blank`] copy holds the source's constants only; its first
+//! evaluation recomputes everything, which is bit for bit the state a full recomputation
+//! of the sequential evaluator reaches. The budget loop runs such evaluations while another
+//! one is still in flight (`budget.rs`).
+//!
 //! The state is indexed by the source's vertex numbering (the decimator keeps it: removed
 //! vertices keep their last position and get `NaN` curvature), so nothing is renumbered
 //! between checkpoints. A vertex's curvature depends only on its non-zero-area faces and
@@ -100,6 +105,31 @@ impl SidmEvaluator {
         &self.saliency
     }
 
+    /// The source's constants (H_p, bins, diagonal, curvature kind) without any state: the
+    /// next [`SidmEvaluator::evaluate`] computes everything from scratch and reports every
+    /// used vertex as changed. Cheap (no per-vertex data is copied).
+    pub fn blank(&self) -> Result<Self, BudgetError> {
+        Ok(SidmEvaluator {
+            kind: self.kind,
+            bins: self.bins,
+            h_p: self.h_p,
+            diagonal: self.diagonal,
+            sums: GaussianSums::compute(&[], &[], self.sums.eps())?,
+            saliency: Vec::new(),
+            slots: Vec::new(),
+        })
+    }
+
+    /// Vertices whose position or curvature differs (bitwise) between this evaluator's last
+    /// state and `other`'s (all of them when the vertex counts differ): the `changed` count
+    /// an incremental evaluation from `other`'s state would have reported.
+    pub fn changed_since(&self, other: &SidmEvaluator) -> usize {
+        if self.sums.len() != other.sums.len() {
+            return self.sums.len();
+        }
+        other.sums.changed(self.sums.positions(), self.sums.curvature()).len()
+    }
+
     /// Bring the state up to date with the decimator's current state and return SIDM.
     /// The changed vertices are found from the values (a removed vertex's curvature turns
     /// `NaN`), so any state of the same source can follow any other: a later checkpoint, or
@@ -109,8 +139,15 @@ impl SidmEvaluator {
         let positions = d.positions();
         let nb = Neighbourhood::new(positions, &faces);
         let curvature = self.curvature(d, &faces, &nb);
-        let changed = self.sums.changed(positions, &curvature);
-        let kind = self.sums.update(positions, &curvature, &changed)?;
+        let (changed, kind) = if self.sums.len() == positions.len() {
+            let changed = self.sums.changed(positions, &curvature);
+            let kind = self.sums.update(positions, &curvature, &changed)?;
+            (changed.len(), kind)
+        } else {
+            // A blank evaluator: the full computation `update` would make.
+            self.sums = GaussianSums::compute(positions, &curvature, self.sums.eps())?;
+            (curvature.iter().filter(|c| c.is_finite()).count(), UpdateKind::Full)
+        };
         self.saliency = suppression_step_in(&nb, &faces, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
@@ -120,7 +157,7 @@ impl SidmEvaluator {
             }
             Err(e) => return Err(e.into()),
         };
-        Ok(Evaluation { sidm, h_q, changed: changed.len(), full: matches!(kind, UpdateKind::Full) })
+        Ok(Evaluation { sidm, h_q, changed, full: matches!(kind, UpdateKind::Full) })
     }
 
     /// The curvature of the decimator's state, recomputed only where a stencil changed

@@ -76,6 +76,63 @@ fn issue_5_incremental_state_equals_from_scratch_after_every_batch() {
     assert!(rule.checked >= 20, "checkpoints checked: {}", rule.checked);
 }
 
+/// Records the state at every checkpoint: the shared evaluator follows them in order, a
+/// blank copy measures each one alone.
+struct BlankAgrees {
+    eval: SidmEvaluator,
+    every: usize,
+    checked: usize,
+    full: usize,
+}
+
+impl StopRule for BlankAgrees {
+    fn checkpoint_every(&self) -> Option<usize> {
+        Some(self.every)
+    }
+    fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
+        let d = view.decimator();
+        let before = self.eval.clone();
+        let shared = self.eval.evaluate(d).unwrap();
+        let mut blank = self.eval.blank().unwrap();
+        let alone = blank.evaluate(d).unwrap();
+        assert!(alone.full, "a blank evaluator recomputes everything");
+        // The changed set a blank evaluation reports against the previous state is the
+        // shared one's.
+        assert_eq!(blank.changed_since(&before), shared.changed);
+        if shared.full {
+            // A full recomputation of the shared evaluator is the blank one, bit for bit.
+            self.full += 1;
+            assert_eq!(shared.sidm.to_bits(), alone.sidm.to_bits());
+            assert_eq!(shared.h_q.to_bits(), alone.h_q.to_bits());
+            let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(self.eval.saliency()), bits(blank.saliency()));
+        } else {
+            assert!((shared.sidm - alone.sidm).abs() <= 1e-9, "{} vs {}", shared.sidm, alone.sidm);
+        }
+        // The blank evaluator can go on incrementally from its state.
+        self.eval = blank;
+        self.checked += 1;
+        Control::Continue
+    }
+}
+
+#[test]
+fn issue_5_a_blank_evaluator_measures_a_state_alone_as_a_full_recomputation_would() {
+    let source = asteroid();
+    let eval = SidmEvaluator::new(&source, CurvatureKind::Taubin, None).unwrap();
+    // A checkpoint every 2.5 % of the faces: incremental and full updates both occur.
+    let mut rule = BlankAgrees { eval, every: source.faces.len() / 40, checked: 0, full: 0 };
+    let mut d = Decimator::new(&source, &floor(0.05)).unwrap();
+    d.run(&mut rule);
+    let partial = rule.checked - rule.full;
+    assert!(
+        rule.checked >= 30 && rule.full >= 1 && partial >= 1,
+        "checked {}, full {}",
+        rule.checked,
+        rule.full
+    );
+}
+
 #[test]
 fn issue_5_output_honours_the_budget_and_a_later_checkpoint_fails() {
     let m = asteroid();
