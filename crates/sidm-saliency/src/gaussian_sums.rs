@@ -15,7 +15,8 @@
 //!         kernel::symmetric_run  (chunks aligned to 8 sorted vertices, lanes outside the
 //!                                 run masked; i-side into lanes, j-side into one block)
 //!     buf_L[i] += lanes of i + the self term (C_i, 1)
-//! sums(v) := sum over the buffers holding v, in layer order (own layer last)
+//! sums(v) := sum over the buffers holding v, in layer order (own layer last);
+//!            layers merged in parallel, then gathered back to vertex order
 //! ```
 //!
 //! Each buffer is filled by one sequential loop and merged in a fixed order, so the sums
@@ -357,11 +358,10 @@ const WAVE_BYTES: usize = 64 << 20;
 /// `start..start + len`, from block base `base = start` rounded down to `LANES`; the
 /// blocks are 64-byte aligned, so the AVX-512 kernel's accesses are aligned.
 struct LayerBuf {
+    layer: usize,
     base: usize,
     start: usize,
     len: usize,
-    /// Leading vertices (from `start`) already added into the sorted sums.
-    merged: usize,
     /// The blocks start at `data[off]` (64-byte aligned).
     off: usize,
     data: Vec<f64>,
@@ -376,7 +376,7 @@ impl LayerBuf {
         let base = own.start / LANES * LANES;
         let data = vec![0.0f64; (end - base).div_ceil(LANES) * BLOCK + LANES];
         let off = (data.as_ptr() as usize).wrapping_neg() % 64 / 8;
-        LayerBuf { base, start: own.start, len: end - own.start, merged: 0, off, data }
+        LayerBuf { layer, base, start: own.start, len: end - own.start, off, data }
     }
 
     fn slab(&mut self) -> Slab<'_> {
@@ -387,6 +387,13 @@ impl LayerBuf {
     #[inline]
     fn at(&mut self, s: usize, t: usize) -> &mut f64 {
         &mut self.data[self.off + Slab::index(self.base, s, t)]
+    }
+
+    /// The block holding sorted vertex `t` (`BLOCK` values: 16 rows of `LANES`).
+    #[inline]
+    fn block(&self, t: usize) -> &[f64] {
+        let k = self.off + Slab::index(self.base, 0, t / LANES * LANES);
+        &self.data[k..k + BLOCK]
     }
 }
 
@@ -407,42 +414,67 @@ pub(crate) fn full_sums_with(positions: &[[f64; 3]], curvature: &[f64], kern: &K
     let per_layer = (REACH + 1) * 128 * grid.len().div_ceil(layers.max(1));
     let wave = (WAVE_BYTES / per_layer.max(1)).max(2 * rayon::current_num_threads()).max(4);
     let mut pending: Vec<LayerBuf> = Vec::new();
-    let mut next = 0;
+    let (mut next, mut merged) = (0, 0);
     while next < layers {
         let end = (next + wave).min(layers);
         let bufs: Vec<LayerBuf> = (next..end).into_par_iter().map(|l| layer_sums(&grid, &kern, l)).collect();
         pending.extend(bufs);
         // Layers < end have received every contribution once buffers up to `end - 1` exist.
         let done_below = if end == layers { layers } else { end.saturating_sub(REACH) };
-        merge_ready(&grid, &mut pending, &mut sorted, done_below);
+        merge_layers(&grid, &pending, &mut sorted, merged..done_below);
+        merged = merged.max(done_below);
+        // A buffer reaches REACH layers past its own; drop those no later layer needs.
+        pending.retain(|b| b.layer + REACH >= merged);
         next = end;
     }
-    let mut sums = vec![[0.0f64; 16]; positions.len()];
+    // Back to vertex order: a parallel gather through the inverse of the sort.
+    let mut rank = vec![u32::MAX; positions.len()];
     for (t, &v) in grid.order.iter().enumerate() {
-        sums[v as usize] = sorted[t];
+        rank[v as usize] = t as u32;
     }
-    sums
+    rank.par_iter()
+        .with_min_len(4096)
+        .map(|&t| if t == u32::MAX { [0.0f64; 16] } else { sorted[t as usize] })
+        .collect()
 }
 
-/// Adds every pending buffer, in layer order, into the sorted sums of the vertices of
-/// layers `< done_below` (all their contributions exist by then, so each vertex receives
-/// all of them in one call, in layer order); drops buffers that are fully merged.
-fn merge_ready(grid: &Grid, pending: &mut Vec<LayerBuf>, sorted: &mut [[f64; 16]], done_below: usize) {
-    if done_below == 0 {
+/// The sums of the sorted vertices of `layers`, each from the buffers that reach it
+/// (its own layer's and the `REACH` before), added in layer order from 0 (the order fixes
+/// the bits). Layers run in parallel; a vertex's entries are read block by block.
+fn merge_layers(grid: &Grid, pending: &[LayerBuf], sorted: &mut [[f64; 16]], layers: Range<usize>) {
+    if layers.is_empty() {
         return;
     }
-    let hi = grid.layer(done_below - 1).end;
-    for b in pending.iter_mut() {
-        let to = (b.start + b.len).min(hi);
-        let from = b.start + b.merged;
-        for (t, row) in sorted.iter_mut().enumerate().take(to).skip(from) {
-            for (s, out) in row.iter_mut().enumerate() {
-                *out += *b.at(s, t);
+    // Disjoint row slices, one per layer.
+    let mut parts: Vec<(usize, &mut [[f64; 16]])> = Vec::with_capacity(layers.len());
+    let first = grid.layer(layers.start).start;
+    let mut rest = &mut sorted[first..];
+    let mut at = first;
+    for m in layers {
+        let r = grid.layer(m);
+        let (own, tail) = std::mem::take(&mut rest).split_at_mut(r.end - at);
+        parts.push((m, own));
+        rest = tail;
+        at = r.end;
+    }
+    parts.into_par_iter().for_each(|(m, rows)| {
+        // The buffers spanning layer m (its own and the REACH before), in layer order.
+        let r = grid.layer(m);
+        let from: Vec<&LayerBuf> =
+            pending.iter().filter(|b| b.start <= r.start && r.end <= b.start + b.len).collect();
+        let start = r.start;
+        for (k, row) in rows.iter_mut().enumerate() {
+            let t = start + k;
+            let lane = t % LANES;
+            *row = [0.0; 16];
+            for b in &from {
+                let blk = b.block(t);
+                for (s, out) in row.iter_mut().enumerate() {
+                    *out += blk[s * LANES + lane];
+                }
             }
         }
-        b.merged = b.merged.max(to.saturating_sub(b.start));
-    }
-    pending.retain(|b| b.merged < b.len);
+    });
 }
 
 fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
