@@ -39,12 +39,13 @@
 //! from any passing snapshot: [`simplify_to_budget`] starts it from the source,
 //! [`crate::lod_chain`] from the previous level of the chain (issue 6).
 
-use crate::evaluator::{Evaluation, SidmEvaluator};
+use crate::evaluator::{CurvatureState, Evaluation, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopRule};
 use sidm_render::{ImageOptions, PreparedSource};
 use sidm_saliency::{saliency, salient_entropy, sidm, CurvatureKind, SaliencyMode, SaliencyOptions};
+use std::sync::mpsc::{Receiver, Sender};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -239,8 +240,33 @@ impl Measures {
     }
 
     fn measure(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
+        self.measure_linked(d, None, None)
+    }
+
+    /// [`Measures::measure`] with the curvature handed along (see
+    /// [`SidmEvaluator::evaluate_linked`]): a blank evaluator waits for the previous
+    /// measurement's curvature on `last` (a dropped sender: from scratch, the same bits),
+    /// and this state's goes out on `next`.
+    fn measure_linked(
+        &mut self,
+        d: &Decimator,
+        last: Option<Receiver<Arc<CurvatureState>>>,
+        next: Option<Sender<Arc<CurvatureState>>>,
+    ) -> Result<Measured, BudgetError> {
         let t = Instant::now();
-        let sidm = self.sidm.as_mut().map(|e| e.evaluate(d)).transpose()?;
+        let sidm = match self.sidm.as_mut() {
+            Some(e) => {
+                let last = last.and_then(|r| r.recv().ok());
+                let publish = |c| {
+                    if let Some(tx) = next {
+                        // The next measurement may have been discarded: nobody to tell.
+                        let _ = tx.send(Arc::new(c));
+                    }
+                };
+                Some(e.evaluate_linked(d, last.as_deref(), publish)?)
+            }
+            None => None,
+        };
         let saliency_ms = ms(t);
         let t = Instant::now();
         let image = match &self.image {
@@ -335,6 +361,8 @@ struct BudgetRule<'a> {
     blank: Measures,
     /// Oldest first.
     pending: std::collections::VecDeque<Pending>,
+    /// Where the most recently started measurement publishes its curvature.
+    curvature: Option<Receiver<Arc<CurvatureState>>>,
     best: Snapshot,
     fails: usize,
     stopped: bool,
@@ -366,8 +394,11 @@ impl BudgetRule<'_> {
         } else {
             self.measures.take().expect("every shared measurement finished")
         };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let last = if fresh { self.curvature.take() } else { None };
+        self.curvature = Some(rx);
         let job = move || {
-            let m = measures.measure(&snap);
+            let m = measures.measure_linked(&snap, last, Some(tx));
             (measures, snap, m)
         };
         let job = if overlap_allowed() {
@@ -603,6 +634,7 @@ impl Search {
             blank: measures.blank()?,
             measures: Some(measures),
             pending: std::collections::VecDeque::new(),
+            curvature: None,
             checkpoints: vec![start.checkpoint],
             best: start,
             fails: 0,

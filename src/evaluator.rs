@@ -16,9 +16,11 @@
 //! ```
 //!
 //! A [`SidmEvaluator::blank`] copy holds the source's constants only; its first
-//! evaluation recomputes everything, which is bit for bit the state a full recomputation
-//! of the sequential evaluator reaches. The budget loop runs such evaluations while another
-//! one is still in flight (`budget.rs`).
+//! evaluation recomputes the Gaussian sums from scratch, which is bit for bit the state a
+//! full recomputation of the sequential evaluator reaches. The budget loop runs such
+//! evaluations while another one is still in flight (`budget.rs`); the curvature, cheap
+//! when incremental and not when from scratch, is handed from each evaluation to the next
+//! ([`CurvatureState`], [`SidmEvaluator::evaluate_linked`]) as soon as it is known.
 //!
 //! The state is indexed by the source's vertex numbering (the decimator keeps it: removed
 //! vertices keep their last position and get `NaN` curvature), so nothing is renumbered
@@ -67,6 +69,15 @@ pub struct SidmEvaluator {
 
 /// A removed face slot.
 const DEAD: [u32; 3] = [u32::MAX; 3];
+
+/// What the next state's curvature is recomputed from: one evaluated state's positions,
+/// curvature (`NaN` for unused vertices) and face slots.
+#[derive(Debug, Clone)]
+pub struct CurvatureState {
+    positions: Vec<[f64; 3]>,
+    curvature: Vec<f64>,
+    slots: Vec<[u32; 3]>,
+}
 
 impl SidmEvaluator {
     /// Saliency, entropy and bins of the source (SPEC §5 step 1).
@@ -135,10 +146,28 @@ impl SidmEvaluator {
     /// `NaN`), so any state of the same source can follow any other: a later checkpoint, or
     /// a snapshot replayed during bisection.
     pub fn evaluate(&mut self, d: &Decimator) -> Result<Evaluation, BudgetError> {
+        self.evaluate_linked(d, None, |_| {})
+    }
+
+    /// [`SidmEvaluator::evaluate`] where a blank evaluator takes its curvature from `last`
+    /// (another state of the same source; incremental, bit-identical to from scratch),
+    /// and `publish` receives this state's [`CurvatureState`] as soon as it is computed,
+    /// before the Gaussian sums.
+    pub fn evaluate_linked(
+        &mut self,
+        d: &Decimator,
+        last: Option<&CurvatureState>,
+        publish: impl FnOnce(CurvatureState),
+    ) -> Result<Evaluation, BudgetError> {
         let faces: Vec<[u32; 3]> = d.live_faces().collect();
         let positions = d.positions();
         let nb = Neighbourhood::new(positions, &faces);
-        let curvature = self.curvature(d, &faces, &nb);
+        let curvature = self.curvature(d, &faces, &nb, last);
+        publish(CurvatureState {
+            positions: positions.to_vec(),
+            curvature: curvature.clone(),
+            slots: self.slots.clone(),
+        });
         let (changed, kind) = if self.sums.len() == positions.len() {
             let changed = self.sums.changed(positions, &curvature);
             let kind = self.sums.update(positions, &curvature, &changed)?;
@@ -161,17 +190,27 @@ impl SidmEvaluator {
     }
 
     /// The curvature of the decimator's state, recomputed only where a stencil changed
-    /// since the last evaluation (see the module docs); records the face slots.
-    fn curvature(&mut self, d: &Decimator, faces: &[[u32; 3]], nb: &Neighbourhood) -> Vec<f64> {
+    /// since the last evaluation (see the module docs), or since `last` for a blank
+    /// evaluator; records the face slots.
+    fn curvature(
+        &mut self,
+        d: &Decimator,
+        faces: &[[u32; 3]],
+        nb: &Neighbourhood,
+        last: Option<&CurvatureState>,
+    ) -> Vec<f64> {
         let positions = d.positions();
         let slots: Vec<[u32; 3]> = (0..d.faces().len() as u32)
             .into_par_iter()
             .with_min_len(4096)
             .map(|f| if d.face_alive(f) { d.faces()[f as usize] } else { DEAD })
             .collect();
-        let (last_pos, last_c) = (self.sums.positions(), self.sums.curvature());
+        let (last_pos, last_c, old_slots) = match last {
+            Some(l) if self.slots.is_empty() => (&l.positions[..], &l.curvature[..], &l.slots[..]),
+            _ => (self.sums.positions(), self.sums.curvature(), &self.slots[..]),
+        };
         let n = positions.len();
-        let comparable = self.slots.len() == slots.len() && last_pos.len() == n && last_c.len() == n;
+        let comparable = old_slots.len() == slots.len() && last_pos.len() == n && last_c.len() == n;
         let curvature = if comparable {
             let bits = |p: [f64; 3]| p.map(f64::to_bits);
             let moved: Vec<bool> = (0..n)
@@ -181,7 +220,6 @@ impl SidmEvaluator {
                 .collect();
             // Slots whose face changed, or kept a face with a moved corner: their old and new
             // faces' corners need new curvature (found in parallel, marked in order).
-            let old_slots = &self.slots;
             let stale: Vec<usize> = (0..slots.len())
                 .into_par_iter()
                 .with_min_len(4096)

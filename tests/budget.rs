@@ -4,7 +4,7 @@
 
 use sidm::{
     shapes, simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, CheckpointKind, Control,
-    CurvatureKind, DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
+    CurvatureKind, CurvatureState, DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
 };
 use sidm_saliency::{compare, saliency, CompareOptions, SaliencyMode, SaliencyOptions};
 
@@ -80,6 +80,8 @@ fn issue_5_incremental_state_equals_from_scratch_after_every_batch() {
 /// blank copy measures each one alone.
 struct BlankAgrees {
     eval: SidmEvaluator,
+    /// The curvature stage of the previous checkpoint.
+    last: Option<CurvatureState>,
     every: usize,
     checked: usize,
     full: usize,
@@ -92,10 +94,17 @@ impl StopRule for BlankAgrees {
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
         let d = view.decimator();
         let before = self.eval.clone();
-        let shared = self.eval.evaluate(d).unwrap();
+        let mut stage = None;
+        let shared = self.eval.evaluate_linked(d, None, |c| stage = Some(c)).unwrap();
         let mut blank = self.eval.blank().unwrap();
         let alone = blank.evaluate(d).unwrap();
         assert!(alone.full, "a blank evaluator recomputes everything");
+        // Handed the previous state's curvature, a blank evaluator recomputes it
+        // incrementally: the same bits.
+        let mut linked = self.eval.blank().unwrap();
+        let via = linked.evaluate_linked(d, self.last.as_ref(), |_| {}).unwrap();
+        assert_eq!((via.sidm.to_bits(), via.h_q.to_bits()), (alone.sidm.to_bits(), alone.h_q.to_bits()));
+        self.last = stage;
         // The changed set a blank evaluation reports against the previous state is the
         // shared one's.
         assert_eq!(blank.changed_since(&before), shared.changed);
@@ -121,7 +130,7 @@ fn issue_5_a_blank_evaluator_measures_a_state_alone_as_a_full_recomputation_woul
     let source = asteroid();
     let eval = SidmEvaluator::new(&source, CurvatureKind::Taubin, None).unwrap();
     // A checkpoint every 2.5 % of the faces: incremental and full updates both occur.
-    let mut rule = BlankAgrees { eval, every: source.faces.len() / 40, checked: 0, full: 0 };
+    let mut rule = BlankAgrees { eval, last: None, every: source.faces.len() / 40, checked: 0, full: 0 };
     let mut d = Decimator::new(&source, &floor(0.05)).unwrap();
     d.run(&mut rule);
     let partial = rule.checked - rule.full;
