@@ -24,25 +24,51 @@ pub(crate) fn mean_curvature_at(
     n: [f64; 3],
 ) -> f64 {
     let xi = positions[v];
-    // (neighbour, summed face area); at most 2 entries per face, merged after sorting.
-    let mut edges: Vec<(u32, f64)> = Vec::with_capacity(2 * ring.len());
-    for &f in ring {
+    // (neighbour, summed face area); at most 2 entries per face, merged after a stable
+    // sort (equal neighbours keep their face order, which fixes the sums' bits). On the
+    // stack up to valence 32 (one heap allocation per vertex cost more than the sums).
+    const STACK: usize = 64;
+    let mut stack = [(0u32, 0.0f64); STACK];
+    let mut heap = Vec::new();
+    let edges: &mut [(u32, f64)] = if 2 * ring.len() <= STACK {
+        &mut stack[..2 * ring.len()]
+    } else {
+        heap.resize(2 * ring.len(), (0, 0.0));
+        &mut heap
+    };
+    for (slot, &f) in edges.chunks_exact_mut(2).zip(ring) {
         let [_, j, k] = rotate_to(faces[f as usize], v);
         let area = 0.5 * norm(cross(sub(positions[j as usize], xi), sub(positions[k as usize], xi)));
-        edges.push((j, area));
-        edges.push((k, area));
+        slot[0] = (j, area);
+        slot[1] = (k, area);
     }
-    edges.sort_by_key(|e| e.0);
-    let mut merged: Vec<(u32, f64)> = Vec::with_capacity(edges.len());
-    for (j, a) in edges {
-        match merged.last_mut() {
-            Some(last) if last.0 == j => last.1 += a,
-            _ => merged.push((j, a)),
+    if edges.len() <= STACK {
+        // Insertion sort: stable, and the fastest for these few entries.
+        for i in 1..edges.len() {
+            let mut k = i;
+            while k > 0 && edges[k - 1].0 > edges[k].0 {
+                edges.swap(k - 1, k);
+                k -= 1;
+            }
+        }
+    } else {
+        edges.sort_by_key(|e| e.0);
+    }
+    // Merge equal neighbours in place.
+    let mut len = 0;
+    for i in 0..edges.len() {
+        let (j, a) = edges[i];
+        if len > 0 && edges[len - 1].0 == j {
+            edges[len - 1].1 += a;
+        } else {
+            edges[len] = (j, a);
+            len += 1;
         }
     }
+    let merged = &edges[..len];
     let total: f64 = merged.iter().map(|e| e.1).sum();
     let mut h = 0.0;
-    for &(j, a) in &merged {
+    for &(j, a) in merged {
         let d = sub(positions[j as usize], xi);
         let dn = dot(d, n);
         let t = [d[0] - dn * n[0], d[1] - dn * n[1], d[2] - dn * n[2]];
