@@ -341,8 +341,17 @@ struct Pending {
 /// batches touch 35–50 %), which lets it start before the previous verdict.
 const FRESH_FRACTION: f64 = 0.25;
 
-/// Measurements running at once (each holds a snapshot of the decimator).
+/// Measurements running at once (each holds a snapshot of the decimator), at most; more
+/// than one only while the extra snapshots fit in `EXTRA_SNAPSHOT_BYTES`. The limit
+/// changes when verdicts are taken, never which path measures a state (that depends on
+/// a measurement being pending, which one always is after the first checkpoint).
 const MAX_IN_FLIGHT: usize = 3;
+const EXTRA_SNAPSHOT_BYTES: usize = 1 << 30;
+
+/// The in-flight limit for snapshots of `bytes` each.
+fn in_flight_limit(bytes: usize) -> usize {
+    (1 + EXTRA_SNAPSHOT_BYTES / bytes.max(1)).min(MAX_IN_FLIGHT)
+}
 
 /// Overlap work on a plain thread only when not called from a rayon worker: a worker
 /// blocked waiting for a thread that needs the (busy) pool would deadlock it, e.g. the
@@ -363,6 +372,8 @@ struct BudgetRule<'a> {
     pending: std::collections::VecDeque<Pending>,
     /// Where the most recently started measurement publishes its curvature.
     curvature: Option<Receiver<Arc<CurvatureState>>>,
+    /// Measurements allowed in flight ([`in_flight_limit`]).
+    in_flight: usize,
     best: Snapshot,
     fails: usize,
     stopped: bool,
@@ -381,7 +392,7 @@ impl BudgetRule<'_> {
     /// every pending verdict is taken first (the shared metrics must be back).
     fn start(&mut self, kind: CheckpointKind, d: &Decimator, fresh: bool) -> Result<(), BudgetError> {
         let fresh = fresh && !self.pending.is_empty();
-        while !self.pending.is_empty() && (!fresh || self.pending.len() >= MAX_IN_FLIGHT) {
+        while !self.pending.is_empty() && (!fresh || self.pending.len() >= self.in_flight) {
             self.finish_one()?;
             if self.stopped {
                 return Ok(());
@@ -635,6 +646,7 @@ impl Search {
             measures: Some(measures),
             pending: std::collections::VecDeque::new(),
             curvature: None,
+            in_flight: in_flight_limit(start.decimator.memory_bytes()),
             checkpoints: vec![start.checkpoint],
             best: start,
             fails: 0,
@@ -793,4 +805,17 @@ pub(crate) fn verify_first(
 /// Milliseconds since `t`.
 pub(crate) fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extra_snapshots_in_flight_stay_within_their_byte_bound() {
+        assert_eq!(in_flight_limit(100 << 20), 3); // nefertiti-sized: 16 MB per snapshot
+        assert_eq!(in_flight_limit(600 << 20), 2);
+        assert_eq!(in_flight_limit(2 << 30), 1);
+        assert_eq!(in_flight_limit(0), 3);
+    }
 }
