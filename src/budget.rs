@@ -813,7 +813,7 @@ mod tests {
 
     #[test]
     fn extra_snapshots_in_flight_stay_within_their_byte_bound() {
-        assert_eq!(in_flight_limit(100 << 20), 3); // nefertiti-sized: 16 MB per snapshot
+        assert_eq!(in_flight_limit(100 << 20), 3); // about dragon's (nefertiti: ~16 MB)
         assert_eq!(in_flight_limit(600 << 20), 2);
         assert_eq!(in_flight_limit(2 << 30), 1);
         assert_eq!(in_flight_limit(0), 3);
