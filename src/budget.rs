@@ -21,31 +21,33 @@
 //! collapses, so any prefix after a snapshot is replayed exactly
 //! ([`sidm_qem::Decimator::replay`]). There is one shared evaluator: it follows whichever
 //! state it is given (a later checkpoint, or an earlier bisection state), see
-//! `evaluator.rs`; a blank copy's evaluator replaces it once that copy's verdict is taken.
+//! `evaluator.rs`; a pipelined copy's evaluator replaces it once that copy's verdict is
+//! taken.
 //!
 //! Pipelining: a checkpoint's snapshot is measured on a worker thread while the decimator
-//! collapses the next batch; the verdict is taken at the next checkpoint (or when the
-//! decimator stops). When a batch touched at least a quarter of the live vertices
-//! (`FRESH_FRACTION`), its checkpoint is measured from scratch by a blank copy of the
-//! metrics ([`SidmEvaluator::blank`]), which needs nothing from the measurement still in
-//! flight: up to `MAX_IN_FLIGHT` checkpoints are then measured at once, and the serial
-//! parts of one fill the cores the other leaves idle. Verdicts are still taken one by one
-//! in checkpoint order; measurements started after the verdict that ends the run are
-//! discarded (as is the batch collapsed meanwhile). Which path measures a state depends
-//! only on the collapse sequence, and the metrics follow the same states in the same
-//! order, so the output does not depend on the overlap or the thread count.
+//! collapses the next batches; up to `MAX_IN_FLIGHT` checkpoints are measured at once.
+//! While one is in flight, the next is measured by a blank copy of the metrics linked to
+//! it ([`crate::evaluator::Link`]): it waits for its predecessor's curvature (published
+//! first) and, for a partial update, its sums (published before the suppression), and
+//! does the expensive part of its own update in between, so the serial parts of one
+//! measurement fill the cores the others leave idle. Verdicts are taken one by one in
+//! checkpoint order; measurements started after the verdict that ends the run are
+//! discarded (as is the batch collapsed meanwhile). Every measurement is bit for bit the
+//! one evaluator following the same states in order would make, so the output does not
+//! depend on the overlap, the in-flight limit or the thread count.
 //!
 //! Everything from "run the decimator" to the bisection is [`Search::run`], which starts
 //! from any passing snapshot: [`simplify_to_budget`] starts it from the source,
 //! [`crate::lod_chain`] from the previous level of the chain (issue 6).
 
-use crate::evaluator::{CurvatureState, Evaluation, SidmEvaluator};
+use crate::evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopRule};
 use sidm_render::{ImageOptions, PreparedSource};
+use sidm_saliency::GaussianSums;
 use sidm_saliency::{saliency, salient_entropy, sidm, CurvatureKind, SaliencyMode, SaliencyOptions};
-use std::sync::mpsc::{Receiver, Sender};
+use std::sync::mpsc::{channel, Receiver};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -230,43 +232,23 @@ struct Measured {
 
 impl Measures {
     /// The same metrics without any measured state (see [`SidmEvaluator::blank`]).
-    fn blank(&self) -> Result<Measures, BudgetError> {
-        Ok(Measures {
-            sidm: self.sidm.as_ref().map(SidmEvaluator::blank).transpose()?,
+    fn blank(&self) -> Measures {
+        Measures {
+            sidm: self.sidm.as_ref().map(SidmEvaluator::blank),
             image: self.image.clone(),
             budget: self.budget,
             image_budget: self.image_budget,
-        })
+        }
     }
 
     fn measure(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
-        self.measure_linked(d, None, None)
+        self.measure_linked(d, Link::none())
     }
 
-    /// [`Measures::measure`] with the curvature handed along (see
-    /// [`SidmEvaluator::evaluate_linked`]): a blank evaluator waits for the previous
-    /// measurement's curvature on `last` (a dropped sender: from scratch, the same bits),
-    /// and this state's goes out on `next`.
-    fn measure_linked(
-        &mut self,
-        d: &Decimator,
-        last: Option<Receiver<Arc<CurvatureState>>>,
-        next: Option<Sender<Arc<CurvatureState>>>,
-    ) -> Result<Measured, BudgetError> {
+    /// [`Measures::measure`] in the pipeline ([`SidmEvaluator::evaluate_linked`]).
+    fn measure_linked(&mut self, d: &Decimator, link: Link<'_>) -> Result<Measured, BudgetError> {
         let t = Instant::now();
-        let sidm = match self.sidm.as_mut() {
-            Some(e) => {
-                let last = last.and_then(|r| r.recv().ok());
-                let publish = |c| {
-                    if let Some(tx) = next {
-                        // The next measurement may have been discarded: nobody to tell.
-                        let _ = tx.send(Arc::new(c));
-                    }
-                };
-                Some(e.evaluate_linked(d, last.as_deref(), publish)?)
-            }
-            None => None,
-        };
+        let sidm = self.sidm.as_mut().map(|e| e.evaluate_linked(d, link)).transpose()?;
         let saliency_ms = ms(t);
         let t = Instant::now();
         let image = match &self.image {
@@ -329,22 +311,23 @@ impl Job {
 }
 
 /// A measurement in flight: from the shared metrics (they come back with the result), or
-/// from a blank copy (its metrics replace the shared ones once its verdict is taken).
+/// from a blank copy linked to the measurement before it (its metrics replace the shared
+/// ones once its verdict is taken).
 struct Pending {
     kind: CheckpointKind,
     job: Job,
-    fresh: bool,
+    linked: bool,
 }
 
-/// A checkpoint whose batch touched at least this fraction of the live vertices is
-/// measured from scratch (an incremental update costs about as much there: nefertiti's 5 %
-/// batches touch 35–50 %), which lets it start before the previous verdict.
-const FRESH_FRACTION: f64 = 0.25;
+/// Where the most recently started measurement publishes its state (see `Link`).
+struct Published {
+    curvature: Receiver<Arc<CurvatureState>>,
+    sums: Receiver<Arc<GaussianSums>>,
+}
 
 /// Measurements running at once (each holds a snapshot of the decimator), at most; more
 /// than one only while the extra snapshots fit in `EXTRA_SNAPSHOT_BYTES`. The limit
-/// changes when verdicts are taken, never which path measures a state (that depends on
-/// a measurement being pending, which one always is after the first checkpoint).
+/// changes when verdicts are taken, never a measured value.
 const MAX_IN_FLIGHT: usize = 3;
 const EXTRA_SNAPSHOT_BYTES: usize = 1 << 30;
 
@@ -370,8 +353,8 @@ struct BudgetRule<'a> {
     blank: Measures,
     /// Oldest first.
     pending: std::collections::VecDeque<Pending>,
-    /// Where the most recently started measurement publishes its curvature.
-    curvature: Option<Receiver<Arc<CurvatureState>>>,
+    /// What the most recently started measurement publishes.
+    published: Option<Published>,
     /// Measurements allowed in flight ([`in_flight_limit`]).
     in_flight: usize,
     best: Snapshot,
@@ -387,12 +370,12 @@ struct BudgetRule<'a> {
 
 impl BudgetRule<'_> {
     /// Start measuring a snapshot (clone) of `d` on a worker thread; the decimator goes on
-    /// meanwhile (inside a rayon worker: measured right here). A state that a blank copy of
-    /// the metrics measures (`fresh`) starts beside the measurement in flight; otherwise
-    /// every pending verdict is taken first (the shared metrics must be back).
-    fn start(&mut self, kind: CheckpointKind, d: &Decimator, fresh: bool) -> Result<(), BudgetError> {
-        let fresh = fresh && !self.pending.is_empty();
-        while !self.pending.is_empty() && (!fresh || self.pending.len() >= self.in_flight) {
+    /// meanwhile (inside a rayon worker: measured right here). With a measurement in
+    /// flight (and `pipelined`), a blank copy of the metrics linked to it measures the
+    /// state; otherwise the shared metrics do, once every pending verdict is taken.
+    fn start(&mut self, kind: CheckpointKind, d: &Decimator, pipelined: bool) -> Result<(), BudgetError> {
+        let linked = pipelined && !self.pending.is_empty();
+        while !self.pending.is_empty() && (!linked || self.pending.len() >= self.in_flight) {
             self.finish_one()?;
             if self.stopped {
                 return Ok(());
@@ -400,16 +383,29 @@ impl BudgetRule<'_> {
         }
         let mut snap = d.clone();
         snap.reset_dirty();
-        let mut measures = if fresh {
-            self.blank.blank()?
+        let mut measures = if linked {
+            self.blank.blank()
         } else {
             self.measures.take().expect("every shared measurement finished")
         };
-        let (tx, rx) = std::sync::mpsc::channel();
-        let last = if fresh { self.curvature.take() } else { None };
-        self.curvature = Some(rx);
+        let (curvature_tx, curvature_rx) = channel();
+        let (sums_tx, sums_rx) = channel();
+        let last = if linked { self.published.take() } else { None };
+        self.published = Some(Published { curvature: curvature_rx, sums: sums_rx });
         let job = move || {
-            let m = measures.measure_linked(&snap, last, Some(tx));
+            let (last_curvature, last_sums) = match last {
+                Some(p) => (Some(p.curvature), Some(p.sums)),
+                None => (None, None),
+            };
+            // A dropped sender (the measurement before failed): `None`, recomputed from
+            // scratch. A dropped receiver (the next one was discarded): nobody to tell.
+            let link = Link {
+                last_curvature: Box::new(move || last_curvature.and_then(|r| r.recv().ok())),
+                last_sums: Box::new(move || last_sums.and_then(|r| r.recv().ok())),
+                publish_curvature: Box::new(move |c| drop(curvature_tx.send(c))),
+                publish_sums: Box::new(move |s| drop(sums_tx.send(s))),
+            };
+            let m = measures.measure_linked(&snap, link);
             (measures, snap, m)
         };
         let job = if overlap_allowed() {
@@ -421,7 +417,7 @@ impl BudgetRule<'_> {
             self.waited += ms(t);
             Job::Done(Box::new(done))
         };
-        self.pending.push_back(Pending { kind, job, fresh });
+        self.pending.push_back(Pending { kind, job, linked });
         Ok(())
     }
 
@@ -433,7 +429,7 @@ impl BudgetRule<'_> {
                 let t = Instant::now();
                 for p in std::mem::take(&mut self.pending) {
                     // Only the oldest pending measurement can use the shared metrics.
-                    debug_assert!(p.fresh, "a shared measurement queued behind another");
+                    debug_assert!(p.linked, "a shared measurement queued behind another");
                     // Discarded, errors too: the sequential loop would not have measured it.
                     let _ = p.job.join();
                 }
@@ -452,26 +448,17 @@ impl BudgetRule<'_> {
         let t = Instant::now();
         let (measures, snap, m) = p.job.join();
         self.waited += ms(t);
-        let mut m = match m {
+        let m = match m {
             Ok(m) => m,
             Err(e) => {
-                if !p.fresh {
+                if !p.linked {
                     self.measures = Some(measures);
                 }
                 return Err(e);
             }
         };
-        if p.fresh {
-            // Its metrics now follow the newest state; the count of changed vertices is
-            // taken against the state the shared metrics last measured.
-            let last = self.measures.as_ref().expect("the verdict before this one is taken");
-            if let (Some(e), Some(now), Some(prev)) = (m.sidm.as_mut(), &measures.sidm, &last.sidm) {
-                e.changed = now.changed_since(prev);
-            }
-            self.measures = Some(measures);
-        } else {
-            self.measures = Some(measures);
-        }
+        // A linked copy's metrics now follow the newest state measured.
+        self.measures = Some(measures);
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
         let measures = self.measures.as_ref().expect("just put back");
@@ -497,9 +484,7 @@ impl StopRule for BudgetRule<'_> {
     /// The verdicts that are due decide; this checkpoint's measurement starts and runs
     /// while the next batches collapse (a verdict that stops the run wastes them).
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
-        let d = view.decimator();
-        let fresh = d.dirty().len() as f64 >= FRESH_FRACTION * d.vertex_count() as f64;
-        if let Err(e) = self.start(CheckpointKind::Batch, d, fresh) {
+        if let Err(e) = self.start(CheckpointKind::Batch, view.decimator(), true) {
             self.error = Some(e);
             return Control::Stop;
         }
@@ -642,10 +627,10 @@ impl Search {
             every: self.every,
             patience: self.patience,
             source_faces: self.source_faces,
-            blank: measures.blank()?,
+            blank: measures.blank(),
             measures: Some(measures),
             pending: std::collections::VecDeque::new(),
-            curvature: None,
+            published: None,
             in_flight: in_flight_limit(start.decimator.memory_bytes()),
             checkpoints: vec![start.checkpoint],
             best: start,

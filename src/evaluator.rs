@@ -15,12 +15,22 @@
 //!     H_q     = entropy(S, N);  SIDM = |1 - H_q / H_p|
 //! ```
 //!
-//! A [`SidmEvaluator::blank`] copy holds the source's constants only; its first
-//! evaluation recomputes the Gaussian sums from scratch, which is bit for bit the state a
-//! full recomputation of the sequential evaluator reaches. The budget loop runs such
-//! evaluations while another one is still in flight (`budget.rs`); the curvature, cheap
-//! when incremental and not when from scratch, is handed from each evaluation to the next
-//! ([`CurvatureState`], [`SidmEvaluator::evaluate_linked`]) as soon as it is known.
+//! Pipelined use (`budget.rs`): a [`SidmEvaluator::blank`] copy holds the source's
+//! constants only, and [`SidmEvaluator::evaluate_linked`] runs the same steps from the
+//! previous evaluation's state handed over by a [`Link`], while that evaluation is still
+//! running:
+//!
+//! ```text
+//! wait for the previous state's curvature stage (x, C, face slots)   published early
+//! C, changed as above, from it;  publish this state's curvature stage
+//! u = GaussianSums::prepare(x_last, C_last -> x, C)   full, or deltas + regathers
+//! partial: wait for the previous sums;  sums = copy of them, apply(u)   O(changed)
+//! publish the sums;  suppression, entropy
+//! ```
+//!
+//! The expensive part (`prepare`) needs neither the previous sums nor the evaluator that
+//! holds them, so consecutive evaluations overlap; the results are bit for bit those of
+//! one evaluator following the same states in order.
 //!
 //! The state is indexed by the source's vertex numbering (the decimator keeps it: removed
 //! vertices keep their last position and get `NaN` curvature), so nothing is renumbered
@@ -34,10 +44,11 @@ use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
-    bin_count, mean_curvature, mean_curvature_in, mean_curvature_update_in, salient_entropy, sidm,
-    suppression_step_in, used_diagonal, CurvatureKind, GaussianSums, Neighbourhood, SaliencyError,
-    UpdateKind, EPS_PER_DIAGONAL,
+    bin_count, changed_vertices, mean_curvature, mean_curvature_in, mean_curvature_update_in,
+    salient_entropy, sidm, suppression_step_in, used_diagonal, CurvatureKind, GaussianSums, Neighbourhood,
+    SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
 };
+use std::sync::Arc;
 
 /// One evaluation's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,8 +68,9 @@ pub struct SidmEvaluator {
     bins: usize,
     h_p: f64,
     diagonal: f64,
-    /// The Gaussian sums with the positions and curvatures they were computed from.
-    sums: GaussianSums,
+    /// The Gaussian sums with the positions and curvatures they were computed from (shared
+    /// with the next evaluation of a pipeline; copied on write).
+    sums: Arc<GaussianSums>,
     /// Per-vertex saliency of the last evaluation (`NaN` for unused vertices).
     saliency: Vec<f64>,
     /// The face slots of the last evaluated state (`DEAD` for removed faces): the
@@ -77,6 +89,30 @@ pub struct CurvatureState {
     positions: Vec<[f64; 3]>,
     curvature: Vec<f64>,
     slots: Vec<[u32; 3]>,
+}
+
+/// How a [`SidmEvaluator::blank`] evaluation gets the previous evaluation's state and
+/// hands its own on (see the module docs). Each callback runs at most once.
+pub struct Link<'a> {
+    /// Waits for the previous state's curvature stage (`None`: there is none, or the
+    /// previous evaluation failed; then everything is recomputed from scratch).
+    pub last_curvature: Box<dyn FnOnce() -> Option<Arc<CurvatureState>> + Send + 'a>,
+    /// Waits for the previous state's sums (only a partial update needs them).
+    pub last_sums: Box<dyn FnOnce() -> Option<Arc<GaussianSums>> + Send + 'a>,
+    pub publish_curvature: Box<dyn FnOnce(Arc<CurvatureState>) + Send + 'a>,
+    pub publish_sums: Box<dyn FnOnce(Arc<GaussianSums>) + Send + 'a>,
+}
+
+impl Link<'_> {
+    /// No previous evaluation to wait for and nobody to tell.
+    pub fn none() -> Link<'static> {
+        Link {
+            last_curvature: Box::new(|| None),
+            last_sums: Box::new(|| None),
+            publish_curvature: Box::new(|_| {}),
+            publish_sums: Box::new(|_| {}),
+        }
+    }
 }
 
 impl SidmEvaluator {
@@ -99,7 +135,15 @@ impl SidmEvaluator {
             }
             Err(e) => return Err(e.into()),
         };
-        Ok(SidmEvaluator { kind, bins, h_p, diagonal, sums, saliency, slots: source.faces.clone() })
+        Ok(SidmEvaluator {
+            kind,
+            bins,
+            h_p,
+            diagonal,
+            sums: Arc::new(sums),
+            saliency,
+            slots: source.faces.clone(),
+        })
     }
 
     pub fn h_p(&self) -> f64 {
@@ -116,29 +160,19 @@ impl SidmEvaluator {
         &self.saliency
     }
 
-    /// The source's constants (H_p, bins, diagonal, curvature kind) without any state: the
-    /// next [`SidmEvaluator::evaluate`] computes everything from scratch and reports every
-    /// used vertex as changed. Cheap (no per-vertex data is copied).
-    pub fn blank(&self) -> Result<Self, BudgetError> {
-        Ok(SidmEvaluator {
+    /// The source's constants (H_p, bins, diagonal, curvature kind) without any state:
+    /// meant for [`SidmEvaluator::evaluate_linked`] (a plain [`SidmEvaluator::evaluate`]
+    /// recomputes everything from scratch). Cheap (no per-vertex data is copied).
+    pub fn blank(&self) -> Self {
+        SidmEvaluator {
             kind: self.kind,
             bins: self.bins,
             h_p: self.h_p,
             diagonal: self.diagonal,
-            sums: GaussianSums::compute(&[], &[], self.sums.eps())?,
+            sums: Arc::new(GaussianSums::empty(self.sums.eps(), self.sums.mode())),
             saliency: Vec::new(),
             slots: Vec::new(),
-        })
-    }
-
-    /// Vertices whose position or curvature differs (bitwise) between this evaluator's last
-    /// state and `other`'s (all of them when the vertex counts differ): the `changed` count
-    /// an incremental evaluation from `other`'s state would have reported.
-    pub fn changed_since(&self, other: &SidmEvaluator) -> usize {
-        if self.sums.len() != other.sums.len() {
-            return self.sums.len();
         }
-        other.sums.changed(self.sums.positions(), self.sums.curvature()).len()
     }
 
     /// Bring the state up to date with the decimator's current state and return SIDM.
@@ -146,37 +180,53 @@ impl SidmEvaluator {
     /// `NaN`), so any state of the same source can follow any other: a later checkpoint, or
     /// a snapshot replayed during bisection.
     pub fn evaluate(&mut self, d: &Decimator) -> Result<Evaluation, BudgetError> {
-        self.evaluate_linked(d, None, |_| {})
+        self.evaluate_linked(d, Link::none())
     }
 
-    /// [`SidmEvaluator::evaluate`] where a blank evaluator takes its curvature from `last`
-    /// (another state of the same source; incremental, bit-identical to from scratch),
-    /// and `publish` receives this state's [`CurvatureState`] as soon as it is computed,
-    /// before the Gaussian sums.
-    pub fn evaluate_linked(
-        &mut self,
-        d: &Decimator,
-        last: Option<&CurvatureState>,
-        publish: impl FnOnce(CurvatureState),
-    ) -> Result<Evaluation, BudgetError> {
+    /// [`SidmEvaluator::evaluate`] in a pipeline (module docs). A blank evaluator follows
+    /// the previous state it gets from `link`; any other follows its own last state and
+    /// only publishes. Either way the result is bit for bit that of one evaluator
+    /// following the same states in order.
+    pub fn evaluate_linked(&mut self, d: &Decimator, link: Link<'_>) -> Result<Evaluation, BudgetError> {
+        let Link { last_curvature, last_sums, publish_curvature, publish_sums } = link;
+        let blank = self.slots.is_empty() && self.sums.is_empty();
+        let last = if blank { last_curvature() } else { None };
         let faces: Vec<[u32; 3]> = d.live_faces().collect();
         let positions = d.positions();
         let nb = Neighbourhood::new(positions, &faces);
-        let curvature = self.curvature(d, &faces, &nb, last);
-        publish(CurvatureState {
+        let curvature = self.curvature(d, &faces, &nb, last.as_deref());
+        publish_curvature(Arc::new(CurvatureState {
             positions: positions.to_vec(),
             curvature: curvature.clone(),
             slots: self.slots.clone(),
-        });
-        let (changed, kind) = if self.sums.len() == positions.len() {
-            let changed = self.sums.changed(positions, &curvature);
-            let kind = self.sums.update(positions, &curvature, &changed)?;
+        }));
+        let (eps, mode) = (self.sums.eps(), self.sums.mode());
+        let (last_pos, last_c) = match &last {
+            Some(l) => (&l.positions[..], &l.curvature[..]),
+            None => (self.sums.positions(), self.sums.curvature()),
+        };
+        let (changed, kind) = if last_pos.len() == positions.len() {
+            let changed = changed_vertices(last_pos, last_c, positions, &curvature);
+            let u = GaussianSums::prepare(last_pos, last_c, eps, mode, positions, &curvature, &changed)?;
+            let kind = if !blank || u.is_full() {
+                Arc::make_mut(&mut self.sums).apply(u)
+            } else if let Some(prev) = last_sums() {
+                let mut sums = GaussianSums::clone(&prev);
+                let kind = sums.apply(u);
+                self.sums = Arc::new(sums);
+                kind
+            } else {
+                // The previous evaluation failed before its sums (its error is reported).
+                self.sums = Arc::new(GaussianSums::compute_with(positions, &curvature, eps, mode)?);
+                UpdateKind::Full
+            };
             (changed.len(), kind)
         } else {
-            // A blank evaluator: the full computation `update` would make.
-            self.sums = GaussianSums::compute(positions, &curvature, self.sums.eps())?;
+            // Nothing to follow: everything from scratch.
+            self.sums = Arc::new(GaussianSums::compute_with(positions, &curvature, eps, mode)?);
             (curvature.iter().filter(|c| c.is_finite()).count(), UpdateKind::Full)
         };
+        publish_sums(Arc::clone(&self.sums));
         self.saliency = suppression_step_in(&nb, &faces, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),

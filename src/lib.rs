@@ -27,7 +27,7 @@ pub use budget::{
     DEFAULT_FLOOR_RATIO,
 };
 pub use error::BudgetError;
-pub use evaluator::{CurvatureState, Evaluation, SidmEvaluator};
+pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{

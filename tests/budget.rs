@@ -4,9 +4,11 @@
 
 use sidm::{
     shapes, simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, CheckpointKind, Control,
-    CurvatureKind, CurvatureState, DecimateOptions, Decimator, Mesh, SidmEvaluator, StateView, StopRule,
+    CurvatureKind, CurvatureState, DecimateOptions, Decimator, Link, Mesh, SidmEvaluator, StateView,
+    StopRule,
 };
-use sidm_saliency::{compare, saliency, CompareOptions, SaliencyMode, SaliencyOptions};
+use sidm_saliency::{compare, saliency, CompareOptions, GaussianSums, SaliencyMode, SaliencyOptions};
+use std::sync::{Arc, Mutex};
 
 fn asteroid() -> Mesh {
     sidm_mesh::clean(shapes::asteroid(4)).unwrap().0
@@ -76,61 +78,77 @@ fn issue_5_incremental_state_equals_from_scratch_after_every_batch() {
     assert!(rule.checked >= 20, "checkpoints checked: {}", rule.checked);
 }
 
-/// Records the state at every checkpoint: the shared evaluator follows them in order, a
-/// blank copy measures each one alone.
-struct BlankAgrees {
+/// At every checkpoint the shared evaluator follows the states in order; a blank copy
+/// linked to the previous checkpoint's published state, and a blank copy alone, measure
+/// the same state.
+struct LinkedAgrees {
     eval: SidmEvaluator,
-    /// The curvature stage of the previous checkpoint.
-    last: Option<CurvatureState>,
+    /// What the shared evaluator published at the previous checkpoint.
+    last: Option<(Arc<CurvatureState>, Arc<GaussianSums>)>,
     every: usize,
     checked: usize,
     full: usize,
 }
 
-impl StopRule for BlankAgrees {
+impl StopRule for LinkedAgrees {
     fn checkpoint_every(&self) -> Option<usize> {
         Some(self.every)
     }
     fn at_checkpoint(&mut self, view: &StateView<'_>) -> Control {
         let d = view.decimator();
-        let before = self.eval.clone();
-        let mut stage = None;
-        let shared = self.eval.evaluate_linked(d, None, |c| stage = Some(c)).unwrap();
-        let mut blank = self.eval.blank().unwrap();
+        let (curvature, sums) = (Arc::new(Mutex::new(None)), Arc::new(Mutex::new(None)));
+        let (c2, s2) = (Arc::clone(&curvature), Arc::clone(&sums));
+        let publish = Link {
+            last_curvature: Box::new(|| None),
+            last_sums: Box::new(|| None),
+            publish_curvature: Box::new(move |c| *c2.lock().unwrap() = Some(c)),
+            publish_sums: Box::new(move |s| *s2.lock().unwrap() = Some(s)),
+        };
+        let shared = self.eval.evaluate_linked(d, publish).unwrap();
+        let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        if let Some((c, s)) = self.last.take() {
+            // Linked: bit for bit the shared evaluator's result, partial updates included.
+            let mut linked = self.eval.blank();
+            let link = Link {
+                last_curvature: Box::new(move || Some(c)),
+                last_sums: Box::new(move || Some(s)),
+                publish_curvature: Box::new(|_| {}),
+                publish_sums: Box::new(|_| {}),
+            };
+            let via = linked.evaluate_linked(d, link).unwrap();
+            assert_eq!(via.sidm.to_bits(), shared.sidm.to_bits());
+            assert_eq!(via.h_q.to_bits(), shared.h_q.to_bits());
+            assert_eq!((via.changed, via.full), (shared.changed, shared.full));
+            assert_eq!(bits(linked.saliency()), bits(self.eval.saliency()));
+        }
+        // Alone: everything from scratch, equal to a full update of the shared evaluator.
+        let mut blank = self.eval.blank();
         let alone = blank.evaluate(d).unwrap();
-        assert!(alone.full, "a blank evaluator recomputes everything");
-        // Handed the previous state's curvature, a blank evaluator recomputes it
-        // incrementally: the same bits.
-        let mut linked = self.eval.blank().unwrap();
-        let via = linked.evaluate_linked(d, self.last.as_ref(), |_| {}).unwrap();
-        assert_eq!((via.sidm.to_bits(), via.h_q.to_bits()), (alone.sidm.to_bits(), alone.h_q.to_bits()));
-        self.last = stage;
-        // The changed set a blank evaluation reports against the previous state is the
-        // shared one's.
-        assert_eq!(blank.changed_since(&before), shared.changed);
+        assert!(alone.full);
         if shared.full {
-            // A full recomputation of the shared evaluator is the blank one, bit for bit.
             self.full += 1;
-            assert_eq!(shared.sidm.to_bits(), alone.sidm.to_bits());
-            assert_eq!(shared.h_q.to_bits(), alone.h_q.to_bits());
-            let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(self.eval.saliency()), bits(blank.saliency()));
+            assert_eq!(
+                (alone.sidm.to_bits(), alone.h_q.to_bits()),
+                (shared.sidm.to_bits(), shared.h_q.to_bits())
+            );
+            assert_eq!(bits(blank.saliency()), bits(self.eval.saliency()));
         } else {
             assert!((shared.sidm - alone.sidm).abs() <= 1e-9, "{} vs {}", shared.sidm, alone.sidm);
         }
-        // The blank evaluator can go on incrementally from its state.
-        self.eval = blank;
+        let c = curvature.lock().unwrap().take().expect("curvature published");
+        let s = sums.lock().unwrap().take().expect("sums published");
+        self.last = Some((c, s));
         self.checked += 1;
         Control::Continue
     }
 }
 
 #[test]
-fn issue_5_a_blank_evaluator_measures_a_state_alone_as_a_full_recomputation_would() {
+fn issue_5_a_linked_evaluator_measures_like_the_one_that_follows_every_state() {
     let source = asteroid();
     let eval = SidmEvaluator::new(&source, CurvatureKind::Taubin, None).unwrap();
     // A checkpoint every 2.5 % of the faces: incremental and full updates both occur.
-    let mut rule = BlankAgrees { eval, last: None, every: source.faces.len() / 40, checked: 0, full: 0 };
+    let mut rule = LinkedAgrees { eval, last: None, every: source.faces.len() / 40, checked: 0, full: 0 };
     let mut d = Decimator::new(&source, &floor(0.05)).unwrap();
     d.run(&mut rule);
     let partial = rule.checked - rule.full;

@@ -60,6 +60,34 @@ pub struct GaussianSums {
     sums: Vec<[f64; 16]>,
 }
 
+/// A prepared update ([`GaussianSums::prepare`]): the new positions and curvature and
+/// either the full sums or what changes in the last ones.
+#[derive(Debug, Clone)]
+pub struct SumsUpdate {
+    positions: Vec<[f64; 3]>,
+    curvature: Vec<f64>,
+    work: Work,
+}
+
+#[derive(Debug, Clone)]
+enum Work {
+    Full(Vec<[f64; 16]>),
+    /// Rows to zero; deltas by vertex, in sorted (grid) order; regathered rows.
+    Partial {
+        cleared: Vec<u32>,
+        delta: Vec<(u32, [f64; 16])>,
+        regathered: Vec<(u32, [f64; 16])>,
+        sources: usize,
+    },
+}
+
+impl SumsUpdate {
+    /// True when the update recomputes everything (it needs no last sums).
+    pub fn is_full(&self) -> bool {
+        matches!(self.work, Work::Full(_))
+    }
+}
+
 /// What [`GaussianSums::update`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UpdateKind {
@@ -104,18 +132,47 @@ impl GaussianSums {
     /// listed must be unchanged (checked in debug builds).
     ///
     /// In [`SaliencyMode::Fast`] every update is a full (fast) recomputation.
+    ///
+    /// The same as [`GaussianSums::prepare`] from this state's positions and curvature
+    /// followed by [`GaussianSums::apply`].
     pub fn update(
         &mut self,
         positions: &[[f64; 3]],
         curvature: &[f64],
         dirty: &[u32],
     ) -> Result<UpdateKind, SaliencyError> {
-        check(positions, curvature, self.eps)?;
-        if positions.len() != self.positions.len() {
+        let u = GaussianSums::prepare(
+            &self.positions,
+            &self.curvature,
+            self.eps,
+            self.mode,
+            positions,
+            curvature,
+            dirty,
+        )?;
+        Ok(self.apply(u))
+    }
+
+    /// The expensive part of an update from the state `(last_positions, last_curvature)`
+    /// (the arrays a [`GaussianSums`] holds) to `(positions, curvature)`: the full
+    /// recomputation, or the deltas and regathers, which need neither the last sums nor the
+    /// state that holds them. [`GaussianSums::apply`] on the state with the last positions
+    /// and curvature finishes it (cheap).
+    pub fn prepare(
+        last_positions: &[[f64; 3]],
+        last_curvature: &[f64],
+        eps: f64,
+        mode: SaliencyMode,
+        positions: &[[f64; 3]],
+        curvature: &[f64],
+        dirty: &[u32],
+    ) -> Result<SumsUpdate, SaliencyError> {
+        check(positions, curvature, eps)?;
+        if positions.len() != last_positions.len() || last_curvature.len() != last_positions.len() {
             return Err(SaliencyError::LengthMismatch {
                 what: "positions",
                 got: positions.len(),
-                expected: self.positions.len(),
+                expected: last_positions.len(),
             });
         }
         if let Some(&v) = dirty.iter().find(|&&v| v as usize >= positions.len()) {
@@ -131,21 +188,24 @@ impl GaussianSums {
             dirty.iter().for_each(|&v| is_dirty[v as usize] = true);
             for v in 0..positions.len() {
                 if !is_dirty[v] {
-                    debug_assert_eq!(positions[v], self.positions[v], "vertex {v} moved but is not dirty");
+                    debug_assert_eq!(positions[v], last_positions[v], "vertex {v} moved but is not dirty");
                     debug_assert!(
-                        curvature[v].to_bits() == self.curvature[v].to_bits(),
+                        curvature[v].to_bits() == last_curvature[v].to_bits(),
                         "vertex {v} changed curvature but is not dirty"
                     );
                 }
             }
         }
-        if self.mode == SaliencyMode::Fast {
-            self.positions.copy_from_slice(positions);
-            self.curvature.copy_from_slice(curvature);
-            self.sums = self.full(positions, curvature);
-            return Ok(UpdateKind::Full);
+        let fresh =
+            |work: Work| SumsUpdate { positions: positions.to_vec(), curvature: curvature.to_vec(), work };
+        let full = || match mode {
+            SaliencyMode::Exact => full_sums(positions, curvature, eps),
+            SaliencyMode::Fast => fast_sums(positions, curvature, eps),
+        };
+        if mode == SaliencyMode::Fast {
+            return Ok(fresh(Work::Full(full())));
         }
-        let kern = Kernel::new(self.eps);
+        let kern = Kernel::new(eps);
         let used = curvature.iter().filter(|c| c.is_finite()).count();
         // Classify the dirty vertices (SPEC §3 sums, delta form; see delta.rs).
         let bits = |p: [f64; 3]| p.map(f64::to_bits);
@@ -158,7 +218,7 @@ impl GaussianSums {
             if std::mem::replace(&mut seen[v], true) {
                 continue;
             }
-            let (po, co, pn, cn) = (self.positions[v], self.curvature[v], positions[v], curvature[v]);
+            let (po, co, pn, cn) = (last_positions[v], last_curvature[v], positions[v], curvature[v]);
             let (was, is) = (co.is_finite(), cn.is_finite());
             let moved = bits(po) != bits(pn);
             if was && is && !moved {
@@ -179,8 +239,6 @@ impl GaussianSums {
                 regather.push(d);
             }
         }
-        self.positions.copy_from_slice(positions);
-        self.curvature.copy_from_slice(curvature);
         // Cost model in units of one full source's pair evaluations (see DELTA_LIMIT). A
         // listed vertex counts at least as a num-only source (the contract is by the size
         // of the dirty list).
@@ -189,38 +247,72 @@ impl GaussianSums {
             (sources.full.len() as f64 + NUM_ONLY_COST * sources.num.len() as f64 + regather.len() as f64)
                 .max(NUM_ONLY_COST * listed);
         if work > DELTA_LIMIT * used as f64 {
-            self.sums = self.full(positions, curvature);
-            return Ok(UpdateKind::Full);
-        }
-        for &v in &cleared {
-            self.sums[v as usize] = [0.0; 16];
+            return Ok(fresh(Work::Full(full())));
         }
         if used == 0 || (sources.is_empty() && regather.is_empty()) {
-            return Ok(UpdateKind::Partial { recomputed: 0, adjusted: 0, sources: 0 });
+            return Ok(fresh(Work::Partial {
+                cleared,
+                delta: Vec::new(),
+                regathered: Vec::new(),
+                sources: 0,
+            }));
         }
         let grid = Grid::new(positions, curvature, kern.reach());
-        let mut adjusted = 0;
+        let mut delta = Vec::new();
         if !sources.is_empty() {
-            let delta = deltas(&grid, &kern, &sources);
-            for (t, dv) in delta.iter().enumerate() {
-                if dv.iter().any(|&x| x != 0.0) {
-                    adjusted += 1;
-                    let row = &mut self.sums[grid.order[t] as usize];
-                    for (r, x) in row.iter_mut().zip(dv) {
-                        *r += x;
-                    }
-                }
-            }
+            let d = deltas(&grid, &kern, &sources);
+            delta = d
+                .into_iter()
+                .enumerate()
+                .filter(|(_, dv)| dv.iter().any(|&x| x != 0.0))
+                .map(|(t, dv)| (grid.order[t], dv))
+                .collect();
         }
-        let fresh: Vec<[f64; 16]> = regather
+        let fresh_rows: Vec<[f64; 16]> = regather
             .par_iter()
             .with_min_len(16)
             .map(|&v| gather_sums(&grid, &kern, positions[v as usize]))
             .collect();
-        for (&v, s) in regather.iter().zip(fresh) {
-            self.sums[v as usize] = s;
+        let regathered = regather.into_iter().zip(fresh_rows).collect();
+        Ok(fresh(Work::Partial { cleared, delta, regathered, sources: sources.len() }))
+    }
+
+    /// Finishes a [`GaussianSums::prepare`]d update on the state it was prepared from
+    /// (same positions and curvature; checked by length only): zero the cleared rows, add
+    /// the deltas in sorted order, write the regathered rows. Bit for bit what
+    /// [`GaussianSums::update`] gives.
+    pub fn apply(&mut self, u: SumsUpdate) -> UpdateKind {
+        debug_assert!(u.is_full() || u.positions.len() == self.positions.len(), "an update of another state");
+        self.positions = u.positions;
+        self.curvature = u.curvature;
+        match u.work {
+            Work::Full(sums) => {
+                self.sums = sums;
+                UpdateKind::Full
+            }
+            Work::Partial { cleared, delta, regathered, sources } => {
+                for &v in &cleared {
+                    self.sums[v as usize] = [0.0; 16];
+                }
+                let adjusted = delta.len();
+                for (v, dv) in delta {
+                    for (r, x) in self.sums[v as usize].iter_mut().zip(dv) {
+                        *r += x;
+                    }
+                }
+                let recomputed = regathered.len();
+                for (v, row) in regathered {
+                    self.sums[v as usize] = row;
+                }
+                UpdateKind::Partial { recomputed, adjusted, sources }
+            }
         }
-        Ok(UpdateKind::Partial { recomputed: regather.len(), adjusted, sources: sources.len() })
+    }
+
+    /// A state with no vertices: [`GaussianSums::prepare`]d updates need the last sums
+    /// only when partial, so this is where a full one can be applied.
+    pub fn empty(eps: f64, mode: SaliencyMode) -> Self {
+        GaussianSums { eps, mode, positions: Vec::new(), curvature: Vec::new(), sums: Vec::new() }
     }
 
     fn full(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<[f64; 16]> {
@@ -234,16 +326,7 @@ impl GaussianSums {
     /// dirty set for [`GaussianSums::update`] when the caller recomputed the curvature of
     /// the whole mesh (cheap: O(n)) instead of tracking the touched 1-rings.
     pub fn changed(&self, positions: &[[f64; 3]], curvature: &[f64]) -> Vec<u32> {
-        let bits = |p: [f64; 3]| p.map(f64::to_bits);
-        (0..self.positions.len().min(positions.len()).min(curvature.len()))
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&v| {
-                bits(positions[v]) != bits(self.positions[v])
-                    || curvature[v].to_bits() != self.curvature[v].to_bits()
-            })
-            .map(|v| v as u32)
-            .collect()
+        changed_vertices(&self.positions, &self.curvature, positions, curvature)
     }
 
     /// The mode the sums are computed in.
@@ -312,6 +395,27 @@ fn check(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<(), Sali
         });
     }
     Ok(())
+}
+
+/// The vertices whose position or curvature differs (bitwise) between two states of the
+/// same vertex numbering (over the common length), ascending.
+pub fn changed_vertices(
+    last_positions: &[[f64; 3]],
+    last_curvature: &[f64],
+    positions: &[[f64; 3]],
+    curvature: &[f64],
+) -> Vec<u32> {
+    let bits = |p: [f64; 3]| p.map(f64::to_bits);
+    let n = last_positions.len().min(last_curvature.len()).min(positions.len()).min(curvature.len());
+    (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .filter(|&v| {
+            bits(positions[v]) != bits(last_positions[v])
+                || curvature[v].to_bits() != last_curvature[v].to_bits()
+        })
+        .map(|v| v as u32)
+        .collect()
 }
 
 /// One-sided sums at point `p` over all used vertices of `grid` (p itself included if it
