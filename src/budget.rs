@@ -402,8 +402,8 @@ impl BudgetRule<'_> {
             let link = Link {
                 last_curvature: Box::new(move || last_curvature.and_then(|r| r.recv().ok())),
                 last_sums: Box::new(move || last_sums.and_then(|r| r.recv().ok())),
-                publish_curvature: Box::new(move |c| drop(curvature_tx.send(c))),
-                publish_sums: Box::new(move |s| drop(sums_tx.send(s))),
+                publish_curvature: Some(Box::new(move |c| drop(curvature_tx.send(c)))),
+                publish_sums: Some(Box::new(move |s| drop(sums_tx.send(s)))),
             };
             let m = measures.measure_linked(&snap, link);
             (measures, snap, m)

@@ -61,8 +61,9 @@ pub struct Evaluation {
     pub full: bool,
 }
 
-/// Incremental SIDM state (see the module docs).
-#[derive(Debug, Clone)]
+/// Incremental SIDM state (see the module docs). A clone is a deep copy (its sums are not
+/// shared with the original).
+#[derive(Debug)]
 pub struct SidmEvaluator {
     kind: CurvatureKind,
     bins: usize,
@@ -77,6 +78,20 @@ pub struct SidmEvaluator {
     /// source's faces at first, which the decimator's slots start from. Any mismatch only
     /// marks more vertices (slots of another length: everything is recomputed).
     slots: Vec<[u32; 3]>,
+}
+
+impl Clone for SidmEvaluator {
+    fn clone(&self) -> Self {
+        SidmEvaluator {
+            kind: self.kind,
+            bins: self.bins,
+            h_p: self.h_p,
+            diagonal: self.diagonal,
+            sums: Arc::new(GaussianSums::clone(&self.sums)),
+            saliency: self.saliency.clone(),
+            slots: self.slots.clone(),
+        }
+    }
 }
 
 /// A removed face slot.
@@ -99,8 +114,9 @@ pub struct Link<'a> {
     pub last_curvature: Box<dyn FnOnce() -> Option<Arc<CurvatureState>> + Send + 'a>,
     /// Waits for the previous state's sums (only a partial update needs them).
     pub last_sums: Box<dyn FnOnce() -> Option<Arc<GaussianSums>> + Send + 'a>,
-    pub publish_curvature: Box<dyn FnOnce(Arc<CurvatureState>) + Send + 'a>,
-    pub publish_sums: Box<dyn FnOnce(Arc<GaussianSums>) + Send + 'a>,
+    /// Receives this state's curvature stage (`None`: nobody listens, nothing is copied).
+    pub publish_curvature: Option<Box<dyn FnOnce(Arc<CurvatureState>) + Send + 'a>>,
+    pub publish_sums: Option<Box<dyn FnOnce(Arc<GaussianSums>) + Send + 'a>>,
 }
 
 impl Link<'_> {
@@ -109,8 +125,8 @@ impl Link<'_> {
         Link {
             last_curvature: Box::new(|| None),
             last_sums: Box::new(|| None),
-            publish_curvature: Box::new(|_| {}),
-            publish_sums: Box::new(|_| {}),
+            publish_curvature: None,
+            publish_sums: None,
         }
     }
 }
@@ -195,11 +211,13 @@ impl SidmEvaluator {
         let positions = d.positions();
         let nb = Neighbourhood::new(positions, &faces);
         let curvature = self.curvature(d, &faces, &nb, last.as_deref());
-        publish_curvature(Arc::new(CurvatureState {
-            positions: positions.to_vec(),
-            curvature: curvature.clone(),
-            slots: self.slots.clone(),
-        }));
+        if let Some(publish) = publish_curvature {
+            publish(Arc::new(CurvatureState {
+                positions: positions.to_vec(),
+                curvature: curvature.clone(),
+                slots: self.slots.clone(),
+            }));
+        }
         let (eps, mode) = (self.sums.eps(), self.sums.mode());
         let (last_pos, last_c) = match &last {
             Some(l) => (&l.positions[..], &l.curvature[..]),
@@ -226,7 +244,9 @@ impl SidmEvaluator {
             self.sums = Arc::new(GaussianSums::compute_with(positions, &curvature, eps, mode)?);
             (curvature.iter().filter(|c| c.is_finite()).count(), UpdateKind::Full)
         };
-        publish_sums(Arc::clone(&self.sums));
+        if let Some(publish) = publish_sums {
+            publish(Arc::clone(&self.sums));
+        }
         self.saliency = suppression_step_in(&nb, &faces, &self.sums.gaussians());
         let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
             Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),

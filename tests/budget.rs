@@ -101,8 +101,8 @@ impl StopRule for LinkedAgrees {
         let publish = Link {
             last_curvature: Box::new(|| None),
             last_sums: Box::new(|| None),
-            publish_curvature: Box::new(move |c| *c2.lock().unwrap() = Some(c)),
-            publish_sums: Box::new(move |s| *s2.lock().unwrap() = Some(s)),
+            publish_curvature: Some(Box::new(move |c| *c2.lock().unwrap() = Some(c))),
+            publish_sums: Some(Box::new(move |s| *s2.lock().unwrap() = Some(s))),
         };
         let shared = self.eval.evaluate_linked(d, publish).unwrap();
         let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -112,8 +112,8 @@ impl StopRule for LinkedAgrees {
             let link = Link {
                 last_curvature: Box::new(move || Some(c)),
                 last_sums: Box::new(move || Some(s)),
-                publish_curvature: Box::new(|_| {}),
-                publish_sums: Box::new(|_| {}),
+                publish_curvature: None,
+                publish_sums: None,
             };
             let via = linked.evaluate_linked(d, link).unwrap();
             assert_eq!(via.sidm.to_bits(), shared.sidm.to_bits());
