@@ -325,13 +325,16 @@ struct Published {
     sums: Receiver<Arc<GaussianSums>>,
 }
 
-/// Measurements running at once (each holds a snapshot of the decimator), at most; more
-/// than one only while the extra snapshots fit in `EXTRA_SNAPSHOT_BYTES`. The limit
-/// changes when verdicts are taken, never a measured value.
+/// Measurements running at once, at most; more than one only while the extra ones fit in
+/// `EXTRA_SNAPSHOT_BYTES` (each holds a snapshot of the decimator and its evaluation's
+/// arrays, about `EVALUATION_BYTES_PER_VERTEX` per source vertex). The limit changes when
+/// verdicts are taken, never a measured value. Dragon `--budget 0.05`: three in flight,
+/// peak RSS 833 → 1387 MB against one.
 const MAX_IN_FLIGHT: usize = 3;
 const EXTRA_SNAPSHOT_BYTES: usize = 1 << 30;
+const EVALUATION_BYTES_PER_VERTEX: usize = 320;
 
-/// The in-flight limit for snapshots of `bytes` each.
+/// The in-flight limit for measurements of `bytes` each.
 fn in_flight_limit(bytes: usize) -> usize {
     (1 + EXTRA_SNAPSHOT_BYTES / bytes.max(1)).min(MAX_IN_FLIGHT)
 }
@@ -631,7 +634,10 @@ impl Search {
             measures: Some(measures),
             pending: std::collections::VecDeque::new(),
             published: None,
-            in_flight: in_flight_limit(start.decimator.memory_bytes()),
+            in_flight: in_flight_limit(
+                start.decimator.memory_bytes()
+                    + EVALUATION_BYTES_PER_VERTEX * start.decimator.positions().len(),
+            ),
             checkpoints: vec![start.checkpoint],
             best: start,
             fails: 0,
