@@ -222,7 +222,7 @@ pub(crate) struct Measures {
     pub(crate) image_budget: Option<f64>,
 }
 
-/// What [`Measures::measure`] found for one state.
+/// What measuring one state found.
 struct Measured {
     sidm: Option<Evaluation>,
     image: Option<f64>,
@@ -241,15 +241,28 @@ impl Measures {
         }
     }
 
-    fn measure(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
-        self.measure_linked(d, Link::none())
+    /// The metrics of `d`'s state from scratch on the compacted mesh
+    /// ([`SidmEvaluator::evaluate_compact`]; the metrics' state is left alone).
+    fn measure_compact(&self, d: &Decimator) -> Result<Measured, BudgetError> {
+        let t = Instant::now();
+        let sidm = self.sidm.as_ref().map(|e| e.evaluate_compact(d)).transpose()?;
+        self.with_image(d, sidm, ms(t))
     }
 
-    /// [`Measures::measure`] in the pipeline ([`SidmEvaluator::evaluate_linked`]).
+    /// The metrics of `d`'s state, in the pipeline ([`SidmEvaluator::evaluate_linked`]).
     fn measure_linked(&mut self, d: &Decimator, link: Link<'_>) -> Result<Measured, BudgetError> {
         let t = Instant::now();
         let sidm = self.sidm.as_mut().map(|e| e.evaluate_linked(d, link)).transpose()?;
-        let saliency_ms = ms(t);
+        self.with_image(d, sidm, ms(t))
+    }
+
+    /// The SIDM part measured in `saliency_ms`, completed with the image error.
+    fn with_image(
+        &self,
+        d: &Decimator,
+        sidm: Option<Evaluation>,
+        saliency_ms: f64,
+    ) -> Result<Measured, BudgetError> {
         let t = Instant::now();
         let image = match &self.image {
             Some(p) => Some(p.compare(&d.to_mesh())?.error()),
@@ -667,7 +680,7 @@ impl Search {
         }
         let mut times = rule.times;
         times.collapse = ms(t) - rule.waited;
-        let mut measures = rule.measures.take().expect("no measurement pending");
+        let measures = rule.measures.take().expect("no measurement pending");
 
         // Bisection inside the segment that failed after the best passing state.
         let tb = Instant::now();
@@ -687,7 +700,8 @@ impl Search {
                 let mid = lo + (hi - lo) / 2;
                 let mut state = chosen.clone();
                 state.decimator.replay(&records[base + lo..base + mid])?;
-                let m = measures.measure(&state.decimator)?;
+                // Probes are small states: from scratch on the compacted mesh.
+                let m = measures.measure_compact(&state.decimator)?;
                 let c =
                     measures.checkpoint(CheckpointKind::Bisection, &state.decimator, self.source_faces, &m);
                 bisection.push(c);

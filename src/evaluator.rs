@@ -44,9 +44,9 @@ use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use sidm_qem::Decimator;
 use sidm_saliency::{
-    bin_count, changed_vertices, mean_curvature, mean_curvature_in, mean_curvature_update_in,
+    bin_count, changed_vertices, mean_curvature, mean_curvature_in, mean_curvature_update_in, saliency,
     salient_entropy, sidm, suppression_step_in, used_diagonal, CurvatureKind, GaussianSums, Neighbourhood,
-    SaliencyError, UpdateKind, EPS_PER_DIAGONAL,
+    SaliencyError, SaliencyMode, SaliencyOptions, UpdateKind, EPS_PER_DIAGONAL,
 };
 use std::sync::Arc;
 
@@ -191,6 +191,43 @@ impl SidmEvaluator {
         }
     }
 
+    /// SIDM of the decimator's state from scratch on its compacted mesh (what `sidm
+    /// compare` reports on that mesh written out), leaving this evaluator's state alone.
+    /// For small states: an incremental evaluation passes over the source's whole vertex
+    /// numbering several times, which there costs more than the sums (the bisection's
+    /// probes near a 95 % reduction: ~8 ms against ~2 ms on nefertiti). `changed` is the
+    /// used vertex count (everything is recomputed).
+    pub fn evaluate_compact(&self, d: &Decimator) -> Result<Evaluation, BudgetError> {
+        let mesh = d.to_mesh();
+        let opts = SaliencyOptions {
+            curvature: self.kind,
+            diagonal: Some(self.diagonal),
+            mode: SaliencyMode::Exact,
+        };
+        let values = match saliency(&mesh.positions, &mesh.faces, &opts) {
+            Ok(s) => s.values,
+            Err(SaliencyError::NoUsedVertices) => {
+                return Ok(Evaluation { sidm: f64::INFINITY, h_q: 0.0, changed: 0, full: true })
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let changed = values.iter().filter(|x| x.is_finite()).count();
+        let (sidm, h_q) = self.sidm_of(&values)?;
+        Ok(Evaluation { sidm, h_q, changed, full: true })
+    }
+
+    /// `(SIDM, H_q)` of a saliency map; a constant (degenerate) map has lost all salient
+    /// information: infinite SIDM.
+    fn sidm_of(&self, saliency: &[f64]) -> Result<(f64, f64), BudgetError> {
+        match salient_entropy(saliency, self.bins) {
+            Ok(h_q) => Ok((sidm(self.h_p, h_q)?, h_q)),
+            Err(SaliencyError::DegenerateSaliency { .. }) | Err(SaliencyError::NoUsedVertices) => {
+                Ok((f64::INFINITY, 0.0))
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
     /// Bring the state up to date with the decimator's current state and return SIDM.
     /// The changed vertices are found from the values (a removed vertex's curvature turns
     /// `NaN`), so any state of the same source can follow any other: a later checkpoint, or
@@ -248,14 +285,7 @@ impl SidmEvaluator {
             publish(Arc::clone(&self.sums));
         }
         self.saliency = suppression_step_in(&nb, &faces, &self.sums.gaussians());
-        let (sidm, h_q) = match salient_entropy(&self.saliency, self.bins) {
-            Ok(h_q) => (sidm(self.h_p, h_q)?, h_q),
-            // A state whose saliency is constant has lost all salient information.
-            Err(SaliencyError::DegenerateSaliency { .. }) | Err(SaliencyError::NoUsedVertices) => {
-                (f64::INFINITY, 0.0)
-            }
-            Err(e) => return Err(e.into()),
-        };
+        let (sidm, h_q) = self.sidm_of(&self.saliency)?;
         Ok(Evaluation { sidm, h_q, changed, full: matches!(kind, UpdateKind::Full) })
     }
 

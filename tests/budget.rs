@@ -125,6 +125,15 @@ impl StopRule for LinkedAgrees {
         let mut blank = self.eval.blank();
         let alone = blank.evaluate(d).unwrap();
         assert!(alone.full);
+        // From scratch on the compacted mesh (the bisection's probes): the same to rounding.
+        let compact = self.eval.evaluate_compact(d).unwrap();
+        assert!(
+            compact.full && (compact.sidm - alone.sidm).abs() <= 1e-12,
+            "{} vs {}",
+            compact.sidm,
+            alone.sidm
+        );
+        assert_eq!(compact.changed, d.vertex_count());
         if shared.full {
             self.full += 1;
             assert_eq!(
