@@ -329,8 +329,24 @@ impl Job {
 struct Pending {
     kind: CheckpointKind,
     job: Job,
-    linked: bool,
+    mode: Mode,
 }
+
+/// Which metrics measure a state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// The shared metrics, once every earlier verdict is taken.
+    Shared,
+    /// A blank copy linked to the measurement before it; its metrics become the shared ones.
+    Linked,
+    /// From scratch on the compacted mesh ([`SidmEvaluator::evaluate_compact`]), for a state
+    /// with at most `1 / COMPACT_BELOW` of the source's vertices alive: independent of every
+    /// other measurement, and the shared metrics stay where they are.
+    Compact,
+}
+
+/// See [`Mode::Compact`]: nefertiti's checkpoints from 80 % removed on.
+const COMPACT_BELOW: usize = 4;
 
 /// Where the most recently started measurement publishes its state (see `Link`).
 struct Published {
@@ -386,12 +402,20 @@ struct BudgetRule<'a> {
 
 impl BudgetRule<'_> {
     /// Start measuring a snapshot (clone) of `d` on a worker thread; the decimator goes on
-    /// meanwhile (inside a rayon worker: measured right here). With a measurement in
-    /// flight (and `pipelined`), a blank copy of the metrics linked to it measures the
-    /// state; otherwise the shared metrics do, once every pending verdict is taken.
+    /// meanwhile (inside a rayon worker: measured right here). A small state is measured
+    /// from scratch on its compacted mesh ([`Mode::Compact`]); otherwise, with a
+    /// measurement in flight (and `pipelined`), a blank copy of the metrics linked to it
+    /// measures the state; otherwise the shared metrics do, once every pending verdict is
+    /// taken.
     fn start(&mut self, kind: CheckpointKind, d: &Decimator, pipelined: bool) -> Result<(), BudgetError> {
-        let linked = pipelined && !self.pending.is_empty();
-        while !self.pending.is_empty() && (!linked || self.pending.len() >= self.in_flight) {
+        let mode = if d.vertex_count() * COMPACT_BELOW <= d.positions().len() {
+            Mode::Compact
+        } else if pipelined && !self.pending.is_empty() {
+            Mode::Linked
+        } else {
+            Mode::Shared
+        };
+        while !self.pending.is_empty() && (mode == Mode::Shared || self.pending.len() >= self.in_flight) {
             self.finish_one()?;
             if self.stopped {
                 return Ok(());
@@ -399,16 +423,24 @@ impl BudgetRule<'_> {
         }
         let mut snap = d.clone();
         snap.reset_dirty();
-        let mut measures = if linked {
-            self.blank.blank()
-        } else {
+        let mut measures = if mode == Mode::Shared {
             self.measures.take().expect("every shared measurement finished")
+        } else {
+            self.blank.blank()
         };
         let (curvature_tx, curvature_rx) = channel();
         let (sums_tx, sums_rx) = channel();
-        let last = if linked { self.published.take() } else { None };
-        self.published = Some(Published { curvature: curvature_rx, sums: sums_rx });
+        let last = if mode == Mode::Linked { self.published.take() } else { None };
+        self.published = if mode == Mode::Compact {
+            None
+        } else {
+            Some(Published { curvature: curvature_rx, sums: sums_rx })
+        };
         let job = move || {
+            if mode == Mode::Compact {
+                let m = measures.measure_compact(&snap);
+                return (measures, snap, m);
+            }
             let (last_curvature, last_sums) = match last {
                 Some(p) => (Some(p.curvature), Some(p.sums)),
                 None => (None, None),
@@ -433,7 +465,7 @@ impl BudgetRule<'_> {
             self.waited += ms(t);
             Job::Done(Box::new(done))
         };
-        self.pending.push_back(Pending { kind, job, linked });
+        self.pending.push_back(Pending { kind, job, mode });
         Ok(())
     }
 
@@ -445,7 +477,7 @@ impl BudgetRule<'_> {
                 let t = Instant::now();
                 for p in std::mem::take(&mut self.pending) {
                     // Only the oldest pending measurement can use the shared metrics.
-                    debug_assert!(p.linked, "a shared measurement queued behind another");
+                    debug_assert!(p.mode != Mode::Shared, "a shared measurement queued behind another");
                     // Discarded, errors too: the sequential loop would not have measured it.
                     let _ = p.job.join();
                 }
@@ -467,14 +499,17 @@ impl BudgetRule<'_> {
         let m = match m {
             Ok(m) => m,
             Err(e) => {
-                if !p.linked {
+                if p.mode == Mode::Shared {
                     self.measures = Some(measures);
                 }
                 return Err(e);
             }
         };
-        // A linked copy's metrics now follow the newest state measured.
-        self.measures = Some(measures);
+        // A linked copy's metrics now follow the newest state measured; a compact
+        // measurement leaves the shared ones where they are.
+        if p.mode != Mode::Compact {
+            self.measures = Some(measures);
+        }
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
         let measures = self.measures.as_ref().expect("just put back");
