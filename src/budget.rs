@@ -348,6 +348,11 @@ enum Mode {
 /// See [`Mode::Compact`]: nefertiti's checkpoints from 80 % removed on.
 const COMPACT_BELOW: usize = 4;
 
+/// A state measured from scratch on its compacted mesh ([`Mode::Compact`]).
+fn is_small(d: &Decimator) -> bool {
+    d.vertex_count() * COMPACT_BELOW <= d.positions().len()
+}
+
 /// Where the most recently started measurement publishes its state (see `Link`).
 struct Published {
     curvature: Receiver<Arc<CurvatureState>>,
@@ -408,7 +413,7 @@ impl BudgetRule<'_> {
     /// measures the state; otherwise the shared metrics do, once every pending verdict is
     /// taken.
     fn start(&mut self, kind: CheckpointKind, d: &Decimator, pipelined: bool) -> Result<(), BudgetError> {
-        let mode = if d.vertex_count() * COMPACT_BELOW <= d.positions().len() {
+        let mode = if is_small(d) {
             Mode::Compact
         } else if pipelined && !self.pending.is_empty() {
             Mode::Linked
@@ -715,7 +720,7 @@ impl Search {
         }
         let mut times = rule.times;
         times.collapse = ms(t) - rule.waited;
-        let measures = rule.measures.take().expect("no measurement pending");
+        let mut measures = rule.measures.take().expect("no measurement pending");
 
         // Bisection inside the segment that failed after the best passing state.
         let tb = Instant::now();
@@ -735,8 +740,13 @@ impl Search {
                 let mid = lo + (hi - lo) / 2;
                 let mut state = chosen.clone();
                 state.decimator.replay(&records[base + lo..base + mid])?;
-                // Probes are small states: from scratch on the compacted mesh.
-                let m = measures.measure_compact(&state.decimator)?;
+                // A small state (the usual case, near the largest reductions) from scratch on
+                // its compacted mesh; a larger one by the shared metrics.
+                let m = if is_small(&state.decimator) {
+                    measures.measure_compact(&state.decimator)?
+                } else {
+                    measures.measure_linked(&state.decimator, Link::none())?
+                };
                 let c =
                     measures.checkpoint(CheckpointKind::Bisection, &state.decimator, self.source_faces, &m);
                 bisection.push(c);
