@@ -45,8 +45,8 @@ use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopRule};
 use sidm_render::{ImageOptions, PreparedSource};
+use sidm_saliency::CurvatureKind;
 use sidm_saliency::GaussianSums;
-use sidm_saliency::{saliency, salient_entropy, sidm, CurvatureKind, SaliencyMode, SaliencyOptions};
 use std::sync::mpsc::{channel, Receiver};
 use std::sync::Arc;
 use std::time::Instant;
@@ -361,7 +361,9 @@ struct Published {
 
 /// Measurements running at once, at most; more than one only while the extra ones fit in
 /// `EXTRA_SNAPSHOT_BYTES` (each holds a snapshot of the decimator and its evaluation's
-/// arrays, about `EVALUATION_BYTES_PER_VERTEX` per source vertex). The limit changes when
+/// arrays, about `EVALUATION_BYTES_PER_VERTEX` per source vertex, counted from what it
+/// allocates: sums 128, Gaussians 64, normalised maps 40, positions 24, curvature and
+/// saliency 16, face slots and scratch the rest). The limit changes when
 /// verdicts are taken, never a measured value. Dragon `--budget 0.05`: three in flight,
 /// peak RSS 833 → 1387 MB against one.
 const MAX_IN_FLIGHT: usize = 3;
@@ -433,19 +435,20 @@ impl BudgetRule<'_> {
         } else {
             self.blank.blank()
         };
+        if mode == Mode::Compact {
+            // Nothing to link to: a later state is at least as small.
+            self.published = None;
+            let job = move || {
+                let m = measures.measure_compact(&snap);
+                (measures, snap, m)
+            };
+            return self.spawn(kind, mode, job);
+        }
         let (curvature_tx, curvature_rx) = channel();
         let (sums_tx, sums_rx) = channel();
         let last = if mode == Mode::Linked { self.published.take() } else { None };
-        self.published = if mode == Mode::Compact {
-            None
-        } else {
-            Some(Published { curvature: curvature_rx, sums: sums_rx })
-        };
+        self.published = Some(Published { curvature: curvature_rx, sums: sums_rx });
         let job = move || {
-            if mode == Mode::Compact {
-                let m = measures.measure_compact(&snap);
-                return (measures, snap, m);
-            }
             let (last_curvature, last_sums) = match last {
                 Some(p) => (Some(p.curvature), Some(p.sums)),
                 None => (None, None),
@@ -461,6 +464,16 @@ impl BudgetRule<'_> {
             let m = measures.measure_linked(&snap, link);
             (measures, snap, m)
         };
+        self.spawn(kind, mode, job)
+    }
+
+    /// Run `job` on a worker thread (inside a rayon worker: right here) and queue it.
+    fn spawn(
+        &mut self,
+        kind: CheckpointKind,
+        mode: Mode,
+        job: impl FnOnce() -> JobResult + Send + 'static,
+    ) -> Result<(), BudgetError> {
         let job = if overlap_allowed() {
             Job::Thread(std::thread::spawn(job))
         } else {
@@ -827,17 +840,12 @@ pub(crate) fn verify_first(
         }
         let out = snap.decimator.to_decimated();
         // The output's saliency from scratch; H_p was computed from scratch at the start
-        // (the same computation `compare` would repeat).
+        // (the same computation `compare` would repeat). A degenerate output (infinite
+        // SIDM) fails the budget like any other.
         let cmp = match (&m.sidm, opts.budget) {
             (Some(e), Some(_)) => {
-                let so = SaliencyOptions {
-                    curvature: opts.curvature,
-                    diagonal: Some(e.diagonal()),
-                    mode: SaliencyMode::Exact,
-                };
-                let s = saliency(&out.mesh.positions, &out.mesh.faces, &so)?;
-                let h_q = salient_entropy(&s.values, e.bins())?;
-                Some((sidm(e.h_p(), h_q)?, h_q))
+                let ev = e.evaluate_mesh(&out.mesh)?;
+                Some((ev.sidm, ev.h_q))
             }
             _ => None,
         };
@@ -863,7 +871,8 @@ mod tests {
 
     #[test]
     fn extra_snapshots_in_flight_stay_within_their_byte_bound() {
-        assert_eq!(in_flight_limit(100 << 20), 3); // about dragon's (nefertiti: ~16 MB)
+        // Decimator::memory_bytes: dragon 133 MB, nefertiti 15 MB (examples/corpus.rs).
+        assert_eq!(in_flight_limit(100 << 20), 3);
         assert_eq!(in_flight_limit(600 << 20), 2);
         assert_eq!(in_flight_limit(2 << 30), 1);
         assert_eq!(in_flight_limit(0), 3);

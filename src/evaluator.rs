@@ -191,14 +191,18 @@ impl SidmEvaluator {
         }
     }
 
-    /// SIDM of the decimator's state from scratch on its compacted mesh (what `sidm
-    /// compare` reports on that mesh written out), leaving this evaluator's state alone.
-    /// For small states: an incremental evaluation passes over the source's whole vertex
-    /// numbering several times, which there costs more than the sums (the bisection's
-    /// probes near a 95 % reduction: ~8 ms against ~2 ms on nefertiti). `changed` is the
-    /// used vertex count (everything is recomputed).
+    /// SIDM of the decimator's state from scratch on its compacted mesh, leaving this
+    /// evaluator's state alone. For small states: an incremental evaluation passes over the
+    /// source's whole vertex numbering several times, which there costs more than the sums
+    /// (nefertiti's bisection probes near a 95 % reduction took 6–20 ms each incrementally;
+    /// the bisection went 112 → 62 ms this way).
     pub fn evaluate_compact(&self, d: &Decimator) -> Result<Evaluation, BudgetError> {
-        let mesh = d.to_mesh();
+        self.evaluate_mesh(&d.to_mesh())
+    }
+
+    /// SIDM of `mesh` (a simplified copy of the source) from scratch: what `sidm compare`
+    /// reports for it. `changed` is the used vertex count (everything is recomputed).
+    pub fn evaluate_mesh(&self, mesh: &Mesh) -> Result<Evaluation, BudgetError> {
         let opts = SaliencyOptions {
             curvature: self.kind,
             diagonal: Some(self.diagonal),
@@ -306,8 +310,8 @@ impl SidmEvaluator {
             .map(|f| if d.face_alive(f) { d.faces()[f as usize] } else { DEAD })
             .collect();
         let (last_pos, last_c, old_slots) = match last {
-            Some(l) if self.slots.is_empty() => (&l.positions[..], &l.curvature[..], &l.slots[..]),
-            _ => (self.sums.positions(), self.sums.curvature(), &self.slots[..]),
+            Some(l) => (&l.positions[..], &l.curvature[..], &l.slots[..]),
+            None => (self.sums.positions(), self.sums.curvature(), &self.slots[..]),
         };
         let n = positions.len();
         let comparable = old_slots.len() == slots.len() && last_pos.len() == n && last_c.len() == n;
