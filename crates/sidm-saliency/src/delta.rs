@@ -47,8 +47,13 @@ impl Sources {
     }
 }
 
-/// Per sorted target of `grid`: `[delta num_0..7, delta den_0..7]`.
-pub(crate) fn deltas(grid: &Grid, kern: &Kernel, sources: &Sources) -> Vec<[f64; 16]> {
+/// The non-zero deltas `(vertex, [delta num_0..7, delta den_0..7])`, one list per grid
+/// layer, each in sorted (grid) order: only the targets within reach of a source are
+/// written, so no dense buffer is filled, concatenated and filtered.
+pub(crate) type LayerDeltas = Vec<Vec<(u32, [f64; 16])>>;
+
+/// The deltas of every target of `grid` that one of `sources` reaches.
+pub(crate) fn deltas(grid: &Grid, kern: &Kernel, sources: &Sources) -> LayerDeltas {
     let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
     let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
     let full = grid.same_cells(&full_pos, &full_a);
@@ -58,9 +63,25 @@ pub(crate) fn deltas(grid: &Grid, kern: &Kernel, sources: &Sources) -> Vec<[f64;
     let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
     let num = grid.same_cells(&num_pos, &num_a);
     let src = SourceGrids { full, full_b, num };
-    let per_layer: Vec<Vec<[f64; 16]>> =
-        (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas(grid, kern, &src, l)).collect();
-    per_layer.concat()
+    (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas(grid, kern, &src, l)).collect()
+}
+
+/// Appends the rows of sorted targets `t..t + live` that are not all zero, from lane-major
+/// accumulators (`lanes[s][k]`).
+#[inline(always)]
+fn push_rows(
+    grid: &Grid,
+    out: &mut Vec<(u32, [f64; 16])>,
+    t: usize,
+    live: usize,
+    lanes: &[[f64; LANES]; 16],
+) {
+    for k in 0..live {
+        let row: [f64; 16] = std::array::from_fn(|s| lanes[s][k]);
+        if row.iter().any(|&x| x != 0.0) {
+            out.push((grid.order[t + k], row));
+        }
+    }
 }
 
 struct SourceGrids {
@@ -70,7 +91,7 @@ struct SourceGrids {
     num: Grid,
 }
 
-fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     #[cfg(target_arch = "x86_64")]
     {
         if crate::kernel512::available() {
@@ -88,11 +109,10 @@ fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> 
 /// `layer_deltas_portable` with the AVX-512 kernel (equal to rounding: FMA, kernel512.rs).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     use crate::kernel512::{d2_lanes, weights, zero_acc};
     use std::arch::x86_64::*;
-    let own = grid.layer(layer);
-    let mut out = vec![[0.0f64; 16]; own.len()];
+    let mut out = Vec::new();
     let reach = kern.reach();
     let d = grid.dims;
     let span = |c: usize, k: usize| c.saturating_sub(REACH)..=(c + REACH).min(d[k] - 1);
@@ -143,12 +163,7 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
                         // SAFETY: `l` holds 8 f64.
                         unsafe { _mm512_storeu_pd(l.as_mut_ptr(), *a) };
                     }
-                    for k in 0..live {
-                        let o = &mut out[t + k - own.start];
-                        for (s, v) in o.iter_mut().enumerate() {
-                            *v = lanes[s][k];
-                        }
-                    }
+                    push_rows(grid, &mut out, t, live, &lanes);
                 }
                 t += LANES;
             }
@@ -174,14 +189,23 @@ fn chunk_box(grid: &Grid, t: usize, live: usize) -> ([f64; 3], [f64; 3]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
+unsafe fn layer_deltas_avx2(
+    grid: &Grid,
+    kern: &Kernel,
+    src: &SourceGrids,
+    layer: usize,
+) -> Vec<(u32, [f64; 16])> {
     layer_deltas_portable(grid, kern, src, layer)
 }
 
 #[inline(always)]
-fn layer_deltas_portable(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<[f64; 16]> {
-    let own = grid.layer(layer);
-    let mut out = vec![[0.0f64; 16]; own.len()];
+fn layer_deltas_portable(
+    grid: &Grid,
+    kern: &Kernel,
+    src: &SourceGrids,
+    layer: usize,
+) -> Vec<(u32, [f64; 16])> {
+    let mut out = Vec::new();
     let reach = kern.reach();
     let d = grid.dims;
     let span = |c: usize, k: usize| c.saturating_sub(REACH)..=(c + REACH).min(d[k] - 1);
@@ -217,12 +241,7 @@ fn layer_deltas_portable(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: u
                     }
                 }
                 if any {
-                    for k in 0..live {
-                        let o = &mut out[t + k - own.start];
-                        for (s, v) in o.iter_mut().enumerate() {
-                            *v = acc[s][k];
-                        }
-                    }
+                    push_rows(grid, &mut out, t, live, &acc);
                 }
                 t += LANES;
             }
@@ -304,15 +323,23 @@ mod tests {
         let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
         let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
         let src = SourceGrids { full, full_b, num: grid.same_cells(&num_pos, &num_a) };
+        // Rows by vertex (absent rows are zero).
+        let dense = |rows: &[(u32, [f64; 16])]| {
+            let mut m = vec![[0.0f64; 16]; p.len()];
+            rows.iter().for_each(|&(v, r)| m[v as usize] = r);
+            m
+        };
         let mut nonzero = 0;
         for layer in 0..grid.dims[0] {
-            let a = layer_deltas_portable(&grid, &kern, &src, layer);
-            nonzero += a.iter().filter(|r| r.iter().any(|&x| x != 0.0)).count();
+            let rows = layer_deltas_portable(&grid, &kern, &src, layer);
+            assert!(rows.iter().all(|(_, r)| r.iter().any(|&x| x != 0.0)), "a zero row was kept");
+            nonzero += rows.len();
+            let a = dense(&rows);
             #[cfg(target_arch = "x86_64")]
             {
                 if crate::kernel512::available() {
                     // SAFETY: checked just above.
-                    let b = unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) };
+                    let b = dense(&unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) });
                     // FMA in the AVX-512 kernel: equal to rounding, against each sum's
                     // largest value in the layer (deltas may cancel).
                     for s in 0..16 {

@@ -37,7 +37,7 @@
 //! thread count; errors do not compound beyond ~1 ulp of the sums per update (tested
 //! over 40 successive updates).
 
-use crate::delta::{deltas, Sources};
+use crate::delta::{deltas, LayerDeltas, Sources};
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
 use crate::kernel::LANES;
@@ -72,10 +72,11 @@ pub struct SumsUpdate {
 #[derive(Debug, Clone)]
 enum Work {
     Full(Vec<[f64; 16]>),
-    /// Rows to zero; deltas by vertex, in sorted (grid) order; regathered rows.
+    /// Rows to zero; deltas by vertex, per grid layer in sorted (grid) order; regathered
+    /// rows.
     Partial {
         cleared: Vec<u32>,
-        delta: Vec<(u32, [f64; 16])>,
+        delta: LayerDeltas,
         regathered: Vec<(u32, [f64; 16])>,
         sources: usize,
     },
@@ -258,16 +259,7 @@ impl GaussianSums {
             }));
         }
         let grid = Grid::new(positions, curvature, kern.reach());
-        let mut delta = Vec::new();
-        if !sources.is_empty() {
-            let d = deltas(&grid, &kern, &sources);
-            delta = d
-                .into_iter()
-                .enumerate()
-                .filter(|(_, dv)| dv.iter().any(|&x| x != 0.0))
-                .map(|(t, dv)| (grid.order[t], dv))
-                .collect();
-        }
+        let delta = if sources.is_empty() { Vec::new() } else { deltas(&grid, &kern, &sources) };
         let fresh_rows: Vec<[f64; 16]> = regather
             .par_iter()
             .with_min_len(16)
@@ -294,8 +286,8 @@ impl GaussianSums {
                 for &v in &cleared {
                     self.sums[v as usize] = [0.0; 16];
                 }
-                let adjusted = delta.len();
-                for (v, dv) in delta {
+                let adjusted = delta.iter().map(Vec::len).sum();
+                for (v, dv) in delta.into_iter().flatten() {
                     for (r, x) in self.sums[v as usize].iter_mut().zip(dv) {
                         *r += x;
                     }
