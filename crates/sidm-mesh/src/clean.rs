@@ -74,28 +74,9 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
     }
 
     let mut report = CleanReport::default();
-    let mut keep = vec![true; mesh.faces.len()];
-    // Duplicates by one sort of (sorted vertex triple, face index): the first face of
-    // each run of equal triples is kept. Faster than a hash set and deterministic.
-    let mut keys: Vec<(u128, u32)> = Vec::with_capacity(mesh.faces.len());
-    for (fi, f) in mesh.faces.iter().enumerate() {
-        let [a, b, c] = *f;
-        if a == b || b == c || a == c {
-            report.repeated_index_faces += 1;
-            keep[fi] = false;
-            continue;
-        }
-        let mut t = *f;
-        t.sort_unstable();
-        keys.push((((t[0] as u128) << 64) | ((t[1] as u128) << 32) | t[2] as u128, fi as u32));
-    }
-    keys.par_sort_unstable();
-    for w in keys.windows(2) {
-        if w[0].0 == w[1].0 {
-            report.duplicate_faces += 1;
-            keep[w[1].1 as usize] = false;
-        }
-    }
+    let (keep, repeated, duplicates) = unique_faces(&mesh.faces, n);
+    report.repeated_index_faces = repeated;
+    report.duplicate_faces = duplicates;
     if report.repeated_index_faces + report.duplicate_faces > 0 {
         retain(&mut mesh.faces, &keep);
         if let Some(w) = mesh.uv.as_mut() {
@@ -114,11 +95,69 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
     let p = &mesh.positions;
     report.degenerate_faces = mesh
         .faces
-        .iter()
+        .par_iter()
+        .with_min_len(4096)
         .filter(|f| is_zero_area(p[f[0] as usize], p[f[1] as usize], p[f[2] as usize]))
         .count();
     report.unreferenced_vertices = mesh.used_vertices().iter().filter(|&&u| !u).count();
     Ok((mesh, report))
+}
+
+/// Which faces survive (SPEC §1): `(keep, repeated-index faces, duplicate faces)`. Faces
+/// with the same vertex set share their smallest vertex, so a counting sort by smallest
+/// vertex (face order kept within a vertex) brings every duplicate next to the faces it
+/// repeats; the first face of each vertex set is kept. O(faces), the same result as one
+/// sort of all the triples. A vertex that is the smallest of many faces (a big fan) sorts
+/// its faces instead of comparing them pairwise.
+fn unique_faces(faces: &[[u32; 3]], vertices: usize) -> (Vec<bool>, usize, usize) {
+    let sorted: Vec<[u32; 3]> = faces
+        .par_iter()
+        .with_min_len(4096)
+        .map(|f| {
+            let mut t = *f;
+            t.sort_unstable();
+            t
+        })
+        .collect();
+    let mut keep: Vec<bool> =
+        sorted.par_iter().with_min_len(4096).map(|t| t[0] != t[1] && t[1] != t[2]).collect();
+    let repeated = keep.iter().filter(|&&k| !k).count();
+    let mut start = vec![0u32; vertices + 1];
+    for (t, _) in sorted.iter().zip(&keep).filter(|(_, &k)| k) {
+        start[t[0] as usize + 1] += 1;
+    }
+    for v in 0..vertices {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut bucket = vec![0u32; start[vertices] as usize];
+    for (fi, (t, _)) in sorted.iter().zip(&keep).enumerate().filter(|(_, (_, &k))| k) {
+        bucket[fill[t[0] as usize] as usize] = fi as u32;
+        fill[t[0] as usize] += 1;
+    }
+    drop(fill);
+    let mut duplicates = 0;
+    for v in 0..vertices {
+        let b = &mut bucket[start[v] as usize..start[v + 1] as usize];
+        if b.len() <= 32 {
+            for i in 1..b.len() {
+                let ti = sorted[b[i] as usize];
+                if b[..i].iter().any(|&j| keep[j as usize] && sorted[j as usize] == ti) {
+                    keep[b[i] as usize] = false;
+                    duplicates += 1;
+                }
+            }
+        } else {
+            b.sort_unstable_by_key(|&f| (sorted[f as usize], f));
+            for i in 1..b.len() {
+                if sorted[b[i] as usize] == sorted[b[i - 1] as usize] {
+                    keep[b[i] as usize] = false;
+                    duplicates += 1;
+                }
+            }
+        }
+    }
+    (keep, repeated, duplicates)
 }
 
 fn check_stream(
@@ -141,4 +180,54 @@ fn check_stream(
 fn retain<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
     let mut k = keep.iter();
     v.retain(|_| *k.next().unwrap());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition: one sort of (sorted triple, face index); the first face of each run
+    /// of equal triples is kept.
+    fn by_sorting(faces: &[[u32; 3]]) -> (Vec<bool>, usize, usize) {
+        let mut keep = vec![true; faces.len()];
+        let (mut repeated, mut duplicates) = (0, 0);
+        let mut keys = Vec::new();
+        for (fi, f) in faces.iter().enumerate() {
+            let mut t = *f;
+            t.sort_unstable();
+            if t[0] == t[1] || t[1] == t[2] {
+                keep[fi] = false;
+                repeated += 1;
+            } else {
+                keys.push((t, fi));
+            }
+        }
+        keys.sort_unstable();
+        for w in keys.windows(2) {
+            if w[0].0 == w[1].0 {
+                keep[w[1].1] = false;
+                duplicates += 1;
+            }
+        }
+        (keep, repeated, duplicates)
+    }
+
+    #[test]
+    fn unique_faces_match_one_sort_of_all_triples() {
+        let mut s = 7u64;
+        let mut next = |m: u64| {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            ((s >> 33) % m) as u32
+        };
+        // Few vertices (many duplicates in every winding), repeated indices, and a fan
+        // around vertex 0 large enough to take the sorting branch.
+        let mut faces: Vec<[u32; 3]> = (0..4000).map(|_| [next(12), next(12), next(12)]).collect();
+        faces.extend((1..200).map(|k| [0, k, k + 1]));
+        faces.extend((1..200).rev().map(|k| [k + 1, 0, k]));
+        faces.extend((0..500).map(|_| [next(300), next(300), next(300)]));
+        let n = 301;
+        let got = unique_faces(&faces, n);
+        assert_eq!(got, by_sorting(&faces));
+        assert!(got.1 > 0 && got.2 > 1000, "the input exercises both drops: {:?}", (got.1, got.2));
+    }
 }
