@@ -13,6 +13,7 @@
 //! ```
 
 use crate::SaliencyError;
+use rayon::prelude::*;
 
 /// The JND threshold K (eq. 1).
 pub const JND_K: f64 = 0.1;
@@ -84,13 +85,26 @@ pub fn salient_distribution(saliency: &[f64], bins: usize) -> Result<Vec<f64>, S
         return Err(SaliencyError::DegenerateSaliency { min: st.min, max: st.max, std: st.std });
     }
     let jnd = st.jnd();
+    // eq. 5's denominator once (the same value normalise computes each time), the
+    // clipped values in parallel, the sums in vertex order.
+    let k = 2.0 * st.std;
+    let den = (-(st.max - st.min) / k).exp_m1();
+    let clipped: Vec<f64> = saliency
+        .par_iter()
+        .with_min_len(4096)
+        .filter(|s| s.is_finite())
+        .map(|&s| {
+            let x = ((-(s - st.min) / k).exp_m1() / den).clamp(0.0, 1.0);
+            if x < jnd {
+                0.0
+            } else {
+                x
+            }
+        })
+        .collect();
     let mut mass = vec![0.0; bins];
     let mut total = 0.0;
-    for &s in saliency.iter().filter(|s| s.is_finite()) {
-        let mut x = st.normalise(s).clamp(0.0, 1.0);
-        if x < jnd {
-            x = 0.0;
-        }
+    for x in clipped {
         let bin = ((x * bins as f64).floor() as usize).min(bins - 1);
         mass[bin] += x;
         total += x;

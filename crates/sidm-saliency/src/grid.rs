@@ -9,6 +9,7 @@
 //! (fixed `c0`) is one contiguous range too.
 
 use crate::kernel::LANES;
+use rayon::prelude::*;
 use std::ops::Range;
 
 /// Cells per search radius along one axis.
@@ -96,7 +97,8 @@ impl Grid {
         let mut grid = Grid::empty(dims, self.origin, self.h, axes);
         let ncell = dims[0] * dims[1] * dims[2];
         let cell_of: Vec<u32> = positions
-            .iter()
+            .par_iter()
+            .with_min_len(4096)
             .enumerate()
             .map(|(v, p)| if valid(v) { grid.cell_index(grid.cell_coords(*p)) as u32 } else { u32::MAX })
             .collect();
@@ -119,18 +121,30 @@ impl Grid {
             }
         }
         // Within a cell, by the axis-2 coordinate (then id): a run of consecutive axis-2
-        // cells is then sorted by that coordinate and can be trimmed by binary search.
-        for c in 0..ncell {
-            let cell = &mut order[start[c] as usize..start[c + 1] as usize];
-            cell.sort_by(|&a, &b| {
-                positions[a as usize][axes[2]].total_cmp(&positions[b as usize][axes[2]]).then(a.cmp(&b))
-            });
+        // cells is then sorted by that coordinate and can be trimmed by binary search. The
+        // layers are sorted in parallel (a total order: the same result).
+        let per = dims[1] * dims[2];
+        let mut layers: Vec<(usize, &mut [u32])> = Vec::with_capacity(dims[0]);
+        let mut rest: &mut [u32] = &mut order;
+        for l in 0..dims[0] {
+            let (a, b) = rest.split_at_mut((start[(l + 1) * per] - start[l * per]) as usize);
+            layers.push((l, a));
+            rest = b;
         }
-        let coord = |k: usize| Lanes::new(order.iter().map(|&v| positions[v as usize][axes[k]]), m + LANES);
+        layers.into_par_iter().for_each(|(l, layer)| {
+            let base = start[l * per] as usize;
+            for c in l * per..(l + 1) * per {
+                let cell = &mut layer[start[c] as usize - base..start[c + 1] as usize - base];
+                cell.sort_by(|&a, &b| {
+                    positions[a as usize][axes[2]].total_cmp(&positions[b as usize][axes[2]]).then(a.cmp(&b))
+                });
+            }
+        });
+        let coord = |k: usize| Lanes::gather(&order, |v| positions[v as usize][axes[k]], m + LANES);
         grid.xs = coord(0);
         grid.ys = coord(1);
         grid.zs = coord(2);
-        grid.cs = Lanes::new(order.iter().map(|&v| values[v as usize]), m + LANES);
+        grid.cs = Lanes::gather(&order, |v| values[v as usize], m + LANES);
         grid.cell_start = start;
         grid.order = order;
         grid
@@ -290,12 +304,18 @@ pub(crate) struct Lanes {
 struct Line([f64; LANES]);
 
 impl Lanes {
-    /// The values of `it`, then zeros up to `len`.
-    fn new(it: impl Iterator<Item = f64>, len: usize) -> Lanes {
+    /// `value(ids[k])` at `k`, then zeros up to `len` (whole lines in parallel).
+    fn gather(ids: &[u32], value: impl Fn(u32) -> f64 + Sync, len: usize) -> Lanes {
         let mut lines = vec![Line::default(); len.div_ceil(LANES)];
-        for (k, x) in it.take(len).enumerate() {
-            lines[k / LANES].0[k % LANES] = x;
-        }
+        lines.par_iter_mut().with_min_len(512).enumerate().for_each(|(i, line)| {
+            for (k, x) in line.0.iter_mut().enumerate() {
+                if let Some(&v) = ids.get(i * LANES + k) {
+                    if i * LANES + k < len {
+                        *x = value(v);
+                    }
+                }
+            }
+        });
         Lanes { lines, len }
     }
 }
