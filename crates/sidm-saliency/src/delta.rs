@@ -76,10 +76,10 @@ fn push_rows(
     live: usize,
     lanes: &[[f64; LANES]; 16],
 ) {
-    for k in 0..live {
+    for (k, &v) in grid.order[t..t + live].iter().enumerate() {
         let row: [f64; 16] = std::array::from_fn(|s| lanes[s][k]);
         if row.iter().any(|&x| x != 0.0) {
-            out.push((grid.order[t + k], row));
+            out.push((v, row));
         }
     }
 }
