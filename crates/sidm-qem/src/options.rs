@@ -35,7 +35,12 @@ pub struct DecimateOptions {
     pub quality_threshold: f64,
     /// Hard floor: reject a collapse that creates a face of quality below this (unless that
     /// face was already worse before the collapse, so degenerate regions can still be
-    /// cleaned up). In `[0, 1)`.
+    /// cleaned up). In `[0, 1)`. Default 0.003 (a sliver whose height is ~1/750 of its
+    /// base): measured with the comparison harness's error (2026-12-14), 0.01 rejected
+    /// 45k–59k collapses on the raw dragon scan and left its RMS at 2 % at 4.46e-4
+    /// (MeshLab 2.51e-4); 0.003 gives 2.41e-4 there, 4.72e-5 instead of 5.02e-5 at 10 %,
+    /// fandisk within 1.2 % RMS, and the other shared meshes unchanged to 4 digits. 0.002
+    /// and 0.001 cost fandisk up to 13 % Hausdorff max.
     pub min_quality: f64,
     /// Keep a [`crate::CollapseRecord`] per collapse (for replay and rollback). Costs 40
     /// bytes per collapse; off by default.
@@ -60,7 +65,7 @@ impl Default for DecimateOptions {
             boundary_weight: 10.0,
             max_normal_turn_deg: 45.0,
             quality_threshold: 0.1,
-            min_quality: 0.01,
+            min_quality: 0.003,
             record_collapses: false,
             attribute_weight: 1e-3,
         }
