@@ -59,8 +59,14 @@ impl SaliencyStats {
     /// Eq. 5 without clipping: maps `min` to 0 and `max` to 1.
     #[inline]
     pub fn normalise(&self, s: f64) -> f64 {
-        let k = 2.0 * self.std;
-        (-(s - self.min) / k).exp_m1() / (-(self.max - self.min) / k).exp_m1()
+        self.normaliser()(s)
+    }
+
+    /// [`SaliencyStats::normalise`] with its denominator computed once (the same values).
+    fn normaliser(&self) -> impl Fn(f64) -> f64 + Sync {
+        let (k, min) = (2.0 * self.std, self.min);
+        let den = (-(self.max - self.min) / k).exp_m1();
+        move |s| (-(s - min) / k).exp_m1() / den
     }
 
     /// The normalised JND threshold `s'_JND` (eq. 6, not clipped).
@@ -85,16 +91,14 @@ pub fn salient_distribution(saliency: &[f64], bins: usize) -> Result<Vec<f64>, S
         return Err(SaliencyError::DegenerateSaliency { min: st.min, max: st.max, std: st.std });
     }
     let jnd = st.jnd();
-    // eq. 5's denominator once (the same value normalise computes each time), the
-    // clipped values in parallel, the sums in vertex order.
-    let k = 2.0 * st.std;
-    let den = (-(st.max - st.min) / k).exp_m1();
+    // The clipped values in parallel, the sums in vertex order.
+    let normalise = st.normaliser();
     let clipped: Vec<f64> = saliency
         .par_iter()
         .with_min_len(4096)
         .filter(|s| s.is_finite())
         .map(|&s| {
-            let x = ((-(s - st.min) / k).exp_m1() / den).clamp(0.0, 1.0);
+            let x = normalise(s).clamp(0.0, 1.0);
             if x < jnd {
                 0.0
             } else {
