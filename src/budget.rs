@@ -43,7 +43,9 @@
 use crate::evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
-use sidm_qem::{Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopRule};
+use sidm_qem::{
+    Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopReason, StopRule,
+};
 use sidm_render::{ImageOptions, PreparedSource};
 use sidm_saliency::CurvatureKind;
 use sidm_saliency::GaussianSums;
@@ -415,6 +417,17 @@ impl BudgetRule<'_> {
     /// measures the state; otherwise the shared metrics do, once every pending verdict is
     /// taken.
     fn start(&mut self, kind: CheckpointKind, d: &Decimator, pipelined: bool) -> Result<(), BudgetError> {
+        self.start_with(kind, d, None, pipelined)
+    }
+
+    /// [`BudgetRule::start`] with the snapshot made already (a copy of `d`) when given.
+    fn start_with(
+        &mut self,
+        kind: CheckpointKind,
+        d: &Decimator,
+        snap: Option<Decimator>,
+        pipelined: bool,
+    ) -> Result<(), BudgetError> {
         let mode = if is_small(d) {
             Mode::Compact
         } else if pipelined && !self.pending.is_empty() {
@@ -428,7 +441,7 @@ impl BudgetRule<'_> {
                 return Ok(());
             }
         }
-        let mut snap = d.clone();
+        let mut snap = snap.unwrap_or_else(|| d.clone());
         snap.reset_dirty();
         let mut measures = if mode == Mode::Shared {
             self.measures.take().expect("every shared measurement finished")
@@ -579,39 +592,51 @@ pub fn simplify_to_budget(
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
-    let ((sidm, image), decimator) = beside_decimator(mesh, &dec_opts, || {
-        let sidm = opts.budget.map(|_| SidmEvaluator::new(mesh, opts.curvature, opts.bins)).transpose();
-        let image = match opts.image_budget {
-            Some(_) => PreparedSource::new(mesh, &ImageOptions::default()).map(|p| Some(Arc::new(p))),
-            None => Ok(None),
-        };
-        (sidm, image)
-    });
+    let every = checkpoint_spacing(opts.batch, source_faces);
+    let ((sidm, image), built) = beside_decimator(
+        mesh,
+        &dec_opts,
+        || {
+            let sidm = opts.budget.map(|_| SidmEvaluator::new(mesh, opts.curvature, opts.bins)).transpose();
+            let image = match opts.image_budget {
+                Some(_) => PreparedSource::new(mesh, &ImageOptions::default()).map(|p| Some(Arc::new(p))),
+                None => Ok(None),
+            };
+            (sidm, image)
+        },
+        |d| {
+            // The first batch while the source is measured (the decimator's set-up is shorter).
+            let ahead = Ahead::new(&d, every);
+            (d, ahead)
+        },
+    );
     let measures =
         Measures { sidm: sidm?, image: image?, budget: opts.budget, image_budget: opts.image_budget };
     let h_p = measures.sidm.as_ref().map(|e| e.h_p());
     let bins = measures.sidm.as_ref().map(|e| e.bins());
-    let decimator = decimator?;
+    let (decimator, ahead) = built?;
     let floor_faces = decimator.target();
     let source_cp = source_checkpoint(mesh, &measures);
     progress(&source_cp);
     let init = ms(t0);
 
-    let search = Search {
-        every: checkpoint_spacing(opts.batch, source_faces),
-        patience: opts.patience,
-        resolution: opts.resolution,
-        source_faces,
-    };
+    let search = Search { every, patience: opts.patience, resolution: opts.resolution, source_faces };
     let start = Snapshot { decimator, checkpoint: source_cp };
-    let found = search.run(start, measures, progress)?;
+    let found = search.run(start, Some(ahead), measures, progress)?;
     let mut times = found.times;
     times.init = init;
 
     // The output, verified from scratch.
     let tv = Instant::now();
-    let (mesh_out, vertex_birth, stats, chosen_cp, verified) =
+    let (mesh_out, vertex_birth, mut stats, chosen_cp, verified) =
         finish(mesh, &found.chosen, &found.best, &found.measures, opts)?;
+    // The output is a snapshot of a run that went on: its decimator's own reason says
+    // nothing (a copy taken mid-run, or the first batch's stop); the search's does.
+    stats.reason = match found.stop {
+        BudgetStop::BudgetExceeded => StopReason::RuleStopped,
+        BudgetStop::FloorReached => StopReason::TargetReached,
+        BudgetStop::NoValidCollapse => StopReason::NoValidCollapse,
+    };
     times.verify = ms(tv);
     Ok(BudgetResult {
         mesh: mesh_out,
@@ -636,19 +661,55 @@ pub fn simplify_to_budget(
 /// `Decimator::new(mesh, opts)` on a scoped thread while `source_work` (the source's
 /// saliency, renders) runs on this one (in sequence inside a rayon worker); both results
 /// are returned, so the caller reports errors in its own order.
-pub(crate) fn beside_decimator<A: Send>(
+pub(crate) fn beside_decimator<A: Send, R: Send>(
     mesh: &Mesh,
     opts: &DecimateOptions,
     source_work: impl FnOnce() -> A,
-) -> (A, Result<Decimator, sidm_qem::QemError>) {
+    then: impl FnOnce(Decimator) -> R + Send,
+) -> (A, Result<R, sidm_qem::QemError>) {
     if !overlap_allowed() {
-        return (source_work(), Decimator::new(mesh, opts));
+        let a = source_work();
+        return (a, Decimator::new(mesh, opts).map(then));
     }
     std::thread::scope(|s| {
-        let d = s.spawn(|| Decimator::new(mesh, opts));
+        let d = s.spawn(|| Decimator::new(mesh, opts).map(then));
         let a = source_work();
         (a, d.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     })
+}
+
+/// The first batch, collapsed while the source is measured: the decimator stopped at the
+/// first checkpoint (or at its target before one) and a copy of it to measure. The
+/// checkpoints after it fall where one uninterrupted run puts them
+/// ([`Decimator::run_scheduled`] from the source's face count).
+pub(crate) struct Ahead {
+    decimator: Decimator,
+    first: Option<Decimator>,
+    /// Time of those collapses and copies, ms.
+    ms: f64,
+}
+
+impl Ahead {
+    fn new(source: &Decimator, every: usize) -> Ahead {
+        let t = Instant::now();
+        let mut decimator = source.clone();
+        decimator.run_scheduled(&mut FirstCheckpoint(every), source.face_count());
+        let first = (decimator.stats().reason == StopReason::RuleStopped).then(|| decimator.clone());
+        Ahead { decimator, first, ms: ms(t) }
+    }
+}
+
+/// Stops at the first checkpoint.
+struct FirstCheckpoint(usize);
+
+impl StopRule for FirstCheckpoint {
+    fn checkpoint_every(&self) -> Option<usize> {
+        Some(self.0)
+    }
+
+    fn at_checkpoint(&mut self, _view: &StateView<'_>) -> Control {
+        Control::Stop
+    }
 }
 
 /// Checkpoint spacing in removed faces: `batch` of the source faces, at least 1.
@@ -683,15 +744,21 @@ pub(crate) struct Found {
 }
 
 impl Search {
+    /// `ahead`: the first batch already collapsed from `start` ([`Ahead`]).
     pub(crate) fn run(
         &self,
         start: Snapshot,
+        ahead: Option<Ahead>,
         measures: Measures,
         progress: &mut dyn FnMut(&Checkpoint),
     ) -> Result<Found, BudgetError> {
         // The collapse loop with checkpoints.
         let t = Instant::now();
-        let mut d = start.decimator.clone();
+        let origin = start.decimator.face_count();
+        let (mut d, first, ahead_ms) = match ahead {
+            Some(a) => (a.decimator, a.first, a.ms),
+            None => (start.decimator.clone(), None, 0.0),
+        };
         let mut rule = BudgetRule {
             every: self.every,
             patience: self.patience,
@@ -713,7 +780,18 @@ impl Search {
             waited: 0.0,
             progress,
         };
-        d.run(&mut rule);
+        match first {
+            // The first checkpoint's measurement starts as `at_checkpoint` would start it.
+            Some(snap) => match rule.start_with(CheckpointKind::Batch, &d, Some(snap), true) {
+                Ok(()) => {
+                    d.run_scheduled(&mut rule, origin);
+                }
+                Err(e) => rule.error = Some(e),
+            },
+            None => {
+                d.run_scheduled(&mut rule, origin);
+            }
+        }
         let last = rule.finish();
         if let Some(e) = rule.error.take() {
             return Err(e);
@@ -732,7 +810,7 @@ impl Search {
             rule.finish()?;
         }
         let mut times = rule.times;
-        times.collapse = ms(t) - rule.waited;
+        times.collapse = ms(t) - rule.waited + ahead_ms;
         let mut measures = rule.measures.take().expect("no measurement pending");
 
         // Bisection inside the segment that failed after the best passing state.

@@ -168,7 +168,7 @@ pub fn lod_chain(
     let source_faces = mesh.faces.len();
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
     let (evaluator, decimator) =
-        beside_decimator(mesh, &dec_opts, || SidmEvaluator::new(mesh, opts.curvature, opts.bins));
+        beside_decimator(mesh, &dec_opts, || SidmEvaluator::new(mesh, opts.curvature, opts.bins), |d| d);
     let evaluator = evaluator?;
     let (h_source, bins) = (evaluator.h_p(), evaluator.bins());
     let mut measures =
@@ -191,7 +191,7 @@ pub fn lod_chain(
         let level = i + 1;
         measures.budget = Some(budget);
         let start_collapses = start.checkpoint.collapses;
-        let found = search.run(start.clone(), measures, &mut |c| progress(level, c))?;
+        let found = search.run(start.clone(), None, measures, &mut |c| progress(level, c))?;
         measures = found.measures;
         let mut times = found.times;
         let tv = Instant::now();

@@ -193,14 +193,28 @@ impl Decimator {
 
     /// Run collapses until the face target, the stop rule or the guarantees stop it.
     /// Can be called again (e.g. after lowering the target) and continues from where it
-    /// stopped.
+    /// stopped. Checkpoints fall every `checkpoint_every` faces from the face count at the
+    /// call ([`Decimator::run_scheduled`] keeps an earlier call's schedule).
     pub fn run(&mut self, rule: &mut dyn StopRule) -> &DecimateStats {
+        self.run_scheduled(rule, self.live_faces)
+    }
+
+    /// [`Decimator::run`] with checkpoints at `origin - k * checkpoint_every` faces (the
+    /// next one below the current count first): a run stopped at a checkpoint and called
+    /// again with the same origin sees the checkpoints one uninterrupted run would.
+    pub fn run_scheduled(&mut self, rule: &mut dyn StopRule, origin: usize) -> &DecimateStats {
         let t0 = Instant::now();
         let every = rule.checkpoint_every().map(|n| n.max(1));
         if every.is_some() {
             self.track_dirty = true;
         }
-        let mut next_checkpoint = every.map(|n| self.live_faces.saturating_sub(n));
+        let mut next_checkpoint = every.map(|n| {
+            let mut next = origin.saturating_sub(n);
+            while next >= self.live_faces && next > 0 {
+                next = next.saturating_sub(n);
+            }
+            next
+        });
         let reason = loop {
             if self.live_faces <= self.target {
                 break if self.collapses == 0 && self.target >= self.stats.input_faces {

@@ -142,3 +142,47 @@ fn rule_stop_and_resume() {
     d.run(&mut TargetOnly);
     assert!(d.face_count() <= 200);
 }
+
+/// Stops at its first checkpoint.
+struct FirstCheckpoint(usize);
+
+impl StopRule for FirstCheckpoint {
+    fn checkpoint_every(&self) -> Option<usize> {
+        Some(self.0)
+    }
+    fn at_checkpoint(&mut self, _view: &StateView<'_>) -> Control {
+        Control::Stop
+    }
+}
+
+#[test]
+fn a_run_resumed_on_its_schedule_sees_the_checkpoints_of_one_run() {
+    let m = mesh();
+    let o = DecimateOptions { ratio: 0.2, ..Default::default() };
+    let every = 157;
+    let mut whole = Decimator::new(&m, &o).unwrap();
+    let mut p = probe(every, None);
+    whole.run(&mut p);
+
+    let mut split = Decimator::new(&m, &o).unwrap();
+    let origin = split.face_count();
+    split.run_scheduled(&mut FirstCheckpoint(every), origin);
+    assert_eq!(split.stats().reason, StopReason::RuleStopped);
+    let first = (split.face_count(), split.collapses());
+    let mut q = probe(every, None);
+    q.events = split.collapses();
+    split.run_scheduled(&mut q, origin);
+    // The first checkpoint is the state the first part stopped at; the rest match.
+    let seen: Vec<(usize, usize)> = p.checkpoints.iter().map(|c| (c.0, c.1)).collect();
+    let resumed: Vec<(usize, usize)> = q.checkpoints.iter().map(|c| (c.0, c.1)).collect();
+    assert_eq!(seen[0], first);
+    assert_eq!(&seen[1..], &resumed[..]);
+    assert_eq!(whole.to_decimated().mesh, split.to_decimated().mesh);
+    // Resumed with the face count as origin (plain `run`), the schedule moves.
+    let mut other = Decimator::new(&m, &o).unwrap();
+    other.run_scheduled(&mut FirstCheckpoint(every), origin);
+    let mut r = probe(every, None);
+    r.events = other.collapses();
+    other.run(&mut r);
+    assert_ne!(r.checkpoints.iter().map(|c| (c.0, c.1)).collect::<Vec<_>>(), &seen[1..]);
+}
