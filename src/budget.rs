@@ -44,7 +44,8 @@ use crate::evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 use crate::BudgetError;
 use sidm_mesh::Mesh;
 use sidm_qem::{
-    Control, DecimateOptions, DecimateStats, Decimated, Decimator, StateView, StopReason, StopRule,
+    Control, DecimateOptions, DecimateStats, Decimated, Decimator, FirstCheckpoint, StateView, StopReason,
+    StopRule,
 };
 use sidm_render::{ImageOptions, PreparedSource};
 use sidm_saliency::CurvatureKind;
@@ -696,19 +697,6 @@ impl Ahead {
         decimator.run_scheduled(&mut FirstCheckpoint(every), source.face_count());
         let first = (decimator.stats().reason == StopReason::RuleStopped).then(|| decimator.clone());
         Ahead { decimator, first, ms: ms(t) }
-    }
-}
-
-/// Stops at the first checkpoint.
-struct FirstCheckpoint(usize);
-
-impl StopRule for FirstCheckpoint {
-    fn checkpoint_every(&self) -> Option<usize> {
-        Some(self.0)
-    }
-
-    fn at_checkpoint(&mut self, _view: &StateView<'_>) -> Control {
-        Control::Stop
     }
 }
 

@@ -63,7 +63,9 @@ pub use decimator::{Decimated, Decimator};
 pub use error::QemError;
 pub use options::DecimateOptions;
 pub use stats::{DecimateStats, Rejections, StopReason};
-pub use stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule, TargetOnly};
+pub use stop_rule::{
+    CollapseEvent, CollapseRecord, Control, FirstCheckpoint, StateView, StopRule, TargetOnly,
+};
 
 use init::Init;
 use sidm_mesh::Mesh;

@@ -121,3 +121,18 @@ pub trait StopRule {
 pub struct TargetOnly;
 
 impl StopRule for TargetOnly {}
+
+/// Stops at the first checkpoint of a schedule every `.0` faces (the run can go on with
+/// [`crate::Decimator::run_scheduled`] on the same schedule).
+#[derive(Debug, Clone, Copy)]
+pub struct FirstCheckpoint(pub usize);
+
+impl StopRule for FirstCheckpoint {
+    fn checkpoint_every(&self) -> Option<usize> {
+        Some(self.0)
+    }
+
+    fn at_checkpoint(&mut self, _view: &StateView<'_>) -> Control {
+        Control::Stop
+    }
+}

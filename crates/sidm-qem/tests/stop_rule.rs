@@ -143,18 +143,6 @@ fn rule_stop_and_resume() {
     assert!(d.face_count() <= 200);
 }
 
-/// Stops at its first checkpoint.
-struct FirstCheckpoint(usize);
-
-impl StopRule for FirstCheckpoint {
-    fn checkpoint_every(&self) -> Option<usize> {
-        Some(self.0)
-    }
-    fn at_checkpoint(&mut self, _view: &StateView<'_>) -> Control {
-        Control::Stop
-    }
-}
-
 #[test]
 fn a_run_resumed_on_its_schedule_sees_the_checkpoints_of_one_run() {
     let m = mesh();
