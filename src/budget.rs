@@ -593,7 +593,12 @@ pub fn simplify_to_budget(
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
-    let every = checkpoint_spacing(opts.batch, source_faces);
+    let search = Search {
+        every: checkpoint_spacing(opts.batch, source_faces),
+        patience: opts.patience,
+        resolution: opts.resolution,
+        source_faces,
+    };
     let ((sidm, image), built) = beside_decimator(
         mesh,
         &dec_opts,
@@ -607,7 +612,7 @@ pub fn simplify_to_budget(
         },
         |d| {
             // The first batch while the source is measured (the decimator's set-up is shorter).
-            let ahead = Ahead::new(&d, every);
+            let ahead = search.ahead(&d);
             (d, ahead)
         },
     );
@@ -621,7 +626,6 @@ pub fn simplify_to_budget(
     progress(&source_cp);
     let init = ms(t0);
 
-    let search = Search { every, patience: opts.patience, resolution: opts.resolution, source_faces };
     let start = Snapshot { decimator, checkpoint: source_cp };
     let found = search.run(start, Some(ahead), measures, progress)?;
     let mut times = found.times;
@@ -659,9 +663,9 @@ pub fn simplify_to_budget(
     })
 }
 
-/// `Decimator::new(mesh, opts)` on a scoped thread while `source_work` (the source's
-/// saliency, renders) runs on this one (in sequence inside a rayon worker); both results
-/// are returned, so the caller reports errors in its own order.
+/// `Decimator::new(mesh, opts)`, then `then` on it, on a scoped thread while `source_work`
+/// (the source's saliency, renders) runs on this one (in sequence inside a rayon worker);
+/// both results are returned, so the caller reports errors in its own order.
 pub(crate) fn beside_decimator<A: Send, R: Send>(
     mesh: &Mesh,
     opts: &DecimateOptions,
@@ -682,22 +686,12 @@ pub(crate) fn beside_decimator<A: Send, R: Send>(
 /// The first batch, collapsed while the source is measured: the decimator stopped at the
 /// first checkpoint (or at its target before one) and a copy of it to measure. The
 /// checkpoints after it fall where one uninterrupted run puts them
-/// ([`Decimator::run_scheduled`] from the source's face count).
+/// ([`Decimator::run_scheduled`] from the source's face count); made by [`Search::ahead`].
 pub(crate) struct Ahead {
     decimator: Decimator,
     first: Option<Decimator>,
     /// Time of those collapses and copies, ms.
     ms: f64,
-}
-
-impl Ahead {
-    fn new(source: &Decimator, every: usize) -> Ahead {
-        let t = Instant::now();
-        let mut decimator = source.clone();
-        decimator.run_scheduled(&mut FirstCheckpoint(every), source.face_count());
-        let first = (decimator.stats().reason == StopReason::RuleStopped).then(|| decimator.clone());
-        Ahead { decimator, first, ms: ms(t) }
-    }
 }
 
 /// Checkpoint spacing in removed faces: `batch` of the source faces, at least 1.
@@ -732,7 +726,16 @@ pub(crate) struct Found {
 }
 
 impl Search {
-    /// `ahead`: the first batch already collapsed from `start` ([`Ahead`]).
+    /// The first batch of a search from `source`, on this search's checkpoint spacing.
+    pub(crate) fn ahead(&self, source: &Decimator) -> Ahead {
+        let t = Instant::now();
+        let mut decimator = source.clone();
+        decimator.run_scheduled(&mut FirstCheckpoint(self.every), source.face_count());
+        let first = (decimator.stats().reason == StopReason::RuleStopped).then(|| decimator.clone());
+        Ahead { decimator, first, ms: ms(t) }
+    }
+
+    /// `ahead`: the first batch already collapsed from `start` ([`Search::ahead`]).
     pub(crate) fn run(
         &self,
         start: Snapshot,
@@ -768,17 +771,17 @@ impl Search {
             waited: 0.0,
             progress,
         };
-        match first {
-            // The first checkpoint's measurement starts as `at_checkpoint` would start it.
-            Some(snap) => match rule.start_with(CheckpointKind::Batch, &d, Some(snap), true) {
-                Ok(()) => {
-                    d.run_scheduled(&mut rule, origin);
-                }
-                Err(e) => rule.error = Some(e),
-            },
-            None => {
+        // The first checkpoint's measurement, when collapsed ahead, starts as
+        // `at_checkpoint` would start it.
+        let started = match first {
+            Some(snap) => rule.start_with(CheckpointKind::Batch, &d, Some(snap), true),
+            None => Ok(()),
+        };
+        match started {
+            Ok(()) => {
                 d.run_scheduled(&mut rule, origin);
             }
+            Err(e) => rule.error = Some(e),
         }
         let last = rule.finish();
         if let Some(e) = rule.error.take() {
