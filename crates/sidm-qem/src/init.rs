@@ -9,7 +9,8 @@
 //!         1 half-edge: border edge (add its border plane),
 //!         2 opposite half-edges: interior, anything else: non-manifold
 //!     one fan of faces and 0 or 2 border edges, else non-manifold
-//!     quadric = Σ area·plane(face) + Σ boundary_weight·|e|²·plane(border edge)
+//!     quadric = Σ area·plane(face)
+//!             + Σ boundary_weight·|e|²·(plane(border edge) + ½ plane(its face))
 //! with attributes: weld corners into wedges, attribute quadrics    (wedges.rs)
 //! per vertex v, in parallel, for each neighbour w > v of an eligible edge:
 //!     (E(optimal placement), smallest corner of the edge)            [rayon]
@@ -30,6 +31,19 @@ use sidm_mesh::Mesh;
 
 /// Vertices per parallel job (fixed, so the work split never depends on the pool).
 const CHUNK: usize = 4096;
+
+/// Weight of a border edge's face plane relative to its border plane, in the border
+/// quadric. The border plane (through the edge, orthogonal to the face) holds the border
+/// across the surface; the face plane holds its curve out of the surface, which the face
+/// quadrics alone weigh with half an interior vertex's support: a height-field's border
+/// lost its dips. Measured with the comparison harness (2026-12-14, sidm alone; 0 → 0.5):
+/// Hausdorff max on mountain 3.78e-4 → 2.43e-4 at 50 % (MeshLab 2.55e-4), 1.43e-3 →
+/// 1.36e-3 at 10 %, 5.08e-3 → 4.67e-3 at 2 % (MeshLab 4.97e-3); dragon (407 holes)
+/// 7.21e-4 → 4.72e-4 at 10 %, 3.46e-3 → 2.63e-3 at 2 %, flipped faces 93/164/158 →
+/// 81/136/121; RMS within 1 % on every mesh and ratio (bunny +0.9 % at 2 %); fandisk,
+/// nefertiti and igea (closed) unchanged. 0.1–1 all helped; 1 gave dragon back its
+/// 3.5e-3 at 2 %.
+const BORDER_FACE_PLANE: f64 = 0.5;
 
 /// Unit normal, offset and area of a face in the local frame.
 pub(crate) type Plane = ([f64; 3], f64, f64);
@@ -286,12 +300,14 @@ impl Decimator {
     }
 
     /// The plane through the border half-edge at `corner`, orthogonal to its face,
-    /// weighted by `boundary_weight · |e|²`.
+    /// weighted by `boundary_weight · |e|²`, plus its face's own plane weighted by
+    /// `BORDER_FACE_PLANE ·` that: the border's curve is held across the surface and out
+    /// of it.
     fn border_quadric(&self, corner: u32, planes: impl Fn(usize) -> Option<Plane>) -> Option<Quadric> {
         let f = (corner / 3) as usize;
         let k = (corner % 3) as usize;
         let t = self.faces[f];
-        let (n, _, _) = planes(f)?;
+        let (n, dn, _) = planes(f)?;
         let a = self.lp(t[k]);
         let b = self.lp(t[(k + 1) % 3]);
         let e = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
@@ -303,7 +319,10 @@ impl Decimator {
         let m = [m[0] / len, m[1] / len, m[2] / len];
         let d = -(m[0] * a[0] + m[1] * a[1] + m[2] * a[2]);
         let e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-        Some(Quadric::plane(m, d, self.opts.boundary_weight * e2))
+        let w = self.opts.boundary_weight * e2;
+        let mut q = Quadric::plane(m, d, w);
+        q.add(&Quadric::plane(n, dn, BORDER_FACE_PLANE * w));
+        Some(q)
     }
 
     /// Rebuild the queue from every eligible live edge (parallel, per vertex).

@@ -17,8 +17,10 @@ pub struct DecimateOptions {
     pub preserve_boundary: bool,
     /// Weight of the border-edge planes (the plane through a border edge, orthogonal to its
     /// face), relative to the face quadrics: each border edge adds
-    /// `boundary_weight · |e|² · (n·x + d)²` to both endpoints (`|e|²` makes it scale
-    /// like the area-weighted face quadrics). `≥ 0`; 0 disables it. Default 10: on dragon
+    /// `boundary_weight · |e|² · ((m·x + d)² + ½ (n·x + d_f)²)` to both endpoints, `m·x + d`
+    /// its border plane and `n·x + d_f` its face's plane, which holds the border's curve out
+    /// of the surface (`|e|²` makes it scale like the area-weighted face quadrics; the ½ is
+    /// measured in `init.rs`). `≥ 0`; 0 disables both. Default 10: on dragon
     /// (407 holes) at 10 %, weight 1 put the Hausdorff max on a border, 46 % above MeshLab's
     /// best setting; 10 gives 5.5e-4 vs MeshLab's 5.8e-4 at a lower RMS.
     pub boundary_weight: f64,

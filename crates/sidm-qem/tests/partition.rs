@@ -115,7 +115,7 @@ fn same_output_for_one_two_and_three_threads_and_owned_input() {
 }
 
 /// Against one queue over the whole mesh (`Decimator::run`, what `decimate` did before the
-/// split): bunny at 10 % and 2 %, the largest collapse error stays within 5 % (measured:
+/// split): bunny at 10 % and 2 %, both reach the target, the largest collapse error stays within 5 % (measured:
 /// equal, 1.05e-3 at 10 % and 3.01e-3 at 2 %) and the topology is kept.
 #[test]
 fn bunny_matches_one_queue() {
@@ -126,7 +126,16 @@ fn bunny_matches_one_queue() {
         let mut one = Decimator::new(&m, &o).unwrap();
         one.run(&mut TargetOnly);
         let one = one.to_decimated();
-        assert_eq!(split.mesh.faces.len(), one.mesh.faces.len());
+        // Both stop at the target, ±1 (an interior collapse removes two faces, a border
+        // one one: which comes last depends on the order).
+        let target = o.target_for(m.faces.len()).unwrap();
+        for out in [&split, &one] {
+            assert!(
+                out.mesh.faces.len().abs_diff(target) <= 1,
+                "ratio {ratio}: {} faces",
+                out.mesh.faces.len()
+            );
+        }
         let (a, b) = (split.stats.max_error, one.stats.max_error);
         assert!(a <= 1.05 * b, "ratio {ratio}: max error {a} split against {b} in one queue");
         let t = topo(&split.mesh);
