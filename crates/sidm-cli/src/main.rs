@@ -6,6 +6,7 @@ mod alloc;
 mod cmd;
 mod error;
 mod load;
+mod paths;
 
 use clap::{Parser, Subcommand};
 use error::CliError;

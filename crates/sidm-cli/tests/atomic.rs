@@ -172,3 +172,51 @@ fn issue_7_simplify_in_place() {
     assert!(faces(&input) < n);
     assert!(temp_files(dir.path()).is_empty());
 }
+
+/// Outputs never replace an input (but OUT of `simplify IN IN`) or each other: a report,
+/// plot or saliency file over the input, two outputs naming one file (through `./` or a
+/// symbolic link), and `lod` run again into the directory it reads are usage errors before
+/// any work, and nothing is written.
+#[test]
+fn issue_7_outputs_never_replace_an_input_or_each_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let input = d.join("in.ply");
+    let o = sidm(&["simplify", "demo:", input.to_str().unwrap(), "--ratio", "0.2", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = fs::read(&input).unwrap();
+    let link = d.join("link.ply");
+    std::os::unix::fs::symlink(&input, &link).unwrap();
+    let (i, l) = (input.to_str().unwrap(), link.to_str().unwrap());
+    let out = d.join("out.obj");
+    let out_dot = d.join(".").join("out.obj");
+    let (o1, o2) = (out.to_str().unwrap(), out_dot.to_str().unwrap());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["simplify", i, o1, "--report", i], "is the input file"),
+        (vec!["simplify", i, o1, "--report", l], "is the input file"),
+        (vec!["simplify", i, o1, "--budget", "0.05", "--plot", i], "is the input file"),
+        (vec!["simplify", i, o1, "--report", o2], "name the same file"),
+        (vec!["simplify", i, o1, "--budget", "0.05", "--report", o1], "name the same file"),
+        (vec!["saliency", i, "--out", l], "is the input file"),
+    ];
+    for (args, needle) in cases {
+        let o = sidm(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert_eq!(fs::read(&input).unwrap(), bytes, "{args:?} changed the input");
+        assert!(!out.exists(), "{args:?} wrote OUT");
+    }
+    // lod into the directory it reads: the first run adds in_lod*.obj; a second run would
+    // replace them while reading them as inputs.
+    let lod = |quiet: &str| {
+        sidm(&["lod", d.to_str().unwrap(), "--budgets", "0.05", "--out-dir", d.to_str().unwrap(), quiet])
+    };
+    assert!(lod("--quiet").status.success());
+    let lod0 = d.join("in_lod0.obj");
+    let lod0_bytes = fs::read(&lod0).unwrap();
+    let o = lod("--quiet");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the input file"), "{}", stderr(&o));
+    assert_eq!(fs::read(&lod0).unwrap(), lod0_bytes);
+    assert_eq!(fs::read(&input).unwrap(), bytes);
+}

@@ -134,6 +134,7 @@ struct Done {
 pub fn run(args: Args) -> Result<(), CliError> {
     let plan = plan(&args)?;
     let jobs = expand(&args.inputs)?;
+    check_outputs(&jobs, &plan)?;
     let t0 = Instant::now();
     let bar = progress_bar(args.quiet, jobs.len() as u64, "files");
     let results: Vec<Result<Done, CliError>> = jobs
@@ -243,6 +244,27 @@ fn expand(inputs: &[PathBuf]) -> Result<Vec<Job>, CliError> {
         }
     }
     Ok(jobs)
+}
+
+/// No output of any job may replace an input of the run (`sidm lod dir --out-dir dir` run
+/// a second time would read `m_lod0.obj` while `m.obj`'s chain replaces it): every name a
+/// job can write (`STEM_lod0..=N`, `STEM_lods`, `STEM_lod.json`) against every input.
+fn check_outputs(jobs: &[Job], plan: &Plan) -> Result<(), CliError> {
+    let ext = plan.format.ext();
+    let mut names: Vec<(String, PathBuf)> = Vec::new();
+    for j in jobs {
+        let flag = format!("the output of {}:", j.path.display());
+        for k in 0..=plan.budgets.len() {
+            names.push((flag.clone(), plan.out_dir.join(format!("{}_lod{k}.{ext}", j.stem))));
+        }
+        if plan.format != LodFormat::Obj {
+            names.push((flag.clone(), plan.out_dir.join(format!("{}_lods.{ext}", j.stem))));
+        }
+        names.push((flag, plan.out_dir.join(format!("{}_lod.json", j.stem))));
+    }
+    let inputs: Vec<&Path> = jobs.iter().map(|j| j.path.as_path()).collect();
+    let outputs: Vec<(&str, &Path)> = names.iter().map(|(f, p)| (f.as_str(), p.as_path())).collect();
+    crate::paths::check_outputs(&inputs, &outputs)
 }
 
 fn stem(p: &Path) -> String {

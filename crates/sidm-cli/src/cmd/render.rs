@@ -40,6 +40,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !(16..=2048).contains(&args.size) {
         return Err(CliError::Usage(format!("--size must be in 16..=2048, got {}", args.size)));
     }
+    let mut inputs = vec![args.input.as_path()];
+    inputs.extend(args.others.iter().map(PathBuf::as_path));
+    crate::paths::check_outputs(&inputs, &[("--out", &args.out)])?;
     let source = load_mesh(&args.input)?.mesh;
     let others = args.others.iter().map(|p| load_mesh(p).map(|l| l.mesh)).collect::<Result<Vec<_>, _>>()?;
     let prepared = if args.no_metrics {

@@ -34,6 +34,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let kind = OutKind::of(&args.out)?;
+    crate::paths::check_outputs(&[&args.input], &[("--out", &args.out)])?;
     let loaded = load_mesh(&args.input)?;
     let mesh = &loaded.mesh;
     let opts = SaliencyOptions {

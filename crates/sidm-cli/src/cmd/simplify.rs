@@ -77,6 +77,14 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    // `simplify IN IN` replaces IN on success (asked for explicitly); a report or a plot
+    // over the input, or over OUT or each other, is a mistake that would lose a file.
+    let mut side = Vec::new();
+    side.extend(args.report.as_deref().map(|p| ("--report", p)));
+    side.extend(args.plot.as_deref().map(|p| ("--plot", p)));
+    crate::paths::check_outputs(&[&args.input], &side)?;
+    side.insert(0, ("OUT", args.output.as_path()));
+    crate::paths::check_outputs(&[], &side)?;
     let opts = decimate_options(&args)?;
     if args.budget.is_some() || args.image_budget.is_some() {
         return super::budget::run(&args, opts);
