@@ -169,40 +169,65 @@ impl Decimator {
         // The second phase runs on the live data alone, renumbered in the original order
         // (so every comparison of ids, and the queue's tie-break by corner, is unchanged):
         // five times fewer vertex records than the whole mesh's, in cache-friendlier arrays.
-        let mut verts: Vec<(u32, Vert, [f64; 3], u8)> = seam_vertices
-            .iter()
-            .zip(seam_init)
-            .zip(seam_pos)
-            .map(|((&v, (q, flags)), p)| (v, Vert { lp: self.local(p), q }, p, flags))
-            .collect();
-        let mut faces: Vec<(u32, [u32; 3])> = Vec::new();
-        let mut items = Vec::new();
+        // A live id's new id is its rank among the live ids (a prefix count over a mark per
+        // id), and every record is written straight to its place: no sort.
+        let mut new_id = vec![u32::MAX; nv];
+        let mut new_face = vec![u32::MAX; nf];
+        for &v in &seam_vertices {
+            new_id[v as usize] = 0;
+        }
+        for o in &outcomes {
+            for x in &o.verts {
+                new_id[x.0 as usize] = 0;
+            }
+            for x in &o.faces {
+                new_face[x.0 as usize] = 0;
+            }
+        }
+        let rank = |ids: &mut [u32]| {
+            let mut n = 0u32;
+            for id in ids.iter_mut().filter(|id| **id != u32::MAX) {
+                *id = n;
+                n += 1;
+            }
+            n as usize
+        };
+        let (n, live_faces) = (rank(&mut new_id), rank(&mut new_face));
+        let mut vertex_of = vec![0u32; n];
+        let mut vert = vec![Vert::default(); n];
+        let mut pos = vec![[0.0f64; 3]; n];
+        let mut vflags = vec![0u8; n];
+        let mut put = |v: u32, r: Vert, p: [f64; 3], flags: u8| {
+            let i = new_id[v as usize] as usize;
+            (vertex_of[i], vert[i], pos[i], vflags[i]) = (v, r, p, flags);
+        };
+        for ((&v, (q, flags)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
+            put(v, Vert { lp: self.local(p), q }, p, flags);
+        }
+        for o in &outcomes {
+            for &(v, r, p, flags) in &o.verts {
+                put(v, r, p, flags);
+            }
+        }
+        let mut face_of = vec![0u32; live_faces];
+        let mut tris = vec![[0u32; 3]; live_faces];
+        let mut items = Vec::with_capacity(outcomes.iter().map(|o| o.items.len()).sum());
         let mut collapses = 0;
         for o in outcomes {
-            verts.extend(o.verts);
-            faces.extend(o.faces);
+            for (f, t) in o.faces {
+                let j = new_face[f as usize] as usize;
+                face_of[j] = f;
+                tris[j] = t.map(|v| new_id[v as usize]);
+            }
             items.extend(o.items);
             self.merge_stats(&o.stats);
             collapses += o.collapses;
         }
-        verts.par_sort_unstable_by_key(|x| x.0);
-        faces.par_sort_unstable_by_key(|x| x.0);
-        let mut new_id = vec![u32::MAX; nv];
-        for (i, x) in verts.iter().enumerate() {
-            new_id[x.0 as usize] = i as u32;
-        }
-        let mut new_face = vec![u32::MAX; nf];
-        for (i, x) in faces.iter().enumerate() {
-            new_face[x.0 as usize] = i as u32;
-        }
-        let tris: Vec<[u32; 3]> = faces.iter().map(|(_, t)| t.map(|v| new_id[v as usize])).collect();
-        let n = verts.len();
         let lists = CornerLists::build(&tris, n);
-        let pos = verts.iter().map(|x| x.2).collect();
         let mut c =
             Decimator::assemble(self.opts.clone(), self.target, pos, tris, lists, self.center, self.scale);
-        c.vert = verts.iter().map(|x| x.1).collect();
-        c.vflags = verts.iter().map(|x| x.3).collect();
+        c.vert = vert;
+        c.vflags = vflags;
         c.zero_area_faces = self.zero_area_faces;
         c.live_vertices = n;
         c.collapses = collapses;
@@ -216,7 +241,7 @@ impl Decimator {
             it.1 = 3 * new_face[(it.1 / 3) as usize] + it.1 % 3;
         }
         let seam_new: Vec<u32> = seam_vertices.iter().map(|&v| new_id[v as usize]).collect();
-        let on_seam = |w: u32| seam[verts[w as usize].0 as usize];
+        let on_seam = |w: u32| seam[vertex_of[w as usize] as usize];
         let chunks: Vec<Vec<(f32, u32)>> = seam_new
             .par_chunks(1024)
             .map(|vs| {
@@ -231,11 +256,7 @@ impl Decimator {
         c.heap = IndexedHeap::from_items(3 * c.faces.len(), items);
         c.collapses_at_build = c.collapses;
         c.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
-        Compact {
-            d: c,
-            vertex_of: verts.iter().map(|x| x.0).collect(),
-            face_of: faces.iter().map(|x| x.0).collect(),
-        }
+        Compact { d: c, vertex_of, face_of }
     }
 
     /// Add a part's counts to this decimator's statistics.
