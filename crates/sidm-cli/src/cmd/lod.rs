@@ -250,21 +250,33 @@ fn expand(inputs: &[PathBuf]) -> Result<Vec<Job>, CliError> {
 /// a second time would read `m_lod0.obj` while `m.obj`'s chain replaces it): every name a
 /// job can write (`STEM_lod0..=N`, `STEM_lods`, `STEM_lod.json`) against every input.
 fn check_outputs(jobs: &[Job], plan: &Plan) -> Result<(), CliError> {
-    let ext = plan.format.ext();
     let mut names: Vec<(String, PathBuf)> = Vec::new();
     for j in jobs {
         let flag = format!("the output of {}:", j.path.display());
-        for k in 0..=plan.budgets.len() {
-            names.push((flag.clone(), plan.out_dir.join(format!("{}_lod{k}.{ext}", j.stem))));
-        }
-        if plan.format != LodFormat::Obj {
-            names.push((flag.clone(), plan.out_dir.join(format!("{}_lods.{ext}", j.stem))));
-        }
-        names.push((flag, plan.out_dir.join(format!("{}_lod.json", j.stem))));
+        let files = (0..=plan.budgets.len())
+            .map(|k| level_name(&j.stem, k, plan.format))
+            .chain(lods_name(&j.stem, plan.format))
+            .chain([summary_name(&j.stem)]);
+        names.extend(files.map(|f| (flag.clone(), plan.out_dir.join(f))));
     }
     let inputs: Vec<&Path> = jobs.iter().map(|j| j.path.as_path()).collect();
     let outputs: Vec<(&str, &Path)> = names.iter().map(|(f, p)| (f.as_str(), p.as_path())).collect();
     crate::paths::check_outputs(&inputs, &outputs)
+}
+
+/// The file of level `k` (0 = the source) of the input with stem `stem`.
+fn level_name(stem: &str, k: usize, format: LodFormat) -> String {
+    format!("{stem}_lod{k}.{}", format.ext())
+}
+
+/// The file with every distinct level (MSFT_lod), for glTF and GLB.
+fn lods_name(stem: &str, format: LodFormat) -> Option<String> {
+    (format != LodFormat::Obj).then(|| format!("{stem}_lods.{}", format.ext()))
+}
+
+/// The per-level summary.
+fn summary_name(stem: &str) -> String {
+    format!("{stem}_lod.json")
 }
 
 fn stem(p: &Path) -> String {
@@ -291,16 +303,12 @@ fn run_job(job: &Job, plan: &Plan, bar: Option<&ProgressBar>) -> Result<Done, Cl
     let t = Instant::now();
     let mut meshes: Vec<&Mesh> = vec![&loaded.mesh];
     meshes.extend(chain.levels.iter().map(|l| &l.mesh));
-    let names: Vec<String> =
-        (0..meshes.len()).map(|k| format!("{}_lod{k}.{}", job.stem, plan.format.ext())).collect();
+    let names: Vec<String> = (0..meshes.len()).map(|k| level_name(&job.stem, k, plan.format)).collect();
     // The levels drawn by the `_lods` file: level 0 and every level that is not reused.
     let distinct: Vec<usize> =
         std::iter::once(0).chain(chain.levels.iter().filter(|l| !l.reused).map(|l| l.level)).collect();
     let coverage = screen_coverage(&distinct.iter().map(|&k| meshes[k].faces.len()).collect::<Vec<_>>());
-    let lods_name = match plan.format {
-        LodFormat::Obj => None,
-        f => Some(format!("{}_lods.{}", job.stem, f.ext())),
-    };
+    let lods_name = lods_name(&job.stem, plan.format);
     let mut summary = summary_json(job, plan, &chain, &loaded.mesh, &names);
     if let Some(name) = &lods_name {
         summary["lods_file"] = json!(name);
@@ -329,7 +337,7 @@ fn run_job(job: &Job, plan: &Plan, bar: Option<&ProgressBar>) -> Result<Done, Cl
             "write": ms(t),
             "total": ms(t0),
         });
-        let p = plan.out_dir.join(format!("{}_lod.json", job.stem));
+        let p = plan.out_dir.join(summary_name(&job.stem));
         written.push(p.clone());
         write_text(&p, &(serde_json::to_string_pretty(summary)? + "\n"))
     };
