@@ -727,16 +727,17 @@ mod tests {
             assert!(split_lines(&text, 8).len() > 1);
             let parts = parse_parts(&text);
             let whole = one_pass(&text);
-            match (&whole, &parts) {
+            match (&whole, parts) {
                 // The tail fails: the parts give up and the one pass reports it with its line.
                 (Err(_), None) => {}
                 (Err(e), Some(b)) => {
                     // A range error is only found after joining: the same one.
-                    let e2 = check_ranges(b, None).expect_err("the joined parts fail the range check too");
+                    let e2 = check_ranges(&b, None).expect_err("the joined parts fail the range check too");
                     assert_eq!(e.message, e2.message, "tail {tail:?}");
                 }
-                (Ok(w), Some(_)) => {
-                    let p = parse_text(&text, None).unwrap();
+                (Ok(w), Some(b)) => {
+                    // The joined parts themselves (parse_text takes them only with > 1 thread).
+                    let p = finish(b, None).unwrap();
                     assert_eq!(w.0, p.0, "tail {tail:?}");
                     assert_eq!(w.1, p.1, "tail {tail:?}");
                 }
@@ -746,10 +747,11 @@ mod tests {
             let b = whole.map(|r| r.0);
             assert_eq!(a.as_ref().map_err(|e| &e.message), b.as_ref().map_err(|e| &e.message));
         }
-        let m = parse_text(&big_obj(""), None).unwrap().0;
+        let in_parts = |text: &str| finish(parse_parts(text).expect("parsed in parts"), None).unwrap();
+        let m = in_parts(&big_obj("")).0;
         assert!(m.uv.is_some() && m.normals.is_some() && m.faces.len() > 20_000);
         // A dropped stream (one face without vt, near the end) is dropped in parts too.
-        let m = parse_text(&big_obj("f 1//1 2//1 3//1\n"), None).unwrap();
+        let m = in_parts(&big_obj("f 1//1 2//1 3//1\n"));
         assert!(m.0.uv.is_none() && m.0.normals.is_some());
         assert_eq!(m.1, vec!["UVs dropped: only some faces have vt indices".to_string()]);
     }

@@ -208,13 +208,7 @@ impl Decimator {
         if every.is_some() {
             self.track_dirty = true;
         }
-        let mut next_checkpoint = every.map(|n| {
-            let mut next = origin.saturating_sub(n);
-            while next >= self.live_faces && next > 0 {
-                next = next.saturating_sub(n);
-            }
-            next
-        });
+        let mut next_checkpoint = every.map(|n| below(origin.saturating_sub(n), n, self.live_faces));
         let reason = loop {
             if self.live_faces <= self.target {
                 break if self.collapses == 0 && self.target >= self.stats.input_faces {
@@ -271,9 +265,7 @@ impl Decimator {
             }
             if let (Some(n), Some(next)) = (every, next_checkpoint.as_mut()) {
                 if self.live_faces <= *next {
-                    while *next >= self.live_faces && *next > 0 {
-                        *next = next.saturating_sub(n);
-                    }
+                    *next = below(*next, n, self.live_faces);
                     self.dirty.sort_unstable();
                     let control = rule.at_checkpoint(&StateView { d: self });
                     self.clear_dirty();
@@ -799,6 +791,14 @@ pub(crate) fn prefetch_ptr(p: *const u8) {
 #[inline(always)]
 fn prefetch<T>(x: &T) {
     prefetch_ptr(x as *const T as *const u8);
+}
+
+/// The first checkpoint of the schedule `next, next - every, ...` below `faces` (0 at most).
+fn below(mut next: usize, every: usize, faces: usize) -> usize {
+    while next >= faces && next > 0 {
+        next = next.saturating_sub(every);
+    }
+    next
 }
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
