@@ -123,7 +123,7 @@ pub struct Decimator {
     pub(crate) cos_max_turn: f64,
     // Scratch (reused, never reallocated in steady state).
     pub(crate) ring: Vec<u32>,
-    pub(crate) pairs: Vec<(u32, u32)>,
+    pub(crate) pairs: Vec<(u32, u32, bool)>,
     // Dirty tracking for checkpoints.
     pub(crate) track_dirty: bool,
     pub(crate) dirty_flag: Vec<bool>,
@@ -727,27 +727,28 @@ impl Decimator {
             let f = c / 3;
             let k = c % 3;
             let t = self.faces[f as usize];
-            // Half-edge u -> next starts at corner k; prev -> u starts at corner k+2.
-            pairs.push((t[((k + 1) % 3) as usize], c));
-            pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3));
+            // Half-edge u -> next starts at corner k; prev -> u starts at corner k+2. Both
+            // lie on face f: its zero-area test is done once for the two.
+            let zero = self.corner_face_is_zero_area(c);
+            pairs.push((t[((k + 1) % 3) as usize], c, zero));
+            pairs.push((t[((k + 2) % 3) as usize], 3 * f + (k + 2) % 3, zero));
         }
         // The neighbours' quadrics and queue slots were asked for before the collapse
         // (`prefetch_rekey_area`); now the queue entries behind those slots.
-        for &(_, c) in &pairs {
+        for &(_, c, _) in &pairs {
             self.heap.prefetch_item(c);
         }
         // Group the half-edges by neighbour with a quadratic scan (a ring holds ~16; no
         // sort): the edge's entry is its smallest corner, the others leave the queue. The
         // order of the queue operations does not matter (the queue order is total).
         for i in 0..pairs.len() {
-            let (w, mut canonical) = pairs[i];
+            let (w, mut canonical, mut degenerate) = pairs[i];
             if w == NONE {
                 continue;
             }
-            let mut degenerate = self.corner_face_is_zero_area(canonical);
             for h in pairs[i + 1..].iter_mut().filter(|h| h.0 == w) {
                 let c = h.1;
-                degenerate |= self.corner_face_is_zero_area(c);
+                degenerate |= h.2;
                 self.heap.remove(c.max(canonical));
                 canonical = c.min(canonical);
                 h.0 = NONE;
