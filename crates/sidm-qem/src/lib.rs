@@ -8,7 +8,7 @@
 //! ```text
 //! decimate(mesh, opts):
 //!     d = the decimator without its queue   # quadrics, flags       (init.rs)
-//!     large mesh: four parts decimated in parallel, written back   (partition.rs)
+//!     ≥ 10k faces: 2 or 4 parts decimated in parallel, written back (partition.rs)
 //!     d's queue (the parts' keys + the seam's edges)
 //!     d.run(&mut TargetOnly)                # the collapse loop     (decimator.rs)
 //!     d.to_decimated()                      # compacted mesh + birth maps + stats
@@ -71,8 +71,8 @@ use init::Init;
 use sidm_mesh::Mesh;
 
 /// Decimate `mesh` to the target of `opts` (default: half the faces).
-/// Meshes of at least 20,000 faces without attributes are first decimated in four
-/// independent parts in parallel (`partition.rs`); the result depends on the mesh and the
+/// Meshes of at least 10,000 faces without attributes are first decimated in independent
+/// parts in parallel, two below 20,000 faces and four from there (`partition.rs`); the result depends on the mesh and the
 /// options only, never on the number of threads. [`Decimator`] runs one queue.
 pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
     let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());

@@ -2,9 +2,10 @@
 //! decimated side by side, then one queue over the whole mesh finishes the job.
 //!
 //! ```text
-//! decimate(mesh, opts), mesh with ≥ MIN_FACES faces and no attributes:
+//! decimate(mesh, opts), mesh with ≥ 2·MIN_PART_FACES faces and no attributes:
 //!     d = the whole decimator's connectivity and frame (Init::Lean)     (init.rs)
-//!     split the faces in 2^DEPTH parts by recursive median bisection of their
+//!     split the faces in 2^depth parts (depth_for: 2 or 4 parts of ≥ MIN_PART_FACES)
+//!         by recursive median bisection of their
 //!         centroids, level k along the k-th longest axis (ties by face index)
 //!     seam = vertices whose faces lie in more than one part; their records and
 //!         flags from the whole mesh; d's corner lists dropped
@@ -39,19 +40,28 @@ use crate::{DecimateStats, TargetOnly};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Meshes below this many faces run in one queue (the split would not pay for itself).
-pub(crate) const MIN_FACES: usize = 20_000;
-/// Levels of bisection: `2^DEPTH` parts. Measured at 2 %, 10 % and 50 % on bunny,
-/// nefertiti, igea, mountain and dragon: 4 parts kept every RMS within 3 % of one queue's
-/// (most within 1 %); 8 raised mountain's RMS at 2 % by a third.
-const DEPTH: u32 = 2;
+/// Fewest faces per part: meshes below twice this run in one queue, below four times it
+/// in two parts. fandisk (12,946 faces, two parts): decimation 12.4 / 20.1 / 22.6 ms →
+/// 9.2 / 12.3 / ~12 ms at 50 / 10 / 2 % (medians, two threads), RMS +2.7 / +1.2 / +3.6 %;
+/// in four parts its RMS at 50 % doubled (3.4e-7 → 6.5e-7).
+pub(crate) const MIN_PART_FACES: usize = 5_000;
+/// Most levels of bisection: at most `2^MAX_DEPTH` parts. Measured at 2 %, 10 % and 50 %
+/// on bunny, nefertiti, igea, mountain and dragon: 4 parts kept every RMS within 3 % of
+/// one queue's (most within 1 %); 8 raised mountain's RMS at 2 % by a third.
+const MAX_DEPTH: u32 = 2;
 /// Share of the removals done in the parallel phase (0.95 was ~5 % faster on dragon and
 /// igea, with a few % more RMS on nefertiti and bunny at 2 %).
 const PHASE1: f64 = 0.9;
 
 /// Should [`crate::decimate`] split a mesh of `faces` faces decimated to `target`?
 pub(crate) fn wanted(faces: usize, target: usize, attributes: bool) -> bool {
-    !attributes && faces >= MIN_FACES && faces.saturating_sub(target) as f64 >= 0.05 * faces as f64
+    !attributes && depth_for(faces) > 0 && faces.saturating_sub(target) as f64 >= 0.05 * faces as f64
+}
+
+/// Levels of bisection for a mesh of `faces` faces: the most, up to `MAX_DEPTH`, that
+/// leave every part at least `MIN_PART_FACES` (0: one queue).
+pub(crate) fn depth_for(faces: usize) -> u32 {
+    (1..=MAX_DEPTH).rev().find(|&d| faces >= MIN_PART_FACES << d).unwrap_or(0)
 }
 
 /// One part: its faces (ascending ids of the whole mesh), its vertices (ids of the whole
@@ -113,7 +123,7 @@ impl Decimator {
         let nf = self.faces.len();
         let nv = self.pos.len();
         let removals = self.live_faces.saturating_sub(self.target);
-        let groups = split_faces(&self, DEPTH);
+        let groups = split_faces(&self, depth_for(nf));
         let mut part_of = vec![0u8; nf];
         for (p, g) in groups.iter().enumerate() {
             for &f in g {
@@ -411,5 +421,20 @@ mod tests {
         assert!(groups.iter().all(|g| g.len() == 24 || g.len() == 25));
         // Along x first: the first two groups hold the smaller half of the centroids.
         assert!(groups[0].iter().chain(&groups[1]).all(|&f| f < 49));
+    }
+
+    #[test]
+    fn parts_hold_at_least_min_part_faces() {
+        assert_eq!(depth_for(0), 0);
+        assert_eq!(depth_for(2 * MIN_PART_FACES - 1), 0);
+        assert_eq!(depth_for(2 * MIN_PART_FACES), 1);
+        assert_eq!(depth_for(12_946), 1);
+        assert_eq!(depth_for(4 * MIN_PART_FACES - 1), 1);
+        assert_eq!(depth_for(4 * MIN_PART_FACES), 2);
+        assert_eq!(depth_for(871_414), MAX_DEPTH);
+        assert!(!wanted(9_999, 100, false));
+        assert!(wanted(12_946, 1_295, false));
+        assert!(!wanted(12_946, 1_295, true));
+        assert!(!wanted(12_946, 12_500, false));
     }
 }

@@ -1,4 +1,5 @@
-//! The parallel first phase of `decimate` (meshes of at least 20,000 faces, `partition.rs`):
+//! The parallel first phase of `decimate` (meshes of at least 10,000 faces: two parts, four
+//! from 20,000; `partition.rs`):
 //! the guarantees of the one-queue decimator hold across the parts' seams, the result does
 //! not depend on the thread count, and it stays as good as one queue's.
 mod common;
@@ -7,10 +8,15 @@ use common::*;
 use sidm_mesh::{shapes, Mesh};
 use sidm_qem::*;
 
-/// A 130 × 130 height field (33,800 faces, above the split threshold) with holes, some of
-/// which touch at a corner (bowtie non-manifold vertices).
+/// A 130 × 130 height field (33,800 faces: four parts) with holes, some of which touch at a
+/// corner (bowtie non-manifold vertices).
 fn holey_field() -> Mesh {
-    let mut m = shapes::height_field(130, 130, 1.0, |x, y| 0.1 * (5.0 * x).sin() * (3.0 * y).cos());
+    holey_field_of(130)
+}
+
+/// [`holey_field`] on an `n` × `n` grid (`n = 80`: 12,800 faces less the holes, two parts).
+fn holey_field_of(n: u32) -> Mesh {
+    let mut m = shapes::height_field(n, n, 1.0, |x, y| 0.1 * (5.0 * x).sin() * (3.0 * y).cos());
     jitter(&mut m, 1e-3);
     let nf = m.faces.len();
     let mut keep = vec![true; nf];
@@ -27,8 +33,13 @@ fn bits(m: &Mesh) -> Vec<u64> {
 
 #[test]
 fn parts_keep_topology_and_exact_targets() {
-    let m = holey_field();
-    assert!(m.faces.len() >= 20_000);
+    for n in [130, 80] {
+        parts_keep_topology_and_exact_targets_on(holey_field_of(n));
+    }
+}
+
+fn parts_keep_topology_and_exact_targets_on(m: Mesh) {
+    assert!(m.faces.len() >= 10_000);
     let before = topo(&m);
     for ratio in [0.5, 0.1, 0.02] {
         let out = decimate(&m, &DecimateOptions { ratio, ..Default::default() }).unwrap();
@@ -97,7 +108,12 @@ fn preserve_boundary_keeps_border_vertices_across_parts() {
 
 #[test]
 fn same_output_for_one_two_and_three_threads_and_owned_input() {
-    let m = holey_field();
+    for n in [130, 80] {
+        same_output_for_any_thread_count_on(holey_field_of(n));
+    }
+}
+
+fn same_output_for_any_thread_count_on(m: Mesh) {
     let o = DecimateOptions { ratio: 0.1, ..Default::default() };
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -119,7 +135,21 @@ fn same_output_for_one_two_and_three_threads_and_owned_input() {
 /// equal, 1.05e-3 at 10 % and 3.01e-3 at 2 %) and the topology is kept.
 #[test]
 fn bunny_matches_one_queue() {
-    let Some(m) = shared_mesh("bunny.obj") else { return };
+    matches_one_queue("bunny.obj", 1.05);
+}
+
+/// fandisk runs in two parts (12,946 faces). Its largest collapse error, measured: 3.16e-4
+/// against 2.71e-4 in one queue at 10 % (the harness's surface error: RMS +1.2 %, Hausdorff
+/// max +3 %), equal (1.55e-3) at 2 %.
+#[test]
+fn fandisk_matches_one_queue() {
+    matches_one_queue("fandisk.obj", 1.2);
+}
+
+/// `name` at 10 % and 2 %, split and in one queue: both reach the target ±1, the split
+/// run's largest collapse error is within `slack` × one queue's, the topology is kept.
+fn matches_one_queue(name: &str, slack: f64) {
+    let Some(m) = shared_mesh(name) else { return };
     for ratio in [0.1, 0.02] {
         let o = DecimateOptions { ratio, ..Default::default() };
         let split = decimate(&m, &o).unwrap();
@@ -137,7 +167,7 @@ fn bunny_matches_one_queue() {
             );
         }
         let (a, b) = (split.stats.max_error, one.stats.max_error);
-        assert!(a <= 1.05 * b, "ratio {ratio}: max error {a} split against {b} in one queue");
+        assert!(a <= slack * b, "{name} at {ratio}: max error {a} split against {b} in one queue");
         let t = topo(&split.mesh);
         assert_eq!(t.non_manifold_edges, 0);
         assert_eq!(t.euler(), topo(&m).euler());
