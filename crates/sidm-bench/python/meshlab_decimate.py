@@ -2,8 +2,9 @@
 
     python3 meshlab_decimate.py IN.raw JOBS.json OUT_DIR RESULT.json
 
-JOBS.json: [{"id": str, "reps": int, "params": {every filter parameter}}]. Each rep loads
-a fresh copy of the input into a new MeshSet and times only the filter call. The
+JOBS.json: [{"id": str, "reps": int, "warmup": int, "params": {every filter parameter}}].
+Each rep loads a fresh copy of the input into a new MeshSet and times only the filter
+call; "warmup" untimed reps (the same call) go first. The
 parameters are passed explicitly on every call: within one process the filter remembers
 the previous call's parameters as the next call's defaults (SPEC section 7). The
 output of the last rep is written to OUT_DIR/<id>.raw.
@@ -38,12 +39,14 @@ def main():
             raise SystemExit(f"job {job['id']}: parameters not given: {sorted(missing)}")
         times = []
         ms = None
-        for _ in range(int(job["reps"])):
+        warmup = int(job.get("warmup", 0))
+        for rep in range(warmup + int(job["reps"])):
             ms = pymeshlab.MeshSet()
             ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f))
             t0 = time.perf_counter()
             ms.meshing_decimation_quadric_edge_collapse(**params)
-            times.append(time.perf_counter() - t0)
+            if rep >= warmup:
+                times.append(time.perf_counter() - t0)
         m = ms.current_mesh()
         out = f"{out_dir}/{job['id']}.raw"
         write_raw(out, m.vertex_matrix(), m.face_matrix())

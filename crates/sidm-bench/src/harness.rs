@@ -7,6 +7,7 @@
 //!   for ratio in ratios:
 //!     target = round(ratio * faces)
 //!     sidm, meshopt: reps runs each, time the call alone
+//!   every tool and job: one untimed warm-up call before the timed reps (tool::WARMUP)
 //!     every output: two-sided error, flipped faces, non-manifold edges (same code)
 //! ```
 //!

@@ -128,7 +128,7 @@ pub fn decimate(python: &str, source: &Mesh, jobs: &[Job]) -> Result<(Vec<Outcom
         .iter()
         .enumerate()
         .map(|(i, j)| {
-            json!({"id": format!("job{i}"), "reps": j.reps.max(1),
+            json!({"id": format!("job{i}"), "reps": j.reps.max(1), "warmup": crate::tool::WARMUP,
                    "params": filter_params(j.tool, j.target_faces)})
         })
         .collect();

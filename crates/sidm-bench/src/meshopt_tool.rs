@@ -25,6 +25,16 @@ pub fn run(mesh: &Mesh, target_faces: usize, reps: usize) -> Result<Outcome> {
         .map_err(|e| anyhow::anyhow!("meshopt vertex adapter: {e:?}"))?;
     let mut times_ms = Vec::with_capacity(reps);
     let mut out = Vec::new();
+    for _ in 0..crate::tool::WARMUP {
+        std::hint::black_box(meshopt::simplify(
+            &indices,
+            &adapter,
+            3 * target_faces,
+            f32::MAX,
+            SimplifyOptions::None,
+            None,
+        ));
+    }
     for _ in 0..reps.max(1) {
         let t = Instant::now();
         out = meshopt::simplify(&indices, &adapter, 3 * target_faces, f32::MAX, SimplifyOptions::None, None);

@@ -1,5 +1,5 @@
 //! sidm's decimator: `sidm_qem::decimate` with default options and an absolute face
-//! target, timed around the call alone.
+//! target, timed around the call alone (after `tool::WARMUP` untimed calls).
 
 use crate::tool::Outcome;
 use anyhow::{Context, Result};
@@ -12,6 +12,9 @@ pub fn run(mesh: &Mesh, target_faces: usize, reps: usize) -> Result<Outcome> {
     let opts = DecimateOptions { target_faces: Some(target_faces), ..Default::default() };
     let mut times_ms = Vec::with_capacity(reps);
     let mut out = None;
+    for _ in 0..crate::tool::WARMUP {
+        std::hint::black_box(decimate(mesh, &opts).context("sidm_qem::decimate")?);
+    }
     for _ in 0..reps.max(1) {
         let t = Instant::now();
         let d = decimate(mesh, &opts).context("sidm_qem::decimate")?;

@@ -3,6 +3,11 @@
 use serde::Serialize;
 use sidm_mesh::Mesh;
 
+/// Untimed calls before a job's timed repetitions, for every tool (MeshLab's script too).
+/// Two threads idle for a second (while MeshLab ran) took sidm's first two fandisk calls
+/// from ~9 to 15–19 ms; one thread was not affected.
+pub const WARMUP: usize = 1;
+
 /// A decimator and its setting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
