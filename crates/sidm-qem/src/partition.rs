@@ -330,7 +330,13 @@ impl Part {
     fn outcome(self, seam: &[bool]) -> Outcome {
         let Part { faces, verts, d } = self;
         let items = d.heap.entries().map(|(key, c)| (key, 3 * faces[(c / 3) as usize] + c % 3)).collect();
-        let mut o = Outcome { items, stats: d.stats.clone(), collapses: d.collapses, ..Default::default() };
+        let mut o = Outcome {
+            verts: Vec::with_capacity(d.live_vertices),
+            faces: Vec::with_capacity(d.live_faces),
+            items,
+            stats: d.stats.clone(),
+            collapses: d.collapses,
+        };
         for (l, &v) in verts.iter().enumerate() {
             if !seam[v as usize] && d.vflags[l] & ALIVE != 0 {
                 o.verts.push((v, d.vert[l], d.pos[l], d.vflags[l]));
