@@ -138,13 +138,18 @@ pub struct Decimator {
 }
 
 /// The hot per-vertex data of the collapse loop, two whole cache lines: the local position
-/// (`Decimator::local` of the source one: what the placement and the face checks read)
-/// and the quadric (what the placement and the re-keying read).
+/// (`Decimator::local` of the source one: what the placement and the face checks read),
+/// the quadric (what the placement and the re-keying read) and the region normal (the
+/// face checks' fold test at borders).
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(64))]
 pub(crate) struct Vert {
     pub lp: [f64; 3],
     pub q: Quadric,
+    /// Σ area · unit normal (local frame) of the source faces around the source vertices
+    /// merged into this one: which way the source this vertex stands for faces. Summed
+    /// through the collapses like the quadric.
+    pub n: [f64; 3],
 }
 
 /// A validated collapse, ready to apply.
@@ -162,6 +167,7 @@ pub(crate) struct Candidate {
 pub(crate) enum Reject {
     Link,
     NormalTurn,
+    Fold,
     Quality,
     Seam,
     UvFlip,
@@ -239,6 +245,7 @@ impl Decimator {
                     match r {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
+                        Reject::Fold => rj.fold += 1,
                         Reject::Quality => rj.quality += 1,
                         Reject::Seam => rj.seam += 1,
                         Reject::UvFlip => rj.uv_flip += 1,
@@ -692,9 +699,13 @@ impl Decimator {
         self.lists.merge(u, v);
         // 3. Merge vertex data.
         let qv = self.vert[v as usize].q;
+        let nv = self.vert[v as usize].n;
         let lp = self.local(position);
         let vu = &mut self.vert[u as usize];
         vu.q.add(&qv);
+        for (x, y) in vu.n.iter_mut().zip(nv) {
+            *x += y;
+        }
         vu.lp = lp;
         self.pos[u as usize] = position;
         self.vflags[u as usize] |= self.vflags[v as usize] & BORDER;

@@ -2,16 +2,33 @@
 //! moved vertex at its new place, must not turn by more than `max_normal_turn_deg`
 //! (flips are turns above 90°) and must not fall below `min_quality` (unless it was
 //! already worse), where quality is `4√3·area / Σ edge²` (1 for an equilateral triangle).
+//! A face with two or more border corners must also not face against the source its
+//! corners stand for: each vertex carries the area-weighted normal of the source faces
+//! merged into it (`Vert::n`), and the new face's normal must not have a negative dot
+//! product with the sum over its corners. The turn test compares a face with its state
+//! before the collapse, so on a hole's rim, where thin sheets curl, a face could turn
+//! over in steps below the limit; the fold test compares it with the source.
 //!
 //! ```text
 //! for m in {u, v}, for each face (m, a, b) of m not holding the other endpoint:
 //!     n0 = (a - m) × (b - m),  n1 = (a - p) × (b - p)
 //!     if n0 is not degenerate and angle(n0, n1) > max turn: reject (NormalTurn)
+//!     if ≥ 2 of p, a, b on a border and n1 · (N_u + N_v + N_a + N_b) < 0: reject (Fold)
 //!     q1 = quality(p, a, b); if q1 < min_quality and q1 < quality(m, a, b): reject
 //! return min q1 (for the soft penalty)
 //! ```
+//!
+//! Measured (harness, sidm alone, dragon at 50 / 10 / 2 %): faces flagged as flipped
+//! 81 / 136 / 121 → 83 / 123 / 119; of those, faces the source around which mostly faces
+//! the other way (`examples/flip_context.rs` in sidm-bench: below 0.4 within half the
+//! face's longest edge) 6 / 11 / 17 → 5 / 4 / 13; RMS at 2 % +1.6 % (2.42e-4, MeshLab
+//! 2.51e-4), the other ratios and meshes within 0.1 %. Applied to every face instead of
+//! the border ones it cost nefertiti's Hausdorff max at 2 % a third.
 
-use crate::decimator::{Decimator, Reject};
+use crate::decimator::{Decimator, Reject, BORDER};
+
+/// The fold test applies to new faces with at least this many border corners.
+const FOLD_BORDER_CORNERS: usize = 2;
 
 #[inline]
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -59,6 +76,10 @@ impl Decimator {
         let cos_max = self.cos_max_turn;
         let min_q2 = self.opts.min_quality * self.opts.min_quality;
         let mut q2_min = f64::INFINITY;
+        let border = |x: u32| usize::from(self.vflags[x as usize] & BORDER != 0);
+        let border_p = border(u).max(border(v));
+        let (nu, nv) = (self.vert[u as usize].n, self.vert[v as usize].n);
+        let n_p = [nu[0] + nv[0], nu[1] + nv[1], nu[2] + nv[2]];
         for (m, other) in [(u, v), (v, u)] {
             let pm = self.vert[m as usize].lp;
             for &c in self.lists.get(m) {
@@ -79,6 +100,13 @@ impl Decimator {
                 if n00 > 1e-24 * s0 * s0 && turns_more(dot(n0, n1), n00, n11, cos_max) {
                     return Err(Reject::NormalTurn);
                 }
+                if border_p + border(a) + border(b) >= FOLD_BORDER_CORNERS {
+                    let (na, nb) = (self.vert[a as usize].n, self.vert[b as usize].n);
+                    let region = [n_p[0] + na[0] + nb[0], n_p[1] + na[1] + nb[1], n_p[2] + na[2] + nb[2]];
+                    if dot(n1, region) < 0.0 {
+                        return Err(Reject::Fold);
+                    }
+                }
                 let q1 = quality2(ea1, eb1, n11);
                 if q1 < min_q2 && q1 < quality2(ea0, eb0, n00) {
                     return Err(Reject::Quality);
@@ -87,5 +115,72 @@ impl Decimator {
             }
         }
         Ok(q2_min.sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DecimateOptions;
+    use sidm_mesh::shapes::{grid, icosphere};
+
+    /// An edge `u`–`v` of `d` whose collapse to its midpoint leaves faces around it.
+    fn edge_with_neighbours(d: &Decimator) -> (u32, u32, [f64; 3]) {
+        for t in d.faces.iter() {
+            let (u, v) = (t[0], t[1]);
+            let survivors = [u, v].iter().map(|&m| d.lists.get(m).len()).sum::<usize>();
+            if survivors > 4 {
+                let (a, b) = (d.vert[u as usize].lp, d.vert[v as usize].lp);
+                return (u, v, [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]);
+            }
+        }
+        panic!("no edge with neighbours");
+    }
+
+    #[test]
+    fn border_faces_may_not_face_against_their_region() {
+        // A one-cell-high strip: every vertex is on the border.
+        let mut d = Decimator::new(&grid(4, 1, 1.0), &DecimateOptions::default()).unwrap();
+        let (u, v, p) = edge_with_neighbours(&d);
+        assert!(d.check_faces(u, v, p).is_ok());
+        // The source the vertices stand for faces the other way: a fold.
+        for x in d.vert.iter_mut() {
+            x.n = x.n.map(|c| -c);
+        }
+        assert_eq!(d.check_faces(u, v, p), Err(Reject::Fold));
+    }
+
+    #[test]
+    fn the_fold_test_leaves_closed_meshes_alone() {
+        let mut d = Decimator::new(&icosphere(2, 1.0), &DecimateOptions::default()).unwrap();
+        let (u, v, p) = edge_with_neighbours(&d);
+        let before = d.check_faces(u, v, p);
+        assert!(before.is_ok());
+        for x in d.vert.iter_mut() {
+            x.n = x.n.map(|c| -c);
+        }
+        assert_eq!(d.check_faces(u, v, p), before);
+    }
+
+    #[test]
+    fn region_normals_add_up_through_collapses() {
+        let m = grid(4, 4, 1.0);
+        let mut d = Decimator::new(&m, &DecimateOptions::default()).unwrap();
+        // Σ area · unit normal over every vertex = 3 × the grid's area along +z.
+        let total = |d: &Decimator| {
+            (0..d.vert.len())
+                .filter(|&i| d.is_alive(i as u32))
+                .map(|i| d.vert[i].n)
+                .fold([0.0; 3], |s, n| [s[0] + n[0], s[1] + n[1], s[2] + n[2]])
+        };
+        let t0 = total(&d);
+        assert!(t0[0].abs() < 1e-12 && t0[1].abs() < 1e-12 && t0[2] > 0.0);
+        let (u, v, p) = edge_with_neighbours(&d);
+        let x = d.to_source(p);
+        d.collapse(u, v, x);
+        let t1 = total(&d);
+        for k in 0..3 {
+            assert!((t1[k] - t0[k]).abs() <= 1e-12 * t0[2], "{t0:?} -> {t1:?}");
+        }
     }
 }

@@ -196,8 +196,11 @@ impl Decimator {
     fn classify_and_accumulate(&mut self) {
         let planes: Vec<Option<Plane>> =
             self.faces.par_iter().with_min_len(CHUNK).map(|&t| self.face_plane(t)).collect();
-        let mut vert: Vec<Vert> =
-            self.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default() }).collect();
+        let mut vert: Vec<Vert> = self
+            .pos
+            .iter()
+            .map(|&p| Vert { lp: self.local(p), q: Quadric::default(), n: [0.0; 3] })
+            .collect();
         let mut vflags = std::mem::take(&mut self.vflags);
         {
             let this = &*self;
@@ -206,7 +209,7 @@ impl Decimator {
                     let mut scratch = Vec::new();
                     for (i, (x, fl)) in qs.iter_mut().zip(fs.iter_mut()).enumerate() {
                         let v = (ci * CHUNK + i) as u32;
-                        (x.q, *fl) = this.vertex_init(v, |f| planes[f], &mut scratch);
+                        (x.q, x.n, *fl) = this.vertex_init(v, |f| planes[f], &mut scratch);
                     }
                 },
             );
@@ -230,11 +233,12 @@ impl Decimator {
         v: u32,
         planes: impl Fn(usize) -> Option<Plane> + Copy,
         half: &mut Vec<(u32, u32, u32)>,
-    ) -> (Quadric, u8) {
+    ) -> (Quadric, [f64; 3], u8) {
         if self.lists.is_empty(v) {
-            return (Quadric::default(), 0);
+            return (Quadric::default(), [0.0; 3], 0);
         }
         let mut q = Quadric::default();
+        let mut an = [0.0; 3];
         // (next vertex, previous vertex, corner of v)
         half.clear();
         for &c in self.lists.get(v) {
@@ -243,6 +247,9 @@ impl Decimator {
             let t = self.faces[f as usize];
             if let Some((n, d, area)) = planes(f as usize) {
                 q.add(&Quadric::plane(n, d, area));
+                for k in 0..3 {
+                    an[k] += area * n[k];
+                }
             }
             half.push((t[((k + 1) % 3) as usize], t[((k + 2) % 3) as usize], c));
         }
@@ -281,7 +288,7 @@ impl Decimator {
         if flags & NON_MANIFOLD != 0 || (self.opts.preserve_boundary && borders > 0) {
             flags |= FROZEN;
         }
-        (q, flags)
+        (q, an, flags)
     }
 
     /// Unit normal, offset and area of face `t` in the local frame (None if degenerate).

@@ -21,7 +21,8 @@
 //! Guarantees (each rejection counted in [`Rejections`]): link condition (no non-manifold
 //! edge or vertex created, genus and border loops kept, no border triangle closed, no
 //! tetrahedron folded), no surviving face turned by more than `max_normal_turn_deg`, no
-//! new face below `min_quality`. Non-manifold vertices of the input are frozen (never
+//! face with two or more border corners facing against the source its corners stand for
+//! (`face_check.rs`), no new face below `min_quality`. Non-manifold vertices of the input are frozen (never
 //! moved or removed); zero-area faces are removed only by collapses; unreferenced
 //! vertices are dropped from the output.
 //!

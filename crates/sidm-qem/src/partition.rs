@@ -141,7 +141,7 @@ impl Decimator {
         drop(part_of);
         // The seam's records and flags, from the whole mesh.
         let seam_vertices: Vec<u32> = (0..nv as u32).filter(|&v| seam[v as usize]).collect();
-        let seam_init: Vec<(Quadric, u8)> = seam_vertices
+        let seam_init: Vec<(Quadric, [f64; 3], u8)> = seam_vertices
             .par_chunks(1024)
             .flat_map_iter(|vs| {
                 let mut half = Vec::new();
@@ -211,8 +211,8 @@ impl Decimator {
             let i = new_id[v as usize] as usize;
             (vertex_of[i], vert[i], pos[i], vflags[i]) = (v, r, p, flags);
         };
-        for ((&v, (q, flags)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
-            put(v, Vert { lp: self.local(p), q }, p, flags);
+        for ((&v, (q, n, flags)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
+            put(v, Vert { lp: self.local(p), q, n }, p, flags);
         }
         for o in &outcomes {
             for &(v, r, p, flags) in &o.verts {
@@ -279,6 +279,7 @@ impl Decimator {
         let (r, q) = (&mut s.rejections, &t.rejections);
         r.link += q.link;
         r.normal_turn += q.normal_turn;
+        r.fold += q.fold;
         r.quality += q.quality;
     }
 
@@ -305,7 +306,8 @@ impl Decimator {
         let pos: Vec<[f64; 3]> = verts.iter().map(|&v| self.pos[v as usize]).collect();
         let opts = crate::DecimateOptions { record_collapses: false, ..self.opts.clone() };
         let mut d = Decimator::assemble(opts, target, pos, tris, lists, self.center, self.scale);
-        d.vert = d.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default() }).collect();
+        d.vert =
+            d.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default(), n: [0.0; 3] }).collect();
         d.zero_area_faces = self.zero_area_faces;
         d.live_vertices = n;
         // Face planes on the fly (each is computed by its three vertices): a table would
@@ -316,8 +318,9 @@ impl Decimator {
                 d.vflags[l] = ALIVE | NON_MANIFOLD;
             } else {
                 let this = &d;
-                let (q, flags) = this.vertex_init(l as u32, |f| this.face_plane(this.faces[f]), &mut half);
+                let (q, n, flags) = this.vertex_init(l as u32, |f| this.face_plane(this.faces[f]), &mut half);
                 d.vert[l].q = q;
+                d.vert[l].n = n;
                 d.vflags[l] = flags;
             }
         }

@@ -9,6 +9,10 @@ pub struct Rejections {
     pub link: usize,
     /// A surviving face would turn by more than `max_normal_turn_deg` (flips included).
     pub normal_turn: usize,
+    /// A face with two or more border corners would face against the source its corners
+    /// stand for (the sum of their region normals): a fold at a hole's rim. Always 0 for a
+    /// closed mesh.
+    pub fold: usize,
     /// A new face would have quality below `min_quality`.
     pub quality: usize,
     /// The collapse would tear or move an attribute seam (UV, normal or material; see the

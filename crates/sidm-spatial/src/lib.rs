@@ -9,7 +9,8 @@
 //!   surface samples from a fixed-seed [`SplitMix64`] (`rng.rs`).
 //! * [`two_sided_error`] (`hausdorff.rs`): two-sided Hausdorff max / mean / RMS over
 //!   samples of both surfaces, as fractions of the source's bounding-box diagonal (SPEC §7).
-//! * [`flipped_faces`] (`flips.rs`): output faces whose normal opposes the source surface.
+//! * [`flipped_faces`] (`flips.rs`): output faces whose normal opposes the source surface;
+//!   [`source_agreement`]: how much of the source around a face faces its way.
 //!
 //! Everything here is pure computation (no I/O); parallel parts use rayon with results
 //! that do not depend on the thread count.
@@ -24,7 +25,7 @@ mod triangle;
 
 pub use bvh::{ClosestHit, TriangleBvh};
 pub use error::SpatialError;
-pub use flips::flipped_faces;
+pub use flips::{flipped_face_ids, flipped_faces, source_agreement};
 pub use hausdorff::{two_sided_error, ErrorOptions, GeometricError, OneSided};
 pub use rng::SplitMix64;
 pub use sampling::{sample_count, sample_surface, SurfaceSampler};

@@ -194,6 +194,7 @@ pub fn stats_json(s: &DecimateStats) -> Value {
         "rejections": {
             "link": s.rejections.link,
             "normal_turn": s.rejections.normal_turn,
+            "fold": s.rejections.fold,
             "quality": s.rejections.quality,
             "seam": s.rejections.seam,
             "uv_flip": s.rejections.uv_flip,
