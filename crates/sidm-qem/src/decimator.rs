@@ -137,7 +137,8 @@ pub struct Decimator {
     pub(crate) attr: Option<Box<CornerAttributes>>,
 }
 
-/// The hot per-vertex data of the collapse loop, two whole cache lines: the local position
+/// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes
+/// used: a 25th f64 would make it three): the local position
 /// (`Decimator::local` of the source one: what the placement and the face checks read),
 /// the quadric (what the placement and the re-keying read) and the region normal (the
 /// face checks' fold test at borders).
@@ -148,9 +149,11 @@ pub(crate) struct Vert {
     pub q: Quadric,
     /// Σ area · unit normal (local frame) of the source faces around the source vertices
     /// merged into this one: which way the source this vertex stands for faces. Summed
-    /// through the collapses like the quadric.
-    pub n: [f64; 3],
+    /// through the collapses like the quadric. f32: only its sign against a face normal is
+    /// used, and it keeps the record in two cache lines.
+    pub n: [f32; 3],
 }
+const _: () = assert!(std::mem::size_of::<Vert>() == 128, "Vert must stay two cache lines");
 
 /// A validated collapse, ready to apply.
 #[derive(Debug, Clone, Copy)]

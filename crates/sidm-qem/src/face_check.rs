@@ -78,7 +78,8 @@ impl Decimator {
         let mut q2_min = f64::INFINITY;
         let border = |x: u32| usize::from(self.vflags[x as usize] & BORDER != 0);
         let border_p = border(u).max(border(v));
-        let (nu, nv) = (self.vert[u as usize].n, self.vert[v as usize].n);
+        let region = |x: u32| self.vert[x as usize].n.map(f64::from);
+        let (nu, nv) = (region(u), region(v));
         let n_p = [nu[0] + nv[0], nu[1] + nv[1], nu[2] + nv[2]];
         for (m, other) in [(u, v), (v, u)] {
             let pm = self.vert[m as usize].lp;
@@ -101,7 +102,7 @@ impl Decimator {
                     return Err(Reject::NormalTurn);
                 }
                 if border_p + border(a) + border(b) >= FOLD_BORDER_CORNERS {
-                    let (na, nb) = (self.vert[a as usize].n, self.vert[b as usize].n);
+                    let (na, nb) = (region(a), region(b));
                     let region = [n_p[0] + na[0] + nb[0], n_p[1] + na[1] + nb[1], n_p[2] + na[2] + nb[2]];
                     if dot(n1, region) < 0.0 {
                         return Err(Reject::Fold);
@@ -170,17 +171,17 @@ mod tests {
         let total = |d: &Decimator| {
             (0..d.vert.len())
                 .filter(|&i| d.is_alive(i as u32))
-                .map(|i| d.vert[i].n)
+                .map(|i| d.vert[i].n.map(f64::from))
                 .fold([0.0; 3], |s, n| [s[0] + n[0], s[1] + n[1], s[2] + n[2]])
         };
         let t0 = total(&d);
-        assert!(t0[0].abs() < 1e-12 && t0[1].abs() < 1e-12 && t0[2] > 0.0);
+        assert!(t0[0].abs() < 1e-6 * t0[2] && t0[1].abs() < 1e-6 * t0[2] && t0[2] > 0.0);
         let (u, v, p) = edge_with_neighbours(&d);
         let x = d.to_source(p);
         d.collapse(u, v, x);
         let t1 = total(&d);
         for k in 0..3 {
-            assert!((t1[k] - t0[k]).abs() <= 1e-12 * t0[2], "{t0:?} -> {t1:?}");
+            assert!((t1[k] - t0[k]).abs() <= 1e-6 * t0[2], "{t0:?} -> {t1:?}");
         }
     }
 }

@@ -233,12 +233,12 @@ impl Decimator {
         v: u32,
         planes: impl Fn(usize) -> Option<Plane> + Copy,
         half: &mut Vec<(u32, u32, u32)>,
-    ) -> (Quadric, [f64; 3], u8) {
+    ) -> (Quadric, [f32; 3], u8) {
         if self.lists.is_empty(v) {
             return (Quadric::default(), [0.0; 3], 0);
         }
         let mut q = Quadric::default();
-        let mut an = [0.0; 3];
+        let mut an = [0.0f64; 3];
         // (next vertex, previous vertex, corner of v)
         half.clear();
         for &c in self.lists.get(v) {
@@ -288,7 +288,7 @@ impl Decimator {
         if flags & NON_MANIFOLD != 0 || (self.opts.preserve_boundary && borders > 0) {
             flags |= FROZEN;
         }
-        (q, an, flags)
+        (q, an.map(|x| x as f32), flags)
     }
 
     /// Unit normal, offset and area of face `t` in the local frame (None if degenerate).

@@ -141,7 +141,7 @@ impl Decimator {
         drop(part_of);
         // The seam's records and flags, from the whole mesh.
         let seam_vertices: Vec<u32> = (0..nv as u32).filter(|&v| seam[v as usize]).collect();
-        let seam_init: Vec<(Quadric, [f64; 3], u8)> = seam_vertices
+        let seam_init: Vec<(Quadric, [f32; 3], u8)> = seam_vertices
             .par_chunks(1024)
             .flat_map_iter(|vs| {
                 let mut half = Vec::new();
