@@ -7,10 +7,10 @@
 //!   for ratio in ratios:
 //!     target = round(ratio * faces)
 //!     sidm, meshopt: reps runs each, time the call alone
-//!   every tool and job: one untimed warm-up call before the timed reps (tool::WARMUP)
 //!     every output: two-sided error, flipped faces, non-manifold edges (same code)
 //! ```
 //!
+//! Every job of every tool (MeshLab's too) starts with `tool::WARMUP` untimed calls.
 //! Decimations run one at a time; the metrics (rayon) run after them, never while a
 //! tool is being timed.
 

@@ -137,8 +137,8 @@ pub struct Decimator {
     pub(crate) attr: Option<Box<CornerAttributes>>,
 }
 
-/// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes
-/// used: a 25th f64 would make it three): the local position
+/// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes:
+/// 14 f64 and 3 f32; one more f64 would make it three): the local position
 /// (`Decimator::local` of the source one: what the placement and the face checks read),
 /// the quadric (what the placement and the re-keying read) and the region normal (the
 /// face checks' fold test at borders).
