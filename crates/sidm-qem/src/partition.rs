@@ -315,6 +315,10 @@ impl Decimator {
         let mut half = Vec::new();
         for l in 0..n {
             if seam[verts[l] as usize] {
+                // Never moved here. Its region normal stays 0 and it has no BORDER flag in
+                // the part, so the fold test (`face_check.rs`) of a face at the seam sees
+                // one border corner fewer and its corners' normals without this one's:
+                // exact again in the second phase, which has the seam's whole records.
                 d.vflags[l] = ALIVE | NON_MANIFOLD;
             } else {
                 let this = &d;
