@@ -33,7 +33,7 @@
 //! sequence inside itself, so the output is the same for any number of threads.
 
 use crate::corner_lists::CornerLists;
-use crate::decimator::{Decimator, Vert, ALIVE, FROZEN, NON_MANIFOLD};
+use crate::decimator::{Decimator, Vert, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::{DecimateStats, TargetOnly};
@@ -63,6 +63,10 @@ pub(crate) fn wanted(faces: usize, target: usize, attributes: bool) -> bool {
 pub(crate) fn depth_for(faces: usize) -> u32 {
     (1..=MAX_DEPTH).rev().find(|&d| faces >= MIN_PART_FACES << d).unwrap_or(0)
 }
+
+/// The seam's vertex ids (ascending) and their whole-mesh records (quadric, region normal,
+/// flags).
+type SeamRecords<'a> = (&'a [u32], &'a [(Quadric, [f32; 3], u8)]);
 
 /// One part: its faces (ascending ids of the whole mesh), its vertices (ids of the whole
 /// mesh, in first-use order) and its decimator over local ids.
@@ -158,7 +162,7 @@ impl Decimator {
             .map(|faces| {
                 let share = (PHASE1 * removals as f64 * faces.len() as f64 / live as f64) as usize;
                 let target = faces.len().saturating_sub(share).max(1);
-                this.part(faces, &seam, target)
+                this.part(faces, &seam, (&seam_vertices, &seam_init), target)
             })
             .collect();
         // While the parts run, they hold the positions and faces; keep the seam's positions.
@@ -286,7 +290,7 @@ impl Decimator {
     /// The decimator of one part, queue not built: `faces` (ids of the whole mesh) in this
     /// decimator's frame, its vertex records and flags computed over the part (exact for the
     /// non-seam vertices); `seam` vertices are marked non-manifold, so nothing touches them.
-    fn part(&self, faces: Vec<u32>, seam: &[bool], target: usize) -> Part {
+    fn part(&self, faces: Vec<u32>, seam: &[bool], seam_records: SeamRecords, target: usize) -> Part {
         let mut local = vec![u32::MAX; self.pos.len()];
         let mut verts = Vec::new();
         let mut tris = Vec::with_capacity(faces.len());
@@ -315,11 +319,12 @@ impl Decimator {
         let mut half = Vec::new();
         for l in 0..n {
             if seam[verts[l] as usize] {
-                // Never moved here. Its region normal stays 0 and it has no BORDER flag in
-                // the part, so the fold test (`face_check.rs`) of a face at the seam sees
-                // one border corner fewer and its corners' normals without this one's:
-                // exact again in the second phase, which has the seam's whole records.
-                d.vflags[l] = ALIVE | NON_MANIFOLD;
+                // Never moved here; its region normal and border flag from the whole mesh,
+                // for the fold test (`face_check.rs`) of the faces around it.
+                let (ids, records) = seam_records;
+                let (_, n, flags) = records[ids.binary_search(&verts[l]).expect("a seam vertex")];
+                d.vert[l].n = n;
+                d.vflags[l] = ALIVE | NON_MANIFOLD | (flags & BORDER);
             } else {
                 let this = &d;
                 let (q, n, flags) = this.vertex_init(l as u32, |f| this.face_plane(this.faces[f]), &mut half);
