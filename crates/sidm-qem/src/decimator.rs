@@ -135,6 +135,9 @@ pub struct Decimator {
     /// Wedges, attribute quadrics and materials (`wedges.rs`); None for a mesh without
     /// attributes, which then runs exactly the geometry-only path.
     pub(crate) attr: Option<Box<CornerAttributes>>,
+    /// The source near its borders (`DecimateOptions::source_flip_guard`), shared by the
+    /// parts and the snapshots.
+    pub(crate) source_flips: Option<std::sync::Arc<crate::source_flips::SourceFlips>>,
 }
 
 /// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes:
@@ -171,6 +174,7 @@ pub(crate) enum Reject {
     Link,
     NormalTurn,
     Fold,
+    SourceFlip,
     Quality,
     Seam,
     UvFlip,
@@ -249,6 +253,7 @@ impl Decimator {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
                         Reject::Fold => rj.fold += 1,
+                        Reject::SourceFlip => rj.source_flip += 1,
                         Reject::Quality => rj.quality += 1,
                         Reject::Seam => rj.seam += 1,
                         Reject::UvFlip => rj.uv_flip += 1,

@@ -31,15 +31,15 @@ use crate::decimator::{Decimator, Reject, BORDER};
 const FOLD_BORDER_CORNERS: usize = 2;
 
 #[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 #[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 #[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
@@ -106,6 +106,13 @@ impl Decimator {
                     let region = [n_p[0] + na[0] + nb[0], n_p[1] + na[1] + nb[1], n_p[2] + na[2] + nb[2]];
                     if dot(n1, region) < 0.0 {
                         return Err(Reject::Fold);
+                    }
+                }
+                if let Some(sf) = self.source_flips.as_deref() {
+                    if border_p + border(a) + border(b) >= 1
+                        && sf.flipped(self.to_source(p), self.pos[a as usize], self.pos[b as usize])
+                    {
+                        return Err(Reject::SourceFlip);
                     }
                 }
                 let q1 = quality2(ea1, eb1, n11);

@@ -24,6 +24,7 @@ use crate::corner_lists::CornerLists;
 use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
+use crate::source_flips::SourceFlips;
 use crate::wedges::CornerAttributes;
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
@@ -113,6 +114,9 @@ impl Decimator {
         };
         let mut d =
             Decimator::assemble(opts.clone(), target, mesh.positions, mesh.faces, lists, center, scale);
+        if opts.source_flip_guard {
+            d.source_flips = SourceFlips::build(&d.pos, &d.faces, &d.lists, scale).map(std::sync::Arc::new);
+        }
         if opts.min_quality > 0.0 {
             // In source units, as SPEC §1 defines it (the loop's checks use the local frame).
             d.zero_area_faces = d.faces.par_iter().any(|t| {
@@ -176,6 +180,7 @@ impl Decimator {
             collapses: 0,
             collapses_at_build: 0,
             attr: None,
+            source_flips: None,
             stats: DecimateStats {
                 input_vertices: nv,
                 input_faces: nf,

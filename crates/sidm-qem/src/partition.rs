@@ -243,6 +243,7 @@ impl Decimator {
         c.vert = vert;
         c.vflags = vflags;
         c.zero_area_faces = self.zero_area_faces;
+        c.source_flips = self.source_flips.clone();
         c.live_vertices = n;
         c.collapses = collapses;
         c.stats = DecimateStats {
@@ -284,6 +285,7 @@ impl Decimator {
         r.link += q.link;
         r.normal_turn += q.normal_turn;
         r.fold += q.fold;
+        r.source_flip += q.source_flip;
         r.quality += q.quality;
     }
 
@@ -313,6 +315,7 @@ impl Decimator {
         d.vert =
             d.pos.iter().map(|&p| Vert { lp: self.local(p), q: Quadric::default(), n: [0.0; 3] }).collect();
         d.zero_area_faces = self.zero_area_faces;
+        d.source_flips = self.source_flips.clone();
         d.live_vertices = n;
         // Face planes on the fly (each is computed by its three vertices): a table would
         // add 48 bytes per face to the peak memory, for ~1 % of the time.

@@ -1,6 +1,7 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
 //! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! [--attribute-weight W] [--source-flip-guard] [--report FILE.json] [--plot FILE.svg]
+//! [--quiet]` (SPEC §5, §6).
 //! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
 
 use crate::error::CliError;
@@ -25,6 +26,10 @@ pub struct DecimationFlags {
         default_value_t = DecimateOptions::default().attribute_weight
     )]
     pub attribute_weight: f64,
+    /// Refuse collapses that leave a border face facing away from the nearest source
+    /// surface (the comparison harness's flip test); slower on meshes with holes
+    #[arg(long)]
+    pub source_flip_guard: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -161,12 +166,17 @@ pub fn checked_options(
     default_ratio: f64,
     flags: &DecimationFlags,
 ) -> Result<DecimateOptions, CliError> {
-    let DecimationFlags { preserve_boundary, attribute_weight } = *flags;
+    let DecimationFlags { preserve_boundary, attribute_weight, source_flip_guard } = *flags;
     if !(attribute_weight >= 0.0 && attribute_weight.is_finite()) {
         return Err(CliError::Usage(format!("--attribute-weight must be >= 0, got {attribute_weight}")));
     }
-    let mut opts =
-        DecimateOptions { preserve_boundary, attribute_weight, ratio: default_ratio, ..Default::default() };
+    let mut opts = DecimateOptions {
+        preserve_boundary,
+        attribute_weight,
+        source_flip_guard,
+        ratio: default_ratio,
+        ..Default::default()
+    };
     if let Some(n) = faces {
         if n == 0 {
             return Err(CliError::Usage("--faces must be at least 1".into()));
@@ -195,6 +205,7 @@ pub fn stats_json(s: &DecimateStats) -> Value {
             "link": s.rejections.link,
             "normal_turn": s.rejections.normal_turn,
             "fold": s.rejections.fold,
+            "source_flip": s.rejections.source_flip,
             "quality": s.rejections.quality,
             "seam": s.rejections.seam,
             "uv_flip": s.rejections.uv_flip,
