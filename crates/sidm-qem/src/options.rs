@@ -60,8 +60,9 @@ pub struct DecimateOptions {
     /// source face nearest to its centroid: the comparison harness's flip test, asked of
     /// each candidate (`source_flips.rs`; a triangle BVH over the source near its borders).
     /// Off by default: it costs time. Measured on dragon (407 holes) at 50 / 10 / 2 %:
-    /// flagged faces 83 / 123 / 119 → 1 / 1 / 3, RMS +0.1 / +0.1 / +1.7 %, decimation
-    /// about +25 % plus the locator; closed meshes are unaffected (no border, no locator).
+    /// flagged faces 83 / 123 / 119 → 1 / 1 / 3, RMS +0.07 / +0.08 / +1.7 %, decimation
+    /// +18–25 % with the locator (medians of 3, in process); closed meshes are unaffected
+    /// (no border, no locator).
     pub source_flip_guard: bool,
 }
 
