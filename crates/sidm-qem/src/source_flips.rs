@@ -19,8 +19,8 @@
 //! the judge.
 
 use crate::corner_lists::CornerLists;
-use crate::face_check::{cross, dot, sub};
-use sidm_spatial::TriangleBvh;
+use crate::face_check::{cross, sub};
+use sidm_spatial::{faces_away_from_nearest, TriangleBvh};
 
 /// Vertex rings around the border whose faces the guard searches (dragon: 8.4 % of its
 /// faces; 12 rings found the same faces).
@@ -106,15 +106,7 @@ impl SourceFlips {
         }
         let n = cross(sub(b, a), sub(c, a));
         let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0];
-        let d = self.bvh.closest_point(centroid).distance_sq.sqrt();
-        let (mut any, mut agrees) = (false, false);
-        self.bvh.for_each_within(centroid, d * (1.0 + 1e-9) + self.slack, |t, _| {
-            if let Some(nt) = self.normals[t as usize] {
-                any = true;
-                agrees |= dot(n, nt) >= 0.0;
-            }
-        });
-        any && !agrees
+        faces_away_from_nearest(&self.bvh, centroid, n, self.slack, |t| self.normals[t as usize])
     }
 }
 

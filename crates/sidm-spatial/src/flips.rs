@@ -32,19 +32,34 @@ pub fn flipped_face_ids(source: &Mesh, source_bvh: &TriangleBvh, output: &Mesh) 
         .with_min_len(1024)
         .filter(|&f| {
             let Some(n) = normal_of(output, output.faces[f as usize]) else { return false };
-            let centroid = centroid_of(output, f);
-            let d = source_bvh.closest_point(centroid).distance_sq.sqrt();
-            let mut any = false;
-            let mut agrees = false;
-            source_bvh.for_each_within(centroid, d * (1.0 + 1e-9) + slack, |t, _| {
-                if let Some(nt) = normal_of(source, source.faces[t as usize]) {
-                    any = true;
-                    agrees |= dot(n, nt) >= 0.0;
-                }
-            });
-            any && !agrees
+            faces_away_from_nearest(source_bvh, centroid_of(output, f), n, slack, |t| {
+                normal_of(source, source.faces[t as usize])
+            })
         })
         .collect()
+}
+
+/// The test behind [`flipped_faces`] for one triangle of normal `n` (any length) and
+/// centroid `c`: does `n` have a negative dot product with the normal of every face of
+/// `bvh` within `d (1 + 1e-9) + slack` of `c`, `d` the distance to the nearest one?
+/// `normal_of(t)` is face `t`'s normal, None for a zero-area face (skipped); false when
+/// no face is left. Also the decimator's optional source-flip guard.
+pub fn faces_away_from_nearest(
+    bvh: &TriangleBvh,
+    c: [f64; 3],
+    n: [f64; 3],
+    slack: f64,
+    normal_of: impl Fn(u32) -> Option<[f64; 3]>,
+) -> bool {
+    let d = bvh.closest_point(c).distance_sq.sqrt();
+    let (mut any, mut agrees) = (false, false);
+    bvh.for_each_within(c, d * (1.0 + 1e-9) + slack, |t, _| {
+        if let Some(nt) = normal_of(t) {
+            any = true;
+            agrees |= dot(n, nt) >= 0.0;
+        }
+    });
+    any && !agrees
 }
 
 /// How much of the source around output face `f` faces `f`'s way: over the source faces
