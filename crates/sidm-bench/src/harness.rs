@@ -42,7 +42,13 @@ impl Default for Config {
             ratios: vec![0.5, 0.1, 0.02],
             reps: 3,
             meshes_dir: default_meshes_dir(),
-            tools: vec![Tool::Sidm, Tool::MeshlabDefault, Tool::MeshlabBest, Tool::Meshopt],
+            tools: vec![
+                Tool::Sidm,
+                Tool::SidmNoFlipGuard,
+                Tool::MeshlabDefault,
+                Tool::MeshlabBest,
+                Tool::Meshopt,
+            ],
             python: "python3".to_string(),
             error: ErrorOptions::default(),
         }
@@ -100,7 +106,8 @@ pub fn target_faces(faces: usize, ratio: f64) -> usize {
 /// Decimates `source` with a non-MeshLab `tool`.
 pub fn run_tool(source: &Source, tool: Tool, target: usize, reps: usize) -> Result<Outcome> {
     match tool {
-        Tool::Sidm => sidm_tool::run(&source.mesh, target, reps),
+        Tool::Sidm => sidm_tool::run(&source.mesh, target, true, reps),
+        Tool::SidmNoFlipGuard => sidm_tool::run(&source.mesh, target, false, reps),
         Tool::Meshopt => meshopt_tool::run(&source.mesh, target, reps),
         Tool::MeshlabDefault | Tool::MeshlabBest => {
             anyhow::bail!("MeshLab runs through meshlab::decimate")

@@ -94,9 +94,10 @@ pub fn to_json(report: &Report, date: &str) -> Value {
 fn tool_order(t: Tool) -> usize {
     match t {
         Tool::Sidm => 0,
-        Tool::MeshlabDefault => 1,
-        Tool::MeshlabBest => 2,
-        Tool::Meshopt => 3,
+        Tool::SidmNoFlipGuard => 1,
+        Tool::MeshlabDefault => 2,
+        Tool::MeshlabBest => 3,
+        Tool::Meshopt => 4,
     }
 }
 

@@ -1,5 +1,6 @@
 //! sidm's decimator: `sidm_qem::decimate` with default options and an absolute face
-//! target, timed around the call alone (after `tool::WARMUP` untimed calls).
+//! target (with or without the source-flip guard), timed around the call alone (after
+//! `tool::WARMUP` untimed calls).
 
 use crate::tool::Outcome;
 use anyhow::{Context, Result};
@@ -8,8 +9,8 @@ use sidm_qem::{decimate, DecimateOptions};
 use std::time::Instant;
 
 /// Decimates `mesh` to `target_faces` faces, `reps` times.
-pub fn run(mesh: &Mesh, target_faces: usize, reps: usize) -> Result<Outcome> {
-    let opts = DecimateOptions { target_faces: Some(target_faces), ..Default::default() };
+pub fn run(mesh: &Mesh, target_faces: usize, source_flip_guard: bool, reps: usize) -> Result<Outcome> {
+    let opts = DecimateOptions { target_faces: Some(target_faces), source_flip_guard, ..Default::default() };
     let mut times_ms = Vec::with_capacity(reps);
     let mut out = None;
     for _ in 0..crate::tool::WARMUP {

@@ -14,6 +14,8 @@ pub const WARMUP: usize = 1;
 pub enum Tool {
     /// `sidm_qem::decimate` with default options.
     Sidm,
+    /// `sidm_qem::decimate` without the source-flip guard (`source_flip_guard: false`).
+    SidmNoFlipGuard,
     /// MeshLab's quadric edge collapse with its default parameters.
     MeshlabDefault,
     /// MeshLab with `preservenormal=True, preserveboundary=True` (its most accurate
@@ -27,6 +29,7 @@ impl Tool {
     pub fn name(self) -> &'static str {
         match self {
             Tool::Sidm => "sidm",
+            Tool::SidmNoFlipGuard => "sidm-no-flip-guard",
             Tool::MeshlabDefault => "meshlab-default",
             Tool::MeshlabBest => "meshlab-normal-boundary",
             Tool::Meshopt => "meshopt",

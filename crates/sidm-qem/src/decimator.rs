@@ -93,6 +93,9 @@ pub(crate) const ALIVE: u8 = 1;
 pub(crate) const BORDER: u8 = 2;
 pub(crate) const FROZEN: u8 = 4;
 pub(crate) const NON_MANIFOLD: u8 = 8;
+/// Within `source_flips::GUARDED_RINGS` rings of a border of the source, or merged with
+/// such a vertex (only with the source-flip guard).
+pub(crate) const NEAR: u8 = 16;
 /// Rescans of a dry queue before giving up (each one must have been preceded by progress).
 const MAX_RESCANS: usize = 16;
 
@@ -174,7 +177,6 @@ pub(crate) enum Reject {
     Link,
     NormalTurn,
     Fold,
-    SourceFlip,
     Quality,
     Seam,
     UvFlip,
@@ -253,7 +255,6 @@ impl Decimator {
                         Reject::Link => rj.link += 1,
                         Reject::NormalTurn => rj.normal_turn += 1,
                         Reject::Fold => rj.fold += 1,
-                        Reject::SourceFlip => rj.source_flip += 1,
                         Reject::Quality => rj.quality += 1,
                         Reject::Seam => rj.seam += 1,
                         Reject::UvFlip => rj.uv_flip += 1,
@@ -265,6 +266,12 @@ impl Decimator {
             if queue_key(cand.priority) > key {
                 self.stats.rekeys += 1;
                 self.heap.set(corner, queue_key(cand.priority));
+                continue;
+            }
+            // The source-flip guard last: a BVH query per face, asked only of a collapse
+            // that would be made now.
+            if self.source_flipped(cand.kept, cand.removed, cand.position) {
+                self.stats.rejections.source_flip += 1;
                 continue;
             }
             let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
@@ -308,6 +315,14 @@ impl Decimator {
         self.target = target_faces;
         self.stats.target_faces = target_faces;
         Ok(())
+    }
+
+    /// NEAR when source vertex `v` is near a border of the source (ids of the input).
+    pub(crate) fn near_flag(&self, v: u32) -> u8 {
+        match &self.source_flips {
+            Some(sf) if sf.guarded(v) => NEAR,
+            _ => 0,
+        }
     }
 
     /// Apply recorded collapses exactly (positions, faces, quadrics, flags, dirty set).
@@ -716,7 +731,7 @@ impl Decimator {
         }
         vu.lp = lp;
         self.pos[u as usize] = position;
-        self.vflags[u as usize] |= self.vflags[v as usize] & BORDER;
+        self.vflags[u as usize] |= self.vflags[v as usize] & (BORDER | NEAR);
         self.vflags[v as usize] &= !ALIVE;
         self.live_vertices -= 1;
         self.touch(u);

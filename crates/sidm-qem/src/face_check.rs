@@ -18,6 +18,10 @@
 //! return min q1 (for the soft penalty)
 //! ```
 //!
+//! The source-flip guard (`source_flips.rs`, `source_flipped` below) is not part of this
+//! test: it costs a BVH query per face, so the loop asks it only of a collapse that
+//! passed everything else and is about to be made.
+//!
 //! Measured (harness, sidm alone, dragon at 50 / 10 / 2 %): faces flagged as flipped
 //! 81 / 136 / 121 → 83 / 123 / 119; of those, faces the source around which mostly faces
 //! the other way (`examples/flip_context.rs` in sidm-bench: below 0.4 within half the
@@ -25,7 +29,7 @@
 //! 2.51e-4), the other ratios and meshes within 0.1 %. Applied to every face instead of
 //! the border ones it cost nefertiti's Hausdorff max at 2 % a third.
 
-use crate::decimator::{Decimator, Reject, BORDER};
+use crate::decimator::{Decimator, Reject, BORDER, NEAR};
 
 /// The fold test applies to new faces with at least this many border corners.
 const FOLD_BORDER_CORNERS: usize = 2;
@@ -108,13 +112,6 @@ impl Decimator {
                         return Err(Reject::Fold);
                     }
                 }
-                if let Some(sf) = self.source_flips.as_deref() {
-                    if border_p + border(a) + border(b) >= 1
-                        && sf.flipped(self.to_source(p), self.pos[a as usize], self.pos[b as usize])
-                    {
-                        return Err(Reject::SourceFlip);
-                    }
-                }
                 let q1 = quality2(ea1, eb1, n11);
                 if q1 < min_q2 && q1 < quality2(ea0, eb0, n00) {
                     return Err(Reject::Quality);
@@ -123,6 +120,30 @@ impl Decimator {
             }
         }
         Ok(q2_min.sqrt())
+    }
+
+    /// The source-flip guard (`source_flips.rs`) on the faces that survive the collapse of
+    /// `removed` into `kept` at `position` (source units): does one with a corner near a
+    /// border of the source face away from every source face nearest to its centroid?
+    /// Asked only of a collapse about to be made (it costs a BVH query per face).
+    pub(crate) fn source_flipped(&self, kept: u32, removed: u32, position: [f64; 3]) -> bool {
+        let Some(sf) = self.source_flips.as_deref() else { return false };
+        let near = |x: u32| self.vflags[x as usize] & NEAR != 0;
+        let near_p = near(kept) || near(removed);
+        for (m, other) in [(kept, removed), (removed, kept)] {
+            for &c in self.lists.get(m) {
+                let t = self.faces[(c / 3) as usize];
+                let k = (c % 3) as usize;
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                if a == other || b == other || !(near_p || near(a) || near(b)) {
+                    continue;
+                }
+                if sf.flipped(position, self.pos[a as usize], self.pos[b as usize]) {
+                    return true;
+                }
+            }
+        }
+        false
     }
 }
 

@@ -21,7 +21,7 @@
 //! the state is identical for any number of threads.
 
 use crate::corner_lists::CornerLists;
-use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
+use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::source_flips::SourceFlips;
@@ -131,6 +131,13 @@ impl Decimator {
             return Ok(d);
         }
         d.classify_and_accumulate();
+        if let Some(sf) = d.source_flips.clone() {
+            for (v, f) in d.vflags.iter_mut().enumerate() {
+                if sf.guarded(v as u32) {
+                    *f |= NEAR;
+                }
+            }
+        }
         d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
         d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
         d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();

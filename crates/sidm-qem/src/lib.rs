@@ -22,8 +22,8 @@
 //! edge or vertex created, genus and border loops kept, no border triangle closed, no
 //! tetrahedron folded), no surviving face turned by more than `max_normal_turn_deg`, no
 //! face with two or more border corners facing against the source its corners stand for
-//! (`face_check.rs`), no new face below `min_quality`; optionally
-//! (`DecimateOptions::source_flip_guard`) no face with a border corner facing away from the
+//! (`face_check.rs`), no new face below `min_quality`; and, unless
+//! `DecimateOptions::source_flip_guard` is off, no face near a border facing away from the
 //! source faces nearest to it (`source_flips.rs`). Non-manifold vertices of the input are frozen (never
 //! moved or removed); zero-area faces are removed only by collapses; unreferenced
 //! vertices are dropped from the output.

@@ -56,13 +56,14 @@ pub struct DecimateOptions {
     /// (spot: +4 % stretch, +0.7 % error, −10 % UV drift); 1e-2 gave −10 % / +2 % and
     /// +15 % stretch on spot.
     pub attribute_weight: f64,
-    /// Refuse a collapse that leaves a face with a border corner facing away from every
-    /// source face nearest to its centroid: the comparison harness's flip test, asked of
-    /// each candidate (`source_flips.rs`; a triangle BVH over the source near its borders).
-    /// Off by default: it costs time. Measured on dragon (407 holes) at 50 / 10 / 2 %:
-    /// flagged faces 83 / 123 / 119 → 1 / 1 / 3, RMS +0.07 / +0.08 / +1.7 %, decimation
-    /// +18–25 % with the locator (medians of 3, in process); closed meshes are unaffected
-    /// (no border, no locator).
+    /// Refuse a collapse that leaves a face near a border (a corner within one vertex ring
+    /// of it) facing away from every source face nearest to its centroid: the comparison
+    /// harness's flip test, asked of each collapse about to be made (`source_flips.rs`; a
+    /// triangle BVH over the source near its borders). On by default. Measured on dragon
+    /// (407 holes) at 50 / 10 / 2 %: flagged faces 83 / 123 / 119 → 1 / 0 / 2; decimation
+    /// time +8–20 % on dragon, +5–13 % on bunny, +14–26 % on mountain (in process,
+    /// interleaved medians; bunny and mountain have no flagged face either way). Closed
+    /// meshes are unaffected (no border, no locator).
     pub source_flip_guard: bool,
 }
 
@@ -78,7 +79,7 @@ impl Default for DecimateOptions {
             min_quality: 0.003,
             record_collapses: false,
             attribute_weight: 1e-3,
-            source_flip_guard: false,
+            source_flip_guard: true,
         }
     }
 }

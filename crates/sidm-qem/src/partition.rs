@@ -33,7 +33,7 @@
 //! sequence inside itself, so the output is the same for any number of threads.
 
 use crate::corner_lists::CornerLists;
-use crate::decimator::{Decimator, Vert, ALIVE, BORDER, FROZEN, NON_MANIFOLD};
+use crate::decimator::{Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::{DecimateStats, TargetOnly};
@@ -150,7 +150,11 @@ impl Decimator {
             .flat_map_iter(|vs| {
                 let mut half = Vec::new();
                 vs.iter()
-                    .map(|&v| self.vertex_init(v, |f| self.face_plane(self.faces[f]), &mut half))
+                    .map(|&v| {
+                        let (q, n, flags) =
+                            self.vertex_init(v, |f| self.face_plane(self.faces[f]), &mut half);
+                        (q, n, flags | self.near_flag(v))
+                    })
                     .collect::<Vec<_>>()
             })
             .collect();
@@ -327,13 +331,13 @@ impl Decimator {
                 let (ids, records) = seam_records;
                 let (_, n, flags) = records[ids.binary_search(&verts[l]).expect("a seam vertex")];
                 d.vert[l].n = n;
-                d.vflags[l] = ALIVE | NON_MANIFOLD | (flags & BORDER);
+                d.vflags[l] = ALIVE | NON_MANIFOLD | (flags & (BORDER | NEAR));
             } else {
                 let this = &d;
                 let (q, n, flags) = this.vertex_init(l as u32, |f| this.face_plane(this.faces[f]), &mut half);
                 d.vert[l].q = q;
                 d.vert[l].n = n;
-                d.vflags[l] = flags;
+                d.vflags[l] = flags | self.near_flag(verts[l]);
             }
         }
         Part { faces, verts, d }

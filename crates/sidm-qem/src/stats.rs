@@ -13,8 +13,9 @@ pub struct Rejections {
     /// stand for (the sum of their region normals): a fold at a hole's rim. Always 0 for a
     /// closed mesh.
     pub fold: usize,
-    /// With `DecimateOptions::source_flip_guard`: a face with a border corner would face
-    /// away from every source face nearest to its centroid (the harness's flip test).
+    /// The source-flip guard (`DecimateOptions::source_flip_guard`): a face near a border
+    /// would face away from every source face nearest to its centroid (the harness's flip
+    /// test). Always 0 for a closed mesh or with the guard off.
     pub source_flip: usize,
     /// A new face would have quality below `min_quality`.
     pub quality: usize,

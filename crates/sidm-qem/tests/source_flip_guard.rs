@@ -1,6 +1,7 @@
-//! `DecimateOptions::source_flip_guard` on the raw dragon scan (407 holes; skipped when
-//! ../shared is absent): the comparison harness's flip count (`sidm_spatial::flipped_faces`)
-//! at 10 %, without and with the guard. Measured: 123 and 1.
+//! `DecimateOptions::source_flip_guard` (on by default) on the raw dragon scan (407 holes;
+//! skipped when ../shared is absent): the comparison harness's flip count
+//! (`sidm_spatial::flipped_faces`) at 10 %, without and with the guard (issue 3's target:
+//! 0 flipped faces). Measured: 123 and 0.
 mod common;
 
 use common::*;
@@ -18,7 +19,7 @@ fn the_guard_removes_dragons_flagged_faces() {
     let flagged = |d: &Decimated| sidm_spatial::flipped_faces(&m, &bvh, &d.mesh);
     let (before, after) = (flagged(&plain), flagged(&guarded));
     assert!(before > 50, "without the guard: {before}");
-    assert!(after <= 3, "with the guard: {after} (without: {before})");
+    assert_eq!(after, 0, "with the guard (without: {before})");
     assert!(guarded.stats.rejections.source_flip > 0);
     assert_eq!(plain.stats.rejections.source_flip, 0);
     let target = DecimateOptions { ratio: 0.1, ..Default::default() }.target_for(m.faces.len()).unwrap();

@@ -22,6 +22,10 @@
 //!       if box_dist2(far) <= best: push far       sort the faces
 //!       if box_dist2(near) <= best: node = near; continue
 //!     node = pop a node with box_dist2 <= best, or stop
+//!
+//! nearest(p, rel, slack): closest's traversal with reach = best_d (1 + rel) + slack in
+//!   place of best: keep every face within the current reach, drop the ones beyond the
+//!   final reach at the end (one traversal instead of closest, then within)
 //! ```
 
 use crate::triangle::closest_point_on_triangle;
@@ -129,47 +133,17 @@ impl TriangleBvh {
     /// The closest point of the surface to `p`: the exact minimum of the f64
     /// point-triangle distance over all faces, ties broken by the smaller face index.
     pub fn closest_point(&self, p: [f64; 3]) -> ClosestHit {
-        let q = self.local(p);
         let mut best = ClosestHit { face: u32::MAX, point: p, distance_sq: f64::INFINITY };
-        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(self.max_depth.max(64));
-        let mut node = &self.nodes[0];
-        loop {
-            if node.is_leaf() {
-                let start = node.first_index as usize;
-                for slot in start..start + node.prim_count as usize {
-                    let [a, b, c] = self.tris[slot];
-                    let (point, d) = closest_point_on_triangle(p, a, b, c);
-                    let face = self.face_ids[slot];
-                    if d < best.distance_sq || (d == best.distance_sq && face < best.face) {
-                        best = ClosestHit { face, point, distance_sq: d };
-                    }
-                }
-            } else {
-                let i = node.first_index as usize;
-                let (l, r) = (&self.nodes[i], &self.nodes[i + 1]);
-                let (dl, dr) = (self.box_dist2(l, q), self.box_dist2(r, q));
-                let ((near, dn), (far, df)) =
-                    if dl <= dr { ((i, dl), (i + 1, dr)) } else { ((i + 1, dr), (i, dl)) };
-                if df <= best.distance_sq {
-                    stack.push((far as u32, df));
-                }
-                if dn <= best.distance_sq {
-                    node = &self.nodes[near];
-                    continue;
-                }
+        self.best_first(p, |slot| {
+            let [a, b, c] = self.tris[slot];
+            let (point, d) = closest_point_on_triangle(p, a, b, c);
+            let face = self.face_ids[slot];
+            if d < best.distance_sq || (d == best.distance_sq && face < best.face) {
+                best = ClosestHit { face, point, distance_sq: d };
             }
-            // Pop the next node that can still hold something at least as close.
-            loop {
-                match stack.pop() {
-                    Some((n, d)) if d <= best.distance_sq => {
-                        node = &self.nodes[n as usize];
-                        break;
-                    }
-                    Some(_) => continue,
-                    None => return best,
-                }
-            }
-        }
+            best.distance_sq
+        });
+        best
     }
 
     /// The faces (original indices, ascending) whose f64 distance to `p` is `<= r`.
@@ -207,6 +181,79 @@ impl TriangleBvh {
             } else {
                 stack.push(node.first_index + 1);
                 stack.push(node.first_index);
+            }
+        }
+    }
+
+    /// Calls `visit(face, distance_sq)` for every face within `d (1 + rel) + slack` of `p`,
+    /// `d` the distance to the nearest face, in one traversal (not sorted): the same faces
+    /// as [`Self::for_each_within`] at that radius after [`Self::closest_point`].
+    ///
+    /// The radius shrinks as closer faces are found; a node is skipped when its box is
+    /// beyond the current radius, which is never below the final one, and the faces kept
+    /// on the way are filtered by the final radius at the end.
+    pub fn for_each_nearest(&self, p: [f64; 3], rel: f64, slack: f64, mut visit: impl FnMut(u32, f64)) {
+        let reach2 = |best: f64| {
+            let r = best.sqrt() * (1.0 + rel) + slack;
+            r * r
+        };
+        let mut r2 = f64::INFINITY;
+        let mut found: Vec<(u32, f64)> = Vec::new();
+        self.best_first(p, |slot| {
+            let [a, b, c] = self.tris[slot];
+            let (_, d) = closest_point_on_triangle(p, a, b, c);
+            if d <= r2 {
+                found.push((self.face_ids[slot], d));
+                r2 = r2.min(reach2(d));
+            }
+            r2
+        });
+        for (face, d) in found {
+            if d <= r2 {
+                visit(face, d);
+            }
+        }
+    }
+
+    /// The nearest-first traversal of [`Self::closest_point`] and [`Self::for_each_nearest`]:
+    /// `visit(slot)` for every triangle of every leaf whose box is within the bound, which
+    /// is what the last `visit` returned (squared, non-increasing; infinite at the start).
+    #[inline]
+    fn best_first(&self, p: [f64; 3], mut visit: impl FnMut(usize) -> f64) {
+        let q = self.local(p);
+        let mut bound = f64::INFINITY;
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(self.max_depth.max(64));
+        let mut node = &self.nodes[0];
+        loop {
+            if node.is_leaf() {
+                let start = node.first_index as usize;
+                for slot in start..start + node.prim_count as usize {
+                    bound = visit(slot);
+                }
+            } else {
+                let i = node.first_index as usize;
+                let (l, r) = (&self.nodes[i], &self.nodes[i + 1]);
+                let (dl, dr) = (self.box_dist2(l, q), self.box_dist2(r, q));
+                let ((near, dn), (far, df)) =
+                    if dl <= dr { ((i, dl), (i + 1, dr)) } else { ((i + 1, dr), (i, dl)) };
+                if df <= bound {
+                    stack.push((far as u32, df));
+                }
+                if dn <= bound {
+                    node = &self.nodes[near];
+                    continue;
+                }
+            }
+            // Pop the next node that can still hold something within the bound.
+            loop {
+                match stack.pop() {
+                    Some((n, d)) if d <= bound => {
+                        node = &self.nodes[n as usize];
+                        break;
+                    }
+                    Some(_) => continue,
+                    None => return,
+                }
             }
         }
     }
@@ -354,6 +401,28 @@ mod tests {
                 })
                 .collect();
             assert_eq!(bvh.faces_within(p, radius), expected);
+        }
+    }
+
+    #[test]
+    fn nearest_set_matches_closest_point_then_radius() {
+        let mesh = torus(1.0, 0.3, 40, 14);
+        let bvh = TriangleBvh::from_mesh(&mesh).unwrap();
+        // Points on the surface too (vertices, edge midpoints): ties between faces.
+        let mut points = random_points(500, 1.5, [0.0; 3], 6);
+        points.extend(mesh.positions.iter().take(100).copied());
+        for f in mesh.faces.iter().take(100) {
+            let [a, b] = [f[0], f[1]].map(|v| mesh.positions[v as usize]);
+            points.push([(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0]);
+        }
+        for p in points {
+            let d = bvh.closest_point(p).distance_sq.sqrt();
+            let expected = bvh.faces_within(p, d * (1.0 + 1e-9) + 1e-12);
+            let mut got = Vec::new();
+            bvh.for_each_nearest(p, 1e-9, 1e-12, |f, _| got.push(f));
+            got.sort_unstable();
+            assert_eq!(got, expected, "at {p:?}");
+            assert!(!got.is_empty());
         }
     }
 

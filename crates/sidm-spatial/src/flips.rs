@@ -51,9 +51,8 @@ pub fn faces_away_from_nearest(
     slack: f64,
     normal_of: impl Fn(u32) -> Option<[f64; 3]>,
 ) -> bool {
-    let d = bvh.closest_point(c).distance_sq.sqrt();
     let (mut any, mut agrees) = (false, false);
-    bvh.for_each_within(c, d * (1.0 + 1e-9) + slack, |t, _| {
+    bvh.for_each_nearest(c, 1e-9, slack, |t, _| {
         if let Some(nt) = normal_of(t) {
             any = true;
             agrees |= dot(n, nt) >= 0.0;

@@ -1,6 +1,6 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
 //! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--source-flip-guard] [--report FILE.json] [--plot FILE.svg]
+//! [--attribute-weight W] [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg]
 //! [--quiet]` (SPEC §5, §6).
 //! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
 
@@ -26,10 +26,11 @@ pub struct DecimationFlags {
         default_value_t = DecimateOptions::default().attribute_weight
     )]
     pub attribute_weight: f64,
-    /// Refuse collapses that leave a border face facing away from the nearest source
-    /// surface (the comparison harness's flip test); slower on meshes with holes
+    /// Allow collapses that leave a face near a border facing away from the nearest
+    /// source surface (the source-flip guard, on by default, refuses them; without it
+    /// meshes with holes decimate faster)
     #[arg(long)]
-    pub source_flip_guard: bool,
+    pub no_source_flip_guard: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -166,14 +167,14 @@ pub fn checked_options(
     default_ratio: f64,
     flags: &DecimationFlags,
 ) -> Result<DecimateOptions, CliError> {
-    let DecimationFlags { preserve_boundary, attribute_weight, source_flip_guard } = *flags;
+    let DecimationFlags { preserve_boundary, attribute_weight, no_source_flip_guard } = *flags;
     if !(attribute_weight >= 0.0 && attribute_weight.is_finite()) {
         return Err(CliError::Usage(format!("--attribute-weight must be >= 0, got {attribute_weight}")));
     }
     let mut opts = DecimateOptions {
         preserve_boundary,
         attribute_weight,
-        source_flip_guard,
+        source_flip_guard: !no_source_flip_guard,
         ratio: default_ratio,
         ..Default::default()
     };
