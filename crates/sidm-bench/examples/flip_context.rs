@@ -4,8 +4,8 @@
 //! cargo run --release -p sidm-bench --example flip_context -- dragon 0.1
 //! ```
 //!
-//! Decimates `../shared/meshes/NAME.obj` (cleaned as in the harness) to RATIO with sidm,
-//! and with MeshLab's two settings when pymeshlab is importable; for every flagged face
+//! Decimates `../shared/meshes/NAME.obj` (cleaned as in the harness) to RATIO with sidm
+//! (with and without the source-flip guard), and with MeshLab's two settings when pymeshlab is importable; for every flagged face
 //! (`sidm_spatial::flipped_face_ids`) it measures `sidm_spatial::source_agreement` within
 //! half the face's longest edge, and prints how many flagged faces fall in each band:
 //! below 0.4 the source around the face mostly faces the other way (the face is reversed),
@@ -30,7 +30,11 @@ fn main() -> Result<()> {
     let mesh = &source.mesh;
     let target = (ratio * mesh.faces.len() as f64).round() as usize;
     let opts = sidm_qem::DecimateOptions { target_faces: Some(target), ..Default::default() };
-    let mut outputs: Vec<(&str, Mesh)> = vec![("sidm", sidm_qem::decimate(mesh, &opts)?.mesh)];
+    let unguarded = sidm_qem::DecimateOptions { source_flip_guard: false, ..opts.clone() };
+    let mut outputs: Vec<(&str, Mesh)> = vec![
+        ("sidm", sidm_qem::decimate(mesh, &opts)?.mesh),
+        ("sidm-no-flip-guard", sidm_qem::decimate(mesh, &unguarded)?.mesh),
+    ];
     if meshlab::available("python3") {
         let jobs =
             [Tool::MeshlabDefault, Tool::MeshlabBest].map(|tool| Job { tool, target_faces: target, reps: 1 });
