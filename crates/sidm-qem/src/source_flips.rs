@@ -33,7 +33,7 @@ use sidm_spatial::{faces_away_from_nearest, TriangleBvh};
 pub(crate) const RINGS: u8 = 4;
 /// Vertex rings around the border whose vertices make a face subject to the guard (0:
 /// dragon keeps 1 / 1 / 3 flagged faces at 50 / 10 / 2 %; 1: 1 / 0 / 2; 2 and 4: 1 / 0 / 1
-/// at twice to four times the queries).
+/// at 1.4 and 2.4 times the queries).
 pub(crate) const GUARDED_RINGS: u8 = 1;
 
 /// The source near its borders, for the guard.
