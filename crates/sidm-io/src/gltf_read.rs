@@ -223,7 +223,7 @@ impl Builder {
         } else {
             None
         };
-        Mesh { positions, faces: self.faces, uv, normals, materials: None }
+        Mesh { positions, faces: self.faces, uv, normals, ..Default::default() }
     }
 }
 

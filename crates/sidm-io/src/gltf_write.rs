@@ -489,6 +489,7 @@ mod tests {
             }),
             normals: Some(Wedges { values: vec![[0.0, 0.0, 1.0]], corners: vec![[0, 0, 0]; 2] }),
             materials: None,
+            ..Default::default()
         }
     }
 

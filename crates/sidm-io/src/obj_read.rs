@@ -400,7 +400,7 @@ fn finish(b: Builder, lines: Option<&LineMap>) -> Result<(Mesh, Vec<String>), Fa
         face: b.face_slot,
         source: MaterialSource::Obj { libraries: b.libraries },
     });
-    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials }, notes))
+    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials, ..Default::default() }, notes))
 }
 
 fn add_face(b: &mut Builder, corners: &[Corner]) {

@@ -219,7 +219,7 @@ fn read_body<V: Values>(elements: &[Element], src: &mut V) -> Result<(Mesh, Vec<
     // per-vertex attributes become wedges whose corners are the faces themselves
     let uv = v.uv.map(|values| Wedges { values, corners: faces.clone() });
     let normals = v.normals.map(|values| Wedges { values, corners: faces.clone() });
-    Ok((Mesh { positions: v.positions, faces, uv, normals, materials: None }, notes))
+    Ok((Mesh { positions: v.positions, faces, uv, normals, ..Default::default() }, notes))
 }
 
 #[derive(Default)]

@@ -73,6 +73,37 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
         }
     }
 
+    if let Some(g) = &mesh.groups {
+        if g.face.len() != mesh.faces.len() {
+            return Err(MeshError::AttributeLength {
+                stream: "group",
+                corners: g.face.len(),
+                faces: mesh.faces.len(),
+            });
+        }
+        if let Some((face, &index)) = g.face.iter().enumerate().find(|(_, &i)| i as usize >= g.names.len()) {
+            return Err(MeshError::AttributeOutOfRange {
+                face,
+                stream: "group",
+                index: index as u64,
+                count: g.names.len(),
+            });
+        }
+    }
+    for a in &mesh.extra {
+        if a.dim == 0 || a.dim > 16 || a.values.len() % a.dim != 0 {
+            return Err(MeshError::AttributeShape {
+                semantic: format!("{:?}", a.semantic),
+                dim: a.dim,
+                values: a.values.len(),
+            });
+        }
+        check_stream("attribute", Some((&a.corners, a.len())), mesh.faces.len())?;
+        if let Some(&value) = a.values.iter().find(|x| !x.is_finite()) {
+            return Err(MeshError::AttributeNonFinite { semantic: format!("{:?}", a.semantic), value });
+        }
+    }
+
     let mut report = CleanReport::default();
     let (keep, repeated, duplicates) = unique_faces(&mesh.faces, n);
     report.repeated_index_faces = repeated;
@@ -87,6 +118,12 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
         }
         if let Some(m) = mesh.materials.as_mut() {
             retain(&mut m.face, &keep);
+        }
+        if let Some(g) = mesh.groups.as_mut() {
+            retain(&mut g.face, &keep);
+        }
+        for a in &mut mesh.extra {
+            retain(&mut a.corners, &keep);
         }
     }
     if mesh.faces.is_empty() {

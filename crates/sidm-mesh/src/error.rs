@@ -17,6 +17,13 @@ pub enum MeshError {
     /// An attribute stream's corner buffer does not have one entry per face.
     #[error("{stream} stream has {corners} corner triples for {faces} faces")]
     AttributeLength { stream: &'static str, corners: usize, faces: usize },
+    /// A further attribute stream's channel count is not in 1..=16 or does not divide its
+    /// values (a reader or caller bug; readers check their sources first).
+    #[error("attribute {semantic} has {values} numbers for {dim} channels per value")]
+    AttributeShape { semantic: String, dim: usize, values: usize },
+    /// A further attribute stream holds a NaN or infinite number.
+    #[error("attribute {semantic} has a non-finite value ({value})")]
+    AttributeNonFinite { semantic: String, value: f64 },
     /// The mesh has no triangle left (no faces, or only repeated-index faces).
     #[error("the mesh has no triangles")]
     Empty,

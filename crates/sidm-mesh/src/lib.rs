@@ -17,5 +17,5 @@ mod topology;
 
 pub use clean::{clean, is_zero_area, CleanReport};
 pub use error::MeshError;
-pub use mesh::{Aabb, MaterialSource, Materials, Mesh, Wedges};
+pub use mesh::{Aabb, Attribute, Encoding, Groups, MaterialSource, Materials, Mesh, Semantic, Wedges};
 pub use topology::{MeshInfo, Topology};

@@ -46,6 +46,94 @@ pub enum MaterialSource {
     Gltf { materials: Vec<String>, textures: String, images: String, samplers: String },
 }
 
+/// Per-face part labels: OBJ `o` / `g` groups. A group boundary is kept like a material
+/// boundary (a seam for the decimator), and writers re-emit the groups.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Groups {
+    /// One entry per group, in order of first use: `o NAME` / `g NAME` as written (`g a b`
+    /// keeps `a b`).
+    pub names: Vec<String>,
+    /// `face[f]` indexes `names`; parallel to [`Mesh::faces`].
+    pub face: Vec<u32>,
+}
+
+/// What a further per-corner stream ([`Attribute`]) means. The decimator carries every
+/// kind through collapses (interpolated with the edge parameter of the new position, like
+/// UVs), except where said.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Semantic {
+    /// Vertex colour `n` (glTF `COLOR_n`, PLY red/green/blue[/alpha], OBJ `v x y z r g b`):
+    /// 3 (RGB) or 4 (RGBA) channels in `[0, 1]` (normalized integers decoded).
+    Color(u32),
+    /// Texture coordinates `n >= 1` (glTF `TEXCOORD_n`; set 0 is [`Mesh::uv`]).
+    TexCoord(u32),
+    /// glTF `TANGENT`: xyz unit tangent and w = ±1 handedness (4 channels).
+    Tangent,
+    /// glTF `JOINTS_n`: 4 joint indices stored as integer-valued f64. Not interpolated:
+    /// a joint set and its [`Semantic::Weights`] of the same `n` travel together.
+    Joints(u32),
+    /// glTF `WEIGHTS_n`: 4 skin weights, paired with [`Semantic::Joints`] of the same `n`.
+    Weights(u32),
+    /// Morph target `t`'s position deltas (3 channels).
+    MorphPosition(u32),
+    /// Morph target `t`'s normal deltas (3 channels).
+    MorphNormal(u32),
+    /// Morph target `t`'s tangent deltas (3 channels).
+    MorphTangent(u32),
+    /// Any other named attribute (glTF `_NAME`), carried by value.
+    Custom(String),
+}
+
+/// How a stream was stored in the source, so a writer can store it the same way. Opaque
+/// to everything but the readers and writers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Encoding {
+    #[default]
+    F32,
+    /// Unsigned / signed integers normalized to `[0, 1]` / `[-1, 1]`.
+    U8Norm,
+    U16Norm,
+    I8Norm,
+    I16Norm,
+    /// Plain integers (joint indices).
+    U8,
+    U16,
+}
+
+/// A further per-corner stream, like [`Wedges`] with a run-time channel count: `values`
+/// holds `dim` numbers per distinct value, `corners[f][k]` is the value index of corner
+/// `k` of face `f` (parallel to [`Mesh::faces`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attribute {
+    pub semantic: Semantic,
+    pub encoding: Encoding,
+    /// Channels per value, 1..=16.
+    pub dim: usize,
+    /// `dim` numbers per value, value-major.
+    pub values: Vec<f64>,
+    pub corners: Vec<[u32; 3]>,
+}
+
+impl Attribute {
+    /// Number of distinct values.
+    pub fn len(&self) -> usize {
+        self.values.len().checked_div(self.dim).unwrap_or(0)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Value `i`.
+    #[inline]
+    pub fn value(&self, i: usize) -> &[f64] {
+        &self.values[i * self.dim..(i + 1) * self.dim]
+    }
+    /// The value of corner `k` of face `f`.
+    #[inline]
+    pub fn corner(&self, f: usize, k: usize) -> &[f64] {
+        self.value(self.corners[f][k] as usize)
+    }
+}
+
 /// An indexed triangle mesh.
 ///
 /// Invariants after [`crate::clean`]: every coordinate is finite, every face index is
@@ -63,6 +151,11 @@ pub struct Mesh {
     pub normals: Option<Wedges<3>>,
     /// Material per face, when the source has more than none.
     pub materials: Option<Materials>,
+    /// Part (OBJ `o` / `g` group) per face, when the source names any.
+    pub groups: Option<Groups>,
+    /// Further per-corner streams (vertex colours, more UV sets, tangents, skin joints and
+    /// weights, morph target deltas, custom attributes), in the source's order.
+    pub extra: Vec<Attribute>,
 }
 
 /// Axis-aligned bounding box.
@@ -88,7 +181,22 @@ impl Aabb {
 
 impl Mesh {
     pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> Self {
-        Mesh { positions, faces, uv: None, normals: None, materials: None }
+        Mesh { positions, faces, ..Default::default() }
+    }
+
+    /// True when the mesh carries anything beyond positions and faces (UVs, normals,
+    /// materials, groups or further streams).
+    pub fn has_attributes(&self) -> bool {
+        self.uv.is_some()
+            || self.normals.is_some()
+            || self.materials.is_some()
+            || self.groups.is_some()
+            || !self.extra.is_empty()
+    }
+
+    /// The further stream of `semantic`, if present.
+    pub fn attribute(&self, semantic: &Semantic) -> Option<&Attribute> {
+        self.extra.iter().find(|a| &a.semantic == semantic)
     }
 
     pub fn vertex_count(&self) -> usize {

@@ -175,7 +175,7 @@ pub fn uv_cube() -> Mesh {
         uv.corners.push([base, base + 2, base + 3]);
         nor.corners.extend_from_slice(&[[nb; 3], [nb; 3]]);
     }
-    Mesh { positions: pos, faces, uv: Some(uv), normals: Some(nor), materials: None }
+    Mesh { positions: pos, faces, uv: Some(uv), normals: Some(nor), ..Default::default() }
 }
 
 /// The built-in demo mesh: [`asteroid`]`(6)`, 81,920 faces.

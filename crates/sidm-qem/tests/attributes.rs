@@ -317,6 +317,7 @@ fn subdivide(m: &Mesh) -> Mesh {
         uv: m.uv.as_ref().map(|_| uv),
         normals: m.normals.as_ref().map(|_| nor),
         materials: m.materials.as_ref().map(|mm| Materials { face: mat, ..mm.clone() }),
+        ..Default::default()
     }
 }
 
