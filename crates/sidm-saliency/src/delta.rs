@@ -10,7 +10,7 @@
 //! sources are binned into the cells of the target grid (the current used vertices)
 //! for each chunk of 8 sorted targets of one cell (rayon over layers; lanes = targets):
 //!     for each source within REACH cells (columns trimmed to the chunk's box, fixed order):
-//!         w_s = weights8(|x - source|^2)                 (same kernel as the full pass)
+//!         w_s = weights(|x - source|^2)                   (same kernel as the full pass)
 //!         delta num_s += a w_s;  delta den_s += b w_s     (den only for full sources)
 //! sums(x) += delta(x)                   for every used x that kept its position
 //! sums(x)  = gather over the mesh       for x that moved or became used
@@ -24,8 +24,7 @@
 //! the sums (tests/sums.rs runs many successive updates against a full computation).
 
 use crate::grid::{Grid, REACH};
-use crate::kernel::LANES;
-use crate::kernel::{Acc, Kernel};
+use crate::kernel::{d2_lanes, fma, Acc, Kernel, LANES, PORTABLE_FUSED};
 use rayon::prelude::*;
 
 /// The dirty vertices as signed point sources.
@@ -98,20 +97,28 @@ fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> 
             // SAFETY: the CPU supports AVX-512F (checked just above).
             return unsafe { layer_deltas_avx512(grid, kern, src, layer) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+        if crate::kernel256::available() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { layer_deltas_avx2(grid, kern, src, layer) };
         }
     }
-    layer_deltas_portable(grid, kern, src, layer)
+    layer_deltas_portable::<PORTABLE_FUSED>(grid, kern, src, layer)
 }
 
-/// `layer_deltas_portable` with the AVX-512 kernel (equal to rounding: FMA, kernel512.rs).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
-    use crate::kernel512::{d2_lanes, weights, zero_acc};
-    use std::arch::x86_64::*;
+/// The deltas of the targets of one layer with one ISA's kernel: for each chunk of
+/// `LANES` sorted targets of a cell, `source` adds source `j` of a source grid (with its
+/// denominator coefficient, for a full source) to the chunk's accumulators from `zero`
+/// and says whether it reached a lane; `lanes` turns them into `[sum][lane]` rows.
+#[inline(always)]
+fn layer_deltas_with<A>(
+    grid: &Grid,
+    kern: &Kernel,
+    src: &SourceGrids,
+    layer: usize,
+    zero: impl Fn() -> A,
+    mut source: impl FnMut(&mut A, usize, usize, &Grid, usize, Option<f64>) -> bool,
+    lanes: impl Fn(&A) -> [[f64; LANES]; 16],
+) -> Vec<(u32, [f64; 16])> {
     let mut out = Vec::new();
     let reach = kern.reach();
     let d = grid.dims;
@@ -124,52 +131,84 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
             while t < cell.end {
                 let live = (cell.end - t).min(LANES);
                 let (lo, hi) = chunk_box(grid, t, live);
-                let mut acc = zero_acc();
+                let mut acc = zero();
                 let mut any = false;
                 for c0 in span(layer, 0) {
                     for cc1 in span(c1, 1) {
                         let r = src.full.trim_box(src.full.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
                         for j in r {
-                            let (sg, b) = (&src.full, src.full_b[j]);
-                            let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
-                            if let Some((w, _)) = weights(kern, [d2]) {
-                                any = true;
-                                let (a, b) = (_mm512_set1_pd(sg.cs[j]), _mm512_set1_pd(b));
-                                // Every scale (skipped ones add exact zeros): the lanes stay
-                                // in registers.
-                                for s in 0..8 {
-                                    acc[s] = _mm512_fmadd_pd(a, w[s][0], acc[s]);
-                                    acc[8 + s] = _mm512_fmadd_pd(b, w[s][0], acc[8 + s]);
-                                }
-                            }
+                            any |= source(&mut acc, t, live, &src.full, j, Some(src.full_b[j]));
                         }
                         let r = src.num.trim_box(src.num.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
                         for j in r {
-                            let sg = &src.num;
-                            let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
-                            if let Some((w, _)) = weights(kern, [d2]) {
-                                any = true;
-                                let a = _mm512_set1_pd(sg.cs[j]);
-                                for s in 0..8 {
-                                    acc[s] = _mm512_fmadd_pd(a, w[s][0], acc[s]);
-                                }
-                            }
+                            any |= source(&mut acc, t, live, &src.num, j, None);
                         }
                     }
                 }
                 if any {
-                    let mut lanes = [[0.0f64; LANES]; 16];
-                    for (l, a) in lanes.iter_mut().zip(&acc) {
-                        // SAFETY: `l` holds 8 f64.
-                        unsafe { _mm512_storeu_pd(l.as_mut_ptr(), *a) };
-                    }
-                    push_rows(grid, &mut out, t, live, &lanes);
+                    push_rows(grid, &mut out, t, live, &lanes(&acc));
                 }
                 t += LANES;
             }
         }
     }
     out
+}
+
+/// `layer_deltas_portable` with the AVX-512 kernel (the fused portable kernel's bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
+    use crate::kernel512::{d2_lanes, weights, zero_acc, Acc512};
+    use std::arch::x86_64::*;
+    let source = |acc: &mut Acc512, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
+        let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
+        let Some((w, _)) = weights(kern, [d2]) else { return false };
+        // Every scale (skipped ones add exact zeros): the lanes stay in registers.
+        let a = _mm512_set1_pd(sg.cs[j]);
+        for s in 0..8 {
+            acc[s] = _mm512_fmadd_pd(a, w[s][0], acc[s]);
+        }
+        if let Some(b) = b {
+            let b = _mm512_set1_pd(b);
+            for s in 0..8 {
+                acc[8 + s] = _mm512_fmadd_pd(b, w[s][0], acc[8 + s]);
+            }
+        }
+        true
+    };
+    let lanes = |acc: &Acc512| {
+        let mut lanes = [[0.0f64; LANES]; 16];
+        for (l, a) in lanes.iter_mut().zip(acc) {
+            // SAFETY: `l` holds 8 f64.
+            unsafe { _mm512_storeu_pd(l.as_mut_ptr(), *a) };
+        }
+        lanes
+    };
+    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, lanes)
+}
+
+/// `layer_deltas_portable` with the AVX2 kernel (the fused portable kernel's bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
+    use crate::kernel256::{delta_source, zero_acc, Acc256};
+    use std::arch::x86_64::*;
+    let source = |acc: &mut Acc256, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
+        delta_source(grid, kern, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]], sg.cs[j], b, acc)
+    };
+    let lanes = |acc: &Acc256| {
+        let mut lanes = [[0.0f64; LANES]; 16];
+        for (l, a) in lanes.iter_mut().zip(acc) {
+            // SAFETY: `l` holds 8 f64.
+            unsafe {
+                _mm256_storeu_pd(l.as_mut_ptr(), a[0]);
+                _mm256_storeu_pd(l.as_mut_ptr().add(4), a[1]);
+            }
+        }
+        lanes
+    };
+    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, lanes)
 }
 
 /// Bounding box (grid axes) of sorted targets `t..t + live`.
@@ -187,74 +226,24 @@ fn chunk_box(grid: &Grid, t: usize, live: usize) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn layer_deltas_avx2(
-    grid: &Grid,
-    kern: &Kernel,
-    src: &SourceGrids,
-    layer: usize,
-) -> Vec<(u32, [f64; 16])> {
-    layer_deltas_portable(grid, kern, src, layer)
-}
-
 #[inline(always)]
-fn layer_deltas_portable(
+fn layer_deltas_portable<const F: bool>(
     grid: &Grid,
     kern: &Kernel,
     src: &SourceGrids,
     layer: usize,
 ) -> Vec<(u32, [f64; 16])> {
-    let mut out = Vec::new();
-    let reach = kern.reach();
-    let d = grid.dims;
-    let span = |c: usize, k: usize| c.saturating_sub(REACH)..=(c + REACH).min(d[k] - 1);
-    for c1 in 0..d[1] {
-        for c2 in 0..d[2] {
-            let cell = grid.run(layer, c1, c2, c2);
-            let (lo2, hi2) = (c2.saturating_sub(REACH), (c2 + REACH).min(d[2] - 1));
-            let mut t = cell.start;
-            while t < cell.end {
-                let live = (cell.end - t).min(LANES);
-                let (lo, hi) = chunk_box(grid, t, live);
-                let mut acc: Acc = [[0.0; LANES]; 16];
-                let mut any = false;
-                for c0 in span(layer, 0) {
-                    for cc1 in span(c1, 1) {
-                        let r = src.full.trim_box(src.full.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
-                        for j in r {
-                            any |= source_lanes(
-                                grid,
-                                kern,
-                                t,
-                                live,
-                                &src.full,
-                                j,
-                                Some(src.full_b[j]),
-                                &mut acc,
-                            );
-                        }
-                        let r = src.num.trim_box(src.num.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
-                        for j in r {
-                            any |= source_lanes(grid, kern, t, live, &src.num, j, None, &mut acc);
-                        }
-                    }
-                }
-                if any {
-                    push_rows(grid, &mut out, t, live, &acc);
-                }
-                t += LANES;
-            }
-        }
-    }
-    out
+    let source = |acc: &mut Acc, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
+        source_lanes::<F>(grid, kern, t, live, sg, j, b, acc)
+    };
+    layer_deltas_with(grid, kern, src, layer, || [[0.0; LANES]; 16], source, |acc: &Acc| *acc)
 }
 
 /// Adds source `j` of `sg` (coefficient `a = sg.cs[j]`, optional denominator coefficient
 /// `b`) to the lanes of targets `t..t + live`. Returns whether any lane was in reach.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn source_lanes(
+fn source_lanes<const F: bool>(
     grid: &Grid,
     kern: &Kernel,
     t: usize,
@@ -264,28 +253,18 @@ fn source_lanes(
     b: Option<f64>,
     acc: &mut Acc,
 ) -> bool {
-    let (sx, sy, sz, a) = (sg.xs[j], sg.ys[j], sg.zs[j], sg.cs[j]);
-    let xs: &[f64; LANES] = grid.xs[t..t + LANES].try_into().unwrap();
-    let ys: &[f64; LANES] = grid.ys[t..t + LANES].try_into().unwrap();
-    let zs: &[f64; LANES] = grid.zs[t..t + LANES].try_into().unwrap();
-    let mut d2 = [0.0; LANES];
-    for k in 0..LANES {
-        let dx = xs[k] - sx;
-        let dy = ys[k] - sy;
-        let dz = zs[k] - sz;
-        let v = dx * dx + dy * dy + dz * dz;
-        d2[k] = if k < live { v } else { f64::INFINITY };
-    }
-    let Some((w, first)) = kern.weights8(d2) else { return false };
+    let a = sg.cs[j];
+    let d2 = d2_lanes::<F>(grid, t, 0, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
+    let Some((w, first)) = kern.weights::<F, LANES>(d2) else { return false };
     for s in first..8 {
         for k in 0..LANES {
-            acc[s][k] += a * w[s][k];
+            acc[s][k] = fma::<F>(a, w[s][k], acc[s][k]);
         }
     }
     if let Some(b) = b {
         for s in first..8 {
             for k in 0..LANES {
-                acc[8 + s][k] += b * w[s][k];
+                acc[8 + s][k] = fma::<F>(b, w[s][k], acc[8 + s][k]);
             }
         }
     }
@@ -330,24 +309,32 @@ mod tests {
             m
         };
         let mut nonzero = 0;
+        let bits = |m: &[[f64; 16]]| m.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
         for layer in 0..grid.dims[0] {
-            let rows = layer_deltas_portable(&grid, &kern, &src, layer);
+            let rows = layer_deltas_portable::<true>(&grid, &kern, &src, layer);
             assert!(rows.iter().all(|(_, r)| r.iter().any(|&x| x != 0.0)), "a zero row was kept");
             nonzero += rows.len();
             let a = dense(&rows);
+            // Without FMA: equal to rounding, against each sum's largest value in the layer
+            // (deltas may cancel).
+            let b = dense(&layer_deltas_portable::<false>(&grid, &kern, &src, layer));
+            for s in 0..16 {
+                let top = a.iter().fold(0.0f64, |m, r| m.max(r[s].abs()));
+                for (x, y) in a.iter().zip(&b) {
+                    assert!((x[s] - y[s]).abs() <= 1e-12 * top, "layer {layer} sum {s}");
+                }
+            }
             #[cfg(target_arch = "x86_64")]
             {
+                if crate::kernel256::available() {
+                    // SAFETY: checked just above.
+                    let b = dense(&unsafe { layer_deltas_avx2(&grid, &kern, &src, layer) });
+                    assert!(bits(&a) == bits(&b), "AVX2, layer {layer}");
+                }
                 if crate::kernel512::available() {
                     // SAFETY: checked just above.
                     let b = dense(&unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) });
-                    // FMA in the AVX-512 kernel: equal to rounding, against each sum's
-                    // largest value in the layer (deltas may cancel).
-                    for s in 0..16 {
-                        let top = a.iter().fold(0.0f64, |m, r| m.max(r[s].abs()));
-                        for (x, y) in a.iter().zip(&b) {
-                            assert!((x[s] - y[s]).abs() <= 1e-12 * top, "layer {layer} sum {s}");
-                        }
-                    }
+                    assert!(bits(&a) == bits(&b), "AVX-512, layer {layer}");
                 }
             }
         }

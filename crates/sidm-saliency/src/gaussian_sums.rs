@@ -40,10 +40,9 @@
 use crate::delta::{deltas, LayerDeltas, Sources};
 use crate::fast::fast_sums;
 use crate::grid::{Grid, MAX_RUNS, REACH};
-use crate::kernel::LANES;
-use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab, BLOCK};
+use crate::kernel::{gather_run, reduce, symmetric_run, Acc, Kernel, Slab, BLOCK, LANES, PORTABLE_FUSED};
 #[cfg(target_arch = "x86_64")]
-use crate::kernel512;
+use crate::{kernel256, kernel512};
 use crate::{SaliencyError, SaliencyMode};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -419,13 +418,35 @@ pub(crate) fn gather_sums(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] 
             // SAFETY: the CPU supports AVX-512F (checked just above).
             return unsafe { gather_sums_avx512(grid, kern, p) };
         }
+        if kernel256::available() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            return unsafe { gather_sums_avx2(grid, kern, p) };
+        }
     }
+    gather_sums_portable::<PORTABLE_FUSED>(grid, kern, p)
+}
+
+/// The neighbour runs of `p` fed to `run` (one ISA's gather kernel) into accumulators
+/// from `zero`, reduced by `reduce`.
+#[inline(always)]
+fn gather_sums_with<A>(
+    grid: &Grid,
+    kern: &Kernel,
+    p: [f64; 3],
+    zero: impl Fn() -> A,
+    mut run: impl FnMut([f64; 3], Range<usize>, &mut A),
+    reduce: impl Fn(&A) -> [f64; 16],
+) -> [f64; 16] {
     let q = grid.to_grid_axes(p);
-    let mut acc: Acc = [[0.0; LANES]; 16];
-    grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |run| {
-        gather_run(grid, kern, q, run, &mut acc)
-    });
+    let mut acc = zero();
+    grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |r| run(q, r, &mut acc));
     reduce(&acc)
+}
+
+#[inline(always)]
+fn gather_sums_portable<const F: bool>(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
+    let zero = || -> Acc { [[0.0; LANES]; 16] };
+    gather_sums_with(grid, kern, p, zero, |q, r, acc| gather_run::<F>(grid, kern, q, r, acc), reduce)
 }
 
 /// Relative cost of a num-only source (one weight set, numerators only) against a full
@@ -439,12 +460,15 @@ const DELTA_LIMIT: f64 = 0.5;
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn gather_sums_avx512(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
-    let q = grid.to_grid_axes(p);
-    let mut acc = kernel512::zero_acc();
-    grid.for_each_neighbour_run(grid.cell_coords(p), q, kern.reach(), |run| {
-        kernel512::gather_run(grid, kern, q, run, &mut acc)
-    });
-    kernel512::reduce512(&acc)
+    let run = |q, r, acc: &mut _| kernel512::gather_run(grid, kern, q, r, acc);
+    gather_sums_with(grid, kern, p, || kernel512::zero_acc(), run, |a| kernel512::reduce512(a))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn gather_sums_avx2(grid: &Grid, kern: &Kernel, p: [f64; 3]) -> [f64; 16] {
+    let run = |q, r, acc: &mut _| kernel256::gather_run(grid, kern, q, r, acc);
+    gather_sums_with(grid, kern, p, || kernel256::zero_acc(), run, |a| kernel256::reduce256(a))
 }
 
 /// Target memory of the layer buffers computed together.
@@ -580,63 +604,36 @@ fn layer_sums(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
             // SAFETY: the CPU supports AVX-512F (checked just above).
             return unsafe { layer_sums_avx512(grid, kern, layer) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+        if kernel256::available() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { layer_sums_avx2(grid, kern, layer) };
         }
     }
-    layer_sums_portable(grid, kern, layer)
+    layer_sums_portable::<PORTABLE_FUSED>(grid, kern, layer)
 }
 
-/// `layer_sums_portable` with the AVX-512 kernel (equal to rounding, see kernel512.rs).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
-    let mut buf = LayerBuf::new(grid, layer);
-    let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
-    let reach = kern.reach();
-    for c1 in 0..grid.dims[1] {
-        for c2 in 0..grid.dims[2] {
-            let cell = grid.run(layer, c1, c2, c2);
-            for i in cell {
-                let mut acc = kernel512::zero_acc();
-                let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
-                let mut slab = buf.slab();
-                for run in &runs[..n] {
-                    kernel512::symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
-                }
-                let lanes = kernel512::reduce512(&acc);
-                let ci = grid.cs[i];
-                for s in 0..8 {
-                    *buf.at(s, i) += lanes[s] + ci;
-                    *buf.at(8 + s, i) += lanes[8 + s] + 1.0;
-                }
-            }
-        }
-    }
-    buf
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn layer_sums_avx2(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
-    layer_sums_portable(grid, kern, layer)
-}
-
+/// The symmetric pass of one layer with one ISA's kernel: `run(i, r, slab, acc)` adds the
+/// pairs of vertex `i` with forward run `r` to the slab and to `i`'s accumulators (from
+/// `zero`), which `reduce` sums in a fixed lane order; then the self term.
 #[inline(always)]
-fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+fn layer_sums_with<A>(
+    grid: &Grid,
+    kern: &Kernel,
+    layer: usize,
+    zero: impl Fn() -> A,
+    mut run: impl FnMut(usize, Range<usize>, &mut Slab, &mut A),
+    reduce: impl Fn(&A) -> [f64; 16],
+) -> LayerBuf {
     let mut buf = LayerBuf::new(grid, layer);
     let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
-    let reach = kern.reach();
     for c1 in 0..grid.dims[1] {
         for c2 in 0..grid.dims[2] {
-            let cell = grid.run(layer, c1, c2, c2);
-            for i in cell {
-                let mut acc: Acc = [[0.0; LANES]; 16];
-                let n = grid.forward_runs(i, [layer, c1, c2], reach, &mut runs);
+            for i in grid.run(layer, c1, c2, c2) {
+                let mut acc = zero();
+                let n = grid.forward_runs(i, [layer, c1, c2], kern.reach(), &mut runs);
                 let mut slab = buf.slab();
-                for run in &runs[..n] {
-                    symmetric_run(grid, kern, i, run.clone(), &mut slab, &mut acc);
+                for r in &runs[..n] {
+                    run(i, r.clone(), &mut slab, &mut acc);
                 }
                 let lanes = reduce(&acc);
                 let ci = grid.cs[i];
@@ -648,6 +645,30 @@ fn layer_sums_portable(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
         }
     }
     buf
+}
+
+/// The symmetric pass of one layer with the AVX-512 kernel (the fused portable kernel's
+/// bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn layer_sums_avx512(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    let run = |i, r, slab: &mut Slab, acc: &mut _| kernel512::symmetric_run(grid, kern, i, r, slab, acc);
+    layer_sums_with(grid, kern, layer, || kernel512::zero_acc(), run, |a| kernel512::reduce512(a))
+}
+
+/// The symmetric pass of one layer with the AVX2 kernel (the fused portable kernel's
+/// bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn layer_sums_avx2(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    let run = |i, r, slab: &mut Slab, acc: &mut _| kernel256::symmetric_run(grid, kern, i, r, slab, acc);
+    layer_sums_with(grid, kern, layer, || kernel256::zero_acc(), run, |a| kernel256::reduce256(a))
+}
+
+#[inline(always)]
+fn layer_sums_portable<const F: bool>(grid: &Grid, kern: &Kernel, layer: usize) -> LayerBuf {
+    let run = |i, r, slab: &mut Slab, acc: &mut Acc| symmetric_run::<F>(grid, kern, i, r, slab, acc);
+    layer_sums_with(grid, kern, layer, || [[0.0; LANES]; 16], run, reduce)
 }
 
 #[cfg(test)]
@@ -681,29 +702,40 @@ mod tests {
     }
 
     #[test]
-    fn simd_kernels_match_the_portable_ones() {
+    fn simd_kernels_give_the_fused_portable_bits() {
         let (p, c) = cloud(6000);
         let cmax = c.iter().filter(|x| x.is_finite()).fold(0.0f64, |m, x| m.max(x.abs()));
-        // The full kernel and the fast mode's truncated ones (short chain). The AVX-512
-        // kernel uses FMA, the portable one does not: equal to rounding, not bitwise.
+        let bits = |rows: &[[f64; 16]]| rows.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
+        // The full kernel and the fast mode's truncated ones (short chain).
         for kern in [Kernel::new(0.01), Kernel::truncated(0.01, 3), Kernel::truncated(0.01, 5)] {
             let grid = Grid::new(&p, &c, kern.reach());
             let mut nonzero = 0;
             for layer in 0..grid.dims[0] {
-                let mut a = layer_sums_portable(&grid, &kern, layer);
-                let rows = |b: &mut LayerBuf| -> Vec<[f64; 16]> {
+                let rows = |mut b: LayerBuf| -> Vec<[f64; 16]> {
                     (b.start..b.start + b.len).map(|t| std::array::from_fn(|s| *b.at(s, t))).collect()
                 };
-                let ra = rows(&mut a);
-                nonzero += ra.iter().filter(|r| r[15] != 0.0).count();
+                let fused = rows(layer_sums_portable::<true>(&grid, &kern, layer));
+                nonzero += fused.iter().filter(|r| r[15] != 0.0).count();
+                // Without FMA: equal to rounding.
+                let split = rows(layer_sums_portable::<false>(&grid, &kern, layer));
+                for (t, (x, y)) in split.iter().zip(&fused).enumerate() {
+                    assert!(close(x, y, cmax, 1e-13), "{} scales, layer {layer}, +{t}", kern.scales);
+                }
                 #[cfg(target_arch = "x86_64")]
                 {
+                    if kernel256::available() {
+                        // SAFETY: checked just above.
+                        let avx2 = rows(unsafe { layer_sums_avx2(&grid, &kern, layer) });
+                        assert!(bits(&avx2) == bits(&fused), "AVX2, {} scales, layer {layer}", kern.scales);
+                    }
                     if kernel512::available() {
                         // SAFETY: checked just above.
-                        let mut b = unsafe { layer_sums_avx512(&grid, &kern, layer) };
-                        for (t, (x, y)) in ra.iter().zip(rows(&mut b)).enumerate() {
-                            assert!(close(x, &y, cmax, 1e-13), "{} scales, layer {layer}, +{t}", kern.scales);
-                        }
+                        let avx512 = rows(unsafe { layer_sums_avx512(&grid, &kern, layer) });
+                        assert!(
+                            bits(&avx512) == bits(&fused),
+                            "AVX-512, {} scales, layer {layer}",
+                            kern.scales
+                        );
                     }
                 }
             }
@@ -712,14 +744,17 @@ mod tests {
         let kern = Kernel::new(0.01);
         let grid = Grid::new(&p, &c, kern.reach());
         for v in (0..p.len()).step_by(37) {
-            let q = grid.to_grid_axes(p[v]);
-            let mut acc: Acc = [[0.0; LANES]; 16];
-            grid.for_each_neighbour_run(grid.cell_coords(p[v]), q, kern.reach(), |run| {
-                gather_run(&grid, &kern, q, run, &mut acc)
-            });
-            let portable = reduce(&acc);
+            let fused = gather_sums_portable::<true>(&grid, &kern, p[v]);
+            let split = gather_sums_portable::<false>(&grid, &kern, p[v]);
+            assert!(close(&split, &fused, cmax, 1e-13), "vertex {v}");
             let dispatched = gather_sums(&grid, &kern, p[v]);
-            assert!(close(&dispatched, &portable, cmax, 1e-13), "vertex {v}");
+            #[cfg(target_arch = "x86_64")]
+            let simd = kernel256::available() || kernel512::available();
+            #[cfg(not(target_arch = "x86_64"))]
+            let simd = false;
+            if PORTABLE_FUSED || simd {
+                assert_eq!(dispatched.map(f64::to_bits), fused.map(f64::to_bits), "vertex {v}");
+            }
         }
     }
 }

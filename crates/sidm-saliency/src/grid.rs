@@ -216,6 +216,13 @@ impl Grid {
         hi: [f64; 3],
         r: f64,
     ) -> Range<usize> {
+        self.window(run, self.column_gap2(c0, c1, lo, hi), lo[2], hi[2], r)
+    }
+
+    /// Squared distance along grid axes 0 and 1 from the box `lo..=hi` to the column of
+    /// cells `(c0, c1, *)` (0 inside it).
+    #[inline(always)]
+    pub(crate) fn column_gap2(&self, c0: usize, c1: usize, lo: [f64; 3], hi: [f64; 3]) -> f64 {
         let gap = |k: usize, c: usize| {
             let clo = self.origin[k] + c as f64 * self.h;
             let chi = clo + self.h;
@@ -226,13 +233,21 @@ impl Grid {
                 0.0
             }
         };
+        gap(0, c0) * gap(0, c0) + gap(1, c1) * gap(1, c1)
+    }
+
+    /// The part of `run` (sorted by axis 2, in a column at squared distance `dxy2` along
+    /// axes 0 and 1) whose axis-2 coordinate can put it within `r` of some point with
+    /// axis-2 coordinate in `zlo..=zhi`: the window of the sphere's section, `r` and the
+    /// section widened by a relative 1e-9 so that it is always a superset.
+    #[inline(always)]
+    pub(crate) fn window(&self, run: Range<usize>, dxy2: f64, zlo: f64, zhi: f64, r: f64) -> Range<usize> {
         let r = r * (1.0 + 1e-9);
-        let dxy2 = gap(0, c0) * gap(0, c0) + gap(1, c1) * gap(1, c1);
         if dxy2 >= r * r || run.is_empty() {
             return run.start..run.start;
         }
         let half = (r * r - dxy2).sqrt() * (1.0 + 1e-9);
-        let (a, b) = (lo[2] - half, hi[2] + half);
+        let (a, b) = (zlo - half, zhi + half);
         let zs = &self.zs[run.clone()];
         let i = zs.partition_point(|&z| z < a);
         let j = zs.partition_point(|&z| z <= b);
@@ -270,21 +285,40 @@ impl Grid {
         r: f64,
         out: &mut [Range<usize>; MAX_RUNS],
     ) -> usize {
+        let mut cols: [(Range<usize>, f64); MAX_RUNS] = std::array::from_fn(|_| (0..0, 0.0));
+        let n = self.forward_columns(i, c, &mut cols);
+        let z = self.zs[i];
+        for (o, (run, dxy2)) in out.iter_mut().zip(&cols[..n]) {
+            *o = self.window(run.clone(), *dxy2, z, z, r);
+        }
+        n
+    }
+
+    /// The untrimmed forward runs of [`Grid::forward_runs`] with the squared distance of
+    /// `i` to their column along axes 0 and 1 (to trim with [`Grid::window`]).
+    #[inline(always)]
+    pub(crate) fn forward_columns(
+        &self,
+        i: usize,
+        c: [usize; 3],
+        out: &mut [(Range<usize>, f64); MAX_RUNS],
+    ) -> usize {
         let d = self.dims;
         let q = [self.xs[i], self.ys[i], self.zs[i]];
+        let gap2 = |c0: usize, c1: usize| self.column_gap2(c0, c1, q, q);
         let (lo2, hi2) = (c[2].saturating_sub(REACH), (c[2] + REACH).min(d[2] - 1));
         // Own cell after i, then (0, 0, 1..=REACH).
         let own = self.run(c[0], c[1], c[2], (c[2] + REACH).min(d[2] - 1));
-        out[0] = self.trim(i + 1..own.end, c[0], c[1], q, r);
+        out[0] = (i + 1..own.end, gap2(c[0], c[1]));
         let mut n = 1;
         for c1 in c[1] + 1..=(c[1] + REACH).min(d[1] - 1) {
-            out[n] = self.trim(self.run(c[0], c1, lo2, hi2), c[0], c1, q, r);
+            out[n] = (self.run(c[0], c1, lo2, hi2), gap2(c[0], c1));
             n += 1;
         }
         let (lo1, hi1) = (c[1].saturating_sub(REACH), (c[1] + REACH).min(d[1] - 1));
         for c0 in c[0] + 1..=(c[0] + REACH).min(d[0] - 1) {
             for c1 in lo1..=hi1 {
-                out[n] = self.trim(self.run(c0, c1, lo2, hi2), c0, c1, q, r);
+                out[n] = (self.run(c0, c1, lo2, hi2), gap2(c0, c1));
                 n += 1;
             }
         }

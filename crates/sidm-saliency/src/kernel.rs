@@ -8,7 +8,7 @@
 //!     m  = expm1(-d2 / (2 eps^2 14400))       (one short Taylor series, |x| <= 0.02)
 //!     exp(-d2 / (2 sigma_s^2)) = B^(14400 / k_s^2),  B = 1 + m   (exponents 3600 ... 100)
 //!         B^100 (k = 12), B^144 (k = 10), B^225 (k = 8) by squarings and products
-//!         carried in expm1 form:  (1+a)^2 = 1 + a (2 + a),  (1+a)(1+b) = 1 + (a + b + ab)
+//!         carried in expm1 form:  (1+a)^2 = 1 + (a a + 2a),  (1+a)(1+b) = 1 + (a b + (a + b))
 //!         the rest as plain fourth powers:  B^400 = (B^100)^4, B^1600 = (B^400)^4,
 //!         B^576 = (B^144)^4, B^900 = (B^225)^4, B^3600 = (B^900)^4
 //!         (a scale's chain only when a lane is within its reach)
@@ -20,9 +20,12 @@
 //! relative error of `m` (it grows by ~2 ulp per step, not by the exponent); a plain fourth
 //! power multiplies a relative error by 4, at most twice, so every weight is within 4e-15
 //! of `f64::exp` (unit test) and the sums match a brute force with `f64::exp` to 4e-15
-//! (tests/sums.rs). Lane order is fixed, every reduction is written out, and no FMA is
-//! used here: the AVX2 build and the portable build are bit-identical; the AVX-512 build
-//! (`kernel512.rs`, FMA) equals them to rounding.
+//! (tests/sums.rs). Lane order is fixed and every reduction is written out. The products
+//! `a b + c` are fused multiply-adds in the SIMD kernels (`kernel512.rs`, `kernel256.rs`)
+//! and, with `F = true`, here: then all three compute the same operations on every lane
+//! and give the same bits, so a result does not depend on the CPU it ran on. The portable
+//! build of x86_64 (CPUs without AVX2 + FMA) does not fuse (`PORTABLE_FUSED`) and equals
+//! the others to rounding.
 
 use crate::grid::Grid;
 use std::ops::Range;
@@ -71,7 +74,7 @@ impl Kernel {
             k.r2[s] = k.r2[k.scales - 1];
         }
         if k.scales <= FINE_SCALES {
-            // The short chain of `weights8`: B = exp(-d2 / (2 eps^2 576)), |x| <= 64/1152.
+            // The short chain of `weights`: B = exp(-d2 / (2 eps^2 576)), |x| <= 64/1152.
             k.c_base = 1.0 / (2.0 * eps * eps * 576.0);
         }
         k
@@ -82,87 +85,121 @@ impl Kernel {
         self.r2[7].sqrt()
     }
 
-    /// Weights of 8 lanes (lanes with `d2 = inf` are 0); `None` when every lane is out of
-    /// reach.
+    /// Weights of 8 lanes (lanes with `d2 = inf` are 0), and the first scale with a lane
+    /// in reach (scales below it are all 0, the radii grow with s, so callers skip them);
+    /// `None` when every lane is out of reach. The operations of `kernel512::weights`
+    /// lane by lane, `F` = fused multiply-adds (then bit for bit the SIMD kernels' values).
     #[inline(always)]
-    /// Also returns the first scale with a lane in reach: scales below it are all 0 (the
-    /// radii grow with s), so callers skip them.
-    pub(crate) fn weights8(&self, d2: [f64; LANES]) -> Option<([[f64; LANES]; 8], usize)> {
-        // Tree of minima (vectorises as a 4 + 4 lane min, then shuffles).
-        let m = |a: f64, b: f64| if a < b { a } else { b };
-        let lo = m(m(m(d2[0], d2[4]), m(d2[1], d2[5])), m(m(d2[2], d2[6]), m(d2[3], d2[7])));
-        if lo >= self.r2[7] {
+    pub(crate) fn weights<const F: bool, const N: usize>(
+        &self,
+        d2: [f64; N],
+    ) -> Option<([[f64; N]; 8], usize)> {
+        type L<const N: usize> = [f64; N];
+        let within = |s: usize| d2.map(|d| d < self.r2[s]);
+        let any = |k: &[bool; N]| k.iter().any(|&b| b);
+        let k7 = within(7);
+        if !any(&k7) {
             return None;
         }
-        let mut w = [[0.0; LANES]; 8];
-        // Weight 1 + m inside the radius, 0 outside.
-        let mask = |s: usize, m: [f64; LANES]| -> [f64; LANES] {
-            let mut out = [0.0; LANES];
-            for k in 0..LANES {
-                out[k] = if d2[k] < self.r2[s] { 1.0 + m[k] } else { 0.0 };
-            }
-            out
+        // w_s = 1 + m inside radius s, else 0.
+        let open =
+            |k: [bool; N], m: L<N>| -> L<N> { std::array::from_fn(|l| if k[l] { 1.0 + m[l] } else { 0.0 }) };
+        // w_s = (w_t^2)^2 inside radius s (< radius t, so w_t's zeros stay zeros), else 0.
+        let pow4 = |k: [bool; N], w: L<N>| -> L<N> {
+            std::array::from_fn(|l| {
+                let h = w[l] * w[l];
+                if k[l] {
+                    h * h
+                } else {
+                    0.0
+                }
+            })
         };
-        let arg = |c: f64| -> [f64; LANES] {
-            let mut out = [0.0; LANES];
-            for k in 0..LANES {
-                out[k] = -(d2[k] * c);
-            }
-            out
-        };
+        // Powers in expm1 form: (1 + a)^2 - 1 = a a + 2a, (1 + a)(1 + b) - 1 = a b + (a + b).
+        let sq = |a: L<N>| -> L<N> { a.map(|a| fma::<F>(a, a, a + a)) };
+        let mul = |a: L<N>, b: L<N>| -> L<N> { std::array::from_fn(|l| fma::<F>(a[l], b[l], a[l] + b[l])) };
         // One expm1 of x = -d2 / (2 eps^2 14400), whose powers give every scale:
-        // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = 1 + m. Powers are carried in
-        // expm1 form ((1+a)(1+b) = 1 + (a + b + ab)), which keeps the relative accuracy
-        // of m instead of amplifying it by the exponent.
+        // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = 1 + m. Carrying the powers in
+        // expm1 form keeps the relative accuracy of m instead of amplifying it by the
+        // exponent.
         let short = self.scales <= FINE_SCALES;
-        let m = expm1_small(arg(self.c_base), short);
-        let first = self.r2.iter().position(|&r2| lo < r2).unwrap_or(7);
-        // Past exponents 36, 100, 144 and 225 the powers are plain products (w_t^2)^2: the
-        // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15.
-        let pow4 = |s: usize, w: [f64; LANES]| -> [f64; LANES] {
-            let mut out = [0.0; LANES];
-            for k in 0..LANES {
-                let h = w[k] * w[k];
-                out[k] = if d2[k] < self.r2[s] { h * h } else { 0.0 };
-            }
-            out
-        };
-        if short {
-            let m4 = sq(sq(m));
-            let m32 = sq(sq(sq(m4)));
-            w[2] = mask(2, mul(m32, m4)); // k = 4: B^36
-            w[1] = mask(1, sq(m32)); // k = 3: B^64
-            w[0] = pow4(0, w[2]); // k = 2: B^144
-            return Some((w, first));
-        }
+        let m = expm1_small::<F, N>(d2.map(|d| d * -self.c_base), short);
+        let mut w = [[0.0; N]; 8];
         let m4 = sq(sq(m));
+        if short {
+            // k = 4, 3, 2: B^36, B^64, B^144 (B of 576 eps^2).
+            let m32 = sq(sq(sq(m4)));
+            let (k2, k1, k0) = (within(2), within(1), within(0));
+            w[2] = open(k2, mul(m32, m4));
+            if !any(&k1) {
+                return Some((w, 2));
+            }
+            w[1] = open(k1, sq(m32));
+            if !any(&k0) {
+                return Some((w, 1));
+            }
+            w[0] = pow4(k0, w[2]);
+            return Some((w, 0));
+        }
         let m8 = sq(m4);
         let m16 = sq(m8);
         let m25 = mul(mul(m16, m8), m);
         let m100 = sq(sq(m25));
-        w[7] = mask(7, m100); // k = 12: B^100
-        if first <= 4 {
-            w[4] = pow4(4, w[7]); // k = 6: B^400
-            w[1] = pow4(1, w[4]); // k = 3: B^1600
+        w[7] = open(k7, m100); // k = 12: B^100
+        let k6 = within(6);
+        if !any(&k6) {
+            return Some((w, 7));
         }
-        if first <= 6 {
-            let m144 = sq(sq(mul(sq(m16), m4))); // B^36 = B^32 B^4 -> B^144
-            w[6] = mask(6, m144); // k = 10
-            w[3] = pow4(3, w[6]); // k = 5: B^576
+        w[6] = open(k6, sq(sq(mul(sq(m16), m4)))); // k = 10: B^36 = B^32 B^4 -> B^144
+        let k5 = within(5);
+        if !any(&k5) {
+            return Some((w, 6));
         }
-        if first <= 5 {
-            w[5] = mask(5, mul(sq(m100), m25)); // k = 8: B^225
-            w[2] = pow4(2, w[5]); // k = 4: B^900
-            w[0] = pow4(0, w[2]); // k = 2: B^3600
+        w[5] = open(k5, mul(sq(m100), m25)); // k = 8: B^225
+                                             // Past exponents 100, 144 and 225 the powers are plain products (w_t^2)^2: the
+                                             // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15.
+                                             // k = 6, 5, 4, 3, 2: B^400 = w_7^4, B^576 = w_6^4, B^900 = w_5^4, B^1600 = w_4^4,
+                                             // B^3600 = w_2^4.
+        for s in (0..5).rev() {
+            let k = within(s);
+            if !any(&k) {
+                return Some((w, s + 1));
+            }
+            w[s] = pow4(k, w[POW4_OF[s]]);
         }
-        Some((w, first))
+        Some((w, 0))
     }
 }
+
+/// Scale `s < 5` is the fourth power of scale `POW4_OF[s]` (`14400 / k^2` times 4).
+pub(crate) const POW4_OF: [usize; 5] = [2, 4, 5, 6, 7];
+
+/// `a b + c`, fused (one rounding, as in the SIMD kernels) when `F`.
+#[inline(always)]
+pub(crate) fn fma<const F: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if F {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// Whether the portable kernels fuse their multiply-adds. On x86_64 they run only where
+/// the CPU has neither AVX2 + FMA nor AVX-512 (a fused `mul_add` would be a libm call
+/// there); elsewhere (aarch64) `mul_add` is one instruction and the portable kernels give
+/// the SIMD kernels' bits.
+pub(crate) const PORTABLE_FUSED: bool = !cfg!(target_arch = "x86_64");
 
 /// Squared distances from `p` to sorted vertices `t..t + LANES`; `inf` for lanes `< skip`
 /// and `>= live`.
 #[inline(always)]
-fn d2_lanes(g: &Grid, t: usize, skip: usize, live: usize, p: [f64; 3]) -> [f64; LANES] {
+pub(crate) fn d2_lanes<const F: bool>(
+    g: &Grid,
+    t: usize,
+    skip: usize,
+    live: usize,
+    p: [f64; 3],
+) -> [f64; LANES] {
     let xs: &[f64; LANES] = g.xs[t..t + LANES].try_into().unwrap();
     let ys: &[f64; LANES] = g.ys[t..t + LANES].try_into().unwrap();
     let zs: &[f64; LANES] = g.zs[t..t + LANES].try_into().unwrap();
@@ -171,7 +208,7 @@ fn d2_lanes(g: &Grid, t: usize, skip: usize, live: usize, p: [f64; 3]) -> [f64; 
         let dx = xs[k] - p[0];
         let dy = ys[k] - p[1];
         let dz = zs[k] - p[2];
-        let d = dx * dx + dy * dy + dz * dz;
+        let d = fma::<F>(dz, dz, fma::<F>(dy, dy, dx * dx));
         d2[k] = if k >= skip && k < live { d } else { f64::INFINITY };
     }
     d2
@@ -200,7 +237,7 @@ impl Slab<'_> {
 /// slab entries of the j. Chunks are aligned to `LANES` (lanes before `range.start` are
 /// out of reach), so each chunk is one slab block.
 #[inline(always)]
-pub(crate) fn symmetric_run(
+pub(crate) fn symmetric_run<const F: bool>(
     g: &Grid,
     kern: &Kernel,
     i: usize,
@@ -214,18 +251,18 @@ pub(crate) fn symmetric_run(
     let ci = g.cs[i];
     let mut t = range.start / LANES * LANES;
     while t < range.end {
-        let d2 = d2_lanes(g, t, range.start.saturating_sub(t), range.end - t, p);
-        if let Some((w, first)) = kern.weights8(d2) {
+        let d2 = d2_lanes::<F>(g, t, range.start.saturating_sub(t), range.end - t, p);
+        if let Some((w, first)) = kern.weights::<F, LANES>(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             let block = &mut buf[(t - base) * 16..(t - base) * 16 + BLOCK];
             // Skipped scales would only add exact zeros.
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] += cj[k] * w[s][k];
+                    acc[s][k] = fma::<F>(cj[k], w[s][k], acc[s][k]);
                     acc[8 + s][k] += w[s][k];
+                    block[s * LANES + k] = fma::<F>(ci, w[s][k], block[s * LANES + k]);
+                    block[(8 + s) * LANES + k] += w[s][k];
                 }
-                add_lanes(&mut block[s * LANES..(s + 1) * LANES], &w[s].map(|x| ci * x));
-                add_lanes(&mut block[(8 + s) * LANES..(9 + s) * LANES], &w[s]);
             }
         }
         t += LANES;
@@ -234,15 +271,21 @@ pub(crate) fn symmetric_run(
 
 /// Adds the pairs (p, j) for j in `range` to the lanes `acc` (one-sided gather).
 #[inline(always)]
-pub(crate) fn gather_run(g: &Grid, kern: &Kernel, p: [f64; 3], range: Range<usize>, acc: &mut Acc) {
+pub(crate) fn gather_run<const F: bool>(
+    g: &Grid,
+    kern: &Kernel,
+    p: [f64; 3],
+    range: Range<usize>,
+    acc: &mut Acc,
+) {
     let mut t = range.start;
     while t < range.end {
-        let d2 = d2_lanes(g, t, 0, range.end - t, p);
-        if let Some((w, first)) = kern.weights8(d2) {
+        let d2 = d2_lanes::<F>(g, t, 0, range.end - t, p);
+        if let Some((w, first)) = kern.weights::<F, LANES>(d2) {
             let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] += cj[k] * w[s][k];
+                    acc[s][k] = fma::<F>(cj[k], w[s][k], acc[s][k]);
                     acc[8 + s][k] += w[s][k];
                 }
             }
@@ -270,53 +313,27 @@ pub(crate) const EXPM1_Q: [f64; 9] = [
 /// 8 eps of 1152 eps^2), degree 9 (< 2e-18). Estrin's scheme, degree 7:
 /// `x (((1 + x/2) + x^2 (1/6 + x/24)) + x^4 ((1/120 + x/720) + x^2 / 5040))`; degree 9
 /// writes `x^2 (1/5040 + x/40320)` for `x^2 / 5040` and adds `x^8 / 9!` inside the outer
-/// bracket.
-/// Lanes outside are masked by the caller.
+/// bracket (the operations of `kernel512::expm1_small`). Lanes outside are masked by the
+/// caller.
 #[inline(always)]
-fn expm1_small(x: [f64; LANES], short: bool) -> [f64; LANES] {
+fn expm1_small<const F: bool, const N: usize>(x: [f64; N], short: bool) -> [f64; N] {
     let q = EXPM1_Q;
-    let mut out = [0.0; LANES];
-    for k in 0..LANES {
-        let x = x[k];
+    x.map(|x| {
         let x2 = x * x;
         let x4 = x2 * x2;
-        let b0 = (x * q[1] + q[0]) + x2 * (x * q[3] + q[2]);
+        let a0 = fma::<F>(x, q[1], q[0]);
+        let a1 = fma::<F>(x, q[3], q[2]);
+        let a2 = fma::<F>(x, q[5], q[4]);
+        let b0 = fma::<F>(x2, a1, a0);
         let p = if short {
-            let b1 = (x * q[5] + q[4]) + x2 * (x * q[7] + q[6]);
-            (x4 * x4) * q[8] + (x4 * b1 + b0)
+            let a3 = fma::<F>(x, q[7], q[6]);
+            let p = fma::<F>(x4, fma::<F>(x2, a3, a2), b0);
+            fma::<F>(x4 * x4, q[8], p)
         } else {
-            x4 * ((x * q[5] + q[4]) + x2 * q[6]) + b0
+            fma::<F>(x4, fma::<F>(x2, q[6], a2), b0)
         };
-        out[k] = p * x;
-    }
-    out
-}
-
-/// `(1 + a)^2 - 1`.
-#[inline(always)]
-fn sq(a: [f64; LANES]) -> [f64; LANES] {
-    let mut out = [0.0; LANES];
-    for k in 0..LANES {
-        out[k] = a[k] * (2.0 + a[k]);
-    }
-    out
-}
-
-/// `(1 + a)(1 + b) - 1`.
-#[inline(always)]
-fn mul(a: [f64; LANES], b: [f64; LANES]) -> [f64; LANES] {
-    let mut out = [0.0; LANES];
-    for k in 0..LANES {
-        out[k] = (a[k] + b[k]) + a[k] * b[k];
-    }
-    out
-}
-
-#[inline(always)]
-fn add_lanes(dst: &mut [f64], src: &[f64; LANES]) {
-    for (d, x) in dst.iter_mut().zip(src) {
-        *d += *x;
-    }
+        x * p
+    })
 }
 
 /// Lane sums in a fixed order.
@@ -375,9 +392,23 @@ mod tests {
     fn weights_match_exp() {
         let eps = 0.013;
         for kern in [Kernel::new(eps), Kernel::truncated(eps, 3), Kernel::truncated(eps, 5)] {
-            let portable = worst_error(&kern, eps, |d2| kern.weights8(d2));
-            eprintln!("{} scales: portable worst relative error {portable:e}", kern.scales);
-            assert!(portable < 4e-15, "{} scales: portable {portable:e}", kern.scales);
+            for (name, err) in [
+                ("portable fused", worst_error(&kern, eps, |d2| kern.weights::<true, LANES>(d2))),
+                ("portable split", worst_error(&kern, eps, |d2| kern.weights::<false, LANES>(d2))),
+            ] {
+                eprintln!("{} scales: {name} worst relative error {err:e}", kern.scales);
+                assert!(err < 4e-15, "{} scales: {name} {err:e}", kern.scales);
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                if crate::kernel256::available() {
+                    // SAFETY: checked just above.
+                    let simd =
+                        worst_error(&kern, eps, |d2| unsafe { crate::kernel256::weights_lanes(&kern, d2) });
+                    eprintln!("{} scales: AVX2 worst relative error {simd:e}", kern.scales);
+                    assert!(simd < 4e-15, "{} scales: AVX2 {simd:e}", kern.scales);
+                }
+            }
             #[cfg(target_arch = "x86_64")]
             {
                 if crate::kernel512::available() {

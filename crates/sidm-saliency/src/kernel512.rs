@@ -89,7 +89,7 @@ fn expm1_small(x: __m512d, short: bool) -> __m512d {
     _mm512_mul_pd(x, q)
 }
 
-/// `Kernel::weights8` on `N` registers of squared distances at once (the symmetric
+/// `Kernel::weights` on `N` registers of squared distances at once (the symmetric
 /// pass uses `N = 2`: two independent chains interleave; the gathers use `N = 1`). A
 /// register whose lanes are all out of reach gets zero weights, which add exact zeros;
 /// scales below the returned first one are zero in every lane.
@@ -128,7 +128,7 @@ pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option
     let mut w = [z; 8];
     let m4 = sq(sq(m));
     if short {
-        // The short chain of Kernel::weights8 (radii 3..8 equal radius 2).
+        // The short chain of Kernel::weights (radii 3..8 equal radius 2).
         let m32 = sq(sq(sq(m4)));
         let (k2, k1, k0) = (within(2), within(1), within(0));
         w[2] = open(k2, mul(m32, m4));

@@ -119,6 +119,7 @@ mod fast;
 mod gaussian_sums;
 mod grid;
 mod kernel;
+mod kernel256;
 mod kernel512;
 mod neighbourhood;
 mod saliency;
