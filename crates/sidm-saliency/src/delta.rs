@@ -332,9 +332,15 @@ mod tests {
                     assert!(bits(&a) == bits(&b), "AVX2, layer {layer}");
                 }
                 if crate::kernel512::available() {
+                    // Its own weight chain: equal to rounding.
                     // SAFETY: checked just above.
                     let b = dense(&unsafe { layer_deltas_avx512(&grid, &kern, &src, layer) });
-                    assert!(bits(&a) == bits(&b), "AVX-512, layer {layer}");
+                    for s in 0..16 {
+                        let top = a.iter().fold(0.0f64, |m, r| m.max(r[s].abs()));
+                        for (x, y) in a.iter().zip(&b) {
+                            assert!((x[s] - y[s]).abs() <= 1e-12 * top, "AVX-512, layer {layer} sum {s}");
+                        }
+                    }
                 }
             }
         }

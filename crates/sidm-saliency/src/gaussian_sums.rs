@@ -749,10 +749,12 @@ mod tests {
             assert!(close(&split, &fused, cmax, 1e-13), "vertex {v}");
             let dispatched = gather_sums(&grid, &kern, p[v]);
             #[cfg(target_arch = "x86_64")]
-            let simd = kernel256::available() || kernel512::available();
+            let (avx2, avx512) = (kernel256::available(), kernel512::available());
             #[cfg(not(target_arch = "x86_64"))]
-            let simd = false;
-            if PORTABLE_FUSED || simd {
+            let (avx2, avx512) = (false, false);
+            if avx512 {
+                assert!(close(&dispatched, &fused, cmax, 1e-13), "vertex {v}");
+            } else if PORTABLE_FUSED || avx2 {
                 assert_eq!(dispatched.map(f64::to_bits), fused.map(f64::to_bits), "vertex {v}");
             }
         }

@@ -53,6 +53,11 @@ pub(crate) struct Kernel {
     pub(crate) c_base: f64,
     /// Scales `0..scales` are computed (8, or fewer for [`Kernel::truncated`]).
     pub(crate) scales: usize,
+    /// `1 / (2 eps^2 576)` and `1 / (2 eps^2 400)`: `-d2` times these is the argument of
+    /// `B^25` and `B^36` (`B` of 14400), the bases of scales 12, 8 and 10 eps in the
+    /// kernels with direct polynomials (portable and AVX2).
+    pub(crate) c25: f64,
+    pub(crate) c36: f64,
 }
 
 impl Kernel {
@@ -62,7 +67,13 @@ impl Kernel {
             let r = 2.0 * k * eps;
             r2[s] = r * r;
         }
-        Kernel { r2, c_base: 1.0 / (2.0 * eps * eps * 14400.0), scales: 8 }
+        Kernel {
+            r2,
+            c_base: 1.0 / (2.0 * eps * eps * 14400.0),
+            scales: 8,
+            c25: 1.0 / (2.0 * eps * eps * 576.0),
+            c36: 1.0 / (2.0 * eps * eps * 400.0),
+        }
     }
 
     /// The kernel of the first `scales` scales only (fast mode's exact part): the reach is
@@ -118,16 +129,15 @@ impl Kernel {
         // Powers in expm1 form: (1 + a)^2 - 1 = a a + 2a, (1 + a)(1 + b) - 1 = a b + (a + b).
         let sq = |a: L<N>| -> L<N> { a.map(|a| fma::<F>(a, a, a + a)) };
         let mul = |a: L<N>, b: L<N>| -> L<N> { std::array::from_fn(|l| fma::<F>(a[l], b[l], a[l] + b[l])) };
-        // One expm1 of x = -d2 / (2 eps^2 14400), whose powers give every scale:
-        // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = 1 + m. Carrying the powers in
-        // expm1 form keeps the relative accuracy of m instead of amplifying it by the
-        // exponent.
+        // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = exp(-d2 / (2 eps^2 14400)), the
+        // powers carried in expm1 form (m = B^e - 1), which keeps the relative accuracy of
+        // m instead of amplifying it by the exponent.
         let short = self.scales <= FINE_SCALES;
-        let m = expm1_small::<F, N>(d2.map(|d| d * -self.c_base), short);
         let mut w = [[0.0; N]; 8];
-        let m4 = sq(sq(m));
         if short {
-            // k = 4, 3, 2: B^36, B^64, B^144 (B of 576 eps^2).
+            // k = 4, 3, 2: B^36, B^64, B^144 (B of 576 eps^2), one short series.
+            let m = expm1_small::<F, N>(d2.map(|d| d * -self.c_base), true);
+            let m4 = sq(sq(m));
             let m32 = sq(sq(sq(m4)));
             let (k2, k1, k0) = (within(2), within(1), within(0));
             w[2] = open(k2, mul(m32, m4));
@@ -141,21 +151,22 @@ impl Kernel {
             w[0] = pow4(k0, w[2]);
             return Some((w, 0));
         }
-        let m8 = sq(m4);
-        let m16 = sq(m8);
-        let m25 = mul(mul(m16, m8), m);
-        let m100 = sq(sq(m25));
-        w[7] = open(k7, m100); // k = 12: B^100
+        // B^25 and B^36 (B of 14400 eps^2) from their own series (|argument| <= 1/2 in
+        // reach of the scales they feed), then two or four squarings in expm1 form: short
+        // dependency chains (kernel256.rs explains why that matters).
+        let p25 = expm1_half::<F, N>(d2.map(|d| d * -self.c25));
+        let p100 = sq(sq(p25));
+        w[7] = open(k7, p100); // k = 12: B^100
         let k6 = within(6);
         if !any(&k6) {
             return Some((w, 7));
         }
-        w[6] = open(k6, sq(sq(mul(sq(m16), m4)))); // k = 10: B^36 = B^32 B^4 -> B^144
+        w[6] = open(k6, sq(sq(expm1_half::<F, N>(d2.map(|d| d * -self.c36))))); // k = 10: B^144
         let k5 = within(5);
         if !any(&k5) {
             return Some((w, 6));
         }
-        w[5] = open(k5, mul(sq(m100), m25)); // k = 8: B^225
+        w[5] = open(k5, mul(sq(p100), p25)); // k = 8: B^225
                                              // Past exponents 100, 144 and 225 the powers are plain products (w_t^2)^2: the
                                              // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15.
                                              // k = 6, 5, 4, 3, 2: B^400 = w_7^4, B^576 = w_6^4, B^900 = w_5^4, B^1600 = w_4^4,
@@ -336,6 +347,37 @@ fn expm1_small<const F: bool, const N: usize>(x: [f64; N], short: bool) -> [f64;
     })
 }
 
+/// Taylor coefficients of `expm1(y) / y` to degree 13: `EXPM1_Q14[k] = 1 / (k + 1)!`.
+pub(crate) const EXPM1_Q14: [f64; 14] = {
+    let mut q = [1.0; 14];
+    let mut k = 1;
+    while k < 14 {
+        q[k] = q[k - 1] / (k + 1) as f64;
+        k += 1;
+    }
+    q
+};
+
+/// `expm1(y)` for `-1/2 <= y <= 0` (relative truncation `2^-14 / 15! < 5e-17`), the
+/// degree-13 series of `expm1(y) / y` in Estrin's scheme: pairs `q_k = Q_2k + y Q_2k+1`,
+/// then `y^2`, `y^4`, `y^8` levels, then times `y` (the operations of
+/// `kernel256::expm1_half`). Lanes outside are masked by the caller.
+#[inline(always)]
+fn expm1_half<const F: bool, const N: usize>(y: [f64; N]) -> [f64; N] {
+    let c = EXPM1_Q14;
+    y.map(|y| {
+        let (y2, q) = (y * y, |k: usize| fma::<F>(y, c[2 * k + 1], c[2 * k]));
+        let y4 = y2 * y2;
+        let y8 = y4 * y4;
+        let r0 = fma::<F>(y2, q(1), q(0));
+        let r1 = fma::<F>(y2, q(3), q(2));
+        let r2 = fma::<F>(y2, q(5), q(4));
+        let s0 = fma::<F>(y4, r1, r0);
+        let s1 = fma::<F>(y4, q(6), r2);
+        y * fma::<F>(y8, s1, s0)
+    })
+}
+
 /// Lane sums in a fixed order.
 #[inline(always)]
 pub(crate) fn reduce(acc: &Acc) -> [f64; 16] {
@@ -417,6 +459,36 @@ mod tests {
                         worst_error(&kern, eps, |d2| unsafe { crate::kernel512::weights_lanes(&kern, d2) });
                     eprintln!("{} scales: AVX-512 worst relative error {simd:e}", kern.scales);
                     assert!(simd < 4e-15, "{} scales: AVX-512 {simd:e}", kern.scales);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn avx2_weights_are_the_fused_portable_bits() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !crate::kernel256::available() {
+                return;
+            }
+            let eps = 0.013;
+            for kern in [Kernel::new(eps), Kernel::truncated(eps, 3), Kernel::truncated(eps, 5)] {
+                for call in 0..2000 {
+                    let d2: [f64; LANES] = std::array::from_fn(|k| {
+                        let u = ((call * LANES + k) as f64 * 0.618_033_988_749_895).fract();
+                        u * u * 1.1 * kern.r2[7]
+                    });
+                    let bits = |w: Option<([[f64; LANES]; 8], usize)>| {
+                        w.map(|(w, f)| (w.map(|r| r.map(f64::to_bits)), f))
+                    };
+                    // SAFETY: checked above.
+                    let simd = unsafe { crate::kernel256::weights_lanes(&kern, d2) };
+                    assert_eq!(
+                        bits(simd),
+                        bits(kern.weights::<true, LANES>(d2)),
+                        "{} scales, {d2:?}",
+                        kern.scales
+                    );
                 }
             }
         }

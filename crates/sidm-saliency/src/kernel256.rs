@@ -21,7 +21,7 @@
 #![cfg(target_arch = "x86_64")]
 
 use crate::grid::Grid;
-use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, FINE_SCALES, LANES, POW4_OF};
+use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, EXPM1_Q14, FINE_SCALES, LANES, POW4_OF};
 use std::arch::x86_64::*;
 use std::ops::Range;
 
@@ -91,6 +91,40 @@ fn expm1_small(x: __m256d, short: bool) -> __m256d {
     _mm256_mul_pd(x, q)
 }
 
+/// `EXPM1_Q14` as 4-lane vectors (whole 32-byte lines an FMA can read from memory: no
+/// broadcast per use, no register held).
+#[repr(C, align(32))]
+struct Lanes4([f64; 4]);
+
+static Q14: [Lanes4; 14] = {
+    let mut q = [const { Lanes4([0.0; 4]) }; 14];
+    let mut k = 0;
+    while k < 14 {
+        q[k] = Lanes4([EXPM1_Q14[k]; 4]);
+        k += 1;
+    }
+    q
+};
+
+/// `kernel::expm1_half`: `expm1(y)` for `-1/2 <= y <= 0`, the same Estrin scheme.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn expm1_half(y: __m256d) -> __m256d {
+    // SAFETY: each entry is 4 aligned f64.
+    let c = |k: usize| unsafe { _mm256_load_pd(Q14[k].0.as_ptr()) };
+    let f = |a, b, d| _mm256_fmadd_pd(a, b, d);
+    let q = |k: usize| f(y, c(2 * k + 1), c(2 * k));
+    let y2 = _mm256_mul_pd(y, y);
+    let y4 = _mm256_mul_pd(y2, y2);
+    let y8 = _mm256_mul_pd(y4, y4);
+    let r0 = f(y2, q(1), q(0));
+    let r1 = f(y2, q(3), q(2));
+    let r2 = f(y2, q(5), q(4));
+    let s0 = f(y4, r1, r0);
+    let s1 = f(y4, q(6), r2);
+    _mm256_mul_pd(y, f(y8, s1, s0))
+}
+
 /// `kernel512::weights` on `N` halves of squared distances (all-ones lanes in the masks
 /// for `d2 < r2_s`). `None` when no lane is within the reach; scales below the returned
 /// first one are zero in every lane (and not computed).
@@ -135,11 +169,10 @@ pub(crate) fn weights_each<const N: usize>(
     };
     let sq = |a: [__m256d; N]| -> [__m256d; N] { std::array::from_fn(|r| sq(a[r])) };
     let mul = |a: [__m256d; N], b: [__m256d; N]| -> [__m256d; N] { std::array::from_fn(|r| mul(a[r], b[r])) };
-    let short = kern.scales <= FINE_SCALES;
-    let m: [__m256d; N] =
-        std::array::from_fn(|r| expm1_small(_mm256_mul_pd(d2[r], _mm256_set1_pd(-kern.c_base)), short));
-    let m4 = sq(sq(m));
-    if short {
+    let arg = |c: f64| -> [__m256d; N] { std::array::from_fn(|r| _mm256_mul_pd(d2[r], _mm256_set1_pd(-c))) };
+    if kern.scales <= FINE_SCALES {
+        let m = arg(kern.c_base).map(|x| expm1_small(x, true));
+        let m4 = sq(sq(m));
         let m32 = sq(sq(sq(m4)));
         let (k1, k0) = (within(1), within(0));
         let w2 = open(within(2), mul(m32, m4));
@@ -152,26 +185,27 @@ pub(crate) fn weights_each<const N: usize>(
         }
         return true;
     }
-    let m8 = sq(m4);
-    let m16 = sq(m8);
-    let m25 = mul(mul(m16, m8), m);
-    let m100 = sq(sq(m25));
-    // Scales 4 ..= 0 are plain fourth powers of 7, 6, 5, 4, 2 (POW4_OF).
+    // B^25 and B^36 from their own series, then squarings (kernel::Kernel::weights): the
+    // dependency chain to scale 12 eps is about 40 cycles instead of 80, and throughput is
+    // bound by how many chains the out-of-order window holds.
+    let p25 = arg(kern.c25).map(|y| expm1_half(y));
+    let p100 = sq(sq(p25));
     let mut w = [[_mm256_setzero_pd(); N]; 8];
-    w[7] = open(k7, m100);
+    w[7] = open(k7, p100);
     add(7, w[7]);
     let k6 = within(6);
     if !any(&k6) {
         return true;
     }
-    w[6] = open(k6, sq(sq(mul(sq(m16), m4))));
+    w[6] = open(k6, sq(sq(arg(kern.c36).map(|y| expm1_half(y)))));
     add(6, w[6]);
     let k5 = within(5);
     if !any(&k5) {
         return true;
     }
-    w[5] = open(k5, mul(sq(m100), m25));
+    w[5] = open(k5, mul(sq(p100), p25));
     add(5, w[5]);
+    // Scales 4 ..= 0 are plain fourth powers of 7, 6, 5, 4, 2 (POW4_OF).
     for s in (0..5).rev() {
         let k = within(s);
         if !any(&k) {
