@@ -1,5 +1,5 @@
 //! The cost of one (pair, sigma) evaluation of the exact Gaussian sums (SPEC §3):
-//! `cargo run --release -p sidm-saliency --example kernel_cost -- MESH... [reps=N] [mode=exact|fast]`
+//! `cargo run --release -p sidm-saliency --example kernel_cost -- MESH... [reps=N] [mode=exact|fast|single|estimate]`
 //! (threads from RAYON_NUM_THREADS).
 //!
 //! For each mesh: curvature (Taubin) and eps as `saliency` computes them, then
@@ -78,11 +78,13 @@ fn main() {
     let mode = match args.iter().find_map(|a| a.strip_prefix("mode=")).unwrap_or("exact") {
         "exact" => SaliencyMode::Exact,
         "fast" => SaliencyMode::Fast,
-        m => panic!("mode={m}: exact or fast"),
+        "single" => SaliencyMode::Single,
+        "estimate" => SaliencyMode::Estimate,
+        m => panic!("mode={m}: exact, fast, single or estimate"),
     };
     let meshes: Vec<&String> = args.iter().filter(|a| !a.contains('=')).collect();
     if meshes.is_empty() {
-        eprintln!("usage: kernel_cost MESH... [reps=N] [mode=exact|fast]");
+        eprintln!("usage: kernel_cost MESH... [reps=N] [mode=exact|fast|single|estimate]");
         std::process::exit(2);
     }
     println!("{}; {} threads; {mode:?}", cpu(), rayon::current_num_threads());

@@ -24,7 +24,8 @@
 //! the sums (tests/sums.rs runs many successive updates against a full computation).
 
 use crate::grid::{Grid, REACH};
-use crate::kernel::{d2_lanes, fma, Acc, Kernel, LANES, PORTABLE_FUSED};
+use crate::kernel::{source_lanes, Acc, Kernel, LANES, PORTABLE_FUSED};
+use crate::single::{Kernel32, Lanes32};
 use rayon::prelude::*;
 
 /// The dirty vertices as signed point sources.
@@ -53,16 +54,21 @@ pub(crate) type LayerDeltas = Vec<Vec<(u32, [f64; 16])>>;
 
 /// The deltas of every target of `grid` that one of `sources` reaches.
 pub(crate) fn deltas(grid: &Grid, kern: &Kernel, sources: &Sources) -> LayerDeltas {
-    let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
-    let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
-    let full = grid.same_cells(&full_pos, &full_a);
-    let mut full_b: Vec<f64> = full.order.iter().map(|&i| sources.full[i as usize].2).collect();
-    full_b.resize(full.order.len() + LANES, 0.0);
-    let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
-    let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
-    let num = grid.same_cells(&num_pos, &num_a);
-    let src = SourceGrids { full, full_b, num };
+    let src = SourceGrids::new(grid, sources);
     (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas(grid, kern, &src, l)).collect()
+}
+
+/// [`deltas`] in single precision (`single.rs`; eps the scale unit of `kern`).
+pub(crate) fn deltas_single(grid: &Grid, kern: &Kernel, sources: &Sources, eps: f64) -> LayerDeltas {
+    let src = SourceGrids::new(grid, sources);
+    let single = SingleLanes {
+        targets: Lanes32::new(grid, eps),
+        full: Lanes32::new(&src.full, eps),
+        num: Lanes32::new(&src.num, eps),
+        full_b: src.full_b.iter().map(|&b| b as f32).collect(),
+        kern: Kernel32::of(kern, eps),
+    };
+    (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas32(grid, kern, &src, &single, l)).collect()
 }
 
 /// Appends the rows of sorted targets `t..t + live` that are not all zero, from lane-major
@@ -90,6 +96,37 @@ struct SourceGrids {
     num: Grid,
 }
 
+impl SourceGrids {
+    /// The sources binned into the cells of the target grid.
+    fn new(grid: &Grid, sources: &Sources) -> SourceGrids {
+        let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
+        let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
+        let full = grid.same_cells(&full_pos, &full_a);
+        let mut full_b: Vec<f64> = full.order.iter().map(|&i| sources.full[i as usize].2).collect();
+        full_b.resize(full.order.len() + LANES, 0.0);
+        let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
+        let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
+        let num = grid.same_cells(&num_pos, &num_a);
+        SourceGrids { full, full_b, num }
+    }
+}
+
+/// The f32 lanes of the targets and both source grids (same origin and unit).
+struct SingleLanes {
+    targets: Lanes32,
+    full: Lanes32,
+    num: Lanes32,
+    full_b: Vec<f32>,
+    kern: Kernel32,
+}
+
+/// Which source grid a source comes from.
+#[derive(Clone, Copy, PartialEq)]
+enum Which {
+    Full,
+    Num,
+}
+
 fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     #[cfg(target_arch = "x86_64")]
     {
@@ -106,9 +143,9 @@ fn layer_deltas(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> 
 }
 
 /// The deltas of the targets of one layer with one ISA's kernel: for each chunk of
-/// `LANES` sorted targets of a cell, `source` adds source `j` of a source grid (with its
-/// denominator coefficient, for a full source) to the chunk's accumulators from `zero`
-/// and says whether it reached a lane; `lanes` turns them into `[sum][lane]` rows.
+/// `LANES` sorted targets of a cell, `source` adds source `j` of a source grid (a full
+/// source also to the denominators) to the chunk's accumulators from `zero` and says
+/// whether it reached a lane; `lanes` turns them into `[sum][lane]` rows.
 #[inline(always)]
 fn layer_deltas_with<A>(
     grid: &Grid,
@@ -116,7 +153,7 @@ fn layer_deltas_with<A>(
     src: &SourceGrids,
     layer: usize,
     zero: impl Fn() -> A,
-    mut source: impl FnMut(&mut A, usize, usize, &Grid, usize, Option<f64>) -> bool,
+    mut source: impl FnMut(&mut A, usize, usize, Which, usize) -> bool,
     lanes: impl Fn(&A) -> [[f64; LANES]; 16],
 ) -> Vec<(u32, [f64; 16])> {
     let mut out = Vec::new();
@@ -137,11 +174,11 @@ fn layer_deltas_with<A>(
                     for cc1 in span(c1, 1) {
                         let r = src.full.trim_box(src.full.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
                         for j in r {
-                            any |= source(&mut acc, t, live, &src.full, j, Some(src.full_b[j]));
+                            any |= source(&mut acc, t, live, Which::Full, j);
                         }
                         let r = src.num.trim_box(src.num.run(c0, cc1, lo2, hi2), c0, cc1, lo, hi, reach);
                         for j in r {
-                            any |= source(&mut acc, t, live, &src.num, j, None);
+                            any |= source(&mut acc, t, live, Which::Num, j);
                         }
                     }
                 }
@@ -161,7 +198,11 @@ fn layer_deltas_with<A>(
 fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     use crate::kernel512::{d2_lanes, weights, zero_acc, Acc512};
     use std::arch::x86_64::*;
-    let source = |acc: &mut Acc512, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
+    let source = |acc: &mut Acc512, t: usize, live: usize, which: Which, j: usize| {
+        let (sg, b) = match which {
+            Which::Full => (&src.full, Some(src.full_b[j])),
+            Which::Num => (&src.num, None),
+        };
         let d2 = d2_lanes(grid, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
         let Some((w, _)) = weights(kern, [d2]) else { return false };
         // Every scale (skipped ones add exact zeros): the lanes stay in registers.
@@ -194,7 +235,11 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
 fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     use crate::kernel256::{delta_source, zero_acc, Acc256};
     use std::arch::x86_64::*;
-    let source = |acc: &mut Acc256, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
+    let source = |acc: &mut Acc256, t: usize, live: usize, which: Which, j: usize| {
+        let (sg, b) = match which {
+            Which::Full => (&src.full, Some(src.full_b[j])),
+            Which::Num => (&src.num, None),
+        };
         delta_source(grid, kern, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]], sg.cs[j], b, acc)
     };
     let lanes = |acc: &Acc256| {
@@ -233,42 +278,76 @@ fn layer_deltas_portable<const F: bool>(
     src: &SourceGrids,
     layer: usize,
 ) -> Vec<(u32, [f64; 16])> {
-    let source = |acc: &mut Acc, t: usize, live: usize, sg: &Grid, j: usize, b: Option<f64>| {
-        source_lanes::<F>(grid, kern, t, live, sg, j, b, acc)
+    let source = |acc: &mut Acc, t: usize, live: usize, which: Which, j: usize| {
+        let (sg, b) = match which {
+            Which::Full => (&src.full, Some(src.full_b[j])),
+            Which::Num => (&src.num, None),
+        };
+        source_lanes::<f64, F>(grid, kern, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]], sg.cs[j], b, acc)
     };
     layer_deltas_with(grid, kern, src, layer, || [[0.0; LANES]; 16], source, |acc: &Acc| *acc)
 }
 
-/// Adds source `j` of `sg` (coefficient `a = sg.cs[j]`, optional denominator coefficient
-/// `b`) to the lanes of targets `t..t + live`. Returns whether any lane was in reach.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn source_lanes<const F: bool>(
+/// [`layer_deltas`] in single precision.
+fn layer_deltas32(
     grid: &Grid,
     kern: &Kernel,
-    t: usize,
-    live: usize,
-    sg: &Grid,
-    j: usize,
-    b: Option<f64>,
-    acc: &mut Acc,
-) -> bool {
-    let a = sg.cs[j];
-    let d2 = d2_lanes::<F>(grid, t, 0, live, [sg.xs[j], sg.ys[j], sg.zs[j]]);
-    let Some((w, first)) = kern.weights::<F, LANES>(d2) else { return false };
-    for s in first..8 {
-        for k in 0..LANES {
-            acc[s][k] = fma::<F>(a, w[s][k], acc[s][k]);
+    src: &SourceGrids,
+    single: &SingleLanes,
+    layer: usize,
+) -> Vec<(u32, [f64; 16])> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if crate::kernel256::available() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            return unsafe { layer_deltas32_avx2(grid, kern, src, single, layer) };
         }
     }
-    if let Some(b) = b {
-        for s in first..8 {
-            for k in 0..LANES {
-                acc[8 + s][k] = fma::<F>(b, w[s][k], acc[8 + s][k]);
-            }
-        }
-    }
-    true
+    layer_deltas32_portable::<PORTABLE_FUSED>(grid, kern, src, single, layer)
+}
+
+/// Source `j` of a source grid as an f32 point source: position, `a`, `b` (full sources).
+#[inline(always)]
+fn source32(single: &SingleLanes, which: Which, j: usize) -> ([f32; 3], f32, Option<f32>) {
+    let (l, b) = match which {
+        Which::Full => (&single.full, Some(single.full_b[j])),
+        Which::Num => (&single.num, None),
+    };
+    ([l.xs[j], l.ys[j], l.zs[j]], l.cs[j], b)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn layer_deltas32_avx2(
+    grid: &Grid,
+    kern: &Kernel,
+    src: &SourceGrids,
+    single: &SingleLanes,
+    layer: usize,
+) -> Vec<(u32, [f64; 16])> {
+    use crate::single256::{lanes, source_lanes, zero_acc, Acc8};
+    let source = |acc: &mut Acc8, t: usize, live: usize, which: Which, j: usize| {
+        let (q, a, b) = source32(single, which, j);
+        source_lanes(&single.targets, &single.kern, t, live, q, a, b, acc)
+    };
+    let rows = |acc: &Acc8| lanes(acc).map(|r| r.map(f64::from));
+    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, rows)
+}
+
+#[inline(always)]
+fn layer_deltas32_portable<const F: bool>(
+    grid: &Grid,
+    kern: &Kernel,
+    src: &SourceGrids,
+    single: &SingleLanes,
+    layer: usize,
+) -> Vec<(u32, [f64; 16])> {
+    let source = |acc: &mut Acc<f32>, t: usize, live: usize, which: Which, j: usize| {
+        let (q, a, b) = source32(single, which, j);
+        source_lanes::<f32, F>(&single.targets, &single.kern, t, live, q, a, b, acc)
+    };
+    let rows = |acc: &Acc<f32>| acc.map(|r| r.map(f64::from));
+    layer_deltas_with(grid, kern, src, layer, || [[0.0f32; LANES]; 16], source, rows)
 }
 
 #[cfg(test)]
@@ -294,14 +373,7 @@ mod tests {
             sources.full.push((p[v], -c[v], -1.0));
             sources.full.push(([p[v][0] + 0.003, p[v][1], p[v][2]], c[v], 1.0));
         }
-        let full_pos: Vec<[f64; 3]> = sources.full.iter().map(|s| s.0).collect();
-        let full_a: Vec<f64> = sources.full.iter().map(|s| s.1).collect();
-        let full = grid.same_cells(&full_pos, &full_a);
-        let mut full_b: Vec<f64> = full.order.iter().map(|&i| sources.full[i as usize].2).collect();
-        full_b.resize(full.order.len() + LANES, 0.0);
-        let num_pos: Vec<[f64; 3]> = sources.num.iter().map(|s| s.0).collect();
-        let num_a: Vec<f64> = sources.num.iter().map(|s| s.1).collect();
-        let src = SourceGrids { full, full_b, num: grid.same_cells(&num_pos, &num_a) };
+        let src = SourceGrids::new(&grid, &sources);
         // Rows by vertex (absent rows are zero).
         let dense = |rows: &[(u32, [f64; 16])]| {
             let mut m = vec![[0.0f64; 16]; p.len()];
@@ -345,5 +417,37 @@ mod tests {
             }
         }
         assert!(nonzero > p.len() / 2, "only {nonzero} targets received a delta");
+        // Single precision: close to the f64 deltas, its AVX2 build the fused portable bits.
+        let eps = 0.01 / 0.003 * 0.003;
+        let single = SingleLanes {
+            targets: Lanes32::new(&grid, eps),
+            full: Lanes32::new(&src.full, eps),
+            num: Lanes32::new(&src.num, eps),
+            full_b: src.full_b.iter().map(|&b| b as f32).collect(),
+            kern: Kernel32::of(&kern, eps),
+        };
+        let (mut close, mut total) = (0, 0);
+        for layer in 0..grid.dims[0] {
+            let a = dense(&layer_deltas_portable::<true>(&grid, &kern, &src, layer));
+            let rows = layer_deltas32_portable::<true>(&grid, &kern, &src, &single, layer);
+            let b = dense(&rows);
+            for s in 0..16 {
+                let top = a.iter().fold(0.0f64, |m, r| m.max(r[s].abs()));
+                for (x, y) in a.iter().zip(&b) {
+                    total += 1;
+                    close += usize::from((x[s] - y[s]).abs() <= 1e-5 * top);
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                if crate::kernel256::available() {
+                    // SAFETY: checked just above.
+                    let simd = dense(&unsafe { layer_deltas32_avx2(&grid, &kern, &src, &single, layer) });
+                    assert!(bits(&simd) == bits(&b), "f32 AVX2, layer {layer}");
+                }
+            }
+        }
+        // All but the rare pairs on a radius (f32 distances) within 1e-5 of the scale.
+        assert!(close as f64 > 0.999 * total as f64, "{close} of {total}");
     }
 }

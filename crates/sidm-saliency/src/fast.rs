@@ -53,7 +53,7 @@
 //! SIMD build (scales left exact go through the exact kernel, whose AVX-512 build equals
 //! the others to rounding).
 
-use crate::gaussian_sums::full_sums_with;
+use crate::full_pass::{full_sums, full_sums_single};
 use crate::grid::{Grid, REACH};
 use crate::kernel::{Kernel, SIGMA_MULTIPLES};
 use rayon::prelude::*;
@@ -84,7 +84,39 @@ const EVAL_LEVELS: u32 = 1;
 /// Cell side of the evaluation points (the vertex side), as a fraction of sigma.
 pub const FAST_EVAL_CELL: f64 = FAST_CELL * (1 << EVAL_LEVELS) as f64;
 
-pub(crate) fn fast_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 16]> {
+/// Whether [`fast_sums`] aggregates any scale of this state: its cells of 4 eps hold on
+/// average at least [`FAST_MIN_OCCUPANCY`] used vertices (the same cells as its chain's).
+pub(crate) fn fast_mode_aggregates(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> bool {
+    let (base, level) = chain_base(SIGMA_MULTIPLES.len() - 1);
+    let h = FAST_CELL * SIGMA_MULTIPLES[base] * eps;
+    let used: Vec<[f64; 3]> =
+        positions.iter().zip(curvature).filter(|(_, c)| c.is_finite()).map(|(p, _)| *p).collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &used {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if used.is_empty() || !(0..3).all(|k| (hi[k] - lo[k]) / h < (1u64 << 21) as f64) {
+        return false;
+    }
+    let mut keys: Vec<u64> = used
+        .par_iter()
+        .with_min_len(4096)
+        .map(|p| {
+            let c = |k: usize| ((p[k] - lo[k]) / h).floor() as u64 >> level;
+            (c(0) << 42) | (c(1) << 21) | c(2)
+        })
+        .collect();
+    keys.par_sort_unstable();
+    keys.dedup();
+    used.len() as f64 / keys.len() as f64 >= FAST_MIN_OCCUPANCY
+}
+
+/// Fast mode's sums; `single`: the scales left exact in single precision (`single.rs`,
+/// [`crate::SaliencyMode::Estimate`]).
+pub(crate) fn fast_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64, single: bool) -> Vec<[f64; 16]> {
     let used = curvature.iter().filter(|c| c.is_finite()).count();
     // One Morton sort per chain of scales sigma, 2 sigma, 4 sigma (their cells are
     // levels of one octree), built on first use; coarsest scale first.
@@ -125,8 +157,10 @@ pub(crate) fn fast_sums(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> 
         chain.levels.truncate(level as usize + 1);
         exact -= 1;
     }
-    let mut sums = if exact > 0 {
-        full_sums_with(positions, curvature, &Kernel::truncated(eps, exact))
+    let mut sums = if exact > 0 && single {
+        full_sums_single(positions, curvature, &Kernel::truncated(eps, exact), eps)
+    } else if exact > 0 {
+        full_sums(positions, curvature, &Kernel::truncated(eps, exact))
     } else {
         vec![[0.0f64; 16]; positions.len()]
     };
@@ -666,8 +700,8 @@ mod tests {
     #[test]
     fn aggregated_scales_are_close_to_exact_mode() {
         let (p, c, eps) = sheet();
-        let exact = crate::gaussian_sums::full_sums_with(&p, &c, &Kernel::new(eps));
-        let fast = fast_sums(&p, &c, eps);
+        let exact = full_sums(&p, &c, &Kernel::new(eps));
+        let fast = fast_sums(&p, &c, eps, false);
         let used: Vec<usize> = (0..p.len()).filter(|&v| c[v].is_finite()).collect();
         let mut aggregated = 0;
         for s in 0..8 {
@@ -700,7 +734,7 @@ mod tests {
         let (p, c, eps) = sheet();
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| fast_sums(&p, &c, eps))
+            pool.install(|| fast_sums(&p, &c, eps, false))
         };
         let bits = |x: &Vec<[f64; 16]>| x.iter().flat_map(|s| s.map(f64::to_bits)).collect::<Vec<_>>();
         let one = bits(&run(1));

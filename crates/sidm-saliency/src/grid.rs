@@ -170,6 +170,11 @@ impl Grid {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
 
+    /// The minimum corner of the cell box, in grid axes.
+    pub(crate) fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
     /// Grid axis k is mesh axis `axes()[k]`.
     pub(crate) fn axes(&self) -> [usize; 3] {
         self.axes

@@ -20,14 +20,18 @@
 //! relative error of `m` (it grows by ~2 ulp per step, not by the exponent); a plain fourth
 //! power multiplies a relative error by 4, at most twice, so every weight is within 4e-15
 //! of `f64::exp` (unit test) and the sums match a brute force with `f64::exp` to 4e-15
-//! (tests/sums.rs). Lane order is fixed and every reduction is written out. The products
-//! `a b + c` are fused multiply-adds in the SIMD kernels (`kernel512.rs`, `kernel256.rs`)
-//! and, with `F = true`, here: then all three compute the same operations on every lane
-//! and give the same bits, so a result does not depend on the CPU it ran on. The portable
-//! build of x86_64 (CPUs without AVX2 + FMA) does not fuse (`PORTABLE_FUSED`) and equals
-//! the others to rounding.
+//! (tests/sums.rs). Lane order is fixed and every reduction is written out.
+//!
+//! These portable kernels are generic over the precision (`real.rs`: f64 for exact mode,
+//! f32 for `single.rs`) and over fused multiply-adds (`F`). Fused, they compute what the
+//! AVX2 kernels compute (`kernel256.rs`, `single256.rs`) lane for lane, so those give the
+//! same bits (tested) and a result does not depend on the CPU; the portable build of
+//! x86_64 (CPUs without AVX2 + FMA) does not fuse (`PORTABLE_FUSED`) and equals them to
+//! rounding. The AVX-512 kernel (`kernel512.rs`) keeps the chain of eight squarings from
+//! one series (equal to rounding).
 
 use crate::grid::Grid;
+use crate::real::{fma, series, Real};
 use std::ops::Range;
 
 /// Lanes processed together by the saliency kernels: 8 f64, one `__m512d` of the AVX-512
@@ -38,26 +42,45 @@ pub(crate) const LANES: usize = 8;
 pub const SIGMA_MULTIPLES: [f64; 8] = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0];
 
 /// Per-vertex accumulators: numerators `0..8`, denominators `8..16`.
-pub(crate) type Acc = [[f64; LANES]; 16];
+pub(crate) type Acc<T = f64> = [[T; LANES]; 16];
 
 /// A [`Kernel::truncated`] kernel of at most this many scales (sigma = 2, 3, 4 eps) takes
 /// the short chain: `exp(-d2 / (2 (k eps)^2)) = B^(576 / k^2)`, exponents 144, 64, 36.
 pub(crate) const FINE_SCALES: usize = 3;
 
+/// What the weights need at one precision: the squared radii `(2 sigma_s)^2` and the
+/// factors of `-d2` in the arguments of `B^25` and `B^36` (`B = exp(-d2 / (2 eps^2
+/// 14400))`): `1 / (2 eps^2 576)`, the short chain's `B` too, and `1 / (2 eps^2 400)`.
 #[derive(Clone, Copy)]
-pub(crate) struct Kernel {
-    /// Squared radii `(2 sigma_s)^2`.
-    pub(crate) r2: [f64; 8],
-    /// `1 / (2 eps^2 14400)`: 14400 = lcm of the squared multiples (`1 / (2 eps^2 576)`
-    /// for a kernel of at most `FINE_SCALES` scales: 576 = 4 lcm(4, 9, 16)).
-    pub(crate) c_base: f64,
+pub(crate) struct Radii<T> {
+    pub(crate) r2: [T; 8],
+    pub(crate) c25: T,
+    pub(crate) c36: T,
     /// Scales `0..scales` are computed (8, or fewer for [`Kernel::truncated`]).
     pub(crate) scales: usize,
-    /// `1 / (2 eps^2 576)` and `1 / (2 eps^2 400)`: `-d2` times these is the argument of
-    /// `B^25` and `B^36` (`B` of 14400), the bases of scales 12, 8 and 10 eps in the
-    /// kernels with direct polynomials (portable and AVX2).
-    pub(crate) c25: f64,
-    pub(crate) c36: f64,
+}
+
+/// The f64 kernel of exact mode.
+#[derive(Clone, Copy)]
+pub(crate) struct Kernel {
+    pub(crate) radii: Radii<f64>,
+    /// `1 / (2 eps^2 14400)`: 14400 = lcm of the squared multiples (`1 / (2 eps^2 576)`
+    /// for a kernel of at most `FINE_SCALES` scales: 576 = 4 lcm(4, 9, 16)); the AVX-512
+    /// kernel's one series.
+    pub(crate) c_base: f64,
+}
+
+impl std::ops::Deref for Kernel {
+    type Target = Radii<f64>;
+    fn deref(&self) -> &Radii<f64> {
+        &self.radii
+    }
+}
+
+impl std::ops::DerefMut for Kernel {
+    fn deref_mut(&mut self) -> &mut Radii<f64> {
+        &mut self.radii
+    }
 }
 
 impl Kernel {
@@ -67,13 +90,8 @@ impl Kernel {
             let r = 2.0 * k * eps;
             r2[s] = r * r;
         }
-        Kernel {
-            r2,
-            c_base: 1.0 / (2.0 * eps * eps * 14400.0),
-            scales: 8,
-            c25: 1.0 / (2.0 * eps * eps * 576.0),
-            c36: 1.0 / (2.0 * eps * eps * 400.0),
-        }
+        let c = |k2: f64| 1.0 / (2.0 * eps * eps * k2);
+        Kernel { radii: Radii { r2, c25: c(576.0), c36: c(400.0), scales: 8 }, c_base: c(14400.0) }
     }
 
     /// The kernel of the first `scales` scales only (fast mode's exact part): the reach is
@@ -85,7 +103,7 @@ impl Kernel {
             k.r2[s] = k.r2[k.scales - 1];
         }
         if k.scales <= FINE_SCALES {
-            // The short chain of `weights`: B = exp(-d2 / (2 eps^2 576)), |x| <= 64/1152.
+            // The short chain: B = exp(-d2 / (2 eps^2 576)), |x| <= 64/1152.
             k.c_base = 1.0 / (2.0 * eps * eps * 576.0);
         }
         k
@@ -95,17 +113,15 @@ impl Kernel {
     pub(crate) fn reach(&self) -> f64 {
         self.r2[7].sqrt()
     }
+}
 
-    /// Weights of 8 lanes (lanes with `d2 = inf` are 0), and the first scale with a lane
+impl<T: Real> Radii<T> {
+    /// Weights of `N` lanes (lanes with `d2 = inf` are 0), and the first scale with a lane
     /// in reach (scales below it are all 0, the radii grow with s, so callers skip them);
-    /// `None` when every lane is out of reach. The operations of `kernel512::weights`
-    /// lane by lane, `F` = fused multiply-adds (then bit for bit the SIMD kernels' values).
+    /// `None` when every lane is out of reach. `F`: fused multiply-adds.
     #[inline(always)]
-    pub(crate) fn weights<const F: bool, const N: usize>(
-        &self,
-        d2: [f64; N],
-    ) -> Option<([[f64; N]; 8], usize)> {
-        type L<const N: usize> = [f64; N];
+    pub(crate) fn weights<const F: bool, const N: usize>(&self, d2: [T; N]) -> Option<([[T; N]; 8], usize)> {
+        type L<T, const N: usize> = [T; N];
         let within = |s: usize| d2.map(|d| d < self.r2[s]);
         let any = |k: &[bool; N]| k.iter().any(|&b| b);
         let k7 = within(7);
@@ -113,30 +129,33 @@ impl Kernel {
             return None;
         }
         // w_s = 1 + m inside radius s, else 0.
-        let open =
-            |k: [bool; N], m: L<N>| -> L<N> { std::array::from_fn(|l| if k[l] { 1.0 + m[l] } else { 0.0 }) };
+        let open = |k: [bool; N], m: L<T, N>| -> L<T, N> {
+            std::array::from_fn(|l| if k[l] { T::ONE + m[l] } else { T::ZERO })
+        };
         // w_s = (w_t^2)^2 inside radius s (< radius t, so w_t's zeros stay zeros), else 0.
-        let pow4 = |k: [bool; N], w: L<N>| -> L<N> {
+        let pow4 = |k: [bool; N], w: L<T, N>| -> L<T, N> {
             std::array::from_fn(|l| {
                 let h = w[l] * w[l];
                 if k[l] {
                     h * h
                 } else {
-                    0.0
+                    T::ZERO
                 }
             })
         };
         // Powers in expm1 form: (1 + a)^2 - 1 = a a + 2a, (1 + a)(1 + b) - 1 = a b + (a + b).
-        let sq = |a: L<N>| -> L<N> { a.map(|a| fma::<F>(a, a, a + a)) };
-        let mul = |a: L<N>, b: L<N>| -> L<N> { std::array::from_fn(|l| fma::<F>(a[l], b[l], a[l] + b[l])) };
+        let sq = |a: L<T, N>| -> L<T, N> { a.map(|a| fma::<T, F>(a, a, a + a)) };
+        let mul = |a: L<T, N>, b: L<T, N>| -> L<T, N> {
+            std::array::from_fn(|l| fma::<T, F>(a[l], b[l], a[l] + b[l]))
+        };
         // exp(-d2 / (2 (k eps)^2)) = B^(14400 / k^2), B = exp(-d2 / (2 eps^2 14400)), the
         // powers carried in expm1 form (m = B^e - 1), which keeps the relative accuracy of
         // m instead of amplifying it by the exponent.
-        let short = self.scales <= FINE_SCALES;
-        let mut w = [[0.0; N]; 8];
-        if short {
+        let arg = |c: T| d2.map(|d| d * (T::ZERO - c));
+        let mut w = [[T::ZERO; N]; 8];
+        if self.scales <= FINE_SCALES {
             // k = 4, 3, 2: B^36, B^64, B^144 (B of 576 eps^2), one short series.
-            let m = expm1_small::<F, N>(d2.map(|d| d * -self.c_base), true);
+            let m = arg(self.c25).map(|y| series::<T, F>(y, T::SHORT));
             let m4 = sq(sq(m));
             let m32 = sq(sq(sq(m4)));
             let (k2, k1, k0) = (within(2), within(1), within(0));
@@ -151,24 +170,24 @@ impl Kernel {
             w[0] = pow4(k0, w[2]);
             return Some((w, 0));
         }
-        // B^25 and B^36 (B of 14400 eps^2) from their own series (|argument| <= 1/2 in
-        // reach of the scales they feed), then two or four squarings in expm1 form: short
-        // dependency chains (kernel256.rs explains why that matters).
-        let p25 = expm1_half::<F, N>(d2.map(|d| d * -self.c25));
+        // B^25 and B^36 from their own series (|argument| <= 1/2 in reach of the scales
+        // they feed), then two or four squarings: short dependency chains (kernel256.rs
+        // explains why that matters).
+        let p25 = arg(self.c25).map(|y| series::<T, F>(y, T::HALF));
         let p100 = sq(sq(p25));
         w[7] = open(k7, p100); // k = 12: B^100
         let k6 = within(6);
         if !any(&k6) {
             return Some((w, 7));
         }
-        w[6] = open(k6, sq(sq(expm1_half::<F, N>(d2.map(|d| d * -self.c36))))); // k = 10: B^144
+        w[6] = open(k6, sq(sq(arg(self.c36).map(|y| series::<T, F>(y, T::HALF))))); // k = 10: B^144
         let k5 = within(5);
         if !any(&k5) {
             return Some((w, 6));
         }
         w[5] = open(k5, mul(sq(p100), p25)); // k = 8: B^225
                                              // Past exponents 100, 144 and 225 the powers are plain products (w_t^2)^2: the
-                                             // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15.
+                                             // relative error of w_t grows by at most 4x per step (16x in all), ~1e-15 in f64.
                                              // k = 6, 5, 4, 3, 2: B^400 = w_7^4, B^576 = w_6^4, B^900 = w_5^4, B^1600 = w_4^4,
                                              // B^3600 = w_2^4.
         for s in (0..5).rev() {
@@ -185,93 +204,91 @@ impl Kernel {
 /// Scale `s < 5` is the fourth power of scale `POW4_OF[s]` (`14400 / k^2` times 4).
 pub(crate) const POW4_OF: [usize; 5] = [2, 4, 5, 6, 7];
 
-/// `a b + c`, fused (one rounding, as in the SIMD kernels) when `F`.
-#[inline(always)]
-pub(crate) fn fma<const F: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if F {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
-}
-
 /// Whether the portable kernels fuse their multiply-adds. On x86_64 they run only where
 /// the CPU has neither AVX2 + FMA nor AVX-512 (a fused `mul_add` would be a libm call
 /// there); elsewhere (aarch64) `mul_add` is one instruction and the portable kernels give
-/// the SIMD kernels' bits.
+/// the AVX2 kernels' bits.
 pub(crate) const PORTABLE_FUSED: bool = !cfg!(target_arch = "x86_64");
+
+/// Sorted coordinates (grid axes) and values of a kernel's vertices, padded with `LANES`
+/// entries: the grid's (f64) or `single::Lanes32` (f32).
+pub(crate) trait Coords<T> {
+    fn lanes(&self) -> [&[T]; 4];
+}
+
+impl Coords<f64> for Grid {
+    #[inline(always)]
+    fn lanes(&self) -> [&[f64]; 4] {
+        [&self.xs, &self.ys, &self.zs, &self.cs]
+    }
+}
 
 /// Squared distances from `p` to sorted vertices `t..t + LANES`; `inf` for lanes `< skip`
 /// and `>= live`.
 #[inline(always)]
-pub(crate) fn d2_lanes<const F: bool>(
-    g: &Grid,
+pub(crate) fn d2_lanes<T: Real, const F: bool>(
+    g: &impl Coords<T>,
     t: usize,
     skip: usize,
     live: usize,
-    p: [f64; 3],
-) -> [f64; LANES] {
-    let xs: &[f64; LANES] = g.xs[t..t + LANES].try_into().unwrap();
-    let ys: &[f64; LANES] = g.ys[t..t + LANES].try_into().unwrap();
-    let zs: &[f64; LANES] = g.zs[t..t + LANES].try_into().unwrap();
-    let mut d2 = [0.0; LANES];
-    for k in 0..LANES {
-        let dx = xs[k] - p[0];
-        let dy = ys[k] - p[1];
-        let dz = zs[k] - p[2];
-        let d = fma::<F>(dz, dz, fma::<F>(dy, dy, dx * dx));
-        d2[k] = if k >= skip && k < live { d } else { f64::INFINITY };
-    }
-    d2
+    p: [T; 3],
+) -> [T; LANES] {
+    let [xs, ys, zs, _] = g.lanes();
+    std::array::from_fn(|k| {
+        let (dx, dy, dz) = (xs[t + k] - p[0], ys[t + k] - p[1], zs[t + k] - p[2]);
+        let d = fma::<T, F>(dz, dz, fma::<T, F>(dy, dy, dx * dx));
+        if k >= skip && k < live {
+            d
+        } else {
+            T::INFINITY
+        }
+    })
 }
 
 /// A slab buffer in blocks of `LANES` sorted vertices: block `b` holds vertices
 /// `base + LANES b ..` as 16 rows of `LANES` (numerators `0..8`, denominators `8..16`),
 /// so the rows one chunk touches are contiguous. `base` is a multiple of `LANES`.
-pub(crate) struct Slab<'a> {
+pub(crate) struct Slab<'a, T = f64> {
     pub(crate) base: usize,
-    pub(crate) data: &'a mut [f64],
+    pub(crate) data: &'a mut [T],
 }
 
 /// Values of one slab block.
 pub(crate) const BLOCK: usize = 16 * LANES;
 
-impl Slab<'_> {
-    /// Index of entry `s` of sorted vertex `t` in a slab block array starting at `base`.
-    #[inline(always)]
-    pub(crate) fn index(base: usize, s: usize, t: usize) -> usize {
-        (t - base) / LANES * BLOCK + s * LANES + (t - base) % LANES
-    }
+/// Index of entry `s` of sorted vertex `t` in a slab block array starting at `base`.
+#[inline(always)]
+pub(crate) fn slab_index(base: usize, s: usize, t: usize) -> usize {
+    (t - base) / LANES * BLOCK + s * LANES + (t - base) % LANES
 }
 
 /// Adds the pairs (i, j) for j in `range` to the lanes of `i` and, symmetrically, to the
 /// slab entries of the j. Chunks are aligned to `LANES` (lanes before `range.start` are
 /// out of reach), so each chunk is one slab block.
 #[inline(always)]
-pub(crate) fn symmetric_run<const F: bool>(
-    g: &Grid,
-    kern: &Kernel,
+pub(crate) fn symmetric_run<T: Real, const F: bool>(
+    g: &impl Coords<T>,
+    kern: &Radii<T>,
     i: usize,
     range: Range<usize>,
-    slab: &mut Slab,
-    acc: &mut Acc,
+    slab: &mut Slab<T>,
+    acc: &mut Acc<T>,
 ) {
     let base = slab.base;
     let buf = &mut *slab.data;
-    let p = [g.xs[i], g.ys[i], g.zs[i]];
-    let ci = g.cs[i];
+    let [xs, ys, zs, cs] = g.lanes();
+    let (p, ci) = ([xs[i], ys[i], zs[i]], cs[i]);
     let mut t = range.start / LANES * LANES;
     while t < range.end {
-        let d2 = d2_lanes::<F>(g, t, range.start.saturating_sub(t), range.end - t, p);
+        let d2 = d2_lanes::<T, F>(g, t, range.start.saturating_sub(t), range.end - t, p);
         if let Some((w, first)) = kern.weights::<F, LANES>(d2) {
-            let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             let block = &mut buf[(t - base) * 16..(t - base) * 16 + BLOCK];
             // Skipped scales would only add exact zeros.
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] = fma::<F>(cj[k], w[s][k], acc[s][k]);
+                    acc[s][k] = fma::<T, F>(cs[t + k], w[s][k], acc[s][k]);
                     acc[8 + s][k] += w[s][k];
-                    block[s * LANES + k] = fma::<F>(ci, w[s][k], block[s * LANES + k]);
+                    block[s * LANES + k] = fma::<T, F>(ci, w[s][k], block[s * LANES + k]);
                     block[(8 + s) * LANES + k] += w[s][k];
                 }
             }
@@ -282,21 +299,21 @@ pub(crate) fn symmetric_run<const F: bool>(
 
 /// Adds the pairs (p, j) for j in `range` to the lanes `acc` (one-sided gather).
 #[inline(always)]
-pub(crate) fn gather_run<const F: bool>(
-    g: &Grid,
-    kern: &Kernel,
-    p: [f64; 3],
+pub(crate) fn gather_run<T: Real, const F: bool>(
+    g: &impl Coords<T>,
+    kern: &Radii<T>,
+    p: [T; 3],
     range: Range<usize>,
-    acc: &mut Acc,
+    acc: &mut Acc<T>,
 ) {
+    let cs = g.lanes()[3];
     let mut t = range.start;
     while t < range.end {
-        let d2 = d2_lanes::<F>(g, t, 0, range.end - t, p);
+        let d2 = d2_lanes::<T, F>(g, t, 0, range.end - t, p);
         if let Some((w, first)) = kern.weights::<F, LANES>(d2) {
-            let cj: &[f64; LANES] = g.cs[t..t + LANES].try_into().unwrap();
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] = fma::<F>(cj[k], w[s][k], acc[s][k]);
+                    acc[s][k] = fma::<T, F>(cs[t + k], w[s][k], acc[s][k]);
                     acc[8 + s][k] += w[s][k];
                 }
             }
@@ -305,7 +322,40 @@ pub(crate) fn gather_run<const F: bool>(
     }
 }
 
-/// Taylor coefficients of `expm1(x) / x`: `EXPM1_Q[k] = 1 / (k + 1)!`.
+/// Adds a delta source at `q` (numerator coefficient `a`, denominator coefficient `b` for
+/// a full source) to the lanes of targets `t..t + live` (`delta.rs`). Returns whether any
+/// lane was in reach.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn source_lanes<T: Real, const F: bool>(
+    g: &impl Coords<T>,
+    kern: &Radii<T>,
+    t: usize,
+    live: usize,
+    q: [T; 3],
+    a: T,
+    b: Option<T>,
+    acc: &mut Acc<T>,
+) -> bool {
+    let d2 = d2_lanes::<T, F>(g, t, 0, live, q);
+    let Some((w, first)) = kern.weights::<F, LANES>(d2) else { return false };
+    for s in first..8 {
+        for k in 0..LANES {
+            acc[s][k] = fma::<T, F>(a, w[s][k], acc[s][k]);
+        }
+    }
+    if let Some(b) = b {
+        for s in first..8 {
+            for k in 0..LANES {
+                acc[8 + s][k] = fma::<T, F>(b, w[s][k], acc[8 + s][k]);
+            }
+        }
+    }
+    true
+}
+
+/// Taylor coefficients of `expm1(x) / x`: `EXPM1_Q[k] = 1 / (k + 1)!` (the AVX-512
+/// kernel's series, `kernel512::expm1_small`).
 pub(crate) const EXPM1_Q: [f64; 9] = [
     1.0,
     0.5,
@@ -318,74 +368,13 @@ pub(crate) const EXPM1_Q: [f64; 9] = [
     1.0 / 362_880.0,
 ];
 
-/// `expm1(x)` for `-0.02 <= x <= 0` (the 24 eps reach gives x >= -288 / 14400), Taylor to
-/// degree 7 (truncation `|x|^7 / 8! <= 3.2e-17` relative, which a weight's argument
-/// `<= 2` turns into `<= 6.4e-17`); `short`: for `-0.056 <= x <= 0` (the short chain,
-/// 8 eps of 1152 eps^2), degree 9 (< 2e-18). Estrin's scheme, degree 7:
-/// `x (((1 + x/2) + x^2 (1/6 + x/24)) + x^4 ((1/120 + x/720) + x^2 / 5040))`; degree 9
-/// writes `x^2 (1/5040 + x/40320)` for `x^2 / 5040` and adds `x^8 / 9!` inside the outer
-/// bracket (the operations of `kernel512::expm1_small`). Lanes outside are masked by the
-/// caller.
+/// Lane sums in a fixed order, in f64.
 #[inline(always)]
-fn expm1_small<const F: bool, const N: usize>(x: [f64; N], short: bool) -> [f64; N] {
-    let q = EXPM1_Q;
-    x.map(|x| {
-        let x2 = x * x;
-        let x4 = x2 * x2;
-        let a0 = fma::<F>(x, q[1], q[0]);
-        let a1 = fma::<F>(x, q[3], q[2]);
-        let a2 = fma::<F>(x, q[5], q[4]);
-        let b0 = fma::<F>(x2, a1, a0);
-        let p = if short {
-            let a3 = fma::<F>(x, q[7], q[6]);
-            let p = fma::<F>(x4, fma::<F>(x2, a3, a2), b0);
-            fma::<F>(x4 * x4, q[8], p)
-        } else {
-            fma::<F>(x4, fma::<F>(x2, q[6], a2), b0)
-        };
-        x * p
+pub(crate) fn reduce<T: Real>(acc: &Acc<T>) -> [f64; 16] {
+    acc.map(|a| {
+        let a = a.map(Into::<f64>::into);
+        ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
     })
-}
-
-/// Taylor coefficients of `expm1(y) / y` to degree 13: `EXPM1_Q14[k] = 1 / (k + 1)!`.
-pub(crate) const EXPM1_Q14: [f64; 14] = {
-    let mut q = [1.0; 14];
-    let mut k = 1;
-    while k < 14 {
-        q[k] = q[k - 1] / (k + 1) as f64;
-        k += 1;
-    }
-    q
-};
-
-/// `expm1(y)` for `-1/2 <= y <= 0` (relative truncation `2^-14 / 15! < 5e-17`), the
-/// degree-13 series of `expm1(y) / y` in Estrin's scheme: pairs `q_k = Q_2k + y Q_2k+1`,
-/// then `y^2`, `y^4`, `y^8` levels, then times `y` (the operations of
-/// `kernel256::expm1_half`). Lanes outside are masked by the caller.
-#[inline(always)]
-fn expm1_half<const F: bool, const N: usize>(y: [f64; N]) -> [f64; N] {
-    let c = EXPM1_Q14;
-    y.map(|y| {
-        let (y2, q) = (y * y, |k: usize| fma::<F>(y, c[2 * k + 1], c[2 * k]));
-        let y4 = y2 * y2;
-        let y8 = y4 * y4;
-        let r0 = fma::<F>(y2, q(1), q(0));
-        let r1 = fma::<F>(y2, q(3), q(2));
-        let r2 = fma::<F>(y2, q(5), q(4));
-        let s0 = fma::<F>(y4, r1, r0);
-        let s1 = fma::<F>(y4, q(6), r2);
-        y * fma::<F>(y8, s1, s0)
-    })
-}
-
-/// Lane sums in a fixed order.
-#[inline(always)]
-pub(crate) fn reduce(acc: &Acc) -> [f64; 16] {
-    let mut out = [0.0; 16];
-    for (o, a) in out.iter_mut().zip(acc) {
-        *o = ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-    }
-    out
 }
 
 #[cfg(test)]
@@ -435,8 +424,8 @@ mod tests {
         let eps = 0.013;
         for kern in [Kernel::new(eps), Kernel::truncated(eps, 3), Kernel::truncated(eps, 5)] {
             for (name, err) in [
-                ("portable fused", worst_error(&kern, eps, |d2| kern.weights::<true, LANES>(d2))),
-                ("portable split", worst_error(&kern, eps, |d2| kern.weights::<false, LANES>(d2))),
+                ("portable fused", worst_error(&kern, eps, |d2| kern.radii.weights::<true, LANES>(d2))),
+                ("portable split", worst_error(&kern, eps, |d2| kern.radii.weights::<false, LANES>(d2))),
             ] {
                 eprintln!("{} scales: {name} worst relative error {err:e}", kern.scales);
                 assert!(err < 4e-15, "{} scales: {name} {err:e}", kern.scales);
@@ -485,7 +474,7 @@ mod tests {
                     let simd = unsafe { crate::kernel256::weights_lanes(&kern, d2) };
                     assert_eq!(
                         bits(simd),
-                        bits(kern.weights::<true, LANES>(d2)),
+                        bits(kern.radii.weights::<true, LANES>(d2)),
                         "{} scales, {d2:?}",
                         kern.scales
                     );

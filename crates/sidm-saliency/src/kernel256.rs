@@ -21,7 +21,8 @@
 #![cfg(target_arch = "x86_64")]
 
 use crate::grid::Grid;
-use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, EXPM1_Q14, FINE_SCALES, LANES, POW4_OF};
+use crate::kernel::{Kernel, Slab, BLOCK, FINE_SCALES, LANES, POW4_OF};
+use crate::real::Real;
 use std::arch::x86_64::*;
 use std::ops::Range;
 
@@ -69,60 +70,34 @@ fn mul(a: __m256d, b: __m256d) -> __m256d {
     _mm256_fmadd_pd(a, b, _mm256_add_pd(a, b))
 }
 
-/// `kernel512::expm1_small`, the same Estrin scheme in FMA.
+/// `real::series` on 4 lanes: `expm1(y)` from the coefficients `c` of `expm1(y) / y`,
+/// the same Estrin scheme in FMA.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn expm1_small(x: __m256d, short: bool) -> __m256d {
-    let c = _mm256_set1_pd;
-    let f = |a, b, d| _mm256_fmadd_pd(a, b, d);
-    let x2 = _mm256_mul_pd(x, x);
-    let x4 = _mm256_mul_pd(x2, x2);
-    let a0 = f(x, c(EXPM1_Q[1]), c(EXPM1_Q[0]));
-    let a1 = f(x, c(EXPM1_Q[3]), c(EXPM1_Q[2]));
-    let a2 = f(x, c(EXPM1_Q[5]), c(EXPM1_Q[4]));
-    let b0 = f(x2, a1, a0);
-    let q = if short {
-        let a3 = f(x, c(EXPM1_Q[7]), c(EXPM1_Q[6]));
-        let q = f(x4, f(x2, a3, a2), b0);
-        f(_mm256_mul_pd(x4, x4), c(EXPM1_Q[8]), q)
-    } else {
-        f(x4, f(x2, c(EXPM1_Q[6]), a2), b0)
-    };
-    _mm256_mul_pd(x, q)
-}
-
-/// `EXPM1_Q14` as 4-lane vectors (whole 32-byte lines an FMA can read from memory: no
-/// broadcast per use, no register held).
-#[repr(C, align(32))]
-struct Lanes4([f64; 4]);
-
-static Q14: [Lanes4; 14] = {
-    let mut q = [const { Lanes4([0.0; 4]) }; 14];
-    let mut k = 0;
-    while k < 14 {
-        q[k] = Lanes4([EXPM1_Q14[k]; 4]);
-        k += 1;
+fn series(y: __m256d, c: &[f64]) -> __m256d {
+    let mut level = [_mm256_setzero_pd(); 16];
+    let mut n = c.len().div_ceil(2);
+    for k in 0..n {
+        level[k] = if 2 * k + 1 < c.len() {
+            _mm256_fmadd_pd(y, _mm256_set1_pd(c[2 * k + 1]), _mm256_set1_pd(c[2 * k]))
+        } else {
+            _mm256_set1_pd(c[2 * k])
+        };
     }
-    q
-};
-
-/// `kernel::expm1_half`: `expm1(y)` for `-1/2 <= y <= 0`, the same Estrin scheme.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-fn expm1_half(y: __m256d) -> __m256d {
-    // SAFETY: each entry is 4 aligned f64.
-    let c = |k: usize| unsafe { _mm256_load_pd(Q14[k].0.as_ptr()) };
-    let f = |a, b, d| _mm256_fmadd_pd(a, b, d);
-    let q = |k: usize| f(y, c(2 * k + 1), c(2 * k));
-    let y2 = _mm256_mul_pd(y, y);
-    let y4 = _mm256_mul_pd(y2, y2);
-    let y8 = _mm256_mul_pd(y4, y4);
-    let r0 = f(y2, q(1), q(0));
-    let r1 = f(y2, q(3), q(2));
-    let r2 = f(y2, q(5), q(4));
-    let s0 = f(y4, r1, r0);
-    let s1 = f(y4, q(6), r2);
-    _mm256_mul_pd(y, f(y8, s1, s0))
+    let mut power = _mm256_mul_pd(y, y);
+    while n > 1 {
+        let m = n.div_ceil(2);
+        for k in 0..m {
+            level[k] = if 2 * k + 1 < n {
+                _mm256_fmadd_pd(power, level[2 * k + 1], level[2 * k])
+            } else {
+                level[2 * k]
+            };
+        }
+        n = m;
+        power = _mm256_mul_pd(power, power);
+    }
+    _mm256_mul_pd(y, level[0])
 }
 
 /// `kernel512::weights` on `N` halves of squared distances (all-ones lanes in the masks
@@ -171,7 +146,7 @@ pub(crate) fn weights_each<const N: usize>(
     let mul = |a: [__m256d; N], b: [__m256d; N]| -> [__m256d; N] { std::array::from_fn(|r| mul(a[r], b[r])) };
     let arg = |c: f64| -> [__m256d; N] { std::array::from_fn(|r| _mm256_mul_pd(d2[r], _mm256_set1_pd(-c))) };
     if kern.scales <= FINE_SCALES {
-        let m = arg(kern.c_base).map(|x| expm1_small(x, true));
+        let m = arg(kern.c25).map(|y| series(y, f64::SHORT));
         let m4 = sq(sq(m));
         let m32 = sq(sq(sq(m4)));
         let (k1, k0) = (within(1), within(0));
@@ -188,7 +163,7 @@ pub(crate) fn weights_each<const N: usize>(
     // B^25 and B^36 from their own series, then squarings (kernel::Kernel::weights): the
     // dependency chain to scale 12 eps is about 40 cycles instead of 80, and throughput is
     // bound by how many chains the out-of-order window holds.
-    let p25 = arg(kern.c25).map(|y| expm1_half(y));
+    let p25 = arg(kern.c25).map(|y| series(y, f64::HALF));
     let p100 = sq(sq(p25));
     let mut w = [[_mm256_setzero_pd(); N]; 8];
     w[7] = open(k7, p100);
@@ -197,7 +172,7 @@ pub(crate) fn weights_each<const N: usize>(
     if !any(&k6) {
         return true;
     }
-    w[6] = open(k6, sq(sq(arg(kern.c36).map(|y| expm1_half(y)))));
+    w[6] = open(k6, sq(sq(arg(kern.c36).map(|y| series(y, f64::HALF)))));
     add(6, w[6]);
     let k5 = within(5);
     if !any(&k5) {

@@ -116,13 +116,18 @@ mod delta;
 mod entropy;
 mod error;
 mod fast;
+mod full_pass;
+mod gather;
 mod gaussian_sums;
 mod grid;
 mod kernel;
 mod kernel256;
 mod kernel512;
 mod neighbourhood;
+mod real;
 mod saliency;
+mod single;
+mod single256;
 mod suppression;
 mod taubin;
 

@@ -203,3 +203,48 @@ fn many_successive_delta_updates_stay_equal_to_recomputation() {
     };
     assert_eq!(run(1), run(2), "delta updates depend on the thread count");
 }
+
+#[test]
+fn single_and_estimate_modes_track_exact_mode_and_update_by_deltas() {
+    let Some((m, c, eps)) = spot_with_curvature() else { return };
+    let n = m.positions.len();
+    let exact = GaussianSums::compute(&m.positions, &c, eps).unwrap();
+    let want: Vec<[f64; 16]> = (0..n).map(|v| exact.sums(v)).collect();
+    for mode in [SaliencyMode::Single, SaliencyMode::Estimate] {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let s = GaussianSums::compute_with(&m.positions, &c, eps, mode).unwrap();
+                (0..n).map(|v| s.sums(v).map(f64::to_bits)).collect::<Vec<_>>()
+            })
+        };
+        assert_eq!(run(1), run(2), "{mode:?} depends on the thread count");
+        let mut state = GaussianSums::compute_with(&m.positions, &c, eps, mode).unwrap();
+        let err = max_rel(&state, &want);
+        eprintln!("{mode:?} against exact mode: max relative error {err:e}");
+        // f32 sums (measured 3.3e-6).
+        assert!(err < 1e-4, "{mode:?}: {err:e}");
+        // Delta updates (spot is coarse: no scale aggregated) against a fresh computation.
+        let (mut positions, mut curv) = (m.positions.clone(), c.clone());
+        let mut rng = Lcg(11);
+        for round in 0..10 {
+            let mut dirty = Vec::new();
+            for _ in 0..n / 50 {
+                let v = ((rng.next() * n as f64) as usize).min(n - 1);
+                if rng.next() < 0.7 {
+                    curv[v] *= 1.0 + 0.2 * (rng.next() - 0.5);
+                } else {
+                    positions[v][0] += (rng.next() - 0.5) * 2.0 * eps;
+                }
+                dirty.push(v as u32);
+            }
+            let kind = state.update(&positions, &curv, &dirty).unwrap();
+            assert!(matches!(kind, UpdateKind::Partial { .. }), "{mode:?} round {round}: {kind:?}");
+            let fresh = GaussianSums::compute_with(&positions, &curv, eps, mode).unwrap();
+            let fresh: Vec<[f64; 16]> = (0..n).map(|v| fresh.sums(v)).collect();
+            let err = max_rel(&state, &fresh);
+            // A pair within ~1e-6 of a radius may fall on the other side in one of them.
+            assert!(err < 2e-2, "{mode:?} round {round}: {err:e}");
+        }
+    }
+}
