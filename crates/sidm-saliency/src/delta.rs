@@ -65,7 +65,6 @@ pub(crate) fn deltas_single(grid: &Grid, kern: &Kernel, sources: &Sources, eps: 
         targets: Lanes32::new(grid, eps),
         full: Lanes32::new(&src.full, eps),
         num: Lanes32::new(&src.num, eps),
-        full_b: src.full_b.iter().map(|&b| b as f32).collect(),
         kern: Kernel32::of(kern, eps),
     };
     (0..grid.dims[0]).into_par_iter().map(|l| layer_deltas32(grid, kern, &src, &single, l)).collect()
@@ -116,7 +115,6 @@ struct SingleLanes {
     targets: Lanes32,
     full: Lanes32,
     num: Lanes32,
-    full_b: Vec<f32>,
     kern: Kernel32,
 }
 
@@ -234,7 +232,6 @@ fn layer_deltas_avx512(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usi
 #[target_feature(enable = "avx2,fma")]
 fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize) -> Vec<(u32, [f64; 16])> {
     use crate::kernel256::{delta_source, zero_acc, Acc256};
-    use std::arch::x86_64::*;
     let source = |acc: &mut Acc256, t: usize, live: usize, which: Which, j: usize| {
         let (sg, b) = match which {
             Which::Full => (&src.full, Some(src.full_b[j])),
@@ -242,18 +239,23 @@ fn layer_deltas_avx2(grid: &Grid, kern: &Kernel, src: &SourceGrids, layer: usize
         };
         delta_source(grid, kern, t, live, [sg.xs[j], sg.ys[j], sg.zs[j]], sg.cs[j], b, acc)
     };
-    let lanes = |acc: &Acc256| {
-        let mut lanes = [[0.0f64; LANES]; 16];
-        for (l, a) in lanes.iter_mut().zip(acc) {
-            // SAFETY: `l` holds 8 f64.
-            unsafe {
-                _mm256_storeu_pd(l.as_mut_ptr(), a[0]);
-                _mm256_storeu_pd(l.as_mut_ptr().add(4), a[1]);
-            }
+    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, |a| avx2_rows(a))
+}
+
+/// The AVX2 accumulators as `[sum][lane]` rows.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn avx2_rows(acc: &crate::kernel256::Acc256) -> [[f64; LANES]; 16] {
+    use std::arch::x86_64::*;
+    let mut lanes = [[0.0f64; LANES]; 16];
+    for (l, a) in lanes.iter_mut().zip(acc) {
+        // SAFETY: `l` holds 8 f64.
+        unsafe {
+            _mm256_storeu_pd(l.as_mut_ptr(), a[0]);
+            _mm256_storeu_pd(l.as_mut_ptr().add(4), a[1]);
         }
-        lanes
-    };
-    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, lanes)
+    }
+    lanes
 }
 
 /// Bounding box (grid axes) of sorted targets `t..t + live`.
@@ -306,11 +308,11 @@ fn layer_deltas32(
     layer_deltas32_portable::<PORTABLE_FUSED>(grid, kern, src, single, layer)
 }
 
-/// Source `j` of a source grid as an f32 point source: position, `a`, `b` (full sources).
+/// Source `j` of a source grid with f32 coordinates: position, `a`, `b` (full sources).
 #[inline(always)]
-fn source32(single: &SingleLanes, which: Which, j: usize) -> ([f32; 3], f32, Option<f32>) {
+fn source32(src: &SourceGrids, single: &SingleLanes, which: Which, j: usize) -> ([f32; 3], f64, Option<f64>) {
     let (l, b) = match which {
-        Which::Full => (&single.full, Some(single.full_b[j])),
+        Which::Full => (&single.full, Some(src.full_b[j])),
         Which::Num => (&single.num, None),
     };
     ([l.xs[j], l.ys[j], l.zs[j]], l.cs[j], b)
@@ -325,13 +327,13 @@ fn layer_deltas32_avx2(
     single: &SingleLanes,
     layer: usize,
 ) -> Vec<(u32, [f64; 16])> {
-    use crate::single256::{lanes, source_lanes, zero_acc, Acc8};
-    let source = |acc: &mut Acc8, t: usize, live: usize, which: Which, j: usize| {
-        let (q, a, b) = source32(single, which, j);
+    use crate::kernel256::{zero_acc, Acc256};
+    use crate::single256::source_lanes;
+    let source = |acc: &mut Acc256, t: usize, live: usize, which: Which, j: usize| {
+        let (q, a, b) = source32(src, single, which, j);
         source_lanes(&single.targets, &single.kern, t, live, q, a, b, acc)
     };
-    let rows = |acc: &Acc8| lanes(acc).map(|r| r.map(f64::from));
-    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, rows)
+    layer_deltas_with(grid, kern, src, layer, || zero_acc(), source, |a| avx2_rows(a))
 }
 
 #[inline(always)]
@@ -342,12 +344,11 @@ fn layer_deltas32_portable<const F: bool>(
     single: &SingleLanes,
     layer: usize,
 ) -> Vec<(u32, [f64; 16])> {
-    let source = |acc: &mut Acc<f32>, t: usize, live: usize, which: Which, j: usize| {
-        let (q, a, b) = source32(single, which, j);
+    let source = |acc: &mut Acc, t: usize, live: usize, which: Which, j: usize| {
+        let (q, a, b) = source32(src, single, which, j);
         source_lanes::<f32, F>(&single.targets, &single.kern, t, live, q, a, b, acc)
     };
-    let rows = |acc: &Acc<f32>| acc.map(|r| r.map(f64::from));
-    layer_deltas_with(grid, kern, src, layer, || [[0.0f32; LANES]; 16], source, rows)
+    layer_deltas_with(grid, kern, src, layer, || [[0.0; LANES]; 16], source, |acc: &Acc| *acc)
 }
 
 #[cfg(test)]
@@ -423,7 +424,6 @@ mod tests {
             targets: Lanes32::new(&grid, eps),
             full: Lanes32::new(&src.full, eps),
             num: Lanes32::new(&src.num, eps),
-            full_b: src.full_b.iter().map(|&b| b as f32).collect(),
             kern: Kernel32::of(&kern, eps),
         };
         let (mut close, mut total) = (0, 0);

@@ -13,14 +13,13 @@
 //!            layers merged in parallel, then gathered back to vertex order
 //! ```
 //!
-//! The same driver runs the f64 kernels (exact mode: `kernel.rs`, `kernel256.rs`,
-//! `kernel512.rs`) and the f32 ones (`single.rs`, `single256.rs`; f32 buffers). Each
+//! The same driver runs the exact kernels (`kernel.rs`, `kernel256.rs`, `kernel512.rs`)
+//! and the ones with f32 weights (`single.rs`, `single256.rs`). Each
 //! buffer is filled by one sequential loop and merged in a fixed order, so the sums are
 //! bit-identical for any thread count.
 
 use crate::grid::{Grid, MAX_RUNS, REACH};
 use crate::kernel::{reduce, slab_index, symmetric_run, Acc, Kernel, Slab, BLOCK, LANES, PORTABLE_FUSED};
-use crate::real::Real;
 use crate::single::{Kernel32, Lanes32};
 #[cfg(target_arch = "x86_64")]
 use crate::{kernel256, kernel512, single256};
@@ -54,62 +53,61 @@ const WAVE_BYTES: usize = 64 << 20;
 /// The slab buffer of one layer (see `kernel::Slab`) over sorted vertices
 /// `start..start + len`, from block base `base = start` rounded down to `LANES`; the
 /// blocks are 64-byte aligned, so the AVX-512 kernel's accesses are aligned.
-pub(crate) struct LayerBuf<T = f64> {
+pub(crate) struct LayerBuf {
     layer: usize,
     base: usize,
     pub(crate) start: usize,
     pub(crate) len: usize,
     /// The blocks start at `data[off]` (64-byte aligned).
     off: usize,
-    data: Vec<T>,
+    data: Vec<f64>,
 }
 
-impl<T: Real> LayerBuf<T> {
+impl LayerBuf {
     /// The zero buffer of layer `layer`: its vertices and those of the next `REACH` layers.
-    fn new(grid: &Grid, layer: usize) -> LayerBuf<T> {
+    fn new(grid: &Grid, layer: usize) -> LayerBuf {
         let own = grid.layer(layer);
         let last = (layer + REACH).min(grid.dims[0] - 1);
         let end = grid.layer(last).end;
         let base = own.start / LANES * LANES;
-        let size = std::mem::size_of::<T>();
-        let data = vec![T::default(); (end - base).div_ceil(LANES) * BLOCK + 64 / size];
-        let off = (data.as_ptr() as usize).wrapping_neg() % 64 / size;
+        let data = vec![0.0f64; (end - base).div_ceil(LANES) * BLOCK + LANES];
+        let off = (data.as_ptr() as usize).wrapping_neg() % 64 / 8;
         LayerBuf { layer, base, start: own.start, len: end - own.start, off, data }
     }
 
-    fn slab(&mut self) -> Slab<'_, T> {
+    fn slab(&mut self) -> Slab<'_> {
         Slab { base: self.base, data: &mut self.data[self.off..] }
     }
 
     /// Entry `s` (numerators `0..8`, denominators `8..16`) of sorted vertex `t`.
     #[inline]
-    pub(crate) fn at(&mut self, s: usize, t: usize) -> &mut T {
+    pub(crate) fn at(&mut self, s: usize, t: usize) -> &mut f64 {
         &mut self.data[self.off + slab_index(self.base, s, t)]
     }
 
     /// The block holding sorted vertex `t` (`BLOCK` values: 16 rows of `LANES`).
     #[inline]
-    fn block(&self, t: usize) -> &[T] {
+    fn block(&self, t: usize) -> &[f64] {
         let k = self.off + slab_index(self.base, 0, t / LANES * LANES);
         &self.data[k..k + BLOCK]
     }
 }
 
 /// The sums of the grid's sorted vertices from the layer buffers `layer_sums(layer)`.
-fn sorted_sums<T: Real>(grid: &Grid, layer_sums: impl Fn(usize) -> LayerBuf<T> + Sync) -> Vec<[f64; 16]> {
+fn sorted_sums(grid: &Grid, layer_sums: impl Fn(usize) -> LayerBuf + Sync) -> Vec<[f64; 16]> {
     let mut sorted = vec![[0.0f64; 16]; grid.len()];
     let layers = grid.dims[0];
     // Waves bound the memory to a few layer buffers; a wave's size does not change any
     // value (each sorted vertex receives at most REACH + 1 buffer contributions, added in
     // layer order).
-    // A layer buffer spans REACH + 1 layers of 16-value rows: keep a wave near 64 MB.
-    let per_layer = (REACH + 1) * 16 * std::mem::size_of::<T>() * grid.len().div_ceil(layers.max(1));
+    // A layer buffer spans REACH + 1 layers of 128-byte rows: keep a wave near 64 MB.
+    let per_layer = (REACH + 1) * 128 * grid.len().div_ceil(layers.max(1));
     let wave = (WAVE_BYTES / per_layer.max(1)).max(2 * rayon::current_num_threads()).max(4);
-    let mut pending: Vec<LayerBuf<T>> = Vec::new();
+    let mut pending: Vec<LayerBuf> = Vec::new();
     let (mut next, mut merged) = (0, 0);
     while next < layers {
         let end = (next + wave).min(layers);
-        let bufs: Vec<LayerBuf<T>> = (next..end).into_par_iter().map(&layer_sums).collect();
+        let bufs: Vec<LayerBuf> = (next..end).into_par_iter().map(&layer_sums).collect();
         pending.extend(bufs);
         // Layers < end have received every contribution once buffers up to `end - 1` exist.
         let done_below = if end == layers { layers } else { end.saturating_sub(REACH) };
@@ -137,12 +135,7 @@ fn to_vertex_order(grid: &Grid, n: usize, sorted: Vec<[f64; 16]>) -> Vec<[f64; 1
 /// The sums of the sorted vertices of `layers`, each from the buffers that reach it
 /// (its own layer's and the `REACH` before), added in layer order from 0 (the order fixes
 /// the bits). Layers run in parallel; a vertex's entries are read block by block.
-fn merge_layers<T: Real>(
-    grid: &Grid,
-    pending: &[LayerBuf<T>],
-    sorted: &mut [[f64; 16]],
-    layers: Range<usize>,
-) {
+fn merge_layers(grid: &Grid, pending: &[LayerBuf], sorted: &mut [[f64; 16]], layers: Range<usize>) {
     if layers.is_empty() {
         return;
     }
@@ -161,7 +154,7 @@ fn merge_layers<T: Real>(
     parts.into_par_iter().for_each(|(m, rows)| {
         // The buffers spanning layer m (its own and the REACH before), in layer order.
         let r = grid.layer(m);
-        let from: Vec<&LayerBuf<T>> =
+        let from: Vec<&LayerBuf> =
             pending.iter().filter(|b| b.start <= r.start && r.end <= b.start + b.len).collect();
         let start = r.start;
         for (k, row) in rows.iter_mut().enumerate() {
@@ -171,7 +164,7 @@ fn merge_layers<T: Real>(
             for b in &from {
                 let blk = b.block(t);
                 for (s, out) in row.iter_mut().enumerate() {
-                    *out += blk[s * LANES + lane].into();
+                    *out += blk[s * LANES + lane];
                 }
             }
         }
@@ -182,14 +175,14 @@ fn merge_layers<T: Real>(
 /// pairs of vertex `i` with forward run `r` to the slab and to `i`'s accumulators (from
 /// `zero`), which `reduce` sums in a fixed lane order; then the self term.
 #[inline(always)]
-fn layer_sums_with<A, T: Real>(
+fn layer_sums_with<A>(
     grid: &Grid,
     reach: f64,
     layer: usize,
     zero: impl Fn() -> A,
-    mut run: impl FnMut(usize, Range<usize>, &mut Slab<T>, &mut A),
+    mut run: impl FnMut(usize, Range<usize>, &mut Slab, &mut A),
     reduce: impl Fn(&A) -> [f64; 16],
-) -> LayerBuf<T> {
+) -> LayerBuf {
     let mut buf = LayerBuf::new(grid, layer);
     let mut runs: [Range<usize>; MAX_RUNS] = std::array::from_fn(|_| 0..0);
     for c1 in 0..grid.dims[1] {
@@ -204,8 +197,8 @@ fn layer_sums_with<A, T: Real>(
                 let lanes = reduce(&acc);
                 let ci = grid.cs[i];
                 for s in 0..8 {
-                    *buf.at(s, i) += T::of(lanes[s] + ci);
-                    *buf.at(8 + s, i) += T::of(lanes[8 + s] + 1.0);
+                    *buf.at(s, i) += lanes[s] + ci;
+                    *buf.at(8 + s, i) += lanes[8 + s] + 1.0;
                 }
             }
         }
@@ -259,7 +252,7 @@ pub(crate) fn layer_sums32(
     kern: &Kernel32,
     reach: f64,
     layer: usize,
-) -> LayerBuf<f32> {
+) -> LayerBuf {
     #[cfg(target_arch = "x86_64")]
     {
         if kernel256::available() {
@@ -278,10 +271,9 @@ pub(crate) fn layer_sums32_avx2(
     kern: &Kernel32,
     reach: f64,
     layer: usize,
-) -> LayerBuf<f32> {
-    let run =
-        |i, r, slab: &mut Slab<f32>, acc: &mut _| single256::symmetric_run(lanes, kern, i, r, slab, acc);
-    layer_sums_with(grid, reach, layer, || single256::zero_acc(), run, |a| single256::reduce(a))
+) -> LayerBuf {
+    let run = |i, r, slab: &mut Slab, acc: &mut _| single256::symmetric_run(lanes, kern, i, r, slab, acc);
+    layer_sums_with(grid, reach, layer, || kernel256::zero_acc(), run, |a| kernel256::reduce256(a))
 }
 
 #[inline(always)]
@@ -291,10 +283,8 @@ pub(crate) fn layer_sums32_portable<const F: bool>(
     kern: &Kernel32,
     reach: f64,
     layer: usize,
-) -> LayerBuf<f32> {
-    let run = |i, r, slab: &mut Slab<f32>, acc: &mut Acc<f32>| {
-        symmetric_run::<f32, F>(lanes, kern, i, r, slab, acc)
-    };
+) -> LayerBuf {
+    let run = |i, r, slab: &mut Slab, acc: &mut Acc| symmetric_run::<f32, F>(lanes, kern, i, r, slab, acc);
     layer_sums_with(grid, reach, layer, || [[0.0; LANES]; 16], run, reduce)
 }
 
@@ -421,7 +411,7 @@ mod tests {
             assert!(q(0.99) < 1e-5 && q(1.0) < 0.05, "{} scales", kern.scales);
             let grid = Grid::new(&p, &c, kern.reach());
             let (lanes, k32) = (Lanes32::new(&grid, eps), Kernel32::of(&kern, eps));
-            let bits = |mut b: LayerBuf<f32>| -> Vec<u32> {
+            let bits = |mut b: LayerBuf| -> Vec<u64> {
                 (b.start..b.start + b.len)
                     .flat_map(|t| (0..16).map(move |s| (t, s)))
                     .map(|(t, s)| b.at(s, t).to_bits())

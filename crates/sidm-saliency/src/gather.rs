@@ -93,8 +93,8 @@ pub(crate) fn gather_sums32_portable<const F: bool>(
     reach: f64,
     p: [f64; 3],
 ) -> [f64; 16] {
-    let zero = || -> Acc<f32> { [[0.0; LANES]; 16] };
-    let run = |q: &[f32; 3], r, acc: &mut Acc<f32>| gather_run::<f32, F>(lanes, kern, *q, r, acc);
+    let zero = || -> Acc { [[0.0; LANES]; 16] };
+    let run = |q: &[f32; 3], r, acc: &mut Acc| gather_run::<f32, F>(lanes, kern, *q, r, acc);
     gather_sums_with(grid, reach, p, |q| lanes.point(q), zero, run, reduce)
 }
 
@@ -113,8 +113,8 @@ pub(crate) fn gather_sums32_avx2(
         reach,
         p,
         |q| lanes.point(q),
-        || single256::zero_acc(),
+        || kernel256::zero_acc(),
         run,
-        |a| single256::reduce(a),
+        |a| kernel256::reduce256(a),
     )
 }

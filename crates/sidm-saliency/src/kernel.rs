@@ -42,7 +42,7 @@ pub(crate) const LANES: usize = 8;
 pub const SIGMA_MULTIPLES: [f64; 8] = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0];
 
 /// Per-vertex accumulators: numerators `0..8`, denominators `8..16`.
-pub(crate) type Acc<T = f64> = [[T; LANES]; 16];
+pub(crate) type Acc = [[f64; LANES]; 16];
 
 /// A [`Kernel::truncated`] kernel of at most this many scales (sigma = 2, 3, 4 eps) takes
 /// the short chain: `exp(-d2 / (2 (k eps)^2)) = B^(576 / k^2)`, exponents 144, 64, 36.
@@ -210,16 +210,22 @@ pub(crate) const POW4_OF: [usize; 5] = [2, 4, 5, 6, 7];
 /// the AVX2 kernels' bits.
 pub(crate) const PORTABLE_FUSED: bool = !cfg!(target_arch = "x86_64");
 
-/// Sorted coordinates (grid axes) and values of a kernel's vertices, padded with `LANES`
-/// entries: the grid's (f64) or `single::Lanes32` (f32).
+/// Sorted coordinates (grid axes) of a kernel's vertices at its precision and their
+/// values (curvature, f64), padded with `LANES` entries: the grid's (f64) or
+/// `single::Lanes32` (f32 coordinates).
 pub(crate) trait Coords<T> {
-    fn lanes(&self) -> [&[T]; 4];
+    fn lanes(&self) -> [&[T]; 3];
+    fn values(&self) -> &[f64];
 }
 
 impl Coords<f64> for Grid {
     #[inline(always)]
-    fn lanes(&self) -> [&[f64]; 4] {
-        [&self.xs, &self.ys, &self.zs, &self.cs]
+    fn lanes(&self) -> [&[f64]; 3] {
+        [&self.xs, &self.ys, &self.zs]
+    }
+    #[inline(always)]
+    fn values(&self) -> &[f64] {
+        &self.cs
     }
 }
 
@@ -233,7 +239,7 @@ pub(crate) fn d2_lanes<T: Real, const F: bool>(
     live: usize,
     p: [T; 3],
 ) -> [T; LANES] {
-    let [xs, ys, zs, _] = g.lanes();
+    let [xs, ys, zs] = g.lanes();
     std::array::from_fn(|k| {
         let (dx, dy, dz) = (xs[t + k] - p[0], ys[t + k] - p[1], zs[t + k] - p[2]);
         let d = fma::<T, F>(dz, dz, fma::<T, F>(dy, dy, dx * dx));
@@ -248,9 +254,9 @@ pub(crate) fn d2_lanes<T: Real, const F: bool>(
 /// A slab buffer in blocks of `LANES` sorted vertices: block `b` holds vertices
 /// `base + LANES b ..` as 16 rows of `LANES` (numerators `0..8`, denominators `8..16`),
 /// so the rows one chunk touches are contiguous. `base` is a multiple of `LANES`.
-pub(crate) struct Slab<'a, T = f64> {
+pub(crate) struct Slab<'a> {
     pub(crate) base: usize,
-    pub(crate) data: &'a mut [T],
+    pub(crate) data: &'a mut [f64],
 }
 
 /// Values of one slab block.
@@ -264,19 +270,20 @@ pub(crate) fn slab_index(base: usize, s: usize, t: usize) -> usize {
 
 /// Adds the pairs (i, j) for j in `range` to the lanes of `i` and, symmetrically, to the
 /// slab entries of the j. Chunks are aligned to `LANES` (lanes before `range.start` are
-/// out of reach), so each chunk is one slab block.
+/// out of reach), so each chunk is one slab block. Weights at the coordinates' precision
+/// `T`, sums in f64.
 #[inline(always)]
 pub(crate) fn symmetric_run<T: Real, const F: bool>(
     g: &impl Coords<T>,
     kern: &Radii<T>,
     i: usize,
     range: Range<usize>,
-    slab: &mut Slab<T>,
-    acc: &mut Acc<T>,
+    slab: &mut Slab,
+    acc: &mut Acc,
 ) {
     let base = slab.base;
     let buf = &mut *slab.data;
-    let [xs, ys, zs, cs] = g.lanes();
+    let ([xs, ys, zs], cs) = (g.lanes(), g.values());
     let (p, ci) = ([xs[i], ys[i], zs[i]], cs[i]);
     let mut t = range.start / LANES * LANES;
     while t < range.end {
@@ -286,10 +293,11 @@ pub(crate) fn symmetric_run<T: Real, const F: bool>(
             // Skipped scales would only add exact zeros.
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] = fma::<T, F>(cs[t + k], w[s][k], acc[s][k]);
-                    acc[8 + s][k] += w[s][k];
-                    block[s * LANES + k] = fma::<T, F>(ci, w[s][k], block[s * LANES + k]);
-                    block[(8 + s) * LANES + k] += w[s][k];
+                    let w: f64 = w[s][k].into();
+                    acc[s][k] = fma::<f64, F>(cs[t + k], w, acc[s][k]);
+                    acc[8 + s][k] += w;
+                    block[s * LANES + k] = fma::<f64, F>(ci, w, block[s * LANES + k]);
+                    block[(8 + s) * LANES + k] += w;
                 }
             }
         }
@@ -304,17 +312,18 @@ pub(crate) fn gather_run<T: Real, const F: bool>(
     kern: &Radii<T>,
     p: [T; 3],
     range: Range<usize>,
-    acc: &mut Acc<T>,
+    acc: &mut Acc,
 ) {
-    let cs = g.lanes()[3];
+    let cs = g.values();
     let mut t = range.start;
     while t < range.end {
         let d2 = d2_lanes::<T, F>(g, t, 0, range.end - t, p);
         if let Some((w, first)) = kern.weights::<F, LANES>(d2) {
             for s in first..kern.scales {
                 for k in 0..LANES {
-                    acc[s][k] = fma::<T, F>(cs[t + k], w[s][k], acc[s][k]);
-                    acc[8 + s][k] += w[s][k];
+                    let w: f64 = w[s][k].into();
+                    acc[s][k] = fma::<f64, F>(cs[t + k], w, acc[s][k]);
+                    acc[8 + s][k] += w;
                 }
             }
         }
@@ -333,21 +342,21 @@ pub(crate) fn source_lanes<T: Real, const F: bool>(
     t: usize,
     live: usize,
     q: [T; 3],
-    a: T,
-    b: Option<T>,
-    acc: &mut Acc<T>,
+    a: f64,
+    b: Option<f64>,
+    acc: &mut Acc,
 ) -> bool {
     let d2 = d2_lanes::<T, F>(g, t, 0, live, q);
     let Some((w, first)) = kern.weights::<F, LANES>(d2) else { return false };
     for s in first..8 {
         for k in 0..LANES {
-            acc[s][k] = fma::<T, F>(a, w[s][k], acc[s][k]);
+            acc[s][k] = fma::<f64, F>(a, w[s][k].into(), acc[s][k]);
         }
     }
     if let Some(b) = b {
         for s in first..8 {
             for k in 0..LANES {
-                acc[8 + s][k] = fma::<T, F>(b, w[s][k], acc[8 + s][k]);
+                acc[8 + s][k] = fma::<f64, F>(b, w[s][k].into(), acc[8 + s][k]);
             }
         }
     }
@@ -368,13 +377,10 @@ pub(crate) const EXPM1_Q: [f64; 9] = [
     1.0 / 362_880.0,
 ];
 
-/// Lane sums in a fixed order, in f64.
+/// Lane sums in a fixed order.
 #[inline(always)]
-pub(crate) fn reduce<T: Real>(acc: &Acc<T>) -> [f64; 16] {
-    acc.map(|a| {
-        let a = a.map(Into::<f64>::into);
-        ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
-    })
+pub(crate) fn reduce(acc: &Acc) -> [f64; 16] {
+    acc.map(|a| ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])))
 }
 
 #[cfg(test)]

@@ -298,7 +298,7 @@ pub(crate) fn symmetric_run(
 /// `block` points into a `BLOCK`-value block at lane offset `4 h`; AVX2 and FMA.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn accumulate(
+pub(crate) unsafe fn accumulate(
     block: *mut f64,
     s: usize,
     w: __m256d,

@@ -9,14 +9,12 @@
 /// f32 or f64, with the coefficients of `expm1(y) / y` each kernel evaluates.
 pub(crate) trait Real:
     Copy
-    + Default
     + PartialOrd
     + Send
     + Sync
     + std::ops::Add<Output = Self>
     + std::ops::Sub<Output = Self>
     + std::ops::Mul<Output = Self>
-    + std::ops::AddAssign
     + Into<f64>
     + 'static
 {
@@ -29,7 +27,6 @@ pub(crate) trait Real:
     /// `1 / (k + 1)!` for `|y| <= 0.056` (the short chain's `B`): 9 terms in f64, 5 in f32.
     const SHORT: &'static [Self];
     fn mul_add(self, a: Self, b: Self) -> Self;
-    fn of(x: f64) -> Self;
 }
 
 /// `1 / (k + 1)!` for `k < N`.
@@ -66,10 +63,6 @@ impl Real for f64 {
     fn mul_add(self, a: f64, b: f64) -> f64 {
         f64::mul_add(self, a, b)
     }
-    #[inline(always)]
-    fn of(x: f64) -> f64 {
-        x
-    }
 }
 
 impl Real for f32 {
@@ -81,10 +74,6 @@ impl Real for f32 {
     #[inline(always)]
     fn mul_add(self, a: f32, b: f32) -> f32 {
         f32::mul_add(self, a, b)
-    }
-    #[inline(always)]
-    fn of(x: f64) -> f32 {
-        x as f32
     }
 }
 

@@ -1,7 +1,7 @@
-//! The Gaussian sums of SPEC §3 in single precision ([`crate::SaliencyMode::Single`] and
-//! the exact part of [`crate::SaliencyMode::Estimate`]): the exact pass's grid, pairs,
-//! radii and weight chain, with f32 coordinates, weights and lane / slab sums; each
-//! vertex's total in f64.
+//! The Gaussian sums of SPEC §3 with single-precision weights
+//! ([`crate::SaliencyMode::Single`] and the exact part of
+//! [`crate::SaliencyMode::Estimate`]): the exact pass's grid, pairs, radii and weight
+//! chain with f32 coordinates and weights; the sums in f64.
 //!
 //! ```text
 //! coordinates: (x - grid origin) / eps as f32, in the grid's sorted order (Lanes32)
@@ -10,17 +10,20 @@
 //! w_12 = 1 + sq(sq(p25)),  w_10 = 1 + sq(sq(p36)),  w_8 = 1 + mul(sq(p100), p25)
 //! w_6, w_5, w_4, w_3, w_2 = (w_12, w_10, w_8, w_6, w_4)^4      (as kernel.rs, in f32)
 //! short kernel (<= 3 scales): B = exp(-d2 / 1152), degree 4, B^36, B^64, B^144
-//! 8 lanes = one __m256 (single256.rs) or [f32; 8] (here); sums in f32 per lane and
-//! per slab entry, reduced and merged in f64
+//! 8 lanes = one __m256 (single256.rs); the weights converted to f64 and summed as in
+//! exact mode (lanes, slab, merge)
 //! ```
 //!
-//! The portable kernels are `kernel.rs`'s, generic over the precision (`real.rs`); this
-//! module holds what f32 adds: the kernel in units of eps and the f32 lanes. One f32
-//! register (`single256.rs`) holds a whole chunk of 8 sorted vertices: half the
-//! operations of the f64 kernel. The weights are within ~1e-6 of `f64::exp` and
-//! a vertex's sums within ~1e-5 (f32 sums of up to a few thousand terms): an estimate,
-//! measured against exact mode in `docs/decisions/031-estimator.md`. A pair within ~1e-6
-//! of a scale's radius may fall on the other side than in exact mode. Lane order and
+//! The portable kernels are `kernel.rs`'s, generic over the weights' precision
+//! (`real.rs`); this module holds what f32 adds: the kernel in units of eps and the f32
+//! lanes. One f32 register holds the weights of a whole chunk of 8 sorted vertices: half
+//! the operations of the f64 chain. The weights are within ~1e-6 of `f64::exp`, so a
+//! vertex's sums are too: an estimate, measured against exact mode in
+//! `docs/decisions/031-estimator.md`. The sums stay f64 so that what is equal in exact
+//! arithmetic stays equal to rounding (both ends of a pair get the same f32 weight):
+//! SPEC §3's ties (1e-9) hold as in exact mode, which on coarse meshes decides the local
+//! maxima (f32 sums broke them: |dSIDM| 5e-3 on a 10 % copy of spot). A pair within
+//! ~1e-6 of a scale's radius may fall on the other side than in exact mode. Lane order and
 //! reductions are fixed, so the sums are bit-identical for any thread count, and the AVX2
 //! build equals the fused portable one bit for bit.
 
@@ -49,7 +52,8 @@ pub(crate) struct Lanes32 {
     pub(crate) xs: Vec<f32>,
     pub(crate) ys: Vec<f32>,
     pub(crate) zs: Vec<f32>,
-    pub(crate) cs: Vec<f32>,
+    /// The grid's values (f64: the sums are f64).
+    pub(crate) cs: Vec<f64>,
     origin: [f64; 3],
     inv_eps: f64,
 }
@@ -67,7 +71,7 @@ impl Lanes32 {
             xs: lane(&g.xs, origin[0], inv_eps),
             ys: lane(&g.ys, origin[1], inv_eps),
             zs: lane(&g.zs, origin[2], inv_eps),
-            cs: lane(&g.cs, 0.0, 1.0),
+            cs: g.cs.to_vec(),
             origin,
             inv_eps,
         }
@@ -81,8 +85,12 @@ impl Lanes32 {
 
 impl Coords<f32> for Lanes32 {
     #[inline(always)]
-    fn lanes(&self) -> [&[f32]; 4] {
-        [&self.xs, &self.ys, &self.zs, &self.cs]
+    fn lanes(&self) -> [&[f32]; 3] {
+        [&self.xs, &self.ys, &self.zs]
+    }
+    #[inline(always)]
+    fn values(&self) -> &[f64] {
+        &self.cs
     }
 }
 

@@ -6,37 +6,28 @@
 #![cfg(target_arch = "x86_64")]
 
 use crate::kernel::{Slab, BLOCK, FINE_SCALES, LANES, POW4_OF};
+use crate::kernel256::{accumulate, Acc256};
 use crate::real::Real;
 use crate::single::{Kernel32, Lanes32};
 use std::arch::x86_64::*;
 use std::ops::Range;
 
-/// Per-vertex accumulators in registers: numerators `0..8`, denominators `8..16`.
-pub(crate) type Acc8 = [__m256; 16];
-
+/// The two f64 halves (lanes `0..4`, `4..8`) of 8 f32 weights (exact conversions).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn zero_acc() -> Acc8 {
-    [_mm256_setzero_ps(); 16]
+fn halves(w: __m256) -> [__m256d; 2] {
+    [_mm256_cvtps_pd(_mm256_castps256_ps128(w)), _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(w))]
 }
 
-/// Lane sums of each accumulator in f64, in the fixed order of `kernel::reduce`.
+/// The f64 values of sorted vertices `t..t + 8` as two halves.
+///
+/// # Safety
+/// `cs` holds 8 values from `t`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn reduce(acc: &Acc8) -> [f64; 16] {
-    crate::kernel::reduce(&lanes(acc))
-}
-
-/// The accumulators as arrays.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) fn lanes(acc: &Acc8) -> [[f32; LANES]; 16] {
-    let mut out = [[0.0f32; LANES]; 16];
-    for (o, a) in out.iter_mut().zip(acc) {
-        // SAFETY: `o` holds 8 f32.
-        unsafe { _mm256_storeu_ps(o.as_mut_ptr(), *a) };
-    }
-    out
+unsafe fn values(cs: &[f64], t: usize) -> [__m256d; 2] {
+    // SAFETY: by the contract.
+    unsafe { [_mm256_loadu_pd(cs.as_ptr().add(t)), _mm256_loadu_pd(cs.as_ptr().add(t + 4))] }
 }
 
 /// `real::series` on 8 f32 lanes.
@@ -166,7 +157,8 @@ fn d2_chunk(l: &Lanes32, t: usize, lo: i64, hi: i64, p: [f32; 3]) -> __m256 {
     }
 }
 
-/// `kernel::symmetric_run` in f32, in registers.
+/// `kernel::symmetric_run` with f32 weights (8 lanes a register), the sums in f64 as in
+/// `kernel256::symmetric_run`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn symmetric_run(
@@ -174,8 +166,8 @@ pub(crate) fn symmetric_run(
     kern: &Kernel32,
     i: usize,
     range: Range<usize>,
-    slab: &mut Slab<f32>,
-    acc: &mut Acc8,
+    slab: &mut Slab,
+    acc: &mut Acc256,
 ) {
     if range.is_empty() {
         return;
@@ -183,7 +175,7 @@ pub(crate) fn symmetric_run(
     let base = slab.base;
     let buf = &mut *slab.data;
     let p = [l.xs[i], l.ys[i], l.zs[i]];
-    let ci = _mm256_set1_ps(l.cs[i]);
+    let ci = _mm256_set1_pd(l.cs[i]);
     let mut t = range.start / LANES * LANES;
     // Every chunk's block lies in the slab (the unsafe accesses below rely on it).
     assert!(t >= base && (range.end - 1 - base) / LANES * BLOCK + BLOCK <= buf.len());
@@ -194,15 +186,12 @@ pub(crate) fn symmetric_run(
         // SAFETY: cs is padded with LANES entries; the block is in the slab.
         unsafe {
             let block = buf.as_mut_ptr().add((t - base) * 16);
-            let cj = _mm256_loadu_ps(l.cs.as_ptr().add(t));
+            let cj = values(&l.cs, t);
             weights_each(kern, d2, |s, w| {
                 if s < scales {
-                    acc[s] = _mm256_fmadd_ps(cj, w, acc[s]);
-                    acc[8 + s] = _mm256_add_ps(acc[8 + s], w);
-                    let pn = block.add(s * LANES);
-                    _mm256_storeu_ps(pn, _mm256_fmadd_ps(ci, w, _mm256_loadu_ps(pn)));
-                    let pd = block.add((8 + s) * LANES);
-                    _mm256_storeu_ps(pd, _mm256_add_ps(_mm256_loadu_ps(pd), w));
+                    let w = halves(w);
+                    accumulate(block, s, w[0], cj[0], ci, acc, 0);
+                    accumulate(block.add(4), s, w[1], cj[1], ci, acc, 1);
                 }
             });
         }
@@ -210,26 +199,28 @@ pub(crate) fn symmetric_run(
     }
 }
 
-/// `kernel::gather_run` in f32, in registers.
+/// `kernel::gather_run` with f32 weights, the sums in f64.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn gather_run(l: &Lanes32, kern: &Kernel32, p: [f32; 3], range: Range<usize>, acc: &mut Acc8) {
+pub(crate) fn gather_run(l: &Lanes32, kern: &Kernel32, p: [f32; 3], range: Range<usize>, acc: &mut Acc256) {
     let mut t = range.start;
     while t < range.end {
         let d2 = d2_chunk(l, t, 0, (range.end - t) as i64, p);
         // SAFETY: cs is padded with LANES entries.
-        let cj = unsafe { _mm256_loadu_ps(l.cs.as_ptr().add(t)) };
+        let cj = unsafe { values(&l.cs, t) };
         weights_each(kern, d2, |s, w| {
             if s < kern.scales {
-                acc[s] = _mm256_fmadd_ps(cj, w, acc[s]);
-                acc[8 + s] = _mm256_add_ps(acc[8 + s], w);
+                for (h, w) in halves(w).into_iter().enumerate() {
+                    acc[s][h] = _mm256_fmadd_pd(cj[h], w, acc[s][h]);
+                    acc[8 + s][h] = _mm256_add_pd(acc[8 + s][h], w);
+                }
             }
         });
         t += LANES;
     }
 }
 
-/// `kernel::source_lanes` in f32, in registers.
+/// `kernel::source_lanes` with f32 weights, the sums in f64.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
@@ -239,16 +230,18 @@ pub(crate) fn source_lanes(
     t: usize,
     live: usize,
     q: [f32; 3],
-    a: f32,
-    b: Option<f32>,
-    acc: &mut Acc8,
+    a: f64,
+    b: Option<f64>,
+    acc: &mut Acc256,
 ) -> bool {
     let d2 = d2_chunk(l, t, 0, live as i64, q);
-    let (av, bv) = (_mm256_set1_ps(a), _mm256_set1_ps(b.unwrap_or(0.0)));
+    let (av, bv) = (_mm256_set1_pd(a), _mm256_set1_pd(b.unwrap_or(0.0)));
     weights_each(kern, d2, |s, w| {
-        acc[s] = _mm256_fmadd_ps(av, w, acc[s]);
-        if b.is_some() {
-            acc[8 + s] = _mm256_fmadd_ps(bv, w, acc[8 + s]);
+        for (h, w) in halves(w).into_iter().enumerate() {
+            acc[s][h] = _mm256_fmadd_pd(av, w, acc[s][h]);
+            if b.is_some() {
+                acc[8 + s][h] = _mm256_fmadd_pd(bv, w, acc[8 + s][h]);
+            }
         }
     })
 }
