@@ -4,8 +4,8 @@
 //!
 //! For each mesh: curvature (Taubin) and eps as `saliency` computes them, then
 //! `GaussianSums::compute_with` `reps` times. Prints the median wall and process CPU time
-//! of the sums, the unordered pairs closer than the reach (24 eps, counted once by a plain
-//! grid here, independently of the kernel) and the time per (pair, sigma) evaluation,
+//! of the sums, the unordered pairs closer than the reach (24 eps,
+//! `sidm_saliency::exact_pair_count`) and the time per (pair, sigma) evaluation,
 //! `time / (8 pairs)`: the figure FIELD-NOTES quotes for the AVX-512 kernel. The CPU model
 //! and its SIMD flags come from `/proc/cpuinfo`.
 
@@ -44,34 +44,6 @@ fn cpu() -> String {
     format!("{model} ({})", if flags.is_empty() { "no AVX2".to_string() } else { flags.join(" ") })
 }
 
-/// Unordered pairs of used vertices closer than `r` (strict), on a grid of side `r`.
-fn pairs_within(positions: &[[f64; 3]], curvature: &[f64], r: f64) -> u64 {
-    let used: Vec<[f64; 3]> =
-        positions.iter().zip(curvature).filter(|(_, c)| c.is_finite()).map(|(p, _)| *p).collect();
-    let key = |p: &[f64; 3]| p.map(|x| (x / r).floor() as i64);
-    let mut cells: std::collections::HashMap<[i64; 3], Vec<usize>> = Default::default();
-    for (i, p) in used.iter().enumerate() {
-        cells.entry(key(p)).or_default().push(i);
-    }
-    let mut count = 0u64;
-    for (i, p) in used.iter().enumerate() {
-        let c = key(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let Some(list) = cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else { continue };
-                    for &j in list.iter().filter(|&&j| j > i) {
-                        let q = used[j];
-                        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                        count += u64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < r * r);
-                    }
-                }
-            }
-        }
-    }
-    count
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let reps = args.iter().find_map(|a| a.strip_prefix("reps=")).map_or(3, |r| r.parse().expect("reps=N"));
@@ -92,7 +64,7 @@ fn main() {
         let mesh = sidm_io::load_mesh(Path::new(path)).expect("load").0;
         let c = mean_curvature(&mesh.positions, &mesh.faces, CurvatureKind::Taubin);
         let eps = EPS_PER_DIAGONAL * used_diagonal(&mesh.positions, &c);
-        let pairs = pairs_within(&mesh.positions, &c, 24.0 * eps);
+        let pairs = exact_pair_count(&mesh.positions, &c, eps).expect("pairs");
         let (mut walls, mut cpus) = (Vec::new(), Vec::new());
         for _ in 0..reps {
             let (t, u) = (Instant::now(), cpu_seconds());

@@ -422,3 +422,34 @@ const NUM_ONLY_COST: f64 = 0.7;
 /// A delta update is done when its work is at most this fraction of the used vertices
 /// (a full pass costs about half a gather per vertex); above, a full computation.
 const DELTA_LIMIT: f64 = 0.5;
+
+/// The number of unordered pairs of used vertices (finite `curvature`) closer than the
+/// coarsest radius, 24 eps: the pairs the exact pass evaluates, each for up to eight
+/// scales (the cost unit of the kernels' benchmarks, `examples/kernel_cost.rs`).
+pub fn exact_pair_count(positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Result<u64, SaliencyError> {
+    check(positions, curvature, eps)?;
+    let kern = Kernel::new(eps);
+    let grid = Grid::new(positions, curvature, kern.reach());
+    let r2 = kern.r2[7];
+    let count = (0..grid.dims[0])
+        .into_par_iter()
+        .map(|layer| {
+            let mut runs: [std::ops::Range<usize>; crate::grid::MAX_RUNS] = std::array::from_fn(|_| 0..0);
+            let mut n = 0u64;
+            for c1 in 0..grid.dims[1] {
+                for c2 in 0..grid.dims[2] {
+                    for i in grid.run(layer, c1, c2, c2) {
+                        let k = grid.forward_runs(i, [layer, c1, c2], kern.reach(), &mut runs);
+                        let p = [grid.xs[i], grid.ys[i], grid.zs[i]];
+                        for j in runs[..k].iter().flat_map(|r| r.clone()) {
+                            let d = [grid.xs[j] - p[0], grid.ys[j] - p[1], grid.zs[j] - p[2]];
+                            n += u64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < r2);
+                        }
+                    }
+                }
+            }
+            n
+        })
+        .sum();
+    Ok(count)
+}

@@ -138,7 +138,7 @@ pub use curvature::{
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
 pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_FINEST_OCCUPANCY, FAST_FINE_OCCUPANCY, FAST_MIN_OCCUPANCY};
-pub use gaussian_sums::{changed_vertices, GaussianSums, SumsUpdate, UpdateKind};
+pub use gaussian_sums::{changed_vertices, exact_pair_count, GaussianSums, SumsUpdate, UpdateKind};
 pub use kernel::SIGMA_MULTIPLES;
 pub use neighbourhood::Neighbourhood;
 pub use saliency::{
