@@ -4,7 +4,11 @@
 //!
 //! ```text
 //! mean_curvature(positions, faces, Taubin | Cotan)   SPEC §2   curvature.rs, taubin.rs, cotan.rs
-//! GaussianSums::compute / update                     SPEC §3   gaussian_sums.rs, kernel.rs, grid.rs
+//! GaussianSums::compute / update                     SPEC §3   gaussian_sums.rs, full_pass.rs,
+//!                                                              delta.rs, gather.rs, grid.rs
+//!     weights and pair loops                                   kernel.rs (portable), kernel256.rs
+//!                                                              (AVX2), kernel512.rs (AVX-512),
+//!                                                              single.rs, single256.rs (f32)
 //! suppression (centre-surround, local maxima)        SPEC §3   suppression.rs
 //! saliency(positions, faces, &SaliencyOptions)       SPEC §3   saliency.rs
 //! salient_entropy(saliency, bins), sidm(h_p, h_q)    SPEC §4   entropy.rs
@@ -49,19 +53,28 @@
 //! in both) come on top: the issue's 15 % is below that floor. The FMA kernel made the
 //! full pass 36 % cheaper and the delta pass less, so the ratios rose from 0.48 / 0.63.
 //!
-//! # Exact and fast mode
+//! # Modes and kernels
 //!
 //! [`SaliencyMode::Exact`] is the definition to ~4e-15 (against an O(n²) brute force with
 //! `f64::exp`, tests/sums.rs; every weight within 4e-15 of `f64::exp`, a unit test); it
 //! reproduces the golden spot values to 2e-15. Cost: one symmetric pass over pairs closer
 //! than 24 eps (cells of 12 eps, runs trimmed to the sphere by binary search, scales
-//! skipped per 8-lane chunk once out of reach), in AVX-512 intrinsics with FMA when the
-//! CPU has them (`kernel512.rs`; equal to the portable and AVX2 builds to rounding, ~1e-15
-//! relative, tested ≤ 1e-13; portable and AVX2 stay bit-identical to each other, and every
-//! build is bit-identical for any thread count). Chunks are aligned to 8 sorted vertices
-//! and the j-side sums live in 1 KB blocks of 8 vertices × 16 sums, so each chunk updates
-//! one aligned block. igea: 0.62 s user on one thread (0.98 s before FMA and the blocks,
-//! same loaded machine).
+//! skipped per chunk once out of reach; `full_pass.rs`). The kernels are chosen at run
+//! time (`is_x86_feature_detected!`): AVX-512 (`kernel512.rs`), AVX2 + FMA (`kernel256.rs`,
+//! two `__m256d` halves per chunk of 8, each skipped when out of reach) and portable
+//! (`kernel.rs`). The AVX2 and portable kernels take the coarse weights from short series
+//! of `B^25` and `B^36` (short dependency chains; docs/decisions/030-avx2-kernels.md); the
+//! fused portable build (aarch64) gives the AVX2 bits, tested bit for bit; the x86_64
+//! portable build (no FMA) and the AVX-512 kernel (its chain of squarings from one series)
+//! equal them to rounding (~1e-15 relative, tested to 1e-13). Every build is bit-identical
+//! for any thread count. Chunks are aligned to 8 sorted vertices and the j-side sums live
+//! in 1 KB blocks of 8 vertices x 16 sums, so each chunk updates one aligned block.
+//! [`SaliencyMode::Single`] runs the same pass with f32 coordinates and weights (8 lanes a
+//! register, `single.rs`, `single256.rs`) and f64 sums, so SPEC §3's ties hold as in exact
+//! mode; [`SaliencyMode::Estimate`] is fast mode with its exact scales in single precision,
+//! the budget loop's estimator (SPEC §5.4; errors and times per shared mesh in
+//! docs/decisions/031-estimator.md). Both update by deltas like exact mode (Estimate only
+//! on states fast mode does not aggregate).
 //! [`SaliencyMode::Fast`] (`fast.rs`) aggregates the scales of dense meshes into cells
 //! of side `sigma / 3` ([`FAST_CELL`]). A mesh is dense when its cells at 12 eps (4 eps
 //! wide) hold on average at least [`FAST_MIN_OCCUPANCY`] = 6 used vertices; then 12 eps
