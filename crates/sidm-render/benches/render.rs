@@ -1,101 +1,165 @@
-//! Issue 8 benchmark: 24 Fibonacci views at 256×256 of dragon.obj (871k triangles),
-//! including the BVH build, plus the BVH build alone and the render alone. Target: the
-//! whole under 1 s on the project's 2-core machine.
+//! Renderer benchmarks (issues 8 and 22): the rasteriser (the default) and the ray caster
+//! (the reference) on real meshes, each skipped with a message when its file is absent.
 //!
-//! `cargo bench -p sidm-render --bench render` (skips with a message without the mesh).
+//! ```text
+//! cargo bench -p sidm-render --bench render                      # everything
+//! cargo bench -p sidm-render --bench render -- raster            # one group
+//! ```
 //!
-//! Measured 2026-12-13 (before -> after the render2 pass: one cache line per triangle,
-//! per-tile chunk culling, parallel split / validation / vertex normals, no global copies),
-//! CPU seconds of all threads from `examples/render_timing.rs`, median of 5 runs, the
-//! machine loaded by 5 other builds (load average 10-13 on 2 cores):
+//! * `raster_*` / `raycast_*`: `one_view` (the first Fibonacci view, scene built outside),
+//!   `views_24` (scene build + 24 views at 256 px: what `sidm render` and a source
+//!   preparation cost), `error_24` (one stop-rule checkpoint: `PreparedSource::compare` of
+//!   a half-size version against the prepared source: scene, 24 views, 24 SSIMs).
+//! * `dragon_*`: the issue 8 case, 24 views of dragon.obj (871k faces) with the scene.
 //!
-//! | dragon, interpolated normals | 1 thread       | 2 threads      |
-//! |------------------------------|----------------|----------------|
-//! | scene (BVH) build            | 0.64 -> 0.61 s | 0.66 -> 0.66 s |
-//! | 24 renders                   | 0.71 -> 0.66 s | 0.71 -> 0.65 s |
-//! | total                        | 1.37 -> 1.30 s | 1.38 -> 1.34 s |
-//!
-//! Peak memory of that run (mesh included) 354 -> 242 MB. Images are bit-identical. Of the
-//! build, ~0.45 s is obvhs (PLOC, reinsertion, BVH2 -> CWBVH conversion); tracing is bound
-//! by memory latency (see `scene.rs`). With both cores free that is ~0.65 s of wall time
-//! (CPU / 2; every phase is parallel but Framing::of and the top split level, ~20 ms).
-//! The divan medians of this file under the same load are wall times of a third to half
-//! a core: `with_bvh` 3.55 / 3.76 s before, 3.28 / 3.43 s after (two alternating runs).
-//!
-//! On the otherwise idle machine (2026-12-13 15:00, this bench, medians): `with_bvh` 652 ms
-//! (fastest 611 ms), `render_only` 321 ms, `scene_build` 322 ms, `checkpoint_compare`
-//! 711 ms: the 1 s target is met.
+//! Meshes: nefertiti.obj (99,938 faces, ../shared/meshes), DamagedHelmet.glb (15,452
+//! faces, normals, ../shared/assets), dragon.obj; the half-size versions are
+//! `sidm_qem::decimate` to 50 % with default options. Results and how they were measured:
+//! `benches/RESULTS.md` at the workspace root, section "Image rule".
 
 use sidm_mesh::Mesh;
 use sidm_render::*;
+use std::path::Path;
 use std::sync::OnceLock;
 
 fn main() {
     divan::main();
 }
 
-const DRAGON: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/dragon.obj");
+const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/");
 
-fn load(path: &str) -> Option<Mesh> {
-    if !std::path::Path::new(path).exists() {
+/// A mesh as the CLI reads it (sidm-io, SPEC §1 cleaning), or `None` with a message.
+fn load(rel: &str) -> Option<Mesh> {
+    let path = format!("{SHARED}{rel}");
+    if !Path::new(&path).exists() {
         eprintln!("skipping: {path} not found");
         return None;
     }
-    let opts = tobj::LoadOptions { triangulate: true, ..Default::default() };
-    let (models, _) = tobj::load_obj(path, &opts).expect("readable OBJ");
-    let mut m = Mesh::default();
-    for model in models {
-        let base = m.positions.len() as u32;
-        m.positions.extend(model.mesh.positions.chunks(3).map(|p| [p[0], p[1], p[2]]));
-        m.faces.extend(model.mesh.indices.chunks(3).map(|f| [base + f[0], base + f[1], base + f[2]]));
-    }
-    Some(sidm_mesh::clean(m).expect("valid mesh").0)
+    Some(sidm_io::load_mesh(Path::new(&path)).expect("a readable shared mesh").0)
+}
+
+/// The source and its 50 % decimation.
+struct Case {
+    source: Mesh,
+    half: Mesh,
+}
+
+fn case(rel: &str) -> Option<Case> {
+    let source = load(rel)?;
+    let opts = sidm_qem::DecimateOptions { ratio: 0.5, ..Default::default() };
+    let half = sidm_qem::decimate(&source, &opts).expect("decimates").mesh;
+    Some(Case { source, half })
+}
+
+fn nefertiti() -> Option<&'static Case> {
+    static C: OnceLock<Option<Case>> = OnceLock::new();
+    C.get_or_init(|| case("meshes/nefertiti.obj")).as_ref()
+}
+
+fn helmet() -> Option<&'static Case> {
+    static C: OnceLock<Option<Case>> = OnceLock::new();
+    C.get_or_init(|| case("assets/DamagedHelmet.glb")).as_ref()
 }
 
 fn dragon() -> Option<&'static Mesh> {
-    static MESH: OnceLock<Option<Mesh>> = OnceLock::new();
-    MESH.get_or_init(|| load(DRAGON)).as_ref()
+    static M: OnceLock<Option<Mesh>> = OnceLock::new();
+    M.get_or_init(|| load("meshes/dragon.obj")).as_ref()
 }
 
-fn opts() -> RenderOptions {
-    ImageOptions::default().render
+const MESHES: [&str; 2] = ["nefertiti", "helmet"];
+
+fn get(name: &str) -> Option<&'static Case> {
+    match name {
+        "nefertiti" => nefertiti(),
+        _ => helmet(),
+    }
 }
 
-/// Framing + BVH build + 24 views at 256×256 (depth, normal, shade).
-#[divan::bench(sample_count = 5)]
-fn dragon_24_views_256_with_bvh(bencher: divan::Bencher) {
-    let Some(m) = dragon() else { return };
-    let views = fibonacci_views(24);
-    bencher.bench(|| {
-        let framing = Framing::of(m).unwrap();
-        let scene = Scene::new(m, &framing, opts().normals).unwrap();
-        render_views(&scene, &views, &opts()).unwrap()
-    });
+fn opts(renderer: Renderer) -> ImageOptions {
+    let d = ImageOptions::default();
+    ImageOptions { render: RenderOptions { renderer, ..d.render }, ..d }
 }
 
-/// The BVH build (and normals) alone.
-#[divan::bench(sample_count = 5)]
-fn dragon_scene_build(bencher: divan::Bencher) {
-    let Some(m) = dragon() else { return };
-    let framing = Framing::of(m).unwrap();
-    bencher.bench(|| Scene::new(m, &framing, opts().normals).unwrap());
+mod raster {
+    use super::*;
+
+    /// One view, the scene built outside.
+    #[divan::bench(args = MESHES, sample_count = 20)]
+    fn one_view(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let o = opts(Renderer::Raster).render;
+        let framing = Framing::of(&c.source).unwrap();
+        let scene = RasterScene::new(&c.source, &framing, o.normals).unwrap();
+        let views = &fibonacci_views(24)[..1];
+        bencher.bench(|| rasterize_views(&scene, views, &o).unwrap());
+    }
+
+    /// Scene + 24 views at 256 px.
+    #[divan::bench(args = MESHES, sample_count = 10)]
+    fn views_24(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let o = opts(Renderer::Raster).render;
+        let framing = Framing::of(&c.source).unwrap();
+        let views = fibonacci_views(24);
+        bencher.bench(|| render_mesh(&c.source, &framing, &views, &o).unwrap());
+    }
+
+    /// One checkpoint: the half-size mesh against the prepared source.
+    #[divan::bench(args = MESHES, sample_count = 10)]
+    fn error_24(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let src = PreparedSource::new(&c.source, &opts(Renderer::Raster)).unwrap();
+        bencher.bench(|| src.compare(&c.half).unwrap());
+    }
+
+    /// The issue 8 case with the rasteriser.
+    #[divan::bench(sample_count = 5)]
+    fn dragon_views_24(bencher: divan::Bencher) {
+        let Some(m) = dragon() else { return };
+        let o = opts(Renderer::Raster).render;
+        let views = fibonacci_views(24);
+        bencher.bench(|| render_mesh(m, &Framing::of(m).unwrap(), &views, &o).unwrap());
+    }
 }
 
-/// The 24 renders alone.
-#[divan::bench(sample_count = 5)]
-fn dragon_24_views_256_render_only(bencher: divan::Bencher) {
-    let Some(m) = dragon() else { return };
-    let framing = Framing::of(m).unwrap();
-    let scene = Scene::new(m, &framing, opts().normals).unwrap();
-    let views = fibonacci_views(24);
-    bencher.bench(|| render_views(&scene, &views, &opts()).unwrap());
-}
+mod raycast {
+    use super::*;
 
-/// One stop-rule checkpoint: compare the dragon against the prepared dragon (BVH build,
-/// 24 renders and 24 SSIMs of the other mesh).
-#[divan::bench(sample_count = 3)]
-fn dragon_checkpoint_compare(bencher: divan::Bencher) {
-    let Some(m) = dragon() else { return };
-    let src = PreparedSource::new(m, &ImageOptions::default()).unwrap();
-    bencher.bench(|| src.compare(m).unwrap());
+    /// One view, the BVH built outside.
+    #[divan::bench(args = MESHES, sample_count = 10)]
+    fn one_view(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let o = opts(Renderer::RayCast).render;
+        let framing = Framing::of(&c.source).unwrap();
+        let scene = Scene::new(&c.source, &framing, o.normals).unwrap();
+        let views = &fibonacci_views(24)[..1];
+        bencher.bench(|| render_views(&scene, views, &o).unwrap());
+    }
+
+    /// BVH build + 24 views at 256 px.
+    #[divan::bench(args = MESHES, sample_count = 5)]
+    fn views_24(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let o = opts(Renderer::RayCast).render;
+        let framing = Framing::of(&c.source).unwrap();
+        let views = fibonacci_views(24);
+        bencher.bench(|| render_mesh(&c.source, &framing, &views, &o).unwrap());
+    }
+
+    /// One checkpoint by ray casting.
+    #[divan::bench(args = MESHES, sample_count = 5)]
+    fn error_24(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        let src = PreparedSource::new(&c.source, &opts(Renderer::RayCast)).unwrap();
+        bencher.bench(|| src.compare(&c.half).unwrap());
+    }
+
+    /// The issue 8 case: framing + BVH build + 24 views of dragon.
+    #[divan::bench(sample_count = 5)]
+    fn dragon_views_24(bencher: divan::Bencher) {
+        let Some(m) = dragon() else { return };
+        let o = opts(Renderer::RayCast).render;
+        let views = fibonacci_views(24);
+        bencher.bench(|| render_mesh(m, &Framing::of(m).unwrap(), &views, &o).unwrap());
+    }
 }

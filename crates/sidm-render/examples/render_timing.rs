@@ -1,15 +1,16 @@
-//! Time the issue 8 benchmark case phase by phase: framing, scene (BVH) build, and the
-//! renders of `K` Fibonacci views at `N`×`N` with the metric's options (interpolated
-//! normals), printed per phase as wall-clock seconds and as process CPU seconds (user +
+//! Time the issue 8 benchmark case phase by phase: framing, scene build (BVH for the ray
+//! caster, vertices and normals for the rasteriser), and the renders of `K` Fibonacci
+//! views at `N`×`N` with the metric's options (interpolated normals), printed per phase as wall-clock seconds and as process CPU seconds (user +
 //! system of all threads, from /proc/self/stat, 10 ms ticks; "n/a" off Linux). On a shared
 //! machine the CPU seconds are the steadier number.
 //!
 //! ```text
-//! cargo run --release -p sidm-render --example render_timing -- [MESH.obj] [K] [N] [REPS]
+//! cargo run --release -p sidm-render --example render_timing -- [MESH] [K] [N] [REPS] [raster|raycast]
 //! ```
 //!
 //! Defaults: ../shared/meshes/dragon.obj, 24 views, 256 px, 1 repetition (with more, the
-//! fastest repetition of each phase is printed). Measure CPU time around it with
+//! fastest repetition of each phase is printed), the rasteriser. MESH is read as the CLI
+//! reads it (sidm-io: OBJ, PLY, glTF, STL). Measure CPU time around it with
 //! `/usr/bin/time -f '%e s %U user'`; `RAYON_NUM_THREADS=1` for one thread.
 
 use sidm_mesh::Mesh;
@@ -19,15 +20,7 @@ use std::time::Instant;
 const DRAGON: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/dragon.obj");
 
 fn load(path: &str) -> Result<Mesh, String> {
-    let opts = tobj::LoadOptions { triangulate: true, ..Default::default() };
-    let (models, _) = tobj::load_obj(path, &opts).map_err(|e| format!("{path}: {e}"))?;
-    let mut m = Mesh::default();
-    for model in models {
-        let base = m.positions.len() as u32;
-        m.positions.extend(model.mesh.positions.chunks(3).map(|p| [p[0], p[1], p[2]]));
-        m.faces.extend(model.mesh.indices.chunks(3).map(|f| [base + f[0], base + f[1], base + f[2]]));
-    }
-    Ok(sidm_mesh::clean(m).map_err(|e| format!("{path}: {e}"))?.0)
+    sidm_io::load_mesh(std::path::Path::new(path)).map(|(m, _)| m).map_err(|e| format!("{path}: {e}"))
 }
 
 /// Process CPU time (user + system, all threads) in seconds, from /proc/self/stat.
@@ -48,8 +41,14 @@ fn main() {
         return;
     }
     let parse = |i: usize, default: usize| args.get(i).map_or(Ok(default), |s| s.parse::<usize>());
-    let (Ok(k), Ok(n), Ok(reps)) = (parse(1, 24), parse(2, 256), parse(3, 1)) else {
-        eprintln!("usage: render_timing [MESH.obj] [VIEWS] [PIXELS] [REPS]");
+    let renderer = match args.get(4).map(String::as_str) {
+        None | Some("raster") => Some(Renderer::Raster),
+        Some("raycast") => Some(Renderer::RayCast),
+        Some(_) => None,
+    };
+    let (Ok(k), Ok(n), Ok(reps), Some(renderer)) = (parse(1, 24), parse(2, 256), parse(3, 1), renderer)
+    else {
+        eprintln!("usage: render_timing [MESH] [VIEWS] [PIXELS] [REPS] [raster|raycast]");
         std::process::exit(2);
     };
     let mesh = match load(path) {
@@ -60,7 +59,7 @@ fn main() {
         }
     };
     let d = ImageOptions::default();
-    let opts = RenderOptions { width: n as u32, height: n as u32, ..d.render };
+    let opts = RenderOptions { width: n as u32, height: n as u32, renderer, ..d.render };
     let views = fibonacci_views(k);
     let stamp = || (Instant::now(), cpu_seconds());
     let phase = |a: &(Instant, Option<f64>), b: &(Instant, Option<f64>)| {
@@ -73,9 +72,16 @@ fn main() {
         let s0 = stamp();
         let framing = Framing::of(&mesh).expect("a cleaned mesh frames");
         let s1 = stamp();
-        let scene = Scene::new(&mesh, &framing, opts.normals).expect("a cleaned mesh builds");
-        let s2 = stamp();
-        let images = render_views(&scene, &views, &opts).expect("valid options");
+        let (s2, images) = match renderer {
+            Renderer::Raster => {
+                let scene = RasterScene::new(&mesh, &framing, opts.normals).expect("a cleaned mesh builds");
+                (stamp(), rasterize_views(&scene, &views, &opts).expect("valid options"))
+            }
+            Renderer::RayCast => {
+                let scene = Scene::new(&mesh, &framing, opts.normals).expect("a cleaned mesh builds");
+                (stamp(), render_views(&scene, &views, &opts).expect("valid options"))
+            }
+        };
         let s3 = stamp();
         covered = images.iter().map(ViewImages::covered_pixels).sum();
         let times = [phase(&s0, &s1), phase(&s1, &s2), phase(&s2, &s3), phase(&s0, &s3)];

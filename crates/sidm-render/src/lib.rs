@@ -62,14 +62,21 @@
 //! culled per 16 x 16 tile, conservatively), so images are bit-identical for
 //! any rayon thread count.
 
+mod coverage;
 mod error;
 pub mod font;
 mod framing;
 mod metric;
+mod normals;
 mod png;
+pub mod raster;
+pub mod raycast;
 mod render;
+mod samples;
+mod scan;
 mod scene;
 mod sheet;
+mod ssim;
 pub mod views;
 
 pub use error::RenderError;
@@ -78,7 +85,11 @@ pub use metric::{
     compare_images, image_error, ImageError, ImageOptions, PreparedSource, ViewError, SSIM_WINDOW,
 };
 pub use png::save_png;
-pub use render::{light_dir, render_views, Pixel, RenderOptions, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE};
+pub use raster::{rasterize_views, RasterScene};
+pub use raycast::render_views;
+pub use render::{
+    light_dir, render_mesh, Pixel, RenderOptions, Renderer, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE,
+};
 pub use scene::{Hit, NormalMode, Scene, Shear};
 pub use sheet::{contact_sheet, orbit_views, SheetOptions, PAD};
 pub use views::{fibonacci_views, view_from_dir, View};

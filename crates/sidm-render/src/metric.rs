@@ -14,20 +14,25 @@
 //! ```
 //!
 //! A stop rule evaluates many checkpoints against one source: build a [`PreparedSource`]
-//! once and call [`PreparedSource::compare`] per checkpoint (one BVH build and K renders
-//! of the checkpoint mesh each).
+//! once and call [`PreparedSource::compare`] per checkpoint. With the default renderer
+//! ([`Renderer::Raster`]) a checkpoint costs one [`RasterScene`] (vertices, normals) and
+//! K rasterised views, each compared as soon as it is drawn (views in parallel, results
+//! in view order); the SSIM ([`crate::ssim`]) skips windows equal to the source's.
 
 use crate::framing::Framing;
-use crate::render::{render_views, RenderOptions, ViewImages};
+use crate::raster::{self, Buffers, RasterScene};
+use crate::raycast::render_views;
+use crate::render::{render_mesh, RenderOptions, Renderer, ViewImages};
+use crate::samples::{Samples, BACKFACING, COVERED};
 use crate::scene::{NormalMode, Scene};
+use crate::ssim::{mean_score, window_scores, WINDOW};
 use crate::views::{fibonacci_views, View};
 use crate::RenderError;
-use image::GrayImage;
-use image_compare::Algorithm;
+use rayon::prelude::*;
 use sidm_mesh::Mesh;
 
 /// Window size of image-compare's `MSSIMSimple` (non-overlapping square windows).
-pub const SSIM_WINDOW: u32 = 8;
+pub const SSIM_WINDOW: u32 = WINDOW as u32;
 
 /// Options of the image metric.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,7 +116,7 @@ pub struct PreparedSource {
     views: Vec<View>,
     opts: ImageOptions,
     images: Vec<ViewImages>,
-    grays: Vec<GrayImage>,
+    samples: Vec<Samples>,
 }
 
 impl PreparedSource {
@@ -124,10 +129,9 @@ impl PreparedSource {
         opts.render.validate()?;
         let framing = Framing::of(source)?;
         let views = fibonacci_views(opts.views);
-        let scene = Scene::new(source, &framing, opts.render.normals)?;
-        let images = render_views(&scene, &views, &opts.render)?;
-        let grays = images.iter().map(ViewImages::shade_gray).collect();
-        Ok(PreparedSource { framing, views, opts: *opts, images, grays })
+        let images = render_mesh(source, &framing, &views, &opts.render)?;
+        let samples = images.iter().map(Samples::of).collect();
+        Ok(PreparedSource { framing, views, opts: *opts, images, samples })
     }
 
     /// The source's framing (pass it to [`crate::contact_sheet`] to show LODs the same way).
@@ -152,9 +156,33 @@ impl PreparedSource {
 
     /// Render `other` with the source's framing and views and compare.
     pub fn compare(&self, other: &Mesh) -> Result<ImageError, RenderError> {
-        let scene = Scene::new(other, &self.framing, self.opts.render.normals)?;
-        let images = render_views(&scene, &self.views, &self.opts.render)?;
-        Ok(compare_rendered(&self.images, &self.grays, &images))
+        let opts = &self.opts.render;
+        let (w, h) = (opts.width as usize, opts.height as usize);
+        let sources = self.views.par_iter().zip(self.samples.par_iter());
+        let per_view = match opts.renderer {
+            Renderer::Raster => {
+                let scene = RasterScene::new(other, &self.framing, opts.normals)?;
+                raster::check(&scene, opts)?;
+                let init = || (Buffers::default(), Samples::default());
+                sources
+                    .map_init(init, |(buf, o), (v, s)| {
+                        o.reset(w * h, opts.background);
+                        let p = raster::render_view(&scene, v, opts, buf);
+                        for (n, &k) in p.pixel.iter().enumerate() {
+                            o.set(k as usize, p.shade[n], p.normal[n], p.backfacing[n]);
+                        }
+                        compare_view(v, s, o, (w, h))
+                    })
+                    .collect()
+            }
+            Renderer::RayCast => {
+                let images =
+                    render_views(&Scene::new(other, &self.framing, opts.normals)?, &self.views, opts)?;
+                let others = images.par_iter().map(Samples::of);
+                sources.zip(others).map(|((v, s), o)| compare_view(v, s, &o, (w, h))).collect()
+            }
+        };
+        Ok(summarize(per_view))
     }
 }
 
@@ -177,47 +205,63 @@ pub fn compare_images(source: &[ViewImages], other: &[ViewImages]) -> Result<Ima
     if !matches {
         return Err(RenderError::InvalidOption("image sets differ in count, size or views".into()));
     }
-    let grays: Vec<GrayImage> = source.iter().map(ViewImages::shade_gray).collect();
-    Ok(compare_rendered(source, &grays, other))
+    let per_view = source
+        .par_iter()
+        .zip(other)
+        .map(|(s, o)| {
+            let size = (s.width as usize, s.height as usize);
+            compare_view(&s.view, &Samples::of(s), &Samples::of(o), size)
+        })
+        .collect();
+    Ok(summarize(per_view))
 }
 
-fn compare_rendered(source: &[ViewImages], source_grays: &[GrayImage], other: &[ViewImages]) -> ImageError {
-    let mut per_view = Vec::with_capacity(source.len());
-    let (mut diff_sum, mut diff_count) = (0.0f64, 0usize);
-    for ((s, sg), o) in source.iter().zip(source_grays).zip(other) {
-        let og = o.shade_gray();
-        let sim = image_compare::gray_similarity_structure(&Algorithm::MSSIMSimple, sg, &og)
-            .expect("images of one view have equal dimensions");
-        let ssim_object = object_ssim(s, sg, o, &og);
-        let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
-        for (a, b) in s.pixels.iter().zip(&o.pixels) {
-            match (a.covered(), b.covered()) {
-                (true, true) => {
-                    either += 1;
-                    sum += angle(a.normal, b.normal);
+/// The error of one view: the source's samples against the other mesh's in the same
+/// view; with the sum of the per-pixel normal differences.
+fn compare_view(view: &View, source: &Samples, other: &Samples, (w, h): (usize, usize)) -> (ViewError, f64) {
+    let scores = window_scores(&source.gray, &other.gray, w, h);
+    let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    for (k, (&a, &b)) in source.flags.iter().zip(&other.flags).enumerate() {
+        match (a & COVERED != 0, b & COVERED != 0) {
+            (true, true) => {
+                if source.normal[k] != other.normal[k] {
+                    sum += angle(source.normal[k], other.normal[k]);
                 }
-                (true, false) | (false, true) => {
-                    either += 1;
-                    mismatch += 1;
-                    sum += std::f64::consts::FRAC_PI_2;
-                }
-                (false, false) => {}
             }
+            (true, false) | (false, true) => {
+                mismatch += 1;
+                sum += std::f64::consts::FRAC_PI_2;
+            }
+            (false, false) => continue,
         }
-        diff_sum += sum;
-        diff_count += either;
-        per_view.push(ViewError {
-            view: s.view.index,
-            dir: s.view.dir,
-            ssim: sim.score,
-            ssim_object,
-            normal_diff_mean: if either > 0 { sum / either as f64 } else { 0.0 },
-            covered_either: either,
-            coverage_mismatch: mismatch,
-            backfacing_other: o.backfacing_pixels(),
-            backfacing_source: s.backfacing_pixels(),
-        });
+        either += 1;
+        let (x, y) = (k % w, k / w);
+        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
     }
+    let backfacing = |s: &Samples| s.flags.iter().filter(|&&f| f & BACKFACING != 0).count();
+    let e = ViewError {
+        view: view.index,
+        dir: view.dir,
+        ssim: mean_score(&scores, w, h, (0, w), (0, h)),
+        ssim_object: object_ssim(&scores, w, h, (x0, y0, x1, y1)),
+        normal_diff_mean: if either > 0 { sum / either as f64 } else { 0.0 },
+        covered_either: either,
+        coverage_mismatch: mismatch,
+        backfacing_other: backfacing(other),
+        backfacing_source: backfacing(source),
+    };
+    (e, sum)
+}
+
+/// The aggregate of the per-view errors and normal-difference sums (in view order).
+fn summarize(views: Vec<(ViewError, f64)>) -> ImageError {
+    let (mut diff_sum, mut diff_count) = (0.0f64, 0usize);
+    for (v, sum) in &views {
+        diff_sum += sum;
+        diff_count += v.covered_either;
+    }
+    let per_view: Vec<ViewError> = views.into_iter().map(|(v, _)| v).collect();
     let n = per_view.len() as f64;
     let ssim_mean = per_view.iter().map(|v| v.ssim).sum::<f64>() / n;
     let ssim_object_mean = per_view.iter().map(|v| v.ssim_object).sum::<f64>() / n;
@@ -246,32 +290,16 @@ fn angle(a: [f32; 3], b: [f32; 3]) -> f64 {
     s.atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 }
 
-/// SSIM (same algorithm) over the union bounding box of both coverages, widened to the
-/// 8-pixel window grid so its windows are windows of the full-frame score. 1 when neither
-/// image covers a pixel.
-fn object_ssim(a: &ViewImages, ag: &GrayImage, b: &ViewImages, bg: &GrayImage) -> f64 {
-    let w = a.width as usize;
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for (i, (p, q)) in a.pixels.iter().zip(&b.pixels).enumerate() {
-        if p.covered() || q.covered() {
-            let (x, y) = (i % w, i / w);
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-    }
+/// SSIM (same algorithm) over the union bounding box `(x0, y0, x1, y1)` (inclusive) of
+/// both coverages, widened to the 8-pixel window grid so its windows are windows of the
+/// full-frame score. 1 when neither image covers a pixel (`x0 = usize::MAX`).
+fn object_ssim(scores: &[f64], w: usize, h: usize, (x0, y0, x1, y1): (usize, usize, usize, usize)) -> f64 {
     if x0 == usize::MAX {
         return 1.0;
     }
-    let k = SSIM_WINDOW as usize;
+    let k = WINDOW;
     let (x0, y0) = (x0 / k * k, y0 / k * k);
     let x1 = ((x1 / k + 1) * k).min(w);
-    let y1 = ((y1 / k + 1) * k).min(a.height as usize);
-    let crop = |g: &GrayImage| {
-        image::imageops::crop_imm(g, x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32).to_image()
-    };
-    image_compare::gray_similarity_structure(&Algorithm::MSSIMSimple, &crop(ag), &crop(bg))
-        .expect("crops of equal size")
-        .score
+    let y1 = ((y1 / k + 1) * k).min(h);
+    mean_score(scores, w, h, (x0, x1), (y0, y1))
 }

@@ -1,30 +1,26 @@
-//! Orthographic ray casting of a [`Scene`] from a set of [`View`]s: depth, normal and
-//! Lambert-shaded images.
+//! What both renderers produce and share: options, pixels, per-view images, the light
+//! and the shading formula, and [`render_mesh`], which picks the renderer.
 //!
 //! ```text
 //! s      = margin * max(1, w/h) , margin * max(1, h/w)          // half extents, framing units
-//! per view: shadow[k] = box of chunk k projected on (right, up), padded by SHADOW_PAD
-//! for every (view, band of 16 rows) in parallel (rayon over bands, fixed order of output):
-//!   for each 16 x 16 tile of the band:
-//!     mask = chunks whose shadow overlaps the tile's pixel centres  // none: background
-//!     for each pixel (row, col) of the tile:
-//!       x, y   = pixel centre in [-s, s] (row 0 at the top)
-//!       origin = x * right + y * up + ORIGIN_DISTANCE * dir        // framing units
-//!       hit    = scene.trace(origin, -dir), chunks in mask only
-//!       depth  = (t - (ORIGIN_DISTANCE - 1)) * radius              // from the tangent plane
-//!       shade  = ambient + (1 - ambient) * |n . l|                  // two-sided Lambert
+//! pixel (row j, col i) centre = ((2 (i + 0.5) / w - 1) sx, (1 - 2 (j + 0.5) / h) sy)
+//! ray    = from x * right + y * up + ORIGIN_DISTANCE * dir along -dir (framing units)
+//! depth  = (t - (ORIGIN_DISTANCE - 1)) * radius                // from the tangent plane
+//! shade  = ambient + (1 - ambient) * |n . l|                    // two-sided Lambert
 //! ```
 //!
-//! A ray can only enter a chunk's box inside the box's shadow, so the mask drops no hit.
-//! Every pixel is computed independently from the scene and its coordinates, so the output
-//! is bit-identical for any number of threads (and to tracing every chunk per pixel).
+//! [`Renderer::Raster`] (the default, [`crate::raster`]) and [`Renderer::RayCast`]
+//! ([`crate::raycast`], the reference) compute these for the same pixel centres; they
+//! differ only at centres within rounding of an edge and between faces at equal depth.
 
-use crate::scene::{Beam, NormalMode, Scene, Shear};
+use crate::framing::Framing;
+use crate::raster::{rasterize_views, RasterScene};
+use crate::raycast::render_views;
+use crate::scene::{NormalMode, Scene};
 use crate::views::{normalize, View};
 use crate::RenderError;
-use glam::{vec3a, Vec3A};
 use image::{GrayImage, Luma, Rgb, RgbImage};
-use rayon::prelude::*;
+use sidm_mesh::Mesh;
 
 /// Rays start this far (framing units) from the centre, along the view direction: the
 /// source lies within distance 1, and a compared mesh may stick out of the source's sphere
@@ -36,19 +32,17 @@ pub const ORIGIN_DISTANCE: f64 = 4.0;
 /// not all equally bright and silhouettes keep some shading.
 pub const LIGHT_CAMERA: [f64; 3] = [0.3, 0.5, 1.0];
 
-/// Side of the square pixel tiles traced together (rows of tiles are the parallel work
-/// units); only the order of the work, never a pixel value, depends on it.
-const TILE: usize = 16;
-
-/// Padding (framing units) of a chunk box's shadow on the image plane: far above the f32
-/// rounding of ray origins, so culling by shadows never drops a chunk a ray enters.
-const SHADOW_PAD: f64 = 1e-4;
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+/// Which renderer draws the images.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Renderer {
+    /// Z-buffer rasterisation ([`crate::rasterize_views`]), the default.
+    #[default]
+    Raster,
+    /// Ray casting on obvhs BVHs ([`crate::render_views`]), the reference.
+    RayCast,
 }
 
-/// Options of [`render_views`].
+/// Options of [`render_mesh`], [`crate::rasterize_views`] and [`crate::render_views`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderOptions {
     /// Image width in pixels (default 256).
@@ -64,6 +58,9 @@ pub struct RenderOptions {
     pub ambient: f32,
     /// Shade value of pixels where no surface is hit, in [0, 1] (default 0.0, black).
     pub background: f32,
+    /// The renderer of [`render_mesh`] (and so of the metric and contact sheets): default
+    /// [`Renderer::Raster`].
+    pub renderer: Renderer,
 }
 
 impl Default for RenderOptions {
@@ -75,6 +72,7 @@ impl Default for RenderOptions {
             normals: NormalMode::Face,
             ambient: 0.15,
             background: 0.0,
+            renderer: Renderer::Raster,
         }
     }
 }
@@ -160,8 +158,7 @@ impl ViewImages {
     /// The shaded image as 8-bit gray, `round(255 * shade)` (what the SSIM compares).
     pub fn shade_gray(&self) -> GrayImage {
         GrayImage::from_fn(self.width, self.height, |x, y| {
-            let s = self.pixels[(y * self.width + x) as usize].shade;
-            Luma([(s.clamp(0.0, 1.0) * 255.0).round() as u8])
+            Luma([quantize(self.pixels[(y * self.width + x) as usize].shade)])
         })
     }
 
@@ -196,159 +193,41 @@ pub fn light_dir(view: &View) -> [f64; 3] {
     normalize([0, 1, 2].map(|k| lr * view.right[k] + lu * view.up[k] + ld * view.dir[k]))
 }
 
-/// Render `views` of `scene`: one [`ViewImages`] per view, in the order given.
-/// Parallel over bands of rows of all views; bit-identical for any thread count.
-pub fn render_views(
-    scene: &Scene,
+/// `round(255 * clamp(shade, 0, 1))`, halves away from zero (as `f32::round`, without
+/// the libm call that baseline x86-64 makes of it).
+#[inline]
+pub(crate) fn quantize(shade: f32) -> u8 {
+    let x = shade.clamp(0.0, 1.0) * 255.0;
+    let whole = x as u32; // truncation = floor for x >= 0; NaN -> 0
+                          // x - whole is exact (both below 256), so this is the exact test frac(x) >= 1/2.
+    (whole + u32::from(x - whole as f32 >= 0.5)) as u8
+}
+
+/// `ambient + (1 - ambient) * |n . l|` (two-sided Lambert), the dot product
+/// `(x lx + y ly) + z lz` in f32.
+#[inline(always)]
+pub(crate) fn shade(n: [f32; 3], l: [f32; 3], ambient: f32) -> f32 {
+    ambient + (1.0 - ambient) * ((n[0] * l[0] + n[1] * l[1]) + n[2] * l[2]).abs()
+}
+
+/// The depth of a hit at ray parameter `t` (framing units): mesh units from the plane
+/// tangent to the framing sphere on the camera side.
+#[inline]
+pub(crate) fn depth_of(t: f64, radius: f64) -> f32 {
+    ((t - (ORIGIN_DISTANCE - 1.0)) * radius) as f32
+}
+
+/// Render `views` of `mesh` in the frame of `framing` with the renderer `opts.renderer`
+/// (building its scene). Errors as [`Scene::new`] and [`RenderOptions::validate`].
+pub fn render_mesh(
+    mesh: &Mesh,
+    framing: &Framing,
     views: &[View],
     opts: &RenderOptions,
 ) -> Result<Vec<ViewImages>, RenderError> {
     opts.validate()?;
-    let (w, h) = (opts.width as usize, opts.height as usize);
-    let (sx, sy) = opts.half_extents();
-    let radius = scene.framing().radius;
-    let v3 = |a: [f64; 3]| vec3a(a[0] as f32, a[1] as f32, a[2] as f32);
-    struct Cam {
-        right: [f64; 3],
-        up: [f64; 3],
-        dir: [f64; 3],
-        beam: Beam,
-        view_dir: Vec3A,
-        light: Vec3A,
-        /// Per chunk, `[x_lo, x_hi, y_lo, y_hi]`: the box's projection on the image plane
-        /// (framing units), padded.
-        shadows: Vec<[f64; 4]>,
-    }
-    let boxes: Vec<(Vec3A, Vec3A)> = scene.chunk_boxes().collect();
-    let cams: Vec<Cam> = views
-        .iter()
-        .map(|v| {
-            let ray_dir = -v3(v.dir);
-            let shadows = boxes
-                .iter()
-                .map(|&(lo, hi)| {
-                    let mut r = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-                    for corner in 0..8 {
-                        let p = [0, 1, 2].map(|k| if corner & (1 << k) == 0 { lo[k] } else { hi[k] } as f64);
-                        let (x, y) = (dot(p, v.right), dot(p, v.up));
-                        r = [r[0].min(x), r[1].max(x), r[2].min(y), r[3].max(y)];
-                    }
-                    [r[0] - SHADOW_PAD, r[1] + SHADOW_PAD, r[2] - SHADOW_PAD, r[3] + SHADOW_PAD]
-                })
-                .collect();
-            Cam {
-                right: v.right,
-                up: v.up,
-                dir: v.dir,
-                beam: Beam::new(ray_dir, Shear::new(ray_dir)),
-                view_dir: v3(v.dir),
-                light: v3(light_dir(v)),
-                shadows,
-            }
-        })
-        .collect();
-    let mut out: Vec<ViewImages> = views
-        .iter()
-        .map(|v| ViewImages {
-            view: *v,
-            width: opts.width,
-            height: opts.height,
-            pixels: vec![Pixel::background(opts.background); w * h],
-        })
-        .collect();
-    // Work unit: a band of TILE rows of one view, traced tile by tile (TILE x TILE pixels);
-    // a tile only tests the chunks whose shadow overlaps it.
-    let mut bands: Vec<(&Cam, usize, &mut [Pixel])> = Vec::with_capacity(views.len() * h.div_ceil(TILE));
-    for (cam, img) in cams.iter().zip(out.iter_mut()) {
-        bands.extend(img.pixels.chunks_mut(w * TILE).enumerate().map(|(b, band)| (cam, b * TILE, band)));
-    }
-    let px = |i: usize| (2.0 * (i as f64 + 0.5) / w as f64 - 1.0) * sx;
-    let py = |j: usize| (1.0 - 2.0 * (j as f64 + 0.5) / h as f64) * sy;
-    bands.into_par_iter().for_each(|(cam, j0, band)| {
-        let rows = band.len() / w;
-        for i0 in (0..w).step_by(TILE) {
-            let i1 = (i0 + TILE).min(w);
-            let (x_lo, x_hi, y_lo, y_hi) = (px(i0), px(i1 - 1), py(j0 + rows - 1), py(j0));
-            let mut mask = 0u8;
-            for (k, s) in cam.shadows.iter().enumerate() {
-                if s[0] <= x_hi && x_lo <= s[1] && s[2] <= y_hi && y_lo <= s[3] {
-                    mask |= 1 << k;
-                }
-            }
-            if mask == 0 {
-                continue;
-            }
-            for dj in 0..rows {
-                let y = py(j0 + dj);
-                for i in i0..i1 {
-                    let x = px(i);
-                    let o =
-                        [0, 1, 2].map(|k| x * cam.right[k] + y * cam.up[k] + ORIGIN_DISTANCE * cam.dir[k]);
-                    if let Some(hit) = scene.trace_beam(v3(o), &cam.beam, mask) {
-                        let lambert = hit.normal.dot(cam.light).abs();
-                        band[dj * w + i] = Pixel {
-                            depth: ((hit.t as f64 - (ORIGIN_DISTANCE - 1.0)) * radius) as f32,
-                            normal: hit.normal.to_array(),
-                            shade: opts.ambient + (1.0 - opts.ambient) * lambert,
-                            face: hit.face,
-                            backfacing: hit.face_normal.dot(cam.view_dir) < 0.0,
-                        };
-                    }
-                }
-            }
-        }
-    });
-    Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::views::fibonacci_views;
-    use crate::Framing;
-
-    #[test]
-    fn culled_tiles_give_the_pixels_of_tracing_every_chunk() {
-        // 2 * 600 * 300 = 360,000 faces: 8 chunks; the hole and the corners are background.
-        // 40 px: the last tile of each band and the last band are partial.
-        let m = sidm_mesh::shapes::torus(1.0, 0.35, 600, 300);
-        let framing = Framing::of(&m).unwrap();
-        let opts =
-            RenderOptions { width: 40, height: 40, normals: NormalMode::Interpolated, ..Default::default() };
-        let scene = Scene::new(&m, &framing, opts.normals).unwrap();
-        assert_eq!(scene.chunk_count(), 8);
-        let views = fibonacci_views(4);
-        let images = render_views(&scene, &views, &opts).unwrap();
-        let (sx, sy) = opts.half_extents();
-        let (mut hits, mut misses) = (0, 0);
-        for (v, img) in views.iter().zip(&images) {
-            let dir = -vec3a(v.dir[0] as f32, v.dir[1] as f32, v.dir[2] as f32);
-            let shear = Shear::new(dir);
-            for j in 0..40 {
-                for i in 0..40 {
-                    let x = (2.0 * (i as f64 + 0.5) / 40.0 - 1.0) * sx;
-                    let y = (1.0 - 2.0 * (j as f64 + 0.5) / 40.0) * sy;
-                    let o = [0, 1, 2].map(|k| x * v.right[k] + y * v.up[k] + ORIGIN_DISTANCE * v.dir[k]);
-                    let o = vec3a(o[0] as f32, o[1] as f32, o[2] as f32);
-                    let p = &img.pixels[j * 40 + i];
-                    match scene.trace(o, dir, &shear) {
-                        Some(hit) => {
-                            hits += 1;
-                            assert_eq!(
-                                (p.face, p.normal),
-                                (hit.face, hit.normal.to_array()),
-                                "view {} ({i}, {j})",
-                                v.index
-                            );
-                        }
-                        None => {
-                            misses += 1;
-                            assert!(!p.covered(), "view {} ({i}, {j})", v.index);
-                        }
-                    }
-                }
-            }
-        }
-        assert!(hits > 1000 && misses > 1000, "{hits} hits, {misses} misses");
+    match opts.renderer {
+        Renderer::Raster => rasterize_views(&RasterScene::new(mesh, framing, opts.normals)?, views, opts),
+        Renderer::RayCast => render_views(&Scene::new(mesh, framing, opts.normals)?, views, opts),
     }
 }

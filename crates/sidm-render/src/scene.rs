@@ -46,6 +46,7 @@
 //! do not depend on the thread count); a corner whose normal is zero uses the face normal.
 
 use crate::framing::Framing;
+use crate::normals::{corner_indices, corner_table, face_normal, shading_normal};
 use crate::RenderError;
 use glam::{vec3a, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
@@ -157,58 +158,6 @@ pub(crate) fn validate(mesh: &Mesh) -> Result<(), RenderError> {
     }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn unit_or_zero(a: [f64; 3]) -> Vec3A {
-    let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    if l > 0.0 && l.is_finite() {
-        vec3a((a[0] / l) as f32, (a[1] / l) as f32, (a[2] / l) as f32)
-    } else {
-        Vec3A::ZERO
-    }
-}
-
-/// `(b - a) x (c - a)` of face `f` in f64 from the original positions (twice the area
-/// vector; its direction is the winding normal).
-fn cross_of(mesh: &Mesh, f: u32) -> [f64; 3] {
-    let [a, b, c] = mesh.faces[f as usize].map(|v| mesh.positions[v as usize]);
-    let (u, w) = (sub(b, a), sub(c, a));
-    [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
-}
-
-/// Vertex bands of [`vertex_normal_sums`], each filled by one task.
-const VERTEX_BANDS: usize = 4;
-
-/// Per vertex, the sum of the cross products of its faces (area-weighted normal,
-/// unnormalised). Each band of vertices is summed by one task that walks all faces in
-/// order, so every sum adds its terms in face order: the same bits as one sequential pass,
-/// for any thread count.
-fn vertex_normal_sums(mesh: &Mesh) -> Vec<[f64; 3]> {
-    let n = mesh.positions.len();
-    let mut acc = vec![[0.0f64; 3]; n];
-    let band = n.div_ceil(VERTEX_BANDS).max(1);
-    acc.par_chunks_mut(band).enumerate().for_each(|(b, out)| {
-        let lo = b * band;
-        let hi = lo + out.len();
-        for (f, face) in mesh.faces.iter().enumerate() {
-            if face.iter().all(|&v| (v as usize) < lo || (v as usize) >= hi) {
-                continue;
-            }
-            let c = cross_of(mesh, f as u32);
-            for &v in face {
-                if let Some(a) = (v as usize).checked_sub(lo).and_then(|i| out.get_mut(i)) {
-                    for k in 0..3 {
-                        a[k] += c[k];
-                    }
-                }
-            }
-        }
-    });
-    acc
-}
-
 impl Scene {
     /// Build the scene of `mesh` in the frame of `framing` (normally the source's).
     ///
@@ -230,22 +179,7 @@ impl Scene {
             Triangle { v0: a, v1: b, v2: c }
         };
         // Corner normals: a table of unit normals and, per face corner, an index into it.
-        let wedges = mesh.normals.as_ref().filter(|w| w.corners.len() == mesh.faces.len());
-        let corner_normals: Option<Vec<Vec3A>> = match (normals, wedges) {
-            (NormalMode::Face, _) => None,
-            (NormalMode::Interpolated, Some(w)) => {
-                Some(w.values.par_iter().map(|&n| unit_or_zero(n)).collect())
-            }
-            (NormalMode::Interpolated, None) => {
-                Some(vertex_normal_sums(mesh).into_par_iter().map(unit_or_zero).collect())
-            }
-        };
-        let corner_index = |f: u32| match (normals, wedges) {
-            (NormalMode::Face, _) => [0; 3],
-            (NormalMode::Interpolated, Some(w)) => w.corners[f as usize],
-            (NormalMode::Interpolated, None) => mesh.faces[f as usize],
-        };
-
+        let corner_normals = corner_table(mesh, normals);
         let faces = mesh.faces.len();
         let centroids: Vec<Vec3A> = (0..faces as u32)
             .into_par_iter()
@@ -279,9 +213,9 @@ impl Scene {
                         let t = &local[i as usize];
                         Prim {
                             v: [t.v0, t.v1, t.v2].map(|v| v.to_array()),
-                            normal: unit_or_zero(cross_of(mesh, face)).to_array(),
+                            normal: face_normal(mesh, face).to_array(),
                             face,
-                            corners: corner_index(face),
+                            corners: corner_indices(mesh, normals, face),
                         }
                     })
                     .collect();
@@ -371,20 +305,7 @@ impl Scene {
             None => face_normal,
             Some(table) => {
                 let (_, b) = shear.intersect(&p.triangle(), origin, f32::INFINITY);
-                let n = p.corners.map(|k| {
-                    let n = table[k as usize];
-                    if n == Vec3A::ZERO {
-                        face_normal
-                    } else {
-                        n
-                    }
-                });
-                let n = (n[0] * b[0] + n[1] * b[1] + n[2] * b[2]).normalize_or_zero();
-                if n == Vec3A::ZERO {
-                    face_normal
-                } else {
-                    n
-                }
+                shading_normal(Some(table), p.corners, face_normal, b)
             }
         };
         Some(Hit { face: p.face, t: best_t, face_normal, normal })
@@ -561,22 +482,6 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s));
-    }
-
-    #[test]
-    fn vertex_normal_sums_add_in_face_order() {
-        // 37 * 23 = 851 vertices: bands of unequal size.
-        let m = sidm_mesh::shapes::torus(1.0, 0.35, 37, 23);
-        let mut want = vec![[0.0f64; 3]; m.positions.len()];
-        for (f, face) in m.faces.iter().enumerate() {
-            let c = cross_of(&m, f as u32);
-            for &v in face {
-                for k in 0..3 {
-                    want[v as usize][k] += c[k];
-                }
-            }
-        }
-        assert_eq!(vertex_normal_sums(&m), want);
     }
 
     #[test]

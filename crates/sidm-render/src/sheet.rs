@@ -12,8 +12,7 @@
 
 use crate::font::{draw_text, GLYPH_H};
 use crate::framing::Framing;
-use crate::render::{render_views, RenderOptions};
-use crate::scene::Scene;
+use crate::render::{render_mesh, RenderOptions};
 use crate::views::{view_from_dir, View};
 use crate::RenderError;
 use image::{Rgb, RgbImage};
@@ -65,7 +64,7 @@ pub fn orbit_views(n: usize) -> Vec<View> {
 /// [`Framing::of`] of the first mesh) and lay the tiles out as in the module doc.
 ///
 /// Errors: [`RenderError::InvalidOption`] for no mesh, no view or a zero label scale, and
-/// the errors of [`Scene::new`] for a bad mesh.
+/// the errors of [`crate::Scene::new`] for a bad mesh.
 pub fn contact_sheet(
     meshes: &[(&Mesh, String)],
     framing: &Framing,
@@ -90,8 +89,7 @@ pub fn contact_sheet(
     for (row, (mesh, label)) in meshes.iter().enumerate() {
         let top = PAD + row as u32 * (band + th + PAD);
         draw_text(&mut sheet, PAD, top + PAD, label, opts.label_scale, opts.text);
-        let scene = Scene::new(mesh, framing, opts.render.normals)?;
-        let images = render_views(&scene, views, &opts.render)?;
+        let images = render_mesh(mesh, framing, views, &opts.render)?;
         for (col, img) in images.iter().enumerate() {
             let left = PAD + col as u32 * (tw + PAD);
             for y in 0..th {

@@ -1,0 +1,227 @@
+//! Orthographic z-buffer rasterisation of a mesh: the same images as the ray caster
+//! ([`crate::Scene`], [`crate::raycast`]), at a fraction of its cost.
+//!
+//! A visibility pass ([`crate::coverage`]: half-space rasterisation in fixed point,
+//! sampled at pixel centres, nearest face per pixel), then one shading pass per covered
+//! pixel, the "visibility buffer" of Burns & Hunt 2013:
+//!
+//! ```text
+//! per view (views in parallel, each one task; output in view order):
+//!   vis   = coverage::rasterize(faces)                 // depth (ray t) and face per pixel
+//!   for each pixel with a face:
+//!     t, b   = coverage::locate(face, pixel centre)    // ray parameter, barycentrics
+//!     normal = shading normal at b (crate::normals), shade = ambient + (1 - ambient) |n . l|
+//!     depth  = (t - (ORIGIN_DISTANCE - 1)) * radius ; backfacing = face normal . dir < 0
+//! ```
+//!
+//! **Same images as the ray caster.** The projection is orthographic, so barycentrics
+//! are linear in screen space and need no perspective correction; a pixel centre inside a
+//! projected face is a ray through that centre hitting the face, and `t` is the hit's ray
+//! parameter. Normal, shade, face and back-face flag are computed from a hit as
+//! [`crate::render_views`] computes them (the shading normal by the same function). The
+//! two differ where a pixel centre lies within the 1/256-pixel snapping of the corners
+//! from an edge, in the last bits of barycentrics and depth, and between faces at equal
+//! depth (the rasteriser keeps the lowest face index, the ray caster the first face its
+//! traversal meets). `tests/issue_22_raster.rs` bounds the difference of the image error.
+//!
+//! **Deterministic.** A view is one task that visits faces in index order, so the images
+//! are bit-identical for any thread count.
+
+use crate::coverage::{self, Locator, Projected, Projector, Vert, Visibility};
+use crate::framing::Framing;
+use crate::normals::{blend, corner_indices, corner_table, face_normal, normalize_or};
+use crate::render::{depth_of, light_dir, shade, Pixel, RenderOptions, ViewImages};
+use crate::scene::{validate, NormalMode};
+use crate::views::View;
+use crate::RenderError;
+use glam::Vec3A;
+use rayon::prelude::*;
+use sidm_mesh::Mesh;
+
+/// A mesh prepared for rasterisation in the frame of a [`Framing`]: vertices in framing
+/// units (f32, as [`crate::Scene`] has them), faces, unit face normals and the corner
+/// normals of [`NormalMode::Interpolated`].
+pub struct RasterScene {
+    framing: Framing,
+    normals: NormalMode,
+    verts: Vec<[f32; 3]>,
+    faces: Vec<[u32; 3]>,
+    face_normals: Vec<Vec3A>,
+    /// Unit corner normals (zero where undefined), with [`NormalMode::Interpolated`].
+    corner_table: Option<Vec<Vec3A>>,
+    /// Per face, the indices of its corners in `corner_table`.
+    corners: Vec<[u32; 3]>,
+}
+
+impl RasterScene {
+    /// Prepare `mesh` in the frame of `framing` (normally the source's).
+    ///
+    /// Errors: [`RenderError::EmptyMesh`], [`RenderError::IndexOutOfRange`],
+    /// [`RenderError::NonFinite`] for meshes that break [`sidm_mesh::clean`]'s invariants.
+    pub fn new(mesh: &Mesh, framing: &Framing, normals: NormalMode) -> Result<RasterScene, RenderError> {
+        validate(mesh)?;
+        let verts = mesh.positions.par_iter().map(|&p| framing.normalize(p).map(|c| c as f32)).collect();
+        let faces = mesh.faces.len() as u32;
+        let face_normals = (0..faces).into_par_iter().map(|f| face_normal(mesh, f)).collect();
+        let corner_table = corner_table(mesh, normals);
+        let corners = match corner_table {
+            Some(_) => (0..faces).into_par_iter().map(|f| corner_indices(mesh, normals, f)).collect(),
+            None => Vec::new(),
+        };
+        Ok(RasterScene {
+            framing: *framing,
+            normals,
+            verts,
+            faces: mesh.faces.clone(),
+            face_normals,
+            corner_table,
+            corners,
+        })
+    }
+
+    /// The framing this scene was built in.
+    pub fn framing(&self) -> &Framing {
+        &self.framing
+    }
+
+    /// The normal mode it was built with.
+    pub fn normal_mode(&self) -> NormalMode {
+        self.normals
+    }
+
+    /// Number of faces.
+    pub fn triangle_count(&self) -> usize {
+        self.faces.len()
+    }
+}
+
+/// Render `views` of `scene` by rasterisation: one [`ViewImages`] per view, in the order
+/// given; views in parallel, bit-identical for any thread count. `opts.normals` must be
+/// the scene's normal mode (else [`RenderError::InvalidOption`]).
+pub fn rasterize_views(
+    scene: &RasterScene,
+    views: &[View],
+    opts: &RenderOptions,
+) -> Result<Vec<ViewImages>, RenderError> {
+    check(scene, opts)?;
+    let (w, h) = (opts.width as usize, opts.height as usize);
+    Ok(views
+        .par_iter()
+        .map_init(Buffers::default, |buf, v| {
+            let mut pixels = vec![Pixel::background(opts.background); w * h];
+            let s = render_view(scene, v, opts, buf);
+            for (n, &k) in s.pixel.iter().enumerate() {
+                pixels[k as usize] = Pixel {
+                    depth: depth_of(s.t[n], scene.framing.radius),
+                    normal: s.normal[n],
+                    shade: s.shade[n],
+                    face: s.face[n],
+                    backfacing: s.backfacing[n],
+                };
+            }
+            ViewImages { view: *v, width: opts.width, height: opts.height, pixels }
+        })
+        .collect())
+}
+
+/// The option checks of [`rasterize_views`].
+pub(crate) fn check(scene: &RasterScene, opts: &RenderOptions) -> Result<(), RenderError> {
+    opts.validate()?;
+    if opts.normals != scene.normals {
+        return Err(RenderError::InvalidOption("the normal mode differs from the scene's".into()));
+    }
+    Ok(())
+}
+
+/// The working memory of one view, reused between the views of one task.
+#[derive(Default)]
+pub(crate) struct Buffers {
+    proj: Vec<Vert>,
+    vis: Visibility,
+    shaded: Shaded,
+}
+
+/// The covered pixels of one view in pixel order, one entry per pixel in each field.
+#[derive(Default)]
+pub(crate) struct Shaded {
+    /// Row-major pixel index.
+    pub(crate) pixel: Vec<u32>,
+    pub(crate) face: Vec<u32>,
+    /// Ray parameter (framing units, from `ORIGIN_DISTANCE` along the view direction).
+    pub(crate) t: Vec<f64>,
+    /// Unit shading normal.
+    pub(crate) normal: Vec<[f32; 3]>,
+    pub(crate) shade: Vec<f32>,
+    pub(crate) backfacing: Vec<bool>,
+    /// The face normal, where the blend of corner normals has no direction.
+    fallback: Vec<[f32; 3]>,
+}
+
+impl Shaded {
+    fn clear(&mut self) {
+        self.pixel.clear();
+        self.face.clear();
+        self.t.clear();
+        self.normal.clear();
+        self.shade.clear();
+        self.backfacing.clear();
+        self.fallback.clear();
+    }
+}
+
+/// Render one view: its covered pixels, shaded. Options checked by the caller ([`check`]).
+pub(crate) fn render_view<'b>(
+    scene: &RasterScene,
+    view: &View,
+    opts: &RenderOptions,
+    buf: &'b mut Buffers,
+) -> &'b Shaded {
+    let (w, h) = (opts.width as usize, opts.height as usize);
+    let pr = Projector::new(view, opts);
+    coverage::project(&scene.verts, &pr, &mut buf.proj);
+    let m = Projected { faces: &scene.faces, verts: &scene.verts, proj: &buf.proj, pr: &pr };
+    coverage::rasterize(&m, (w, h), &mut buf.vis);
+    gather(scene, &m, view, w, &buf.vis, &mut buf.shaded);
+    let v3 = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32];
+    finish(&mut buf.shaded, v3(light_dir(view)), opts.ambient, scene.corner_table.is_some());
+    &buf.shaded
+}
+
+/// The first half of the shading pass, per covered pixel in pixel order: face, ray
+/// parameter, back-face flag and the (unnormalised) blend of its corner normals. A run of
+/// pixels of one face shares its [`Locator`].
+fn gather(scene: &RasterScene, m: &Projected<'_>, view: &View, w: usize, vis: &Visibility, out: &mut Shaded) {
+    let view_dir = Vec3A::from(view.dir.map(|c| c as f32));
+    let table = scene.corner_table.as_deref();
+    out.clear();
+    let mut current: Option<(u32, Locator)> = None;
+    for (k, &f) in vis.face.iter().enumerate().filter(|(_, &f)| f != u32::MAX) {
+        let loc = match &current {
+            Some((g, loc)) if *g == f => loc,
+            _ => &current.insert((f, Locator::new(m, scene.faces[f as usize]))).1,
+        };
+        let (t, b) = loc.at(k % w, k / w);
+        let face_normal = scene.face_normals[f as usize];
+        out.pixel.push(k as u32);
+        out.face.push(f);
+        out.t.push(t);
+        out.backfacing.push(face_normal.dot(view_dir) < 0.0);
+        out.fallback.push(face_normal.to_array());
+        out.normal.push(match table {
+            None => face_normal.to_array(),
+            Some(table) => blend(table, scene.corners[f as usize], face_normal, b),
+        });
+    }
+}
+
+/// The second half: normalise the blends (unless they are face normals already) and
+/// shade. A plain loop over arrays, which the compiler vectorises; the same operations as
+/// [`crate::normals::shading_normal`] and [`shade`], so the same bits.
+fn finish(s: &mut Shaded, light: [f32; 3], ambient: f32, blended: bool) {
+    if blended {
+        for (n, &fallback) in s.normal.iter_mut().zip(&s.fallback) {
+            *n = normalize_or(*n, fallback);
+        }
+    }
+    s.shade.extend(s.normal.iter().map(|&n| shade(n, light, ambient)));
+}
