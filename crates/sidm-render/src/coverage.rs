@@ -27,8 +27,8 @@
 
 use crate::render::{RenderOptions, ORIGIN_DISTANCE};
 #[cfg(target_arch = "x86_64")]
-use crate::scan::scan_avx2;
-use crate::scan::{scan_scalar, BoxScan, Target};
+use crate::scan::Avx2;
+use crate::scan::{BoxScan, Scalar, Scanner, SmallScan, Target, SMALL_BOX};
 use crate::views::View;
 
 /// Fractional bits of the fixed-point pixel coordinates (1/256 pixel, as GPUs snap).
@@ -119,16 +119,6 @@ impl Visibility {
         self.face.clear();
         self.face.resize(n, u32::MAX);
     }
-
-    /// Keep face `f` at pixel `k` if it is nearer than what is there (see the module doc).
-    #[inline(always)]
-    fn offer(&mut self, k: usize, t: f64, f: u32) {
-        let t = t as f32;
-        if t > 0.0 && t < self.depth[k] {
-            self.depth[k] = t;
-            self.face[k] = f;
-        }
-    }
 }
 
 /// A view's faces over their projected vertices (`verts` and `pr` for the f64 path).
@@ -139,36 +129,30 @@ pub(crate) struct Projected<'a> {
     pub(crate) pr: &'a Projector,
 }
 
-/// Fill `vis` (`w x h`) with the nearest of the faces. The box scan runs on AVX2 where
+/// Fill `vis` (`w x h`) with the nearest of the faces. The box scans run on AVX2 where
 /// the CPU has it, with the same result.
 pub(crate) fn rasterize(m: &Projected<'_>, size: (usize, usize), vis: &mut Visibility) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        return unsafe { rasterize_avx2(m, size, vis) };
+    if let Some(avx2) = Avx2::detect() {
+        // SAFETY: the CPU has AVX2 (`detect`).
+        return unsafe { rasterize_avx2(m, size, vis, &avx2) };
     }
-    rasterize_with(m, size, vis, scan_scalar)
+    rasterize_with(m, size, vis, &Scalar)
 }
 
+/// [`rasterize_with`] compiled for AVX2, so the scans inline into the face loop.
+///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rasterize_avx2(m: &Projected<'_>, size: (usize, usize), vis: &mut Visibility) {
-    rasterize_with(m, size, vis, |s, out| {
-        // SAFETY: this closure runs only inside `rasterize_avx2`, on a CPU with AVX2.
-        unsafe { scan_avx2(s, out) }
-    })
+unsafe fn rasterize_avx2(m: &Projected<'_>, size: (usize, usize), vis: &mut Visibility, avx2: &Avx2) {
+    rasterize_with(m, size, vis, avx2)
 }
 
-/// The face loop of [`rasterize`], with `scan` for faces whose box holds several centres.
+/// The face loop of [`rasterize`]: one centre, a small box or a large box per face.
 #[inline(always)]
-fn rasterize_with(
-    m: &Projected<'_>,
-    (w, h): (usize, usize),
-    vis: &mut Visibility,
-    scan: impl Fn(&BoxScan, &mut Target<'_>),
-) {
+fn rasterize_with(m: &Projected<'_>, (w, h): (usize, usize), vis: &mut Visibility, scan: &impl Scanner) {
     vis.clear(w * h);
     for (f, face) in m.faces.iter().enumerate() {
         let f = f as u32;
@@ -182,14 +166,60 @@ fn rasterize_with(
         let (xs, ys) = (v.map(|q| q.x), v.map(|q| q.y));
         let Some(cols) = centre_range(lo(xs), hi(xs), w) else { continue };
         let Some(rows) = centre_range(lo(ys), hi(ys), h) else { continue };
+        let mut out = Target { depth: &mut vis.depth, face: &mut vis.face, w };
         if cols.0 == cols.1 && rows.0 == rows.1 {
             if let Some(t) = sample_one(v, cols.0, rows.0) {
-                vis.offer(rows.0 * w + cols.0, t, f);
+                offer(&mut out, rows.0 * w + cols.0, t, f);
+            }
+        } else if cols.1 - cols.0 < SMALL_BOX && rows.1 - rows.0 < SMALL_BOX {
+            if let Some(s) = small_scan(v, cols, rows, f) {
+                scan.small(&s, &mut out);
             }
         } else if let Some(tri) = FixedTri::new(v) {
-            scan(&tri.box_scan(cols, rows, f), &mut Target { depth: &mut vis.depth, face: &mut vis.face, w });
+            scan.large(&tri.box_scan(cols, rows, f), &mut out);
         }
     }
+}
+
+/// Keep face `f` at pixel `k` if it is nearer than what is there (see the module doc).
+#[inline(always)]
+fn offer(out: &mut Target<'_>, k: usize, t: f64, f: u32) {
+    let t = t as f32;
+    if t > 0.0 && t < out.depth[k] {
+        out.depth[k] = t;
+        out.face[k] = f;
+    }
+}
+
+/// The scan of a face whose box `cols` x `rows` is small: the edge functions of
+/// [`FixedTri`] at the box's first centre and their steps, from the corners relative to
+/// that centre (so they fit i32; the same integers), positively oriented.
+#[inline(always)]
+fn small_scan(v: [Vert; 3], cols: (usize, usize), rows: (usize, usize), f: u32) -> Option<SmallScan> {
+    let (ox, oy) = (centre(cols.0) as i32, centre(rows.0) as i32);
+    let r = v.map(|q| [q.x - ox, q.y - oy]);
+    let mut e0 = [0; 3].map(|_| 0i32);
+    let (mut sx, mut sy, mut d) = ([0i32; 3], [0i32; 3], [[0i32; 2]; 3]);
+    for k in 0..3 {
+        let (a, b) = (r[(k + 1) % 3], r[(k + 2) % 3]);
+        e0[k] = a[0] * b[1] - a[1] * b[0];
+        sx[k] = (a[1] - b[1]) * ONE as i32;
+        sy[k] = (b[0] - a[0]) * ONE as i32;
+        d[k] = [b[0] - a[0], b[1] - a[1]];
+    }
+    let area = e0[0] + e0[1] + e0[2];
+    if area == 0 {
+        return None;
+    }
+    let s = area.signum();
+    let (e0, sx, sy) = (e0.map(|x| x * s), sx.map(|x| x * s), sy.map(|x| x * s));
+    let min_e = d.map(|d| i32::from(!owns(i64::from(d[0] * s), i64::from(d[1] * s))));
+    let z = v.map(|q| f64::from(q.z));
+    let inv_area = 1.0 / f64::from(area * s);
+    let dot =
+        |e: [i32; 3]| (f64::from(e[0]) * z[0] + f64::from(e[1]) * z[1] + f64::from(e[2]) * z[2]) * inv_area;
+    let (t0, dtx, dty) = ((ORIGIN_DISTANCE - dot(e0)) as f32, -dot(sx) as f32, -dot(sy) as f32);
+    Some(SmallScan { cols, rows, e0, sx, sy, min_e, t0, dtx, dty, face: f })
 }
 
 /// The pixels whose centre lies in `[lo, hi]` (fixed point), clipped to `0..n`.
@@ -256,8 +286,6 @@ pub(crate) struct FixedTri {
     /// Depth coordinate per corner (in the face's order after `swapped`).
     z: [f64; 3],
     inv_area: f64,
-    /// Corners 1 and 2 were swapped for the positive orientation.
-    swapped: bool,
 }
 
 impl FixedTri {
@@ -281,7 +309,7 @@ impl FixedTri {
             c[k] = dy * s[0] - dx * s[1];
             min_e[k] = i64::from(!owns(dx, dy));
         }
-        Some(FixedTri { a, b, c, min_e, z: z.map(f64::from), inv_area: 1.0 / area.abs() as f64, swapped })
+        Some(FixedTri { a, b, c, min_e, z: z.map(f64::from), inv_area: 1.0 / area.abs() as f64 })
     }
 
     /// The edge values at the centre of pixel `(i, j)`.
@@ -310,43 +338,29 @@ impl FixedTri {
     }
 }
 
-/// Where the covered pixels of one face lie on it: [`Locator::at`] gives the ray
-/// parameter `t` and the barycentrics (weights of the face's corners in mesh order) from
-/// the same edge functions the visibility pass used.
-pub(crate) enum Locator {
-    Fixed(FixedTri),
-    Far(Setup),
-    /// Not reached for a face the visibility pass kept (it has an area).
-    None,
-}
-
-impl Locator {
-    pub(crate) fn new(m: &Projected<'_>, face: [u32; 3]) -> Locator {
-        let v = face.map(|c| m.proj[c as usize]);
-        if v.iter().all(|q| q.x != FAR) {
-            if let Some(tri) = FixedTri::new(v) {
-                return Locator::Fixed(tri);
-            }
+/// Where a covered pixel `(i, j)` lies on its face: the ray parameter `t` and the
+/// barycentrics (weights of the face's corners in mesh order), `b_k = E_k / (E_0 + E_1 +
+/// E_2)` from the visibility pass's integer edge functions at the centre (f64 path for a
+/// far corner).
+#[inline]
+pub(crate) fn locate(m: &Projected<'_>, face: [u32; 3], (i, j): (usize, usize)) -> (f64, [f32; 3]) {
+    let v = face.map(|c| m.proj[c as usize]);
+    if (v[0].x != FAR) & (v[1].x != FAR) & (v[2].x != FAR) {
+        let (e, _) = edges_at(v, [centre(i), centre(j)]);
+        let area = (e[0] + e[1] + e[2]) as f64;
+        if area != 0.0 {
+            let e = e.map(|x| x as f64);
+            let z = e[0] * f64::from(v[0].z) + e[1] * f64::from(v[1].z) + e[2] * f64::from(v[2].z);
+            return (ORIGIN_DISTANCE - z / area, e.map(|x| (x / area) as f32));
         }
-        Setup::new(m.pr.corners(m.verts, face)).map_or(Locator::None, Locator::Far)
     }
-
-    /// `(t, barycentrics)` at the centre of pixel `(i, j)`.
-    #[inline]
-    pub(crate) fn at(&self, i: usize, j: usize) -> (f64, [f32; 3]) {
-        match self {
-            Locator::Fixed(tri) => {
-                let e = tri.at(i, j).map(|x| x as f64);
-                let b = e.map(|x| (x * tri.inv_area) as f32);
-                (tri.t(e), if tri.swapped { [b[0], b[2], b[1]] } else { b })
-            }
-            Locator::Far(s) => {
-                let e = s.e.map(|e| e.eval(i as f64 + 0.5, j as f64 + 0.5));
-                (s.t(e), e.map(|x| (x * s.inv_area) as f32))
-            }
-            // The centroid keeps it harmless.
-            Locator::None => (ORIGIN_DISTANCE, [1.0 / 3.0; 3]),
+    match Setup::new(m.pr.corners(m.verts, face)) {
+        Some(s) => {
+            let e = s.e.map(|e| e.eval(i as f64 + 0.5, j as f64 + 0.5));
+            (s.t(e), e.map(|x| (x * s.inv_area) as f32))
         }
+        // Not reached for a face the visibility pass kept; the centroid keeps it harmless.
+        None => (ORIGIN_DISTANCE, [1.0 / 3.0; 3]),
     }
 }
 
@@ -385,7 +399,7 @@ impl Edge {
 }
 
 /// A face of the f64 path ready for sampling: its three edge functions, inside positive.
-pub(crate) struct Setup {
+struct Setup {
     /// `e[k]` is the edge opposite corner `k`.
     e: [Edge; 3],
     inv_area: f64,
@@ -435,10 +449,11 @@ fn rasterize_far(p: [[f32; 3]; 3], f: u32, (w, h): (usize, usize), vis: &mut Vis
     let Some((i0, i1)) = centres(lo(0), hi(0), w) else { return };
     let Some((j0, j1)) = centres(lo(1), hi(1), h) else { return };
     let Some(s) = Setup::new(p) else { return };
+    let mut out = Target { depth: &mut vis.depth, face: &mut vis.face, w };
     for j in j0..=j1 {
         for i in i0..=i1 {
             if let Some(v) = s.inside(i as f64 + 0.5, j as f64 + 0.5) {
-                vis.offer(j * w + i, s.t(v), f);
+                offer(&mut out, j * w + i, s.t(v), f);
             }
         }
     }
@@ -460,8 +475,13 @@ mod tests {
             .filter(|v| {
                 let mut vis = Visibility::default();
                 vis.clear(64);
-                let scan = FixedTri::new(**v).unwrap().box_scan((0, 7), (0, 7), 0);
-                scan_scalar(&scan, &mut Target { depth: &mut vis.depth, face: &mut vis.face, w: 8 });
+                let mut out = Target { depth: &mut vis.depth, face: &mut vis.face, w: 8 };
+                Scalar.large(&FixedTri::new(**v).unwrap().box_scan((0, 7), (0, 7), 0), &mut out);
+                let large = vis.face[j * 8 + i] == 0;
+                vis.clear(64);
+                let mut out = Target { depth: &mut vis.depth, face: &mut vis.face, w: 8 };
+                Scalar.small(&small_scan(**v, (0, 7), (0, 7), 0).unwrap(), &mut out);
+                assert_eq!(vis.face[j * 8 + i] == 0, large, "small and large scans at {i} {j}");
                 let filled = vis.face[j * 8 + i] == 0;
                 // The single-centre path agrees with the scan.
                 assert_eq!(sample_one(**v, i, j).is_some(), filled, "{i} {j}");
@@ -519,7 +539,7 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn the_avx2_pass_gives_the_scalar_bits() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if Avx2::detect().is_none() {
             eprintln!("skipping: no AVX2");
             return;
         }
@@ -544,10 +564,11 @@ mod tests {
         let verts = vec![[0.0f32; 3]; proj.len()];
         let m = Projected { faces: &faces, verts: &verts, proj: &proj, pr: &pr };
         let mut a = Visibility::default();
-        rasterize_with(&m, (w, h), &mut a, scan_scalar);
+        rasterize_with(&m, (w, h), &mut a, &Scalar);
         let mut b = Visibility::default();
+        let avx2 = Avx2::detect().unwrap();
         // SAFETY: AVX2 checked above.
-        unsafe { rasterize_avx2(&m, (w, h), &mut b) };
+        unsafe { rasterize_avx2(&m, (w, h), &mut b, &avx2) };
         let bits = |d: &[f32]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&a.depth), bits(&b.depth));
         assert_eq!(a.face, b.face);

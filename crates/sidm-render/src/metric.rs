@@ -222,22 +222,30 @@ fn compare_view(view: &View, source: &Samples, other: &Samples, (w, h): (usize, 
     let scores = window_scores(&source.gray, &other.gray, w, h);
     let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for (k, (&a, &b)) in source.flags.iter().zip(&other.flags).enumerate() {
-        match (a & COVERED != 0, b & COVERED != 0) {
-            (true, true) => {
-                if source.normal[k] != other.normal[k] {
-                    sum += angle(source.normal[k], other.normal[k]);
+    let rows = source.flags.chunks_exact(w).zip(other.flags.chunks_exact(w));
+    for (y, (sa, sb)) in rows.enumerate() {
+        let (first, last) = (
+            sa.iter().zip(sb).position(|(a, b)| (a | b) & COVERED != 0),
+            sa.iter().zip(sb).rposition(|(a, b)| (a | b) & COVERED != 0),
+        );
+        let (Some(first), Some(last)) = (first, last) else { continue };
+        (x0, y0, x1, y1) = (x0.min(first), y0.min(y), x1.max(last), y1.max(y));
+        for x in first..=last {
+            let k = y * w + x;
+            match (sa[x] & COVERED != 0, sb[x] & COVERED != 0) {
+                (true, true) => {
+                    if source.normal[k] != other.normal[k] {
+                        sum += angle(source.normal[k], other.normal[k]);
+                    }
                 }
+                (true, false) | (false, true) => {
+                    mismatch += 1;
+                    sum += std::f64::consts::FRAC_PI_2;
+                }
+                (false, false) => continue,
             }
-            (true, false) | (false, true) => {
-                mismatch += 1;
-                sum += std::f64::consts::FRAC_PI_2;
-            }
-            (false, false) => continue,
+            either += 1;
         }
-        either += 1;
-        let (x, y) = (k % w, k / w);
-        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
     }
     let backfacing = |s: &Samples| s.flags.iter().filter(|&&f| f & BACKFACING != 0).count();
     let e = ViewError {

@@ -27,7 +27,7 @@
 //! **Deterministic.** A view is one task that visits faces in index order, so the images
 //! are bit-identical for any thread count.
 
-use crate::coverage::{self, Locator, Projected, Projector, Vert, Visibility};
+use crate::coverage::{self, locate, Projected, Projector, Vert, Visibility};
 use crate::framing::Framing;
 use crate::normals::{blend, corner_indices, corner_table, face_normal, normalize_or};
 use crate::render::{depth_of, light_dir, shade, Pixel, RenderOptions, ViewImages};
@@ -46,11 +46,17 @@ pub struct RasterScene {
     normals: NormalMode,
     verts: Vec<[f32; 3]>,
     faces: Vec<[u32; 3]>,
-    face_normals: Vec<Vec3A>,
+    /// What the shading pass reads of each face, in one record.
+    shading: Vec<FaceShading>,
     /// Unit corner normals (zero where undefined), with [`NormalMode::Interpolated`].
     corner_table: Option<Vec<Vec3A>>,
-    /// Per face, the indices of its corners in `corner_table`.
-    corners: Vec<[u32; 3]>,
+}
+
+/// The unit face normal and, with a corner table, the indices of the face's corners in it.
+#[derive(Clone, Copy)]
+struct FaceShading {
+    normal: Vec3A,
+    corners: [u32; 3],
 }
 
 impl RasterScene {
@@ -62,20 +68,18 @@ impl RasterScene {
         validate(mesh)?;
         let verts = mesh.positions.par_iter().map(|&p| framing.normalize(p).map(|c| c as f32)).collect();
         let faces = mesh.faces.len() as u32;
-        let face_normals = (0..faces).into_par_iter().map(|f| face_normal(mesh, f)).collect();
         let corner_table = corner_table(mesh, normals);
-        let corners = match corner_table {
-            Some(_) => (0..faces).into_par_iter().map(|f| corner_indices(mesh, normals, f)).collect(),
-            None => Vec::new(),
-        };
+        let shading = (0..faces)
+            .into_par_iter()
+            .map(|f| FaceShading { normal: face_normal(mesh, f), corners: corner_indices(mesh, normals, f) })
+            .collect();
         Ok(RasterScene {
             framing: *framing,
             normals,
             verts,
             faces: mesh.faces.clone(),
-            face_normals,
+            shading,
             corner_table,
-            corners,
         })
     }
 
@@ -188,29 +192,25 @@ pub(crate) fn render_view<'b>(
 }
 
 /// The first half of the shading pass, per covered pixel in pixel order: face, ray
-/// parameter, back-face flag and the (unnormalised) blend of its corner normals. A run of
-/// pixels of one face shares its [`Locator`].
+/// parameter, back-face flag and the (unnormalised) blend of its corner normals.
 fn gather(scene: &RasterScene, m: &Projected<'_>, view: &View, w: usize, vis: &Visibility, out: &mut Shaded) {
     let view_dir = Vec3A::from(view.dir.map(|c| c as f32));
     let table = scene.corner_table.as_deref();
     out.clear();
-    let mut current: Option<(u32, Locator)> = None;
-    for (k, &f) in vis.face.iter().enumerate().filter(|(_, &f)| f != u32::MAX) {
-        let loc = match &current {
-            Some((g, loc)) if *g == f => loc,
-            _ => &current.insert((f, Locator::new(m, scene.faces[f as usize]))).1,
-        };
-        let (t, b) = loc.at(k % w, k / w);
-        let face_normal = scene.face_normals[f as usize];
-        out.pixel.push(k as u32);
-        out.face.push(f);
-        out.t.push(t);
-        out.backfacing.push(face_normal.dot(view_dir) < 0.0);
-        out.fallback.push(face_normal.to_array());
-        out.normal.push(match table {
-            None => face_normal.to_array(),
-            Some(table) => blend(table, scene.corners[f as usize], face_normal, b),
-        });
+    for (j, row) in vis.face.chunks_exact(w).enumerate() {
+        for (i, &f) in row.iter().enumerate().filter(|(_, &f)| f != u32::MAX) {
+            let (t, b) = locate(m, scene.faces[f as usize], (i, j));
+            let face = scene.shading[f as usize];
+            out.pixel.push((j * w + i) as u32);
+            out.face.push(f);
+            out.t.push(t);
+            out.backfacing.push(face.normal.dot(view_dir) < 0.0);
+            out.fallback.push(face.normal.to_array());
+            out.normal.push(match table {
+                None => face.normal.to_array(),
+                Some(table) => blend(table, face.corners, face.normal, b),
+            });
+        }
     }
 }
 
