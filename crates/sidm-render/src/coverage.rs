@@ -340,18 +340,19 @@ impl FixedTri {
 
 /// Where a covered pixel `(i, j)` lies on its face: the ray parameter `t` and the
 /// barycentrics (weights of the face's corners in mesh order), `b_k = E_k / (E_0 + E_1 +
-/// E_2)` from the visibility pass's integer edge functions at the centre (f64 path for a
-/// far corner).
+/// E_2)` from the visibility pass's integer edge functions at the centre, and
+/// `t = ORIGIN_DISTANCE - sum_k b_k z_k` (f64 path for a far corner).
 #[inline]
 pub(crate) fn locate(m: &Projected<'_>, face: [u32; 3], (i, j): (usize, usize)) -> (f64, [f32; 3]) {
     let v = face.map(|c| m.proj[c as usize]);
     if (v[0].x != FAR) & (v[1].x != FAR) & (v[2].x != FAR) {
         let (e, _) = edges_at(v, [centre(i), centre(j)]);
-        let area = (e[0] + e[1] + e[2]) as f64;
-        if area != 0.0 {
-            let e = e.map(|x| x as f64);
-            let z = e[0] * f64::from(v[0].z) + e[1] * f64::from(v[1].z) + e[2] * f64::from(v[2].z);
-            return (ORIGIN_DISTANCE - z / area, e.map(|x| (x / area) as f32));
+        let area = e[0] + e[1] + e[2];
+        if area != 0 {
+            let inv = 1.0 / area as f64;
+            let b = e.map(|x| x as f64 * inv);
+            let z = b[0] * f64::from(v[0].z) + b[1] * f64::from(v[1].z) + b[2] * f64::from(v[2].z);
+            return (ORIGIN_DISTANCE - z, b.map(|x| x as f32));
         }
     }
     match Setup::new(m.pr.corners(m.verts, face)) {

@@ -145,7 +145,7 @@ pub(crate) struct Buffers {
     shaded: Shaded,
 }
 
-/// The covered pixels of one view in pixel order, one entry per pixel in each field.
+/// The covered pixels of one view in [`gather`]'s order, one entry per pixel in each field.
 #[derive(Default)]
 pub(crate) struct Shaded {
     /// Row-major pixel index.
@@ -159,6 +159,10 @@ pub(crate) struct Shaded {
     pub(crate) backfacing: Vec<bool>,
     /// The face normal, where the blend of corner normals has no direction.
     fallback: Vec<[f32; 3]>,
+    /// `face << 32 | row << 16 | column` per covered pixel, in [`gather`]'s order.
+    keys: Vec<u64>,
+    /// Per face block, where its keys start (then, after the scatter, end).
+    starts: Vec<u32>,
 }
 
 impl Shaded {
@@ -191,26 +195,49 @@ pub(crate) fn render_view<'b>(
     &buf.shaded
 }
 
-/// The first half of the shading pass, per covered pixel in pixel order: face, ray
-/// parameter, back-face flag and the (unnormalised) blend of its corner normals.
+/// Faces per block of [`gather`]'s order: their shading data (and their corners' projected
+/// vertices, in a mesh of good locality) stays in the L2 cache.
+const FACE_BLOCK_BITS: u32 = 10;
+
+/// The first half of the shading pass, per covered pixel: face, ray parameter, back-face
+/// flag and the (unnormalised) blend of its corner normals. The pixels are taken by blocks
+/// of 2^FACE_BLOCK_BITS faces (a counting sort; in pixel order inside a block), so the
+/// per-face data is read block by block instead of at random over the whole mesh.
 fn gather(scene: &RasterScene, m: &Projected<'_>, view: &View, w: usize, vis: &Visibility, out: &mut Shaded) {
     let view_dir = Vec3A::from(view.dir.map(|c| c as f32));
     let table = scene.corner_table.as_deref();
     out.clear();
+    let blocks = (scene.faces.len() >> FACE_BLOCK_BITS) + 1;
+    out.starts.clear();
+    out.starts.resize(blocks + 1, 0);
+    for &f in vis.face.iter().filter(|&&f| f != u32::MAX) {
+        out.starts[(f >> FACE_BLOCK_BITS) as usize + 1] += 1;
+    }
+    for b in 0..blocks {
+        out.starts[b + 1] += out.starts[b];
+    }
+    out.keys.clear();
+    out.keys.resize(out.starts[blocks] as usize, 0);
     for (j, row) in vis.face.chunks_exact(w).enumerate() {
         for (i, &f) in row.iter().enumerate().filter(|(_, &f)| f != u32::MAX) {
-            let (t, b) = locate(m, scene.faces[f as usize], (i, j));
-            let face = scene.shading[f as usize];
-            out.pixel.push((j * w + i) as u32);
-            out.face.push(f);
-            out.t.push(t);
-            out.backfacing.push(face.normal.dot(view_dir) < 0.0);
-            out.fallback.push(face.normal.to_array());
-            out.normal.push(match table {
-                None => face.normal.to_array(),
-                Some(table) => blend(table, face.corners, face.normal, b),
-            });
+            let slot = &mut out.starts[(f >> FACE_BLOCK_BITS) as usize];
+            out.keys[*slot as usize] = (u64::from(f) << 32) | ((j as u64) << 16) | i as u64;
+            *slot += 1;
         }
+    }
+    for &key in &out.keys {
+        let (f, j, i) = ((key >> 32) as u32, (key >> 16) as u16 as usize, key as u16 as usize);
+        let (t, b) = locate(m, scene.faces[f as usize], (i, j));
+        let face = scene.shading[f as usize];
+        out.pixel.push((j * w + i) as u32);
+        out.face.push(f);
+        out.t.push(t);
+        out.backfacing.push(face.normal.dot(view_dir) < 0.0);
+        out.fallback.push(face.normal.to_array());
+        out.normal.push(match table {
+            None => face.normal.to_array(),
+            Some(table) => blend(table, face.corners, face.normal, b),
+        });
     }
 }
 
