@@ -3,6 +3,7 @@
 
     python3 scripts/validation.py [--sidm target/release/sidm] [--meshes-dir ../shared/meshes]
                                   [--meshes spot,fandisk,bunny,mountain,nefertiti] [--build]
+                                  [--renderers target/release/examples/renderer_agreement]
 
 For every mesh and every kept fraction r = 0.95, 0.90, ..., 0.05 (the budget's 5 % step):
 
@@ -18,6 +19,10 @@ then writes docs/validation.csv, prints per mesh and tool the Spearman rho of SI
 estimators) and of the two-sided RMS against the image error (1 - mean SSIM over 24 views)
 as a Markdown table, and draws docs/validation.png. `--from-csv` redoes the statistics and
 the plot from an existing CSV without measuring again.
+
+`--renderers BIN` (issue 22) also measures every output's image error with the ray caster,
+the renderer before the rasteriser, by sidm-render's `renderer_agreement` example (built by
+`--build`): column image_error_raycast, and a table of |rasteriser - ray caster| per mesh.
 """
 
 import argparse
@@ -41,7 +46,8 @@ FRACTIONS = [round(1.0 - 0.05 * k, 2) for k in range(1, 20)]  # 0.95 ... 0.05 ke
 TOOLS = ["sidm", "meshlab"]
 COLUMNS = [
     "mesh", "tool", "kept", "removed", "source_faces", "faces", "sidm_taubin", "sidm_cotan",
-    "hausdorff_rms", "hausdorff_max", "image_error", "image_ssim_min", "decimate_s", "measure_s",
+    "hausdorff_rms", "hausdorff_max", "image_error", "image_ssim_min", "image_error_raycast",
+    "decimate_s", "measure_s",
 ]
 
 
@@ -139,6 +145,20 @@ def measure(sidm, src, out):
     return row
 
 
+def measure_raycast(renderers, src, out, raster):
+    """The ray caster's image error of `out` (issue 22), and a check that the example's
+    rasteriser value is the one `sidm compare --image` printed."""
+    try:
+        a = json.loads(run([renderers, src, out]).splitlines()[0])
+    except RuntimeError as e:
+        print(f"  warning: {e}", file=sys.stderr)
+        return math.nan
+    if math.isfinite(raster) and a["raster"] != raster:
+        raise SystemExit(f"{out}: renderer_agreement's rasteriser value {a['raster']} is not "
+                         f"sidm compare's {raster}: the binaries are from different builds")
+    return a["raycast"]
+
+
 def sweep(args):
     import pymeshlab
 
@@ -170,6 +190,9 @@ def sweep(args):
                     row = {"mesh": name, "tool": tool, "kept": r, "removed": round(1 - r, 2),
                            "source_faces": n_faces, "faces": count_faces(out)}
                     row.update(measure(args.sidm, src, out))
+                    row["image_error_raycast"] = (
+                        measure_raycast(args.renderers, src, out, row["image_error"])
+                        if args.renderers else math.nan)
                     row.update(decimate_s=round(t1 - t0, 3),
                                measure_s=round(time.perf_counter() - t1, 3))
                     os.remove(out)
@@ -196,9 +219,33 @@ def read_csv(path):
         for r in csv.DictReader(fh):
             for k in COLUMNS:
                 if k not in ("mesh", "tool"):
-                    r[k] = float(r[k]) if k not in ("source_faces", "faces") else int(r[k])
+                    v = r.get(k, "nan")  # CSVs before issue 22 have no image_error_raycast
+                    r[k] = float(v) if k not in ("source_faces", "faces") else int(v)
             rows.append(r)
     return rows
+
+
+def renderer_table(rows, meshes):
+    """|rasteriser - ray caster| of the image error per mesh and order (issue 22)."""
+    out = ["| mesh | order | levels | max abs(raster − ray cast) | mean abs | largest at (removed, "
+           "raster, ray cast) |", "|---|---|---:|---:|---:|---|"]
+    worst = 0.0
+    for mesh in meshes:
+        for tool in TOOLS:
+            sel = [r for r in rows if r["mesh"] == mesh and r["tool"] == tool
+                   and math.isfinite(r["image_error_raycast"]) and math.isfinite(r["image_error"])]
+            if not sel:
+                continue
+            d = [abs(r["image_error"] - r["image_error_raycast"]) for r in sel]
+            k = int(np.argmax(d))
+            worst = max(worst, d[k])
+            r = sel[k]
+            out.append(f"| {mesh} | {tool} | {len(sel)} | {d[k]:.2e} | {np.mean(d):.2e} | "
+                       f"{r['removed'] * 100:.0f} %, {r['image_error']:.5f}, "
+                       f"{r['image_error_raycast']:.5f} |")
+    if len(out) == 2:
+        return ""
+    return "\n".join(out + ["", f"largest abs(raster − ray cast) over all rows: {worst:.2e}"])
 
 
 def spearman(x, y):
@@ -345,7 +392,11 @@ def main():
     p.add_argument("--fractions", default=",".join(f"{r:.2f}" for r in FRACTIONS),
                    help="kept fractions (default 0.95,0.90,...,0.05)")
     p.add_argument("--out-dir", default=str(REPO / "docs"), help="where validation.csv/.png go")
-    p.add_argument("--build", action="store_true", help="cargo build --release -p sidm-cli first")
+    p.add_argument("--build", action="store_true",
+                   help="cargo build --release -p sidm-cli (and the renderer_agreement example) first")
+    p.add_argument("--renderers", nargs="?", const=str(target / "release" / "examples" / "renderer_agreement"),
+                   help="also measure with the ray caster by this renderer_agreement binary "
+                        "(default path when given without one)")
     p.add_argument("--from-csv", help="skip the sweep: statistics and plot from this CSV")
     args = p.parse_args()
     args.meshes = [m for m in args.meshes.split(",") if m]
@@ -359,6 +410,9 @@ def main():
     else:
         if args.build:
             subprocess.run(["cargo", "build", "--release", "-p", "sidm-cli"], cwd=REPO, check=True)
+            if args.renderers:
+                subprocess.run(["cargo", "build", "--release", "-p", "sidm-render", "--example",
+                                "renderer_agreement"], cwd=REPO, check=True)
         from meshlab_common import versions
 
         ver = versions()
@@ -368,6 +422,9 @@ def main():
         write_csv(out_dir / "validation.csv", rows)
     plot(rows, args.meshes, out_dir / "validation.png")
     print(summarise(rows, args.meshes))
+    table = renderer_table(rows, args.meshes)
+    if table:
+        print("\n" + table)
     print(f"\n{len(rows)} rows, {time.time() - t0:.0f} s", file=sys.stderr)
 
 
