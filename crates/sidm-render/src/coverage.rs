@@ -339,30 +339,24 @@ impl FixedTri {
 }
 
 /// Where a covered pixel `(i, j)` lies on its face: the ray parameter `t` and the
-/// barycentrics (weights of the face's corners in mesh order), `b_k = E_k / (E_0 + E_1 +
-/// E_2)` from the visibility pass's integer edge functions at the centre, and
-/// `t = ORIGIN_DISTANCE - sum_k b_k z_k` (f64 path for a far corner).
+/// barycentrics (weights of the face's corners in mesh order), from the corners'
+/// projection in f64 before snapping (the snapped corners decide coverage only; on a face
+/// a fraction of a pixel wide, snapping would move barycentrics by percents): `b_k = E_k /
+/// (E_0 + E_1 + E_2)` at the centre, `t = ORIGIN_DISTANCE - sum_k b_k z_k`.
 #[inline]
 pub(crate) fn locate(m: &Projected<'_>, face: [u32; 3], (i, j): (usize, usize)) -> (f64, [f32; 3]) {
-    let v = face.map(|c| m.proj[c as usize]);
-    if (v[0].x != FAR) & (v[1].x != FAR) & (v[2].x != FAR) {
-        let (e, _) = edges_at(v, [centre(i), centre(j)]);
-        let area = e[0] + e[1] + e[2];
-        if area != 0 {
-            let inv = 1.0 / area as f64;
-            let b = e.map(|x| x as f64 * inv);
-            let z = b[0] * f64::from(v[0].z) + b[1] * f64::from(v[1].z) + b[2] * f64::from(v[2].z);
-            return (ORIGIN_DISTANCE - z, b.map(|x| x as f32));
-        }
-    }
-    match Setup::new(m.pr.corners(m.verts, face)) {
-        Some(s) => {
-            let e = s.e.map(|e| e.eval(i as f64 + 0.5, j as f64 + 0.5));
-            (s.t(e), e.map(|x| (x * s.inv_area) as f32))
-        }
+    let p = face.map(|c| m.pr.project(m.verts[c as usize]));
+    let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+    let r = p.map(|q| [q[0] - x, q[1] - y]);
+    let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+    let e = [cross(r[1], r[2]), cross(r[2], r[0]), cross(r[0], r[1])];
+    let area = e[0] + e[1] + e[2];
+    if !(area.is_finite() && area != 0.0) {
         // Not reached for a face the visibility pass kept; the centroid keeps it harmless.
-        None => (ORIGIN_DISTANCE, [1.0 / 3.0; 3]),
+        return (ORIGIN_DISTANCE - (p[0][2] + p[1][2] + p[2][2]) / 3.0, [1.0 / 3.0; 3]);
     }
+    let b = e.map(|v| v / area);
+    (ORIGIN_DISTANCE - (b[0] * p[0][2] + b[1] * p[1][2] + b[2] * p[2][2]), b.map(|v| v as f32))
 }
 
 /// One edge function of the f64 path, `sign * ((p - o) x d)` with `o` the edge's
