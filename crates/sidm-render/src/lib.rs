@@ -72,6 +72,7 @@ mod png;
 pub mod raster;
 pub mod raycast;
 mod render;
+mod reuse;
 mod samples;
 mod scan;
 mod scene;

@@ -23,13 +23,15 @@ use crate::framing::Framing;
 use crate::raster::{self, Buffers, RasterScene};
 use crate::raycast::render_views;
 use crate::render::{render_mesh, RenderOptions, Renderer, ViewImages};
+use crate::reuse::{unchanged, FaceKey, ProbeCache, ViewCache};
 use crate::samples::{Samples, BACKFACING, COVERED};
 use crate::scene::{NormalMode, Scene};
-use crate::ssim::{mean_score, window_scores, WINDOW};
+use crate::ssim::{mean_score, window_scores, window_scores_reusing, WINDOW};
 use crate::views::{fibonacci_views, View};
 use crate::RenderError;
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
+use std::sync::Mutex;
 
 /// Window size of image-compare's `MSSIMSimple` (non-overlapping square windows).
 pub const SSIM_WINDOW: u32 = WINDOW as u32;
@@ -117,6 +119,8 @@ pub struct PreparedSource {
     opts: ImageOptions,
     images: Vec<ViewImages>,
     samples: Vec<Samples>,
+    /// The last probe's views, for [`crate::reuse`] (taken while a comparison runs).
+    cache: Mutex<Option<ProbeCache>>,
 }
 
 impl PreparedSource {
@@ -131,7 +135,7 @@ impl PreparedSource {
         let views = fibonacci_views(opts.views);
         let images = render_mesh(source, &framing, &views, &opts.render)?;
         let samples = images.iter().map(Samples::of).collect();
-        Ok(PreparedSource { framing, views, opts: *opts, images, samples })
+        Ok(PreparedSource { framing, views, opts: *opts, images, samples, cache: Mutex::new(None) })
     }
 
     /// The source's framing (pass it to [`crate::contact_sheet`] to show LODs the same way).
@@ -154,7 +158,9 @@ impl PreparedSource {
         &self.images
     }
 
-    /// Render `other` with the source's framing and views and compare.
+    /// Render `other` with the source's framing and views and compare. With the
+    /// rasteriser, pixels that show what they showed in the previous comparison are copied
+    /// from it ([`crate::reuse`]; the result is the same bits either way).
     pub fn compare(&self, other: &Mesh) -> Result<ImageError, RenderError> {
         let opts = &self.opts.render;
         let (w, h) = (opts.width as usize, opts.height as usize);
@@ -163,26 +169,95 @@ impl PreparedSource {
             Renderer::Raster => {
                 let scene = RasterScene::new(other, &self.framing, opts.normals)?;
                 raster::check(&scene, opts)?;
-                let init = || (Buffers::default(), Samples::default());
-                sources
-                    .map_init(init, |(buf, o), (v, s)| {
-                        o.reset(w * h, opts.background);
-                        let p = raster::render_view(&scene, v, opts, buf);
-                        for (n, &k) in p.pixel.iter().enumerate() {
-                            o.set(k as usize, p.shade[n], p.normal[n], p.backfacing[n]);
-                        }
-                        compare_view(v, s, o, (w, h))
-                    })
-                    .collect()
+                let keys = scene.face_keys();
+                // A comparison running beside this one keeps the cache: this one goes without.
+                let taken = self.cache.try_lock().ok().and_then(|mut c| c.take());
+                let mut cache = taken.unwrap_or_else(|| ProbeCache::empty(self.views.len()));
+                let last_keys = std::mem::take(&mut cache.keys);
+                let per_view = sources
+                    .zip(cache.views.par_iter_mut())
+                    .map_init(
+                        || (Buffers::default(), Samples::default()),
+                        |(buf, o), ((v, s), c)| {
+                            let probe = Probe { scene: &scene, keys: &keys, last_keys: &last_keys };
+                            probe.view(v, opts, buf, o, s, c)
+                        },
+                    )
+                    .collect();
+                cache.keys = keys;
+                if let Ok(mut slot) = self.cache.try_lock() {
+                    *slot = Some(cache);
+                }
+                per_view
             }
             Renderer::RayCast => {
                 let images =
                     render_views(&Scene::new(other, &self.framing, opts.normals)?, &self.views, opts)?;
                 let others = images.par_iter().map(Samples::of);
-                sources.zip(others).map(|((v, s), o)| compare_view(v, s, &o, (w, h))).collect()
+                sources
+                    .zip(others)
+                    .map(|((v, s), mut o)| {
+                        fill_angles(s, &mut o);
+                        compare_view(v, s, &o, &window_scores(&s.gray, &o.gray, w, h), (w, h))
+                    })
+                    .collect()
             }
         };
         Ok(summarize(per_view))
+    }
+}
+
+/// One rasterised comparison: the compared mesh's scene and face keys, and the keys of the
+/// previous comparison's mesh (that the view caches index).
+struct Probe<'a> {
+    scene: &'a RasterScene,
+    keys: &'a [FaceKey],
+    last_keys: &'a [FaceKey],
+}
+
+impl Probe<'_> {
+    /// Render view `v` into `o`, copying from `c` what did not change, compare it with the
+    /// source's samples `s`, and leave this view in `c` for the next comparison.
+    fn view(
+        &self,
+        v: &View,
+        opts: &RenderOptions,
+        buf: &mut Buffers,
+        o: &mut Samples,
+        s: &Samples,
+        c: &mut ViewCache,
+    ) -> (ViewError, f64) {
+        let (w, h) = (opts.width as usize, opts.height as usize);
+        o.reset(w * h, opts.background);
+        raster::visibility(self.scene, v, opts, buf);
+        let hits = &mut o.hits;
+        hits.clear();
+        hits.extend(
+            buf.faces()
+                .iter()
+                .enumerate()
+                .map(|(k, &f)| f != u32::MAX && unchanged(c, self.last_keys, k, &self.keys[f as usize])),
+        );
+        let p = raster::shade_pixels(self.scene, v, opts, buf, |k| o.hits[k]);
+        for (n, &k) in p.pixel.iter().enumerate() {
+            let k = k as usize;
+            o.set(k, p.shade[n], p.normal[n], p.backfacing[n]);
+            o.angle[k] =
+                if s.flags[k] & COVERED != 0 { angle_or_zero(s.normal[k], p.normal[n]) } else { 0.0 };
+        }
+        for k in 0..w * h {
+            if o.hits[k] {
+                o.copy(k, &c.samples);
+            }
+        }
+        let last = (!c.scores.is_empty()).then(|| (&c.samples.gray[..], &c.scores[..]));
+        let scores = window_scores_reusing(&s.gray, &o.gray, w, h, last);
+        let result = compare_view(v, s, o, &scores, (w, h));
+        c.face.clear();
+        c.face.extend_from_slice(buf.faces());
+        std::mem::swap(&mut c.samples, o);
+        c.scores = scores;
+        result
     }
 }
 
@@ -209,17 +284,35 @@ pub fn compare_images(source: &[ViewImages], other: &[ViewImages]) -> Result<Ima
         .par_iter()
         .zip(other)
         .map(|(s, o)| {
-            let size = (s.width as usize, s.height as usize);
-            compare_view(&s.view, &Samples::of(s), &Samples::of(o), size)
+            let (w, h) = (s.width as usize, s.height as usize);
+            let (s, v, mut o) = (Samples::of(s), s.view, Samples::of(o));
+            fill_angles(&s, &mut o);
+            compare_view(&v, &s, &o, &window_scores(&s.gray, &o.gray, w, h), (w, h))
         })
         .collect();
     Ok(summarize(per_view))
 }
 
+/// `other.angle` where both cover a pixel, from the normals.
+fn fill_angles(source: &Samples, other: &mut Samples) {
+    other.angle.resize(other.flags.len(), 0.0);
+    for (k, (&a, &b)) in source.flags.iter().zip(&other.flags).enumerate() {
+        if a & b & COVERED != 0 {
+            other.angle[k] = angle_or_zero(source.normal[k], other.normal[k]);
+        }
+    }
+}
+
 /// The error of one view: the source's samples against the other mesh's in the same
-/// view; with the sum of the per-pixel normal differences.
-fn compare_view(view: &View, source: &Samples, other: &Samples, (w, h): (usize, usize)) -> (ViewError, f64) {
-    let scores = window_scores(&source.gray, &other.gray, w, h);
+/// view (with their angles, [`Samples::angle`]) and the window scores of the two gray
+/// images; with the sum of the per-pixel normal differences.
+fn compare_view(
+    view: &View,
+    source: &Samples,
+    other: &Samples,
+    scores: &[f64],
+    (w, h): (usize, usize),
+) -> (ViewError, f64) {
     let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
     let rows = source.flags.chunks_exact(w).zip(other.flags.chunks_exact(w));
@@ -233,11 +326,7 @@ fn compare_view(view: &View, source: &Samples, other: &Samples, (w, h): (usize, 
         for x in first..=last {
             let k = y * w + x;
             match (sa[x] & COVERED != 0, sb[x] & COVERED != 0) {
-                (true, true) => {
-                    if source.normal[k] != other.normal[k] {
-                        sum += angle(source.normal[k], other.normal[k]);
-                    }
-                }
+                (true, true) => sum += other.angle[k],
                 (true, false) | (false, true) => {
                     mismatch += 1;
                     sum += std::f64::consts::FRAC_PI_2;
@@ -251,8 +340,8 @@ fn compare_view(view: &View, source: &Samples, other: &Samples, (w, h): (usize, 
     let e = ViewError {
         view: view.index,
         dir: view.dir,
-        ssim: mean_score(&scores, w, h, (0, w), (0, h)),
-        ssim_object: object_ssim(&scores, w, h, (x0, y0, x1, y1)),
+        ssim: mean_score(scores, w, h, (0, w), (0, h)),
+        ssim_object: object_ssim(scores, w, h, (x0, y0, x1, y1)),
         normal_diff_mean: if either > 0 { sum / either as f64 } else { 0.0 },
         covered_either: either,
         coverage_mismatch: mismatch,
@@ -287,6 +376,16 @@ fn summarize(views: Vec<(ViewError, f64)>) -> ImageError {
         ssim_object_mean,
         normal_diff_mean: if diff_count > 0 { diff_sum / diff_count as f64 } else { 0.0 },
         per_view,
+    }
+}
+
+/// [`angle`], exactly 0 for equal vectors without computing it (as it would give).
+#[inline]
+fn angle_or_zero(a: [f32; 3], b: [f32; 3]) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        angle(a, b)
     }
 }
 

@@ -31,6 +31,7 @@ use crate::coverage::{self, locate, Projected, Projector, Vert, Visibility};
 use crate::framing::Framing;
 use crate::normals::{blend, corner_indices, corner_table, face_normal, normalize_or};
 use crate::render::{depth_of, light_dir, shade, Pixel, RenderOptions, ViewImages};
+use crate::reuse::{face_key, FaceKey};
 use crate::scene::{validate, NormalMode};
 use crate::views::View;
 use crate::RenderError;
@@ -97,6 +98,26 @@ impl RasterScene {
     pub fn triangle_count(&self) -> usize {
         self.faces.len()
     }
+
+    /// Per face, the key of what the shading pass reads of it ([`crate::reuse`]): corners
+    /// in framing units, face normal, corner normals (with a corner table), as f32 bits.
+    pub(crate) fn face_keys(&self) -> Vec<FaceKey> {
+        let table = self.corner_table.as_deref();
+        (0..self.faces.len())
+            .into_par_iter()
+            .map(|f| {
+                let (face, shading) = (self.faces[f], self.shading[f]);
+                let corners = face.map(|v| self.verts[v as usize]);
+                let normals = shading.corners.map(|c| match table {
+                    Some(t) => t.get(c as usize).map_or([0.0; 3], |n| n.to_array()),
+                    None => [0.0; 3],
+                });
+                let normal = [shading.normal.to_array()];
+                let words = corners.iter().chain(&normal).chain(&normals).flatten();
+                face_key(words.map(|x| x.to_bits()))
+            })
+            .collect()
+    }
 }
 
 /// Render `views` of `scene` by rasterisation: one [`ViewImages`] per view, in the order
@@ -145,6 +166,13 @@ pub(crate) struct Buffers {
     shaded: Shaded,
 }
 
+impl Buffers {
+    /// The nearest face per pixel of the last view rendered (`u32::MAX`: background).
+    pub(crate) fn faces(&self) -> &[u32] {
+        &self.vis.face
+    }
+}
+
 /// The covered pixels of one view in [`gather`]'s order, one entry per pixel in each field.
 #[derive(Default)]
 pub(crate) struct Shaded {
@@ -184,12 +212,32 @@ pub(crate) fn render_view<'b>(
     opts: &RenderOptions,
     buf: &'b mut Buffers,
 ) -> &'b Shaded {
+    visibility(scene, view, opts, buf);
+    shade_pixels(scene, view, opts, buf, |_| false)
+}
+
+/// The visibility pass of one view: then [`Buffers::faces`] has the nearest face per pixel.
+pub(crate) fn visibility(scene: &RasterScene, view: &View, opts: &RenderOptions, buf: &mut Buffers) {
     let (w, h) = (opts.width as usize, opts.height as usize);
     let pr = Projector::new(view, opts);
     coverage::project(&scene.verts, &pr, &mut buf.proj);
     let m = Projected { faces: &scene.faces, verts: &scene.verts, proj: &buf.proj, pr: &pr };
     coverage::rasterize(&m, (w, h), &mut buf.vis);
-    gather(scene, &m, view, w, &buf.vis, &mut buf.shaded);
+}
+
+/// The shading pass after [`visibility`]: the covered pixels shaded, but those where
+/// `skip(pixel)` (whose shading the caller has).
+pub(crate) fn shade_pixels<'b>(
+    scene: &RasterScene,
+    view: &View,
+    opts: &RenderOptions,
+    buf: &'b mut Buffers,
+    skip: impl Fn(usize) -> bool,
+) -> &'b Shaded {
+    let w = opts.width as usize;
+    let pr = Projector::new(view, opts);
+    let m = Projected { faces: &scene.faces, verts: &scene.verts, proj: &buf.proj, pr: &pr };
+    gather(scene, &m, view, w, &buf.vis, &mut buf.shaded, skip);
     let v3 = |a: [f64; 3]| [a[0] as f32, a[1] as f32, a[2] as f32];
     finish(&mut buf.shaded, v3(light_dir(view)), opts.ambient, scene.corner_table.is_some());
     &buf.shaded
@@ -203,15 +251,26 @@ const FACE_BLOCK_BITS: u32 = 10;
 /// flag and the (unnormalised) blend of its corner normals. The pixels are taken by blocks
 /// of 2^FACE_BLOCK_BITS faces (a counting sort; in pixel order inside a block), so the
 /// per-face data is read block by block instead of at random over the whole mesh.
-fn gather(scene: &RasterScene, m: &Projected<'_>, view: &View, w: usize, vis: &Visibility, out: &mut Shaded) {
+fn gather(
+    scene: &RasterScene,
+    m: &Projected<'_>,
+    view: &View,
+    w: usize,
+    vis: &Visibility,
+    out: &mut Shaded,
+    skip: impl Fn(usize) -> bool,
+) {
     let view_dir = Vec3A::from(view.dir.map(|c| c as f32));
     let table = scene.corner_table.as_deref();
     out.clear();
     let blocks = (scene.faces.len() >> FACE_BLOCK_BITS) + 1;
     out.starts.clear();
     out.starts.resize(blocks + 1, 0);
-    for &f in vis.face.iter().filter(|&&f| f != u32::MAX) {
-        out.starts[(f >> FACE_BLOCK_BITS) as usize + 1] += 1;
+    let wanted = |k: usize, f: u32| f != u32::MAX && !skip(k);
+    for (k, &f) in vis.face.iter().enumerate() {
+        if wanted(k, f) {
+            out.starts[(f >> FACE_BLOCK_BITS) as usize + 1] += 1;
+        }
     }
     for b in 0..blocks {
         out.starts[b + 1] += out.starts[b];
@@ -219,7 +278,7 @@ fn gather(scene: &RasterScene, m: &Projected<'_>, view: &View, w: usize, vis: &V
     out.keys.clear();
     out.keys.resize(out.starts[blocks] as usize, 0);
     for (j, row) in vis.face.chunks_exact(w).enumerate() {
-        for (i, &f) in row.iter().enumerate().filter(|(_, &f)| f != u32::MAX) {
+        for (i, &f) in row.iter().enumerate().filter(|(i, &f)| wanted(j * w + i, f)) {
             let slot = &mut out.starts[(f >> FACE_BLOCK_BITS) as usize];
             out.keys[*slot as usize] = (u64::from(f) << 32) | ((j as u64) << 16) | i as u64;
             *slot += 1;

@@ -19,16 +19,30 @@ pub(crate) struct Samples {
     pub(crate) normal: Vec<[f32; 3]>,
     /// [`COVERED`] | [`BACKFACING`].
     pub(crate) flags: Vec<u8>,
+    /// A compared mesh's: where it and the source both cover the pixel, the angle between
+    /// their normals (radians); unspecified elsewhere. Empty for a source.
+    pub(crate) angle: Vec<f64>,
+    /// Scratch of a comparison: the pixels copied from the previous one ([`crate::reuse`]).
+    pub(crate) hits: Vec<bool>,
 }
 
 impl Samples {
-    /// `n` background pixels of shade `background`.
+    /// `n` background pixels of shade `background` (normals and angles unspecified).
     pub(crate) fn reset(&mut self, n: usize, background: f32) {
         self.gray.clear();
         self.gray.resize(n, quantize(background));
         self.normal.resize(n, [0.0; 3]);
         self.flags.clear();
         self.flags.resize(n, 0);
+        self.angle.resize(n, 0.0);
+    }
+
+    /// Pixel `k` as `other` has it (gray, flags, angle).
+    #[inline]
+    pub(crate) fn copy(&mut self, k: usize, other: &Samples) {
+        self.gray[k] = other.gray[k];
+        self.flags[k] = other.flags[k];
+        self.angle[k] = other.angle[k];
     }
 
     /// Pixel `k` shows a surface with this shade and normal.
@@ -50,6 +64,8 @@ impl Samples {
             gray: img.pixels.iter().map(|p| quantize(p.shade)).collect(),
             normal: img.pixels.iter().map(|p| p.normal).collect(),
             flags,
+            angle: Vec::new(),
+            hits: Vec::new(),
         }
     }
 }

@@ -27,6 +27,18 @@ const C2: f64 = (0.03 * 255.0) * (0.03 * 255.0);
 
 /// The score of every window of two `w x h` gray images (row-major), in window order.
 pub(crate) fn window_scores(a: &[u8], b: &[u8], w: usize, h: usize) -> Vec<f64> {
+    window_scores_reusing(a, b, w, h, None)
+}
+
+/// [`window_scores`], taking the score of a window from `last = (gray, scores)` (an
+/// earlier `b` against the same `a`, and its scores) where `b` equals that gray there.
+pub(crate) fn window_scores_reusing(
+    a: &[u8],
+    b: &[u8],
+    w: usize,
+    h: usize,
+    last: Option<(&[u8], &[f64])>,
+) -> Vec<f64> {
     debug_assert!(a.len() == w * h && b.len() == w * h);
     let mut out = Vec::with_capacity(w.div_ceil(WINDOW) * h.div_ceil(WINDOW));
     for x0 in (0..w).step_by(WINDOW) {
@@ -34,7 +46,12 @@ pub(crate) fn window_scores(a: &[u8], b: &[u8], w: usize, h: usize) -> Vec<f64> 
         for y0 in (0..h).step_by(WINDOW) {
             let y1 = (y0 + WINDOW).min(h);
             let rows = || (y0..y1).map(|y| (&a[y * w + x0..y * w + x1], &b[y * w + x0..y * w + x1]));
-            out.push(if rows().all(|(p, q)| p == q) { 1.0 } else { window_score(rows) });
+            let same_as = |c: &[u8]| (y0..y1).all(|y| b[y * w + x0..y * w + x1] == c[y * w + x0..y * w + x1]);
+            out.push(match last {
+                Some((gray, scores)) if same_as(gray) => scores[out.len()],
+                _ if rows().all(|(p, q)| p == q) => 1.0,
+                _ => window_score(rows),
+            });
         }
     }
     out

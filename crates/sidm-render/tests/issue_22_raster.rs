@@ -178,3 +178,39 @@ fn issue_22_real_mesh_fandisk_raster_and_ray_cast_errors_agree() {
         }
     }
 }
+
+#[test]
+fn issue_22_comparisons_reusing_the_last_probe_give_the_bits_of_fresh_ones() {
+    // A sequence of probes like a stop rule's (coarser, finer, the same, the source, a
+    // flipped copy, back again) against one prepared source, each checked against a
+    // comparison by a new PreparedSource (nothing to reuse).
+    let source = shapes::torus(1.0, 0.35, 64, 32);
+    let decimated = |ratio| {
+        let opts = sidm_qem::DecimateOptions { ratio, ..Default::default() };
+        sidm_qem::decimate(&source, &opts).unwrap().mesh
+    };
+    let mut flipped = decimated(0.7);
+    for f in flipped.faces.iter_mut().step_by(5) {
+        f.swap(1, 2);
+    }
+    let probes = [
+        decimated(0.9),
+        decimated(0.7),
+        decimated(0.8),
+        decimated(0.8),
+        source.clone(),
+        flipped,
+        decimated(0.7),
+    ];
+    for normals in [NormalMode::Interpolated, NormalMode::Face] {
+        let mut o = opts(96, Renderer::Raster);
+        o.render.normals = normals;
+        let prepared = PreparedSource::new(&source, &o).unwrap();
+        for (k, p) in probes.iter().enumerate() {
+            let reused = prepared.compare(p).unwrap();
+            let fresh = PreparedSource::new(&source, &o).unwrap().compare(p).unwrap();
+            assert_eq!(reused, fresh, "probe {k} {normals:?}");
+            assert_eq!(reused.error().to_bits(), fresh.error().to_bits());
+        }
+    }
+}
