@@ -253,8 +253,7 @@ impl Probe<'_> {
         let last = (!c.scores.is_empty()).then(|| (&c.samples.gray[..], &c.scores[..]));
         let scores = window_scores_reusing(&s.gray, &o.gray, w, h, last);
         let result = compare_view(v, s, o, &scores, (w, h));
-        c.face.clear();
-        c.face.extend_from_slice(buf.faces());
+        buf.swap_faces(&mut c.face);
         std::mem::swap(&mut c.samples, o);
         c.scores = scores;
         result

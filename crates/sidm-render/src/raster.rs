@@ -171,6 +171,11 @@ impl Buffers {
     pub(crate) fn faces(&self) -> &[u32] {
         &self.vis.face
     }
+
+    /// Trade the nearest-face buffer for `other` (the next visibility pass refills it).
+    pub(crate) fn swap_faces(&mut self, other: &mut Vec<u32>) {
+        std::mem::swap(&mut self.vis.face, other);
+    }
 }
 
 /// The covered pixels of one view in [`gather`]'s order, one entry per pixel in each field.
