@@ -9,6 +9,7 @@
 //! ```
 
 use crate::RenderError;
+use rayon::prelude::*;
 use sidm_mesh::Mesh;
 
 /// A bounding sphere that fixes the camera of every view: each view looks at `center`
@@ -29,7 +30,7 @@ impl Framing {
     /// non-finite used coordinate, [`RenderError::IndexOutOfRange`] for a bad face index,
     /// [`RenderError::DegenerateFraming`] when all used vertices coincide.
     pub fn of(mesh: &Mesh) -> Result<Framing, RenderError> {
-        crate::scene::validate(mesh)?;
+        validate(mesh)?;
         let bbox = mesh.bbox().ok_or(RenderError::EmptyMesh)?;
         let center = bbox.center();
         let used = mesh.used_vertices();
@@ -54,5 +55,30 @@ impl Framing {
     pub fn normalize(&self, p: [f64; 3]) -> [f64; 3] {
         let inv = 1.0 / self.radius;
         [(p[0] - self.center[0]) * inv, (p[1] - self.center[1]) * inv, (p[2] - self.center[2]) * inv]
+    }
+}
+
+/// Check what the renderer relies on: at least one face, indices in range, used
+/// coordinates finite.
+pub(crate) fn validate(mesh: &Mesh) -> Result<(), RenderError> {
+    if mesh.faces.is_empty() {
+        return Err(RenderError::EmptyMesh);
+    }
+    let n = mesh.positions.len();
+    let check = |f: usize| -> Result<(), RenderError> {
+        for &v in &mesh.faces[f] {
+            if v as usize >= n {
+                return Err(RenderError::IndexOutOfRange { face: f, index: v, vertices: n });
+            }
+            if !mesh.positions[v as usize].iter().all(|c| c.is_finite()) {
+                return Err(RenderError::NonFinite { vertex: v as usize });
+            }
+        }
+        Ok(())
+    };
+    // The first bad face (lowest index) in parallel, then its error.
+    match (0..mesh.faces.len()).into_par_iter().position_first(|f| check(f).is_err()) {
+        Some(f) => check(f),
+        None => Ok(()),
     }
 }

@@ -72,6 +72,7 @@ mod png;
 pub mod raster;
 pub mod raycast;
 mod render;
+mod render_mesh;
 mod reuse;
 mod samples;
 mod scan;
@@ -85,12 +86,12 @@ pub use framing::Framing;
 pub use metric::{
     compare_images, image_error, ImageError, ImageOptions, PreparedSource, ViewError, SSIM_WINDOW,
 };
+pub use normals::NormalMode;
 pub use png::save_png;
 pub use raster::{rasterize_views, RasterScene};
 pub use raycast::render_views;
-pub use render::{
-    light_dir, render_mesh, Pixel, RenderOptions, Renderer, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE,
-};
-pub use scene::{Hit, NormalMode, Scene, Shear};
+pub use render::{light_dir, Pixel, RenderOptions, Renderer, ViewImages, LIGHT_CAMERA, ORIGIN_DISTANCE};
+pub use render_mesh::render_mesh;
+pub use scene::{Hit, Scene, Shear};
 pub use sheet::{contact_sheet, orbit_views, SheetOptions, PAD};
 pub use views::{fibonacci_views, view_from_dir, View};

@@ -20,12 +20,14 @@
 //! in view order); the SSIM ([`crate::ssim`]) skips windows equal to the source's.
 
 use crate::framing::Framing;
+use crate::normals::NormalMode;
 use crate::raster::{self, Buffers, RasterScene};
 use crate::raycast::render_views;
-use crate::render::{render_mesh, RenderOptions, Renderer, ViewImages};
+use crate::render::{RenderOptions, Renderer, ViewImages};
+use crate::render_mesh::render_mesh;
 use crate::reuse::{unchanged, FaceKey, ProbeCache, ViewCache};
 use crate::samples::{Samples, BACKFACING, COVERED};
-use crate::scene::{NormalMode, Scene};
+use crate::scene::Scene;
 use crate::ssim::{mean_score, window_scores, window_scores_reusing, WINDOW};
 use crate::views::{fibonacci_views, View};
 use crate::RenderError;

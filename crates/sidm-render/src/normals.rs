@@ -21,7 +21,16 @@ use glam::{vec3a, Vec3A};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
 
-use crate::scene::NormalMode;
+/// Which normal the normal image and the shading use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NormalMode {
+    /// The geometric face normal (flat shading). The default: it shows facets, which is
+    /// what simplification changes.
+    #[default]
+    Face,
+    /// Barycentric interpolation of per-corner normals (smooth shading).
+    Interpolated,
+}
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]

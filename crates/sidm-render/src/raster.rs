@@ -28,11 +28,12 @@
 //! are bit-identical for any thread count.
 
 use crate::coverage::{self, locate, Projected, Projector, Vert, Visibility};
+use crate::framing::validate;
 use crate::framing::Framing;
+use crate::normals::NormalMode;
 use crate::normals::{blend, corner_indices, corner_table, face_normal, normalize_or};
 use crate::render::{depth_of, light_dir, shade, Pixel, RenderOptions, ViewImages};
 use crate::reuse::{face_key, FaceKey};
-use crate::scene::{validate, NormalMode};
 use crate::views::View;
 use crate::RenderError;
 use glam::Vec3A;

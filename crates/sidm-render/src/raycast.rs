@@ -39,6 +39,50 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// What all rays of one view share.
+struct Cam {
+    right: [f64; 3],
+    up: [f64; 3],
+    dir: [f64; 3],
+    beam: Beam,
+    view_dir: Vec3A,
+    light: Vec3A,
+    /// Per chunk, `[x_lo, x_hi, y_lo, y_hi]`: the box's projection on the image plane
+    /// (framing units), padded.
+    shadows: Vec<[f64; 4]>,
+}
+
+fn v3(a: [f64; 3]) -> Vec3A {
+    vec3a(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+impl Cam {
+    fn new(v: &View, boxes: &[(Vec3A, Vec3A)]) -> Cam {
+        let ray_dir = -v3(v.dir);
+        let shadows = boxes
+            .iter()
+            .map(|&(lo, hi)| {
+                let mut r = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+                for corner in 0..8 {
+                    let p = [0, 1, 2].map(|k| if corner & (1 << k) == 0 { lo[k] } else { hi[k] } as f64);
+                    let (x, y) = (dot(p, v.right), dot(p, v.up));
+                    r = [r[0].min(x), r[1].max(x), r[2].min(y), r[3].max(y)];
+                }
+                [r[0] - SHADOW_PAD, r[1] + SHADOW_PAD, r[2] - SHADOW_PAD, r[3] + SHADOW_PAD]
+            })
+            .collect();
+        Cam {
+            right: v.right,
+            up: v.up,
+            dir: v.dir,
+            beam: Beam::new(ray_dir, Shear::new(ray_dir)),
+            view_dir: v3(v.dir),
+            light: v3(light_dir(v)),
+            shadows,
+        }
+    }
+}
+
 /// Render `views` of `scene`: one [`ViewImages`] per view, in the order given.
 /// Parallel over bands of rows of all views; bit-identical for any thread count.
 pub fn render_views(
@@ -48,48 +92,8 @@ pub fn render_views(
 ) -> Result<Vec<ViewImages>, RenderError> {
     opts.validate()?;
     let (w, h) = (opts.width as usize, opts.height as usize);
-    let (sx, sy) = opts.half_extents();
-    let radius = scene.framing().radius;
-    let v3 = |a: [f64; 3]| vec3a(a[0] as f32, a[1] as f32, a[2] as f32);
-    struct Cam {
-        right: [f64; 3],
-        up: [f64; 3],
-        dir: [f64; 3],
-        beam: Beam,
-        view_dir: Vec3A,
-        light: Vec3A,
-        /// Per chunk, `[x_lo, x_hi, y_lo, y_hi]`: the box's projection on the image plane
-        /// (framing units), padded.
-        shadows: Vec<[f64; 4]>,
-    }
     let boxes: Vec<(Vec3A, Vec3A)> = scene.chunk_boxes().collect();
-    let cams: Vec<Cam> = views
-        .iter()
-        .map(|v| {
-            let ray_dir = -v3(v.dir);
-            let shadows = boxes
-                .iter()
-                .map(|&(lo, hi)| {
-                    let mut r = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-                    for corner in 0..8 {
-                        let p = [0, 1, 2].map(|k| if corner & (1 << k) == 0 { lo[k] } else { hi[k] } as f64);
-                        let (x, y) = (dot(p, v.right), dot(p, v.up));
-                        r = [r[0].min(x), r[1].max(x), r[2].min(y), r[3].max(y)];
-                    }
-                    [r[0] - SHADOW_PAD, r[1] + SHADOW_PAD, r[2] - SHADOW_PAD, r[3] + SHADOW_PAD]
-                })
-                .collect();
-            Cam {
-                right: v.right,
-                up: v.up,
-                dir: v.dir,
-                beam: Beam::new(ray_dir, Shear::new(ray_dir)),
-                view_dir: v3(v.dir),
-                light: v3(light_dir(v)),
-                shadows,
-            }
-        })
-        .collect();
+    let cams: Vec<Cam> = views.iter().map(|v| Cam::new(v, &boxes)).collect();
     let mut out: Vec<ViewImages> = views
         .iter()
         .map(|v| ViewImages {
@@ -105,48 +109,53 @@ pub fn render_views(
     for (cam, img) in cams.iter().zip(out.iter_mut()) {
         bands.extend(img.pixels.chunks_mut(w * TILE).enumerate().map(|(b, band)| (cam, b * TILE, band)));
     }
+    bands.into_par_iter().for_each(|(cam, j0, band)| trace_band(scene, cam, opts, j0, band));
+    Ok(out)
+}
+
+/// Trace the band of rows from `j0` of one view, tile by tile.
+fn trace_band(scene: &Scene, cam: &Cam, opts: &RenderOptions, j0: usize, band: &mut [Pixel]) {
+    let (w, h) = (opts.width as usize, opts.height as usize);
+    let (sx, sy) = opts.half_extents();
+    let radius = scene.framing().radius;
     let px = |i: usize| (2.0 * (i as f64 + 0.5) / w as f64 - 1.0) * sx;
     let py = |j: usize| (1.0 - 2.0 * (j as f64 + 0.5) / h as f64) * sy;
-    bands.into_par_iter().for_each(|(cam, j0, band)| {
-        let rows = band.len() / w;
-        for i0 in (0..w).step_by(TILE) {
-            let i1 = (i0 + TILE).min(w);
-            let (x_lo, x_hi, y_lo, y_hi) = (px(i0), px(i1 - 1), py(j0 + rows - 1), py(j0));
-            let mut mask = 0u8;
-            for (k, s) in cam.shadows.iter().enumerate() {
-                if s[0] <= x_hi && x_lo <= s[1] && s[2] <= y_hi && y_lo <= s[3] {
-                    mask |= 1 << k;
-                }
+    let rows = band.len() / w;
+    for i0 in (0..w).step_by(TILE) {
+        let i1 = (i0 + TILE).min(w);
+        let (x_lo, x_hi, y_lo, y_hi) = (px(i0), px(i1 - 1), py(j0 + rows - 1), py(j0));
+        let mut mask = 0u8;
+        for (k, s) in cam.shadows.iter().enumerate() {
+            if s[0] <= x_hi && x_lo <= s[1] && s[2] <= y_hi && y_lo <= s[3] {
+                mask |= 1 << k;
             }
-            if mask == 0 {
-                continue;
-            }
-            for dj in 0..rows {
-                let y = py(j0 + dj);
-                for i in i0..i1 {
-                    let x = px(i);
-                    let o =
-                        [0, 1, 2].map(|k| x * cam.right[k] + y * cam.up[k] + ORIGIN_DISTANCE * cam.dir[k]);
-                    if let Some(hit) = scene.trace_beam(v3(o), &cam.beam, mask) {
-                        band[dj * w + i] = Pixel {
-                            depth: depth_of(hit.t as f64, radius),
-                            normal: hit.normal.to_array(),
-                            shade: shade(hit.normal.to_array(), cam.light.to_array(), opts.ambient),
-                            face: hit.face,
-                            backfacing: hit.face_normal.dot(cam.view_dir) < 0.0,
-                        };
-                    }
+        }
+        if mask == 0 {
+            continue;
+        }
+        for dj in 0..rows {
+            let y = py(j0 + dj);
+            for i in i0..i1 {
+                let x = px(i);
+                let o = [0, 1, 2].map(|k| x * cam.right[k] + y * cam.up[k] + ORIGIN_DISTANCE * cam.dir[k]);
+                if let Some(hit) = scene.trace_beam(v3(o), &cam.beam, mask) {
+                    band[dj * w + i] = Pixel {
+                        depth: depth_of(hit.t as f64, radius),
+                        normal: hit.normal.to_array(),
+                        shade: shade(hit.normal.to_array(), cam.light.to_array(), opts.ambient),
+                        face: hit.face,
+                        backfacing: hit.face_normal.dot(cam.view_dir) < 0.0,
+                    };
                 }
             }
         }
-    });
-    Ok(out)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::NormalMode;
+    use crate::normals::NormalMode;
     use crate::views::fibonacci_views;
     use crate::Framing;
 

@@ -1,5 +1,5 @@
 //! What both renderers produce and share: options, pixels, per-view images, the light
-//! and the shading formula, and [`render_mesh`], which picks the renderer.
+//! and the shading formula; [`crate::render_mesh`] picks the renderer.
 //!
 //! ```text
 //! s      = margin * max(1, w/h) , margin * max(1, h/w)          // half extents, framing units
@@ -13,14 +13,10 @@
 //! ([`crate::raycast`], the reference) compute these for the same pixel centres; they
 //! differ only at centres within rounding of an edge and between faces at equal depth.
 
-use crate::framing::Framing;
-use crate::raster::{rasterize_views, RasterScene};
-use crate::raycast::render_views;
-use crate::scene::{NormalMode, Scene};
+use crate::normals::NormalMode;
 use crate::views::{normalize, View};
 use crate::RenderError;
 use image::{GrayImage, Luma, Rgb, RgbImage};
-use sidm_mesh::Mesh;
 
 /// Rays start this far (framing units) from the centre, along the view direction: the
 /// source lies within distance 1, and a compared mesh may stick out of the source's sphere
@@ -42,7 +38,7 @@ pub enum Renderer {
     RayCast,
 }
 
-/// Options of [`render_mesh`], [`crate::rasterize_views`] and [`crate::render_views`].
+/// Options of [`crate::render_mesh`], [`crate::rasterize_views`] and [`crate::render_views`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderOptions {
     /// Image width in pixels (default 256).
@@ -58,7 +54,7 @@ pub struct RenderOptions {
     pub ambient: f32,
     /// Shade value of pixels where no surface is hit, in [0, 1] (default 0.0, black).
     pub background: f32,
-    /// The renderer of [`render_mesh`] (and so of the metric and contact sheets): default
+    /// The renderer of [`crate::render_mesh`] (and so of the metric and contact sheets): default
     /// [`Renderer::Raster`].
     pub renderer: Renderer,
 }
@@ -215,19 +211,4 @@ pub(crate) fn shade(n: [f32; 3], l: [f32; 3], ambient: f32) -> f32 {
 #[inline]
 pub(crate) fn depth_of(t: f64, radius: f64) -> f32 {
     ((t - (ORIGIN_DISTANCE - 1.0)) * radius) as f32
-}
-
-/// Render `views` of `mesh` in the frame of `framing` with the renderer `opts.renderer`
-/// (building its scene). Errors as [`Scene::new`] and [`RenderOptions::validate`].
-pub fn render_mesh(
-    mesh: &Mesh,
-    framing: &Framing,
-    views: &[View],
-    opts: &RenderOptions,
-) -> Result<Vec<ViewImages>, RenderError> {
-    opts.validate()?;
-    match opts.renderer {
-        Renderer::Raster => rasterize_views(&RasterScene::new(mesh, framing, opts.normals)?, views, opts),
-        Renderer::RayCast => render_views(&Scene::new(mesh, framing, opts.normals)?, views, opts),
-    }
 }

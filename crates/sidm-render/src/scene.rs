@@ -45,8 +45,9 @@
 //! products, normalised, as in SPEC §2; summed in face order for every vertex, so the bits
 //! do not depend on the thread count); a corner whose normal is zero uses the face normal.
 
+use crate::framing::validate;
 use crate::framing::Framing;
-use crate::normals::{corner_indices, corner_table, face_normal, shading_normal};
+use crate::normals::{corner_indices, corner_table, face_normal, shading_normal, NormalMode};
 use crate::RenderError;
 use glam::{vec3a, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
@@ -57,17 +58,6 @@ use obvhs::BvhBuildParams;
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use std::time::Duration;
-
-/// Which normal the normal image and the shading use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum NormalMode {
-    /// The geometric face normal (flat shading). The default: it shows facets, which is
-    /// what simplification changes.
-    #[default]
-    Face,
-    /// Barycentric interpolation of per-corner normals (smooth shading).
-    Interpolated,
-}
 
 /// A ray hit: the original face index, the ray parameter and the unit normal there.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,31 +121,6 @@ pub struct Scene {
     /// For [`NormalMode::Interpolated`]: unit normals (zero where undefined) that
     /// [`Prim::corners`] index, one per vertex or per normal wedge.
     corner_normals: Option<Vec<Vec3A>>,
-}
-
-/// Check what the renderer relies on: at least one face, indices in range, used
-/// coordinates finite.
-pub(crate) fn validate(mesh: &Mesh) -> Result<(), RenderError> {
-    if mesh.faces.is_empty() {
-        return Err(RenderError::EmptyMesh);
-    }
-    let n = mesh.positions.len();
-    let check = |f: usize| -> Result<(), RenderError> {
-        for &v in &mesh.faces[f] {
-            if v as usize >= n {
-                return Err(RenderError::IndexOutOfRange { face: f, index: v, vertices: n });
-            }
-            if !mesh.positions[v as usize].iter().all(|c| c.is_finite()) {
-                return Err(RenderError::NonFinite { vertex: v as usize });
-            }
-        }
-        Ok(())
-    };
-    // The first bad face (lowest index) in parallel, then its error.
-    match (0..mesh.faces.len()).into_par_iter().position_first(|f| check(f).is_err()) {
-        Some(f) => check(f),
-        None => Ok(()),
-    }
 }
 
 impl Scene {

@@ -12,7 +12,8 @@
 
 use crate::font::{draw_text, GLYPH_H};
 use crate::framing::Framing;
-use crate::render::{render_mesh, RenderOptions};
+use crate::render::RenderOptions;
+use crate::render_mesh::render_mesh;
 use crate::views::{view_from_dir, View};
 use crate::RenderError;
 use image::{Rgb, RgbImage};
