@@ -9,12 +9,14 @@
 //! * `raster_*` / `raycast_*`: `one_view` (the first Fibonacci view, scene built outside),
 //!   `views_24` (scene build + 24 views at 256 px: what `sidm render` and a source
 //!   preparation cost), `error_24` (one stop-rule checkpoint: `PreparedSource::compare` of
-//!   a half-size version against the prepared source: scene, 24 views, 24 SSIMs).
+//!   the 50 % and 55 % versions in turn against the prepared source: scene, 24 views, 24
+//!   SSIMs; the rasteriser reuses what the other one showed), `error_24_cold` (the
+//!   rasteriser with nothing to reuse).
 //! * `dragon_*`: the issue 8 case, 24 views of dragon.obj (871k faces) with the scene.
 //!
 //! Meshes: nefertiti.obj (99,938 faces, ../shared/meshes), DamagedHelmet.glb (15,452
-//! faces, normals, ../shared/assets), dragon.obj; the half-size versions are
-//! `sidm_qem::decimate` to 50 % with default options. Results and how they were measured:
+//! faces, normals, ../shared/assets), dragon.obj; the probes are `sidm_qem::decimate` to
+//! 50 % and 55 % with default options. Results and how they were measured:
 //! `benches/RESULTS.md` at the workspace root, section "Image rule".
 
 use sidm_mesh::Mesh;
@@ -38,17 +40,20 @@ fn load(rel: &str) -> Option<Mesh> {
     Some(sidm_io::load_mesh(Path::new(&path)).expect("a readable shared mesh").0)
 }
 
-/// The source and its 50 % decimation.
+/// The source and its decimations to 50 % and 55 %: two consecutive stop-rule checkpoints.
 struct Case {
     source: Mesh,
-    half: Mesh,
+    probes: [Mesh; 2],
 }
 
 fn case(rel: &str) -> Option<Case> {
     let source = load(rel)?;
-    let opts = sidm_qem::DecimateOptions { ratio: 0.5, ..Default::default() };
-    let half = sidm_qem::decimate(&source, &opts).expect("decimates").mesh;
-    Some(Case { source, half })
+    let decimate = |ratio| {
+        let opts = sidm_qem::DecimateOptions { ratio, ..Default::default() };
+        sidm_qem::decimate(&source, &opts).expect("decimates").mesh
+    };
+    let probes = [decimate(0.5), decimate(0.55)];
+    Some(Case { source, probes })
 }
 
 fn nefertiti() -> Option<&'static Case> {
@@ -104,12 +109,28 @@ mod raster {
         bencher.bench(|| render_mesh(&c.source, &framing, &views, &o).unwrap());
     }
 
-    /// One checkpoint: the half-size mesh against the prepared source.
+    /// One checkpoint: the 50 % and 55 % meshes in turn against the prepared source, so
+    /// each call follows the other checkpoint (what the reuse across probes sees in a stop
+    /// rule).
     #[divan::bench(args = MESHES, sample_count = 10)]
     fn error_24(bencher: divan::Bencher, name: &str) {
         let Some(c) = get(name) else { return };
         let src = PreparedSource::new(&c.source, &opts(Renderer::Raster)).unwrap();
-        bencher.bench(|| src.compare(&c.half).unwrap());
+        let turn = std::sync::atomic::AtomicUsize::new(0);
+        bencher.bench(|| {
+            let k = turn.fetch_xor(1, std::sync::atomic::Ordering::Relaxed);
+            src.compare(&c.probes[k]).unwrap()
+        });
+    }
+
+    /// One checkpoint with nothing to reuse: a new prepared source every call (its
+    /// preparation outside the timing).
+    #[divan::bench(args = MESHES, sample_count = 10)]
+    fn error_24_cold(bencher: divan::Bencher, name: &str) {
+        let Some(c) = get(name) else { return };
+        bencher
+            .with_inputs(|| PreparedSource::new(&c.source, &opts(Renderer::Raster)).unwrap())
+            .bench_values(|src| src.compare(&c.probes[0]).unwrap());
     }
 
     /// The issue 8 case with the rasteriser.
@@ -151,7 +172,7 @@ mod raycast {
     fn error_24(bencher: divan::Bencher, name: &str) {
         let Some(c) = get(name) else { return };
         let src = PreparedSource::new(&c.source, &opts(Renderer::RayCast)).unwrap();
-        bencher.bench(|| src.compare(&c.half).unwrap());
+        bencher.bench(|| src.compare(&c.probes[0]).unwrap());
     }
 
     /// The issue 8 case: framing + BVH build + 24 views of dragon.
