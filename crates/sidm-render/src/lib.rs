@@ -1,4 +1,5 @@
-//! CPU ray-cast renderer on obvhs and image-space mesh comparison (issue 8).
+//! CPU renderers (a z-buffer rasteriser, and a ray caster on obvhs as the reference) and
+//! image-space mesh comparison (issues 8 and 22).
 //!
 //! Rendering both a source and a simplified mesh from many views and comparing the images
 //! is the standard image-driven proxy for perceived difference (Lindstrom & Turk 2000,
@@ -9,11 +10,20 @@
 //! ```text
 //! framing  = Framing::of(source)                    // bounding sphere of the used vertices
 //! views    = fibonacci_views(24)                    // golden-angle spiral on the sphere
-//! scene    = Scene::new(mesh, &framing, normals)    // obvhs CWBVH in framing units (f32)
-//! images   = render_views(&scene, &views, &opts)    // depth, normal, shade per pixel
+//! images   = render_mesh(mesh, &framing, &views, &opts)      // depth, normal, shade per pixel
+//!            // opts.renderer: Raster (default: RasterScene + rasterize_views)
+//!            //             or RayCast (Scene, an obvhs CWBVH, + render_views)
 //! error    = PreparedSource::new(source)?.compare(other)?   // SSIM + normal difference
 //! sheet    = contact_sheet(&[(mesh, label), ..], &framing, &orbit_views(4), &opts)
 //! ```
+//!
+//! **Two renderers, one image.** Both sample each pixel centre once: the ray caster
+//! ([`raycast`]) with a ray along the view direction, the rasteriser ([`raster`]) by testing
+//! the centre against each projected face (orthographic, so no perspective correction).
+//! They shade a hit with the same functions and differ only at centres within rounding of
+//! an edge and between faces at equal depth; the rasteriser is the default because it is
+//! several times faster (docs/decisions/050-image-rule-rasteriser.md), the ray caster stays
+//! as the reference the tests and `scripts/validation.py --renderers` compare against.
 //!
 //! **Camera.** Orthographic, one per view direction `d` (unit, from the framing centre `c`
 //! towards the camera), with the image plane spanned by `right` and `up` (world +y
@@ -45,22 +55,28 @@
 //! face adds about pi to the normal difference and shows in the per-view back-face counts.
 //!
 //! **SSIM.** image-compare 0.5 `gray_similarity_structure(MSSIMSimple)` on the 8-bit shaded
-//! images (`round(255 * shade)`): non-overlapping 8×8 windows with uniform weights,
+//! images (`round(255 * shade)`), computed here bit for bit as it computes it (`ssim.rs`,
+//! tested against it): non-overlapping 8×8 windows with uniform weights,
 //! `C1 = (0.01 * 255)^2`, `C2 = (0.03 * 255)^2`, window scores averaged weighted by window
 //! area. Note that image-compare's variance and covariance terms are window *sums*, not
 //! means, so against the textbook formula its `C2` acts 64 times smaller (structure terms
-//! weigh more in flat windows); identical images still give exactly 1. The window pass runs
-//! on rayon but collects in window order and sums sequentially, so it is deterministic.
+//! weigh more in flat windows); identical images still give exactly 1, and a window equal
+//! in both images is not computed. Window scores are summed sequentially in window order.
 //! [`ViewError::ssim_object`] repeats the measure on the crop to the pixels either mesh
 //! covers, which the empty background does not dilute.
 //!
 //! **Normal difference.** Per pixel covered by either mesh: the angle between the two unit
 //! normals (radians, `atan2(|a x b|, a . b)`), or pi/2 where only one mesh covers the pixel.
 //!
-//! **Determinism.** The BVH is built single-threaded (obvhs without its `parallel`
-//! feature) and traversed per pixel; pixels are independent (chunks of big meshes are
-//! culled per 16 x 16 tile, conservatively), so images are bit-identical for
-//! any rayon thread count.
+//! **Reuse across probes.** A [`PreparedSource`] keeps what the last comparison showed;
+//! the next one copies every pixel whose nearest face is unchanged ([`reuse`]'s module
+//! doc). Nearest faces are always found anew, so the result is the same bits either way.
+//!
+//! **Determinism.** The rasteriser renders each view in one task, faces in index order;
+//! the ray caster's BVH is built single-threaded (obvhs without its `parallel` feature)
+//! and traversed per pixel (chunks of big meshes culled per 16 x 16 tile,
+//! conservatively). Either way images and errors are bit-identical for any rayon thread
+//! count.
 
 mod coverage;
 mod error;
@@ -73,7 +89,7 @@ pub mod raster;
 pub mod raycast;
 mod render;
 mod render_mesh;
-mod reuse;
+pub mod reuse;
 mod samples;
 mod scan;
 mod scene;

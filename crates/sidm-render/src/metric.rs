@@ -35,6 +35,9 @@ use rayon::prelude::*;
 use sidm_mesh::Mesh;
 use std::sync::Mutex;
 
+/// Probe caches a [`PreparedSource`] keeps (about 22 MB each at 24 views of 256 px).
+const CACHES: usize = 2;
+
 /// Window size of image-compare's `MSSIMSimple` (non-overlapping square windows).
 pub const SSIM_WINDOW: u32 = WINDOW as u32;
 
@@ -121,8 +124,10 @@ pub struct PreparedSource {
     opts: ImageOptions,
     images: Vec<ViewImages>,
     samples: Vec<Samples>,
-    /// The last probe's views, for [`crate::reuse`] (taken while a comparison runs).
-    cache: Mutex<Option<ProbeCache>>,
+    /// The last probes' views, for [`crate::reuse`]: each comparison takes one (the
+    /// newest) while it runs, so two running side by side (a stop rule's pipeline) both
+    /// reuse; at most [`CACHES`] are kept.
+    cache: Mutex<Vec<ProbeCache>>,
 }
 
 impl PreparedSource {
@@ -137,7 +142,7 @@ impl PreparedSource {
         let views = fibonacci_views(opts.views);
         let images = render_mesh(source, &framing, &views, &opts.render)?;
         let samples = images.iter().map(Samples::of).collect();
-        Ok(PreparedSource { framing, views, opts: *opts, images, samples, cache: Mutex::new(None) })
+        Ok(PreparedSource { framing, views, opts: *opts, images, samples, cache: Mutex::new(Vec::new()) })
     }
 
     /// The source's framing (pass it to [`crate::contact_sheet`] to show LODs the same way).
@@ -172,8 +177,7 @@ impl PreparedSource {
                 let scene = RasterScene::new(other, &self.framing, opts.normals)?;
                 raster::check(&scene, opts)?;
                 let keys = scene.face_keys();
-                // A comparison running beside this one keeps the cache: this one goes without.
-                let taken = self.cache.try_lock().ok().and_then(|mut c| c.take());
+                let taken = self.cache.lock().ok().and_then(|mut c| c.pop());
                 let mut cache = taken.unwrap_or_else(|| ProbeCache::empty(self.views.len()));
                 let last_keys = std::mem::take(&mut cache.keys);
                 let per_view = sources
@@ -187,8 +191,11 @@ impl PreparedSource {
                     )
                     .collect();
                 cache.keys = keys;
-                if let Ok(mut slot) = self.cache.try_lock() {
-                    *slot = Some(cache);
+                if let Ok(mut kept) = self.cache.lock() {
+                    if kept.len() == CACHES {
+                        kept.remove(0);
+                    }
+                    kept.push(cache);
                 }
                 per_view
             }

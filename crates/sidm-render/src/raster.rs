@@ -1,15 +1,16 @@
 //! Orthographic z-buffer rasterisation of a mesh: the same images as the ray caster
 //! ([`crate::Scene`], [`crate::raycast`]), at a fraction of its cost.
 //!
-//! A visibility pass ([`crate::coverage`]: half-space rasterisation in fixed point,
+//! A visibility pass (`coverage.rs`: half-space rasterisation in fixed point,
 //! sampled at pixel centres, nearest face per pixel), then one shading pass per covered
 //! pixel, the "visibility buffer" of Burns & Hunt 2013:
 //!
 //! ```text
 //! per view (views in parallel, each one task; output in view order):
 //!   vis   = coverage::rasterize(faces)                 // depth (ray t) and face per pixel
-//!   for each pixel with a face:
-//!     t, b   = coverage::locate(face, pixel centre)    // ray parameter, barycentrics
+//!   for each pixel with a face, by blocks of 1024 faces (the per-face data stays cached):
+//!     t, b   = coverage::locate(face, pixel centre)    // ray parameter, barycentrics,
+//!                                                      // from the unsnapped corners (f64)
 //!     normal = shading normal at b (crate::normals), shade = ambient + (1 - ambient) |n . l|
 //!     depth  = (t - (ORIGIN_DISTANCE - 1)) * radius ; backfacing = face normal . dir < 0
 //! ```
@@ -20,9 +21,10 @@
 //! parameter. Normal, shade, face and back-face flag are computed from a hit as
 //! [`crate::render_views`] computes them (the shading normal by the same function). The
 //! two differ where a pixel centre lies within the 1/256-pixel snapping of the corners
-//! from an edge, in the last bits of barycentrics and depth, and between faces at equal
-//! depth (the rasteriser keeps the lowest face index, the ray caster the first face its
-//! traversal meets). `tests/issue_22_raster.rs` bounds the difference of the image error.
+//! from an edge (snapping decides coverage only), in the f32 rounding of the ray caster's
+//! hit, and between faces at equal depth (the rasteriser keeps the lowest face index, the
+//! ray caster the first face its traversal meets). `tests/issue_22_raster.rs` bounds the
+//! differences; scripts/validation.py `--renderers` measures them on the validation sweep.
 //!
 //! **Deterministic.** A view is one task that visits faces in index order, so the images
 //! are bit-identical for any thread count.

@@ -17,8 +17,8 @@
 //! The visibility pass always runs in full, so which face shows at a pixel never comes
 //! from the cache; only what a face looks like there does. So a probe's result is the same
 //! bits with or without the cache, whichever probe came before: determinism holds and the
-//! cache may be dropped or bypassed at any time (a comparison running beside another uses
-//! none). A key collision (2^-128) is the only way the copy could be wrong.
+//! cache may be dropped, shared out or bypassed at any time. A key collision (2^-128) is
+//! the only way a copy could be wrong.
 
 use crate::samples::Samples;
 
