@@ -14,20 +14,32 @@
 //! ```
 //!
 //! A stop rule evaluates many checkpoints against one source: build a [`PreparedSource`]
-//! once and call [`PreparedSource::compare`] per checkpoint (one BVH build and K renders
-//! of the checkpoint mesh each).
+//! once and call [`PreparedSource::compare`] per checkpoint. With the default renderer
+//! ([`Renderer::Raster`]) a checkpoint costs one [`RasterScene`] (vertices, normals) and
+//! K rasterised views, each compared as soon as it is drawn (views in parallel, results
+//! in view order); the SSIM ([`crate::ssim`]) skips windows equal to the source's.
 
 use crate::framing::Framing;
-use crate::render::{render_views, RenderOptions, ViewImages};
-use crate::scene::{NormalMode, Scene};
+use crate::normals::NormalMode;
+use crate::raster::{self, Buffers, RasterScene};
+use crate::raycast::render_views;
+use crate::render::{RenderOptions, Renderer, ViewImages};
+use crate::render_mesh::render_mesh;
+use crate::reuse::{unchanged, FaceKey, ProbeCache, ViewCache};
+use crate::samples::{Samples, BACKFACING, COVERED};
+use crate::scene::Scene;
+use crate::ssim::{mean_score, window_scores, window_scores_reusing, WINDOW};
 use crate::views::{fibonacci_views, View};
 use crate::RenderError;
-use image::GrayImage;
-use image_compare::Algorithm;
+use rayon::prelude::*;
 use sidm_mesh::Mesh;
+use std::sync::Mutex;
+
+/// Probe caches a [`PreparedSource`] keeps (about 22 MB each at 24 views of 256 px).
+const CACHES: usize = 2;
 
 /// Window size of image-compare's `MSSIMSimple` (non-overlapping square windows).
-pub const SSIM_WINDOW: u32 = 8;
+pub const SSIM_WINDOW: u32 = WINDOW as u32;
 
 /// Options of the image metric.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,7 +123,11 @@ pub struct PreparedSource {
     views: Vec<View>,
     opts: ImageOptions,
     images: Vec<ViewImages>,
-    grays: Vec<GrayImage>,
+    samples: Vec<Samples>,
+    /// The last probes' views, for [`crate::reuse`]: each comparison takes one (the
+    /// newest) while it runs, so two running side by side (a stop rule's pipeline) both
+    /// reuse; at most [`CACHES`] are kept.
+    cache: Mutex<Vec<ProbeCache>>,
 }
 
 impl PreparedSource {
@@ -124,10 +140,9 @@ impl PreparedSource {
         opts.render.validate()?;
         let framing = Framing::of(source)?;
         let views = fibonacci_views(opts.views);
-        let scene = Scene::new(source, &framing, opts.render.normals)?;
-        let images = render_views(&scene, &views, &opts.render)?;
-        let grays = images.iter().map(ViewImages::shade_gray).collect();
-        Ok(PreparedSource { framing, views, opts: *opts, images, grays })
+        let images = render_mesh(source, &framing, &views, &opts.render)?;
+        let samples = images.iter().map(Samples::of).collect();
+        Ok(PreparedSource { framing, views, opts: *opts, images, samples, cache: Mutex::new(Vec::new()) })
     }
 
     /// The source's framing (pass it to [`crate::contact_sheet`] to show LODs the same way).
@@ -150,11 +165,107 @@ impl PreparedSource {
         &self.images
     }
 
-    /// Render `other` with the source's framing and views and compare.
+    /// Render `other` with the source's framing and views and compare. With the
+    /// rasteriser, pixels that show what they showed in the previous comparison are copied
+    /// from it ([`crate::reuse`]; the result is the same bits either way).
     pub fn compare(&self, other: &Mesh) -> Result<ImageError, RenderError> {
-        let scene = Scene::new(other, &self.framing, self.opts.render.normals)?;
-        let images = render_views(&scene, &self.views, &self.opts.render)?;
-        Ok(compare_rendered(&self.images, &self.grays, &images))
+        let opts = &self.opts.render;
+        let (w, h) = (opts.width as usize, opts.height as usize);
+        let sources = self.views.par_iter().zip(self.samples.par_iter());
+        let per_view = match opts.renderer {
+            Renderer::Raster => {
+                let scene = RasterScene::new(other, &self.framing, opts.normals)?;
+                raster::check(&scene, opts)?;
+                let keys = scene.face_keys();
+                let taken = self.cache.lock().ok().and_then(|mut c| c.pop());
+                let mut cache = taken.unwrap_or_else(|| ProbeCache::empty(self.views.len()));
+                let last_keys = std::mem::take(&mut cache.keys);
+                let per_view = sources
+                    .zip(cache.views.par_iter_mut())
+                    .map_init(
+                        || (Buffers::default(), Samples::default()),
+                        |(buf, o), ((v, s), c)| {
+                            let probe = Probe { scene: &scene, keys: &keys, last_keys: &last_keys };
+                            probe.view(v, opts, buf, o, s, c)
+                        },
+                    )
+                    .collect();
+                cache.keys = keys;
+                if let Ok(mut kept) = self.cache.lock() {
+                    if kept.len() == CACHES {
+                        kept.remove(0);
+                    }
+                    kept.push(cache);
+                }
+                per_view
+            }
+            Renderer::RayCast => {
+                let images =
+                    render_views(&Scene::new(other, &self.framing, opts.normals)?, &self.views, opts)?;
+                let others = images.par_iter().map(Samples::of);
+                sources
+                    .zip(others)
+                    .map(|((v, s), mut o)| {
+                        fill_angles(s, &mut o);
+                        compare_view(v, s, &o, &window_scores(&s.gray, &o.gray, w, h), (w, h))
+                    })
+                    .collect()
+            }
+        };
+        Ok(summarize(per_view))
+    }
+}
+
+/// One rasterised comparison: the compared mesh's scene and face keys, and the keys of the
+/// previous comparison's mesh (that the view caches index).
+struct Probe<'a> {
+    scene: &'a RasterScene,
+    keys: &'a [FaceKey],
+    last_keys: &'a [FaceKey],
+}
+
+impl Probe<'_> {
+    /// Render view `v` into `o`, copying from `c` what did not change, compare it with the
+    /// source's samples `s`, and leave this view in `c` for the next comparison.
+    fn view(
+        &self,
+        v: &View,
+        opts: &RenderOptions,
+        buf: &mut Buffers,
+        o: &mut Samples,
+        s: &Samples,
+        c: &mut ViewCache,
+    ) -> (ViewError, f64) {
+        let (w, h) = (opts.width as usize, opts.height as usize);
+        o.reset(w * h, opts.background);
+        raster::visibility(self.scene, v, opts, buf);
+        let hits = &mut o.hits;
+        hits.clear();
+        hits.extend(
+            buf.faces()
+                .iter()
+                .enumerate()
+                .map(|(k, &f)| f != u32::MAX && unchanged(c, self.last_keys, k, &self.keys[f as usize])),
+        );
+        let p = raster::shade_pixels(self.scene, v, opts, buf, |k| o.hits[k]);
+        for (n, &k) in p.pixel.iter().enumerate() {
+            let k = k as usize;
+            o.set(k, p.shade[n], p.normal[n], p.backfacing[n]);
+            o.angle[k] =
+                if s.flags[k] & COVERED != 0 { angle_or_zero(s.normal[k], p.normal[n]) } else { 0.0 };
+        }
+        for k in 0..w * h {
+            if o.hits[k] {
+                o.copy(k, &c.samples);
+            }
+        }
+        let last = (!c.scores.is_empty()).then(|| (&c.samples.gray[..], &c.scores[..]));
+        let scores = window_scores_reusing(&s.gray, &o.gray, w, h, last);
+        let result = compare_view(v, s, o, &scores, (w, h));
+        buf.swap_faces(&mut c.face);
+        std::mem::swap(&mut c.samples, o);
+        c.scores = scores;
+        result
     }
 }
 
@@ -177,47 +288,85 @@ pub fn compare_images(source: &[ViewImages], other: &[ViewImages]) -> Result<Ima
     if !matches {
         return Err(RenderError::InvalidOption("image sets differ in count, size or views".into()));
     }
-    let grays: Vec<GrayImage> = source.iter().map(ViewImages::shade_gray).collect();
-    Ok(compare_rendered(source, &grays, other))
+    let per_view = source
+        .par_iter()
+        .zip(other)
+        .map(|(s, o)| {
+            let (w, h) = (s.width as usize, s.height as usize);
+            let (s, v, mut o) = (Samples::of(s), s.view, Samples::of(o));
+            fill_angles(&s, &mut o);
+            compare_view(&v, &s, &o, &window_scores(&s.gray, &o.gray, w, h), (w, h))
+        })
+        .collect();
+    Ok(summarize(per_view))
 }
 
-fn compare_rendered(source: &[ViewImages], source_grays: &[GrayImage], other: &[ViewImages]) -> ImageError {
-    let mut per_view = Vec::with_capacity(source.len());
-    let (mut diff_sum, mut diff_count) = (0.0f64, 0usize);
-    for ((s, sg), o) in source.iter().zip(source_grays).zip(other) {
-        let og = o.shade_gray();
-        let sim = image_compare::gray_similarity_structure(&Algorithm::MSSIMSimple, sg, &og)
-            .expect("images of one view have equal dimensions");
-        let ssim_object = object_ssim(s, sg, o, &og);
-        let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
-        for (a, b) in s.pixels.iter().zip(&o.pixels) {
-            match (a.covered(), b.covered()) {
-                (true, true) => {
-                    either += 1;
-                    sum += angle(a.normal, b.normal);
-                }
+/// `other.angle` where both cover a pixel, from the normals.
+fn fill_angles(source: &Samples, other: &mut Samples) {
+    other.angle.resize(other.flags.len(), 0.0);
+    for (k, (&a, &b)) in source.flags.iter().zip(&other.flags).enumerate() {
+        if a & b & COVERED != 0 {
+            other.angle[k] = angle_or_zero(source.normal[k], other.normal[k]);
+        }
+    }
+}
+
+/// The error of one view: the source's samples against the other mesh's in the same
+/// view (with their angles, [`Samples::angle`]) and the window scores of the two gray
+/// images; with the sum of the per-pixel normal differences.
+fn compare_view(
+    view: &View,
+    source: &Samples,
+    other: &Samples,
+    scores: &[f64],
+    (w, h): (usize, usize),
+) -> (ViewError, f64) {
+    let (mut sum, mut either, mut mismatch) = (0.0f64, 0usize, 0usize);
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    let rows = source.flags.chunks_exact(w).zip(other.flags.chunks_exact(w));
+    for (y, (sa, sb)) in rows.enumerate() {
+        let (first, last) = (
+            sa.iter().zip(sb).position(|(a, b)| (a | b) & COVERED != 0),
+            sa.iter().zip(sb).rposition(|(a, b)| (a | b) & COVERED != 0),
+        );
+        let (Some(first), Some(last)) = (first, last) else { continue };
+        (x0, y0, x1, y1) = (x0.min(first), y0.min(y), x1.max(last), y1.max(y));
+        for x in first..=last {
+            let k = y * w + x;
+            match (sa[x] & COVERED != 0, sb[x] & COVERED != 0) {
+                (true, true) => sum += other.angle[k],
                 (true, false) | (false, true) => {
-                    either += 1;
                     mismatch += 1;
                     sum += std::f64::consts::FRAC_PI_2;
                 }
-                (false, false) => {}
+                (false, false) => continue,
             }
+            either += 1;
         }
-        diff_sum += sum;
-        diff_count += either;
-        per_view.push(ViewError {
-            view: s.view.index,
-            dir: s.view.dir,
-            ssim: sim.score,
-            ssim_object,
-            normal_diff_mean: if either > 0 { sum / either as f64 } else { 0.0 },
-            covered_either: either,
-            coverage_mismatch: mismatch,
-            backfacing_other: o.backfacing_pixels(),
-            backfacing_source: s.backfacing_pixels(),
-        });
     }
+    let backfacing = |s: &Samples| s.flags.iter().filter(|&&f| f & BACKFACING != 0).count();
+    let e = ViewError {
+        view: view.index,
+        dir: view.dir,
+        ssim: mean_score(scores, w, h, (0, w), (0, h)),
+        ssim_object: object_ssim(scores, w, h, (x0, y0, x1, y1)),
+        normal_diff_mean: if either > 0 { sum / either as f64 } else { 0.0 },
+        covered_either: either,
+        coverage_mismatch: mismatch,
+        backfacing_other: backfacing(other),
+        backfacing_source: backfacing(source),
+    };
+    (e, sum)
+}
+
+/// The aggregate of the per-view errors and normal-difference sums (in view order).
+fn summarize(views: Vec<(ViewError, f64)>) -> ImageError {
+    let (mut diff_sum, mut diff_count) = (0.0f64, 0usize);
+    for (v, sum) in &views {
+        diff_sum += sum;
+        diff_count += v.covered_either;
+    }
+    let per_view: Vec<ViewError> = views.into_iter().map(|(v, _)| v).collect();
     let n = per_view.len() as f64;
     let ssim_mean = per_view.iter().map(|v| v.ssim).sum::<f64>() / n;
     let ssim_object_mean = per_view.iter().map(|v| v.ssim_object).sum::<f64>() / n;
@@ -238,6 +387,16 @@ fn compare_rendered(source: &[ViewImages], source_grays: &[GrayImage], other: &[
     }
 }
 
+/// [`angle`], exactly 0 for equal vectors without computing it (as it would give).
+#[inline]
+fn angle_or_zero(a: [f32; 3], b: [f32; 3]) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        angle(a, b)
+    }
+}
+
 /// Angle between two unit vectors, `atan2(|a x b|, a . b)` (accurate near 0 and pi).
 fn angle(a: [f32; 3], b: [f32; 3]) -> f64 {
     let (a, b) = (a.map(f64::from), b.map(f64::from));
@@ -246,32 +405,16 @@ fn angle(a: [f32; 3], b: [f32; 3]) -> f64 {
     s.atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 }
 
-/// SSIM (same algorithm) over the union bounding box of both coverages, widened to the
-/// 8-pixel window grid so its windows are windows of the full-frame score. 1 when neither
-/// image covers a pixel.
-fn object_ssim(a: &ViewImages, ag: &GrayImage, b: &ViewImages, bg: &GrayImage) -> f64 {
-    let w = a.width as usize;
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for (i, (p, q)) in a.pixels.iter().zip(&b.pixels).enumerate() {
-        if p.covered() || q.covered() {
-            let (x, y) = (i % w, i / w);
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-    }
+/// SSIM (same algorithm) over the union bounding box `(x0, y0, x1, y1)` (inclusive) of
+/// both coverages, widened to the 8-pixel window grid so its windows are windows of the
+/// full-frame score. 1 when neither image covers a pixel (`x0 = usize::MAX`).
+fn object_ssim(scores: &[f64], w: usize, h: usize, (x0, y0, x1, y1): (usize, usize, usize, usize)) -> f64 {
     if x0 == usize::MAX {
         return 1.0;
     }
-    let k = SSIM_WINDOW as usize;
+    let k = WINDOW;
     let (x0, y0) = (x0 / k * k, y0 / k * k);
     let x1 = ((x1 / k + 1) * k).min(w);
-    let y1 = ((y1 / k + 1) * k).min(a.height as usize);
-    let crop = |g: &GrayImage| {
-        image::imageops::crop_imm(g, x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32).to_image()
-    };
-    image_compare::gray_similarity_structure(&Algorithm::MSSIMSimple, &crop(ag), &crop(bg))
-        .expect("crops of equal size")
-        .score
+    let y1 = ((y1 / k + 1) * k).min(h);
+    mean_score(scores, w, h, (x0, x1), (y0, y1))
 }
