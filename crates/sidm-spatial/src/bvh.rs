@@ -13,8 +13,9 @@
 //! (ties broken by the smaller face index), whatever shape the tree has.
 //!
 //! ```text
-//! closest(p):                                   within(p, r):
-//!   best = (inf, none); node = root               stack = [root]
+//! closest(p, hint):                             within(p, r):
+//!   best = (dist(p, hint), hint) or (inf, none)   stack = [root]
+//!   node = root
 //!   loop:                                         while node = pop:
 //!     if leaf: best = min(best, dist(p, tri))       if box_dist2(node) > r^2: skip
 //!     else:                                         if leaf: keep tris with dist <= r
@@ -58,6 +59,8 @@ pub struct TriangleBvh {
     nodes: Vec<Bvh2Node>,
     tris: Vec<[[f64; 3]; 3]>,
     face_ids: Vec<u32>,
+    /// `slot_of[face]`: the slot of `face` (the inverse of `face_ids`).
+    slot_of: Vec<u32>,
     center: [f64; 3],
     margin: f64,
     max_depth: usize,
@@ -110,6 +113,10 @@ impl TriangleBvh {
         let bvh = build_bvh2_from_tris(&triangles, params, &mut build_time);
 
         let face_ids = bvh.primitive_indices.clone();
+        let mut slot_of = vec![u32::MAX; faces.len()];
+        for (slot, &face) in face_ids.iter().enumerate() {
+            slot_of[face as usize] = slot as u32;
+        }
         let tris = face_ids
             .iter()
             .map(|&fi| {
@@ -117,7 +124,15 @@ impl TriangleBvh {
                 [positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]]
             })
             .collect();
-        Ok(TriangleBvh { nodes: bvh.nodes, tris, face_ids, center, margin, max_depth: bvh.max_depth })
+        Ok(TriangleBvh {
+            nodes: bvh.nodes,
+            tris,
+            face_ids,
+            slot_of,
+            center,
+            margin,
+            max_depth: bvh.max_depth,
+        })
     }
 
     /// [`TriangleBvh::new`] on a mesh's positions and faces.
@@ -133,8 +148,22 @@ impl TriangleBvh {
     /// The closest point of the surface to `p`: the exact minimum of the f64
     /// point-triangle distance over all faces, ties broken by the smaller face index.
     pub fn closest_point(&self, p: [f64; 3]) -> ClosestHit {
+        self.closest_point_near(p, u32::MAX)
+    }
+
+    /// [`Self::closest_point`] searched from a guess: face `hint` (an index of the mesh's
+    /// faces; anything else is no guess) bounds the traversal from the start, so a query
+    /// near the last one's answer (samples walked along a surface) visits few nodes. The
+    /// answer is the same, bit for bit: every face at the minimum distance or closer than
+    /// the guess is still visited, and ties still go to the smaller face index.
+    pub fn closest_point_near(&self, p: [f64; 3], hint: u32) -> ClosestHit {
         let mut best = ClosestHit { face: u32::MAX, point: p, distance_sq: f64::INFINITY };
-        self.best_first(p, |slot| {
+        if let Some(&slot) = self.slot_of.get(hint as usize) {
+            let [a, b, c] = self.tris[slot as usize];
+            let (point, d) = closest_point_on_triangle(p, a, b, c);
+            best = ClosestHit { face: hint, point, distance_sq: d };
+        }
+        self.best_first(p, best.distance_sq, |slot| {
             let [a, b, c] = self.tris[slot];
             let (point, d) = closest_point_on_triangle(p, a, b, c);
             let face = self.face_ids[slot];
@@ -144,6 +173,15 @@ impl TriangleBvh {
             best.distance_sq
         });
         best
+    }
+
+    /// The squared distance from `p` to face `face` (an index of the mesh's faces), or
+    /// `None` for any other index: an upper bound of [`Self::closest_point`]'s, computed
+    /// the same way.
+    pub fn face_distance_sq(&self, p: [f64; 3], face: u32) -> Option<f64> {
+        let &slot = self.slot_of.get(face as usize)?;
+        let [a, b, c] = self.tris[slot as usize];
+        Some(closest_point_on_triangle(p, a, b, c).1)
     }
 
     /// The faces (original indices, ascending) whose f64 distance to `p` is `<= r`.
@@ -199,7 +237,7 @@ impl TriangleBvh {
         };
         let mut r2 = f64::INFINITY;
         let mut found: Vec<(u32, f64)> = Vec::new();
-        self.best_first(p, |slot| {
+        self.best_first(p, f64::INFINITY, |slot| {
             let [a, b, c] = self.tris[slot];
             let (_, d) = closest_point_on_triangle(p, a, b, c);
             if d <= r2 {
@@ -217,11 +255,11 @@ impl TriangleBvh {
 
     /// The nearest-first traversal of [`Self::closest_point`] and [`Self::for_each_nearest`]:
     /// `visit(slot)` for every triangle of every leaf whose box is within the bound, which
-    /// is what the last `visit` returned (squared, non-increasing; infinite at the start).
+    /// is what the last `visit` returned (squared, non-increasing; `bound` at the start).
     #[inline]
-    fn best_first(&self, p: [f64; 3], mut visit: impl FnMut(usize) -> f64) {
+    fn best_first(&self, p: [f64; 3], bound: f64, mut visit: impl FnMut(usize) -> f64) {
         let q = self.local(p);
-        let mut bound = f64::INFINITY;
+        let mut bound = bound;
         let mut stack: Vec<(u32, f64)> = Vec::with_capacity(self.max_depth.max(64));
         let mut node = &self.nodes[0];
         loop {
@@ -355,6 +393,23 @@ mod tests {
     fn closest_point_matches_brute_force_torus() {
         let mesh = torus(1.0, 0.3, 48, 16);
         check_closest(&mesh, &random_points(2000, 1.6, [0.0; 3], 2));
+    }
+
+    #[test]
+    fn a_guess_changes_nothing() {
+        let mesh = torus(1.0, 0.3, 48, 16);
+        let bvh = TriangleBvh::from_mesh(&mesh).unwrap();
+        let mut r = SplitMix64::new(8);
+        let mut points = random_points(1000, 1.6, [0.0; 3], 9);
+        points.extend(mesh.positions.iter().take(200).copied());
+        for p in points {
+            let plain = bvh.closest_point(p);
+            for hint in [0, (r.next_f64() * mesh.faces.len() as f64) as u32, plain.face, u32::MAX, 1 << 30] {
+                assert_eq!(bvh.closest_point_near(p, hint), plain, "at {p:?}, guess {hint}");
+            }
+            assert_eq!(bvh.face_distance_sq(p, plain.face), Some(plain.distance_sq));
+            assert_eq!(bvh.face_distance_sq(p, u32::MAX), None);
+        }
     }
 
     #[test]

@@ -49,6 +49,18 @@ impl Default for ErrorOptions {
     }
 }
 
+impl ErrorOptions {
+    /// The sample counts of the source side (`faces_a` faces) and the other side.
+    fn counts(&self, faces_a: usize, faces_b: usize) -> (usize, usize) {
+        let count = |faces: usize, explicit: Option<usize>| {
+            explicit.unwrap_or_else(|| {
+                sample_count(faces, self.samples_per_face, self.min_samples, self.max_samples)
+            })
+        };
+        (count(faces_a, self.samples_a), count(faces_b, self.samples_b))
+    }
+}
+
 /// Distances of one direction, as fractions of the source diagonal.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OneSided {
@@ -79,36 +91,79 @@ pub struct GeometricError {
 
 /// Two-sided error of `b` against the source `a` (see the module docs).
 pub fn two_sided_error(a: &Mesh, b: &Mesh, opts: &ErrorOptions) -> Result<GeometricError, SpatialError> {
-    let diagonal = a.diagonal();
     if a.faces.is_empty() || b.faces.is_empty() {
         return Err(SpatialError::NoFaces);
     }
-    if diagonal.is_nan() || diagonal <= 0.0 {
-        return Err(SpatialError::ZeroDiagonal);
+    ErrorSource::new(a)?.error(b, opts)
+}
+
+/// The source side of [`two_sided_error`], prepared once for many meshes measured
+/// against the same source (the states of a decimation): its BVH and its diagonal.
+/// [`ErrorSource::error`] gives what [`two_sided_error`] gives, bit for bit.
+#[derive(Debug, Clone)]
+pub struct ErrorSource {
+    mesh: Mesh,
+    bvh: TriangleBvh,
+    diagonal: f64,
+}
+
+impl ErrorSource {
+    pub fn new(a: &Mesh) -> Result<Self, SpatialError> {
+        let diagonal = a.diagonal();
+        if a.faces.is_empty() {
+            return Err(SpatialError::NoFaces);
+        }
+        if diagonal.is_nan() || diagonal <= 0.0 {
+            return Err(SpatialError::ZeroDiagonal);
+        }
+        let mesh = Mesh::new(a.positions.clone(), a.faces.clone());
+        Ok(ErrorSource { bvh: TriangleBvh::from_mesh(&mesh)?, mesh, diagonal })
     }
-    let bvh_a = TriangleBvh::from_mesh(a)?;
-    let bvh_b = TriangleBvh::from_mesh(b)?;
-    let count = |faces: usize, explicit: Option<usize>| {
-        explicit
-            .unwrap_or_else(|| sample_count(faces, opts.samples_per_face, opts.min_samples, opts.max_samples))
-    };
-    let na = count(a.faces.len(), opts.samples_a);
-    let nb = count(b.faces.len(), opts.samples_b);
-    let (ab, ba) =
-        rayon::join(|| one_sided(a, &bvh_b, na, opts.seed), || one_sided(b, &bvh_a, nb, opts.seed));
-    let (ab, ba) = (ab?, ba?);
-    let n = (ab.samples + ba.samples) as f64;
-    let pooled_sum = ab.sum + ba.sum;
-    let pooled_sq = ab.sum_sq + ba.sum_sq;
-    Ok(GeometricError {
-        hausdorff_max: ab.max.max(ba.max) / diagonal,
-        hausdorff_mean: pooled_sum / n / diagonal,
-        hausdorff_rms: (pooled_sq / n).sqrt() / diagonal,
-        a_to_b: ab.normalised(diagonal),
-        b_to_a: ba.normalised(diagonal),
-        samples: ab.samples + ba.samples,
-        diagonal,
-    })
+
+    /// The source's bounding-box diagonal (used vertices), the unit of every error.
+    pub fn diagonal(&self) -> f64 {
+        self.diagonal
+    }
+
+    /// The two-sided error of `b` against the source (see the module docs).
+    pub fn error(&self, b: &Mesh, opts: &ErrorOptions) -> Result<GeometricError, SpatialError> {
+        if b.faces.is_empty() {
+            return Err(SpatialError::NoFaces);
+        }
+        let (a, diagonal) = (&self.mesh, self.diagonal);
+        let bvh_b = TriangleBvh::from_mesh(b)?;
+        let (na, nb) = opts.counts(a.faces.len(), b.faces.len());
+        let (ab, ba) =
+            rayon::join(|| one_sided(a, &bvh_b, na, opts.seed), || one_sided(b, &self.bvh, nb, opts.seed));
+        let (ab, ba) = (ab?, ba?);
+        let n = (ab.samples + ba.samples) as f64;
+        let pooled_sum = ab.sum + ba.sum;
+        let pooled_sq = ab.sum_sq + ba.sum_sq;
+        Ok(GeometricError {
+            hausdorff_max: ab.max.max(ba.max) / diagonal,
+            hausdorff_mean: pooled_sum / n / diagonal,
+            hausdorff_rms: (pooled_sq / n).sqrt() / diagonal,
+            a_to_b: ab.normalised(diagonal),
+            b_to_a: ba.normalised(diagonal),
+            samples: ab.samples + ba.samples,
+            diagonal,
+        })
+    }
+
+    /// `self.error(b, opts).hausdorff_max`, bit for bit, at a fraction of the cost: only
+    /// the samples that can raise the running maximum are measured (see [`one_sided_max`]).
+    pub fn hausdorff_max(&self, b: &Mesh, opts: &ErrorOptions) -> Result<f64, SpatialError> {
+        if b.faces.is_empty() {
+            return Err(SpatialError::NoFaces);
+        }
+        let bvh_b = TriangleBvh::from_mesh(b)?;
+        let (na, nb) = opts.counts(self.mesh.faces.len(), b.faces.len());
+        let (ab, ba) = rayon::join(
+            || one_sided_max(&self.mesh, &bvh_b, na, opts.seed),
+            || one_sided_max(b, &self.bvh, nb, opts.seed),
+        );
+        Ok(ab?.max(ba?) / self.diagonal)
+    }
 }
 
 /// Raw sums of one direction (absolute units).
@@ -131,23 +186,62 @@ impl Sums {
     }
 }
 
-/// Samples of `from` measured against `to`. Distances are computed in parallel in fixed
-/// chunks and summed in sample order, so the result does not depend on the thread count.
+/// Samples of `from` measured against `to`. Fixed chunks of consecutive samples are
+/// measured in parallel, each walking its samples in order (consecutive samples lie on the
+/// same or nearby faces, so each sample's face search starts from the last one's and its
+/// closest-point query from the last one's answer; both give what a search from scratch
+/// gives), and summed in sample order, so the result does not depend on the thread count.
 fn one_sided(from: &Mesh, to: &TriangleBvh, n: usize, seed: u64) -> Result<Sums, SpatialError> {
     const CHUNK: usize = 4096;
     let sampler = SurfaceSampler::new(&from.positions, &from.faces, seed)?;
-    let distances: Vec<f64> = (0..n)
+    let chunks: Vec<Vec<f64>> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(CHUNK)
-        .map(|i| to.closest_point(sampler.point(i, n).0).distance_sq.sqrt())
+        .map(|c| {
+            let (mut face, mut hint) = (0, u32::MAX);
+            (c * CHUNK..((c + 1) * CHUNK).min(n))
+                .map(|i| {
+                    let (p, f) = sampler.point_from(i, n, face);
+                    let hit = to.closest_point_near(p, hint);
+                    (face, hint) = (f, hit.face);
+                    hit.distance_sq.sqrt()
+                })
+                .collect()
+        })
         .collect();
     let mut s = Sums { max: 0.0, sum: 0.0, sum_sq: 0.0, samples: n };
-    for d in distances {
+    for d in chunks.into_iter().flatten() {
         s.max = s.max.max(d);
         s.sum += d;
         s.sum_sq += d * d;
     }
     Ok(s)
+}
+
+/// The largest distance of [`one_sided`] (the same value): within each chunk, a sample
+/// whose distance to the last measured sample's nearest face is already within the chunk's
+/// running maximum cannot raise it (its own nearest face is no farther) and is not
+/// searched for; the others are, as in [`one_sided`].
+fn one_sided_max(from: &Mesh, to: &TriangleBvh, n: usize, seed: u64) -> Result<f64, SpatialError> {
+    const CHUNK: usize = 4096;
+    let sampler = SurfaceSampler::new(&from.positions, &from.faces, seed)?;
+    let maxima: Vec<f64> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let (mut face, mut hint, mut max2) = (0, u32::MAX, 0.0f64);
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                let (p, f) = sampler.point_from(i, n, face);
+                face = f;
+                if to.face_distance_sq(p, hint).is_some_and(|d| d <= max2) {
+                    continue;
+                }
+                let hit = to.closest_point_near(p, hint);
+                hint = hit.face;
+                max2 = max2.max(hit.distance_sq);
+            }
+            max2.sqrt()
+        })
+        .collect();
+    Ok(maxima.into_iter().fold(0.0, f64::max))
 }
 
 #[cfg(test)]
@@ -208,6 +302,22 @@ mod tests {
         assert_eq!(one, run(2));
         assert_eq!(one, run(3));
         assert!(one.hausdorff_rms > 0.0);
+    }
+
+    #[test]
+    fn the_maximum_alone_equals_the_full_measure_bit_for_bit() {
+        let a = torus(1.0, 0.3, 64, 20);
+        let source = ErrorSource::new(&a).unwrap();
+        for b in [torus(1.0, 0.31, 20, 8), torus(1.02, 0.27, 33, 9), icosphere(3, 1.2), a.clone()] {
+            for opts in [
+                ErrorOptions::default(),
+                ErrorOptions { samples_a: Some(50_000), samples_b: Some(7), ..Default::default() },
+            ] {
+                let full = source.error(&b, &opts).unwrap();
+                assert_eq!(full, two_sided_error(&a, &b, &opts).unwrap());
+                assert_eq!(source.hausdorff_max(&b, &opts).unwrap().to_bits(), full.hausdorff_max.to_bits());
+            }
+        }
     }
 
     #[test]

@@ -26,7 +26,7 @@ mod triangle;
 pub use bvh::{ClosestHit, TriangleBvh};
 pub use error::SpatialError;
 pub use flips::{faces_away_from_nearest, flipped_face_ids, flipped_faces, source_agreement};
-pub use hausdorff::{two_sided_error, ErrorOptions, GeometricError, OneSided};
+pub use hausdorff::{two_sided_error, ErrorOptions, ErrorSource, GeometricError, OneSided};
 pub use rng::SplitMix64;
 pub use sampling::{sample_count, sample_surface, SurfaceSampler};
 pub use triangle::closest_point_on_triangle;

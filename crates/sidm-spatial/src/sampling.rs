@@ -58,11 +58,19 @@ impl<'a> SurfaceSampler<'a> {
 
     /// Sample `i` of `n` (`i < n`): the point and the face it lies on.
     pub fn point(&self, i: usize, n: usize) -> ([f64; 3], u32) {
+        self.point_from(i, n, 0)
+    }
+
+    /// [`Self::point`] when the face of sample `i` is known to be at least `from` (the
+    /// face of an earlier sample of the same `n`: faces never decrease with `i`). The
+    /// face is found by galloping from `from` instead of a search over every face; the
+    /// sample is the same.
+    pub fn point_from(&self, i: usize, n: usize, from: u32) -> ([f64; 3], u32) {
         debug_assert!(i < n);
         let mut rng = SplitMix64::stream(self.seed, i as u64);
         let total = self.area();
         let t = (i as f64 + rng.next_f64()) / n as f64 * total;
-        let mut f = self.cumulative.partition_point(|&c| c <= t);
+        let mut f = self.face_at(t, from as usize);
         if f >= self.faces.len() {
             // t rounded up to the total: take the last face with area.
             f = self.cumulative.partition_point(|&c| c < total);
@@ -77,6 +85,27 @@ impl<'a> SurfaceSampler<'a> {
             wa * a[2] + wb * b[2] + wc * c[2],
         ];
         (p, f as u32)
+    }
+
+    /// The first face with `cumulative > t`, known to be at least `from`: a galloping
+    /// search from there (the same face as a binary search over all of them).
+    fn face_at(&self, t: f64, from: usize) -> usize {
+        let c = &self.cumulative;
+        // The answer is at least `lo` (checked: a wrong guess falls back to 0).
+        let mut lo = if from < c.len() && (from == 0 || c[from - 1] <= t) { from } else { 0 };
+        let mut step = 1;
+        let hi = loop {
+            let probe = lo + step - 1;
+            if probe >= c.len() {
+                break c.len();
+            }
+            if c[probe] > t {
+                break probe;
+            }
+            lo = probe + 1;
+            step *= 2;
+        };
+        lo + c[lo..hi].partition_point(|&x| x <= t)
     }
 }
 
@@ -145,6 +174,25 @@ mod tests {
             assert_eq!(s.point(i, 1000).1, 1);
         }
         assert_eq!(SurfaceSampler::new(&positions, &[[3, 4, 5]], 0).err(), Some(SpatialError::NoArea));
+    }
+
+    #[test]
+    fn a_walk_from_an_earlier_face_finds_the_same_samples() {
+        let mut m = grid(30, 20, 2.0);
+        // Zero-area faces in between (never drawn) and one far face.
+        m.faces.insert(100, [0, 0, 1]);
+        m.faces.insert(7, [5, 5, 5]);
+        let s = SurfaceSampler::new(&m.positions, &m.faces, 3).unwrap();
+        for n in [1, 7, 1000, 5003] {
+            let mut face = 0;
+            for i in 0..n {
+                let (p, f) = s.point(i, n);
+                assert_eq!(s.point_from(i, n, face), (p, f), "sample {i} of {n}");
+                // A wrong guess (past the answer) falls back to a full search.
+                assert_eq!(s.point_from(i, n, f + 3).1, f);
+                face = f;
+            }
+        }
     }
 
     #[test]
