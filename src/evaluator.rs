@@ -50,6 +50,11 @@ use sidm_saliency::{
 };
 use std::sync::Arc;
 
+/// The saliency mode of SPEC §5.4's estimates: the Gaussian sums of a checkpoint's
+/// estimated SIDM ([`SidmEvaluator::estimator`]). Fast mode aggregates the coarse scales of
+/// dense states and is exact on coarse ones (see `sidm_saliency`'s fast mode).
+pub const ESTIMATE_MODE: SaliencyMode = SaliencyMode::Fast;
+
 /// One evaluation's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluation {
@@ -180,12 +185,23 @@ impl SidmEvaluator {
     /// meant for [`SidmEvaluator::evaluate_linked`] (a plain [`SidmEvaluator::evaluate`]
     /// recomputes everything from scratch). Cheap (no per-vertex data is copied).
     pub fn blank(&self) -> Self {
+        self.blank_in(self.sums.mode())
+    }
+
+    /// [`SidmEvaluator::blank`] whose sums are computed in [`ESTIMATE_MODE`]: its
+    /// evaluations are SPEC §5.4 estimates (every update recomputes the sums in that mode;
+    /// the curvature still follows the linked state incrementally).
+    pub fn estimator(&self) -> Self {
+        self.blank_in(ESTIMATE_MODE)
+    }
+
+    fn blank_in(&self, mode: SaliencyMode) -> Self {
         SidmEvaluator {
             kind: self.kind,
             bins: self.bins,
             h_p: self.h_p,
             diagonal: self.diagonal,
-            sums: Arc::new(GaussianSums::empty(self.sums.eps(), self.sums.mode())),
+            sums: Arc::new(GaussianSums::empty(self.sums.eps(), mode)),
             saliency: Vec::new(),
             slots: Vec::new(),
         }
@@ -203,11 +219,13 @@ impl SidmEvaluator {
     /// SIDM of `mesh` (a simplified copy of the source) from scratch: what `sidm compare`
     /// reports for it. `changed` is the used vertex count (everything is recomputed).
     pub fn evaluate_mesh(&self, mesh: &Mesh) -> Result<Evaluation, BudgetError> {
-        let opts = SaliencyOptions {
-            curvature: self.kind,
-            diagonal: Some(self.diagonal),
-            mode: SaliencyMode::Exact,
-        };
+        self.evaluate_mesh_in(mesh, SaliencyMode::Exact)
+    }
+
+    /// [`SidmEvaluator::evaluate_mesh`] with the sums in `mode` ([`ESTIMATE_MODE`]: an
+    /// estimate).
+    pub fn evaluate_mesh_in(&self, mesh: &Mesh, mode: SaliencyMode) -> Result<Evaluation, BudgetError> {
+        let opts = SaliencyOptions { curvature: self.kind, diagonal: Some(self.diagonal), mode };
         let values = match saliency(&mesh.positions, &mesh.faces, &opts) {
             Ok(s) => s.values,
             Err(SaliencyError::NoUsedVertices) => {

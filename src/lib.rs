@@ -18,17 +18,21 @@
 //! ```
 
 mod budget;
+mod checkpoint;
 mod error;
 mod evaluator;
 mod lod;
+mod measures;
+mod options;
+mod pipeline;
+mod search;
 
-pub use budget::{
-    simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
-    DEFAULT_FLOOR_RATIO,
-};
+pub use budget::{simplify_to_budget, BudgetResult};
+pub use checkpoint::{BudgetStop, BudgetTimes, Checkpoint, CheckpointKind, Values};
 pub use error::BudgetError;
-pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
+pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
+pub use options::{BudgetOptions, Estimates, DEFAULT_FLOOR_RATIO, DEFAULT_MAX_ERROR};
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{
     decimate, decimate_owned, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly,

@@ -9,8 +9,8 @@
 //!     found := search(start, budget B_k)                    (SPEC §5 steps 2–6, budget.rs:
 //!                                                             checkpoints, patience,
 //!                                                             bisection by replay)
-//!     level_k := first of (found.chosen, found.best) whose SIDM from scratch ≤ B_k,
-//!                else start again (the level is "reused": no fewer faces than level k-1)
+//!     level_k := found.chosen (SIDM ≤ B_k and Hausdorff max ≤ E from scratch), or the
+//!                start again (the level is "reused": no fewer faces than level k-1)
 //!     level_k.hausdorff := two-sided error(source, level_k)  (sidm-spatial)
 //!     start := level_k's snapshot (decimator + evaluator)   (never restart from the source)
 //! ```
@@ -21,16 +21,19 @@
 //! order later collapses differently, see [`sidm_qem::Decimator::replay`]). Checkpoints
 //! fall every `batch` of the *source* faces counted from the level's start.
 
-use crate::budget::{
-    beside_decimator, checkpoint_spacing, ms, source_checkpoint, verify_first, BudgetStop, BudgetTimes,
-    Checkpoint, Measures, Search, Snapshot,
-};
+use crate::budget::beside_decimator;
+use crate::checkpoint::{ms, BudgetStop, BudgetTimes, Checkpoint};
 use crate::evaluator::SidmEvaluator;
+use crate::measures::Measures;
+use crate::options::{check_max_error, Estimates, DEFAULT_MAX_ERROR};
+use crate::pipeline::Snapshot;
+use crate::search::Search;
 use crate::{BudgetError, BudgetOptions};
 use sidm_mesh::Mesh;
 use sidm_qem::DecimateOptions;
 use sidm_saliency::CurvatureKind;
-use sidm_spatial::{two_sided_error, ErrorOptions};
+use sidm_spatial::{ErrorOptions, ErrorSource};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Options of [`lod_chain`]: [`BudgetOptions`] without the budgets (one per level) and
@@ -48,6 +51,11 @@ pub struct LodOptions {
     pub bins: Option<usize>,
     /// Sampling of the two-sided Hausdorff error of each level against the source.
     pub geometric: ErrorOptions,
+    /// The geometric bound of every level (SPEC §5.7; see [`BudgetOptions::max_error`]):
+    /// default [`DEFAULT_MAX_ERROR`]; 1 or `None`: no bound.
+    pub max_error: Option<f64>,
+    /// How checkpoints and probes are measured (SPEC §5.4).
+    pub estimates: Estimates,
 }
 
 impl Default for LodOptions {
@@ -60,22 +68,31 @@ impl Default for LodOptions {
             curvature: b.curvature,
             bins: b.bins,
             geometric: ErrorOptions::default(),
+            max_error: Some(DEFAULT_MAX_ERROR),
+            estimates: b.estimates,
         }
     }
 }
 
 impl LodOptions {
     /// The budget options of one level.
-    fn level(&self, budget: f64) -> BudgetOptions {
+    pub fn level(&self, budget: f64) -> BudgetOptions {
         BudgetOptions {
             budget: Some(budget),
             image_budget: None,
+            max_error: self.max_error,
             batch: self.batch,
             patience: self.patience,
             resolution: self.resolution,
             curvature: self.curvature,
             bins: self.bins,
+            estimates: self.estimates,
         }
+    }
+
+    /// The geometric bound in force: `max_error` below 1.
+    pub fn guard(&self) -> Option<f64> {
+        self.max_error.filter(|&e| e < 1.0)
     }
 }
 
@@ -111,7 +128,8 @@ pub struct LodLevel {
     /// H of `mesh`, from scratch.
     pub h_q: f64,
     /// Two-sided Hausdorff distance to the source (max, mean, RMS), fractions of the source's
-    /// bounding-box diagonal.
+    /// bounding-box diagonal, on [`LodOptions::geometric`]'s sampling (the default one
+    /// is what the error bound is held to).
     pub hausdorff_max: f64,
     pub hausdorff_mean: f64,
     pub hausdorff_rms: f64,
@@ -144,6 +162,8 @@ pub struct LodChain {
     pub bins: usize,
     /// The decimator's floor (`--faces` / `--ratio`).
     pub floor_faces: usize,
+    /// The geometric bound every level was held to (`None`: none; 1 is none either).
+    pub max_error: Option<f64>,
     /// One level per budget, in increasing budget order; faces strictly decrease except
     /// where a level is `reused`.
     pub levels: Vec<LodLevel>,
@@ -163,100 +183,99 @@ pub fn lod_chain(
     progress: &mut dyn FnMut(usize, &Checkpoint),
 ) -> Result<LodChain, BudgetError> {
     let budgets = sorted_budgets(budgets)?;
+    check_max_error(opts.max_error)?;
     opts.level(budgets[0]).validate()?;
     let t0 = Instant::now();
     let source_faces = mesh.faces.len();
     let dec_opts = DecimateOptions { record_collapses: true, ..floor.clone() };
-    let (evaluator, decimator) =
-        beside_decimator(mesh, &dec_opts, || SidmEvaluator::new(mesh, opts.curvature, opts.bins), |d| d);
+    let (evaluator, built) = beside_decimator(
+        mesh,
+        &dec_opts,
+        || SidmEvaluator::new(mesh, opts.curvature, opts.bins),
+        |d| (d, opts.guard().map(|_| ErrorSource::new(mesh).map(Arc::new)).transpose()),
+    );
     let evaluator = evaluator?;
     let (h_source, bins) = (evaluator.h_p(), evaluator.bins());
+    let (decimator, geometry) = built?;
+    let budgets_0 = (Some(budgets[0]), None);
     let mut measures =
-        Measures { sidm: Some(evaluator), image: None, budget: Some(budgets[0]), image_budget: None };
-    let decimator = decimator?;
+        Measures::new(Some(evaluator), None, geometry?, budgets_0, opts.guard(), opts.estimates);
     let floor_faces = decimator.target();
-    let source_cp = source_checkpoint(mesh, &measures);
+    let source_cp = measures.source_checkpoint(mesh);
     progress(0, &source_cp);
     let init_ms = ms(t0);
 
-    let search = Search {
-        every: checkpoint_spacing(opts.batch, source_faces),
-        patience: opts.patience,
-        resolution: opts.resolution,
-        source_faces,
-    };
+    let search = Search::new(opts.batch, opts.patience, opts.resolution, source_faces);
     let mut start = Snapshot { decimator, checkpoint: source_cp };
     let mut levels: Vec<LodLevel> = Vec::with_capacity(budgets.len());
     for (i, &budget) in budgets.iter().enumerate() {
         let level = i + 1;
         measures.budget = Some(budget);
-        let start_collapses = start.checkpoint.collapses;
         let found = search.run(start.clone(), None, measures, &mut |c| progress(level, c))?;
         measures = found.measures;
         let mut times = found.times;
         let tv = Instant::now();
-        let verified =
-            verify_first(&[&found.chosen, &found.best], start_collapses, &measures, &opts.level(budget))?;
-        let (next, lod) = match verified {
-            Some((k, out, v)) => {
-                let snap = if k == 0 { found.chosen } else { found.best };
-                let g = two_sided_error(mesh, &out.mesh, &opts.geometric)?;
-                let lod = LodLevel {
+        let chosen = found.chosen;
+        let lod = if chosen.checkpoint.collapses > start.checkpoint.collapses {
+            let out = chosen.decimator.to_decimated();
+            let g = match &measures.geometry {
+                Some(source) => source.error(&out.mesh, &opts.geometric)?,
+                None => sidm_spatial::two_sided_error(mesh, &out.mesh, &opts.geometric)?,
+            };
+            LodLevel {
+                level,
+                budget,
+                collapses: chosen.checkpoint.collapses,
+                sidm: chosen.checkpoint.sidm.unwrap_or(0.0),
+                h_q: chosen.checkpoint.h_q.unwrap_or(h_source),
+                hausdorff_max: g.hausdorff_max,
+                hausdorff_mean: g.hausdorff_mean,
+                hausdorff_rms: g.hausdorff_rms,
+                reused: false,
+                mesh: out.mesh,
+                vertex_birth: out.vertex_birth,
+                checkpoints: found.checkpoints,
+                bisection: found.bisection,
+                stop: found.stop,
+                times,
+            }
+        } else {
+            // Nothing passed below the start: this level is the previous one (or the source).
+            let base = match levels.last() {
+                Some(prev) => LodLevel { level, budget, reused: true, ..prev.clone() },
+                None => LodLevel {
                     level,
                     budget,
-                    collapses: snap.checkpoint.collapses,
-                    sidm: v.sidm.unwrap_or(0.0),
-                    h_q: v.h_output.unwrap_or(h_source),
-                    hausdorff_max: g.hausdorff_max,
-                    hausdorff_mean: g.hausdorff_mean,
-                    hausdorff_rms: g.hausdorff_rms,
-                    reused: false,
-                    mesh: out.mesh,
-                    vertex_birth: out.vertex_birth,
-                    checkpoints: found.checkpoints,
-                    bisection: found.bisection,
+                    mesh: mesh.clone(),
+                    vertex_birth: (0..mesh.positions.len() as u32).collect(),
+                    collapses: 0,
+                    sidm: 0.0,
+                    h_q: h_source,
+                    hausdorff_max: 0.0,
+                    hausdorff_mean: 0.0,
+                    hausdorff_rms: 0.0,
+                    reused: true,
+                    checkpoints: Vec::new(),
+                    bisection: Vec::new(),
                     stop: found.stop,
                     times,
-                };
-                (snap, lod)
-            }
-            // Nothing passed below the start: this level is the previous one (or the source).
-            None => {
-                let lod = match levels.last() {
-                    Some(prev) => LodLevel { level, budget, reused: true, ..prev.clone() },
-                    None => LodLevel {
-                        level,
-                        budget,
-                        mesh: mesh.clone(),
-                        vertex_birth: (0..mesh.positions.len() as u32).collect(),
-                        collapses: 0,
-                        sidm: 0.0,
-                        h_q: h_source,
-                        hausdorff_max: 0.0,
-                        hausdorff_mean: 0.0,
-                        hausdorff_rms: 0.0,
-                        reused: true,
-                        checkpoints: Vec::new(),
-                        bisection: Vec::new(),
-                        stop: found.stop,
-                        times,
-                    },
-                };
-                let lod = LodLevel {
-                    checkpoints: found.checkpoints,
-                    bisection: found.bisection,
-                    stop: found.stop,
-                    times,
-                    ..lod
-                };
-                (start, lod)
+                },
+            };
+            LodLevel {
+                checkpoints: found.checkpoints,
+                bisection: found.bisection,
+                stop: found.stop,
+                times,
+                ..base
             }
         };
-        times.verify = ms(tv);
+        times.verify += ms(tv);
         levels.push(LodLevel { times, ..lod });
-        start = next;
+        if !levels.last().is_some_and(|l| l.reused) {
+            start = chosen;
+        }
     }
-    Ok(LodChain { h_source, bins, floor_faces, levels, init_ms })
+    Ok(LodChain { h_source, bins, floor_faces, max_error: opts.max_error, levels, init_ms })
 }
 
 #[cfg(test)]

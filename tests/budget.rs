@@ -226,7 +226,7 @@ fn issue_5_bad_budget_options_are_errors() {
         simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
         Err(BudgetError::BadOption(_))
     ));
-    let opts = BudgetOptions { budget: None, image_budget: None, ..Default::default() };
+    let opts = BudgetOptions { budget: None, image_budget: None, max_error: None, ..Default::default() };
     assert!(matches!(
         simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
         Err(BudgetError::BadOption(_))
@@ -265,4 +265,107 @@ fn issue_8_image_budget_alone_and_with_sidm() {
     assert!(r2.sidm.unwrap() <= 0.05 && r2.image_error.unwrap() <= 0.02);
     // Both must hold: never further than the image rule alone allows.
     assert!(r2.mesh.faces.len() >= r.mesh.faces.len(), "{} vs {}", r2.mesh.faces.len(), r.mesh.faces.len());
+}
+
+/// Issue 19 / SPEC §5.7: the error bound alone is a stop rule; beside a budget it is a
+/// guard; verified on the output with the default sampling (`sidm compare --geometric`).
+#[test]
+fn issue_19_max_error_is_a_stop_rule_and_a_guard() {
+    let m = asteroid();
+    let geometric = |r: &sidm::BudgetResult| {
+        sidm_spatial::two_sided_error(&m, &r.mesh, &sidm_spatial::ErrorOptions::default())
+            .unwrap()
+            .hausdorff_max
+    };
+    // Without any bound in force the budget runs to the floor.
+    let loose = BudgetOptions { budget: Some(1e9), max_error: Some(1.0), ..Default::default() };
+    let free = simplify_to_budget(&m, &floor(0.05), &loose, &mut |_| {}).unwrap();
+    assert_eq!(free.stop, BudgetStop::FloorReached);
+    assert!(free.hausdorff_max.is_none() && free.checkpoints.iter().all(|c| c.hausdorff_max.is_none()));
+    let bound = geometric(&free) / 3.0;
+    for (budget, name) in [(None, "stop rule"), (Some(1e9), "guard")] {
+        let opts = BudgetOptions { budget, max_error: Some(bound), ..Default::default() };
+        let r = simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap();
+        let h = r.hausdorff_max.unwrap();
+        assert_eq!(h.to_bits(), geometric(&r).to_bits(), "{name}: the reported value is the default measure");
+        assert!(h <= bound && r.mesh.faces.len() > free.mesh.faces.len(), "{name}: {h} vs {bound}");
+        assert!(r.mesh.faces.len() < m.faces.len() / 2, "{name}: {} faces", r.mesh.faces.len());
+        assert_eq!(r.stop, BudgetStop::BudgetExceeded);
+        // The first state measured past the output is exact and exceeds the bound.
+        let past = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.collapses > r.chosen.collapses);
+        let past = past.min_by_key(|c| c.collapses).unwrap();
+        assert!(!past.estimated && past.hausdorff_max.is_some_and(|h| h > bound), "{name}: {past:?}");
+        assert_eq!(r.sidm.is_some(), budget.is_some());
+    }
+    // A floor above the bound's reach: the floor.
+    let opts = BudgetOptions { budget: None, max_error: Some(bound), ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.8), &opts, &mut |_| {}).unwrap();
+    assert_eq!(r.stop, BudgetStop::FloorReached);
+    assert!(r.hausdorff_max.unwrap() <= bound);
+}
+
+#[test]
+fn issue_19_bad_max_error_is_an_error() {
+    let m = asteroid();
+    for e in [-0.1, f64::NAN, 1.5, f64::INFINITY] {
+        for budget in [None, Some(0.05)] {
+            let opts = BudgetOptions { budget, max_error: Some(e), ..Default::default() };
+            let r = simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {});
+            assert!(matches!(r, Err(BudgetError::BadOption(_))), "{e} {budget:?}");
+        }
+        let lod = sidm::LodOptions { max_error: Some(e), ..Default::default() };
+        assert!(matches!(
+            sidm::lod_chain(&m, &floor(0.5), &[0.05], &lod, &mut |_, _| {}),
+            Err(BudgetError::BadOption(_))
+        ));
+    }
+    // An error bound of 1 alone bounds nothing: not a stop rule.
+    let opts = BudgetOptions { budget: None, max_error: Some(1.0), ..Default::default() };
+    assert!(matches!(
+        simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
+        Err(BudgetError::BadOption(_))
+    ));
+}
+
+/// Every level of a chain holds the error bound.
+#[test]
+fn issue_19_lod_levels_hold_the_error_bound() {
+    let m = asteroid();
+    let free = sidm::LodOptions { max_error: Some(1.0), ..Default::default() };
+    let chain = sidm::lod_chain(&m, &floor(0.05), &[0.01, 1e9], &free, &mut |_, _| {}).unwrap();
+    let bound = chain.levels[1].hausdorff_max / 2.0;
+    let opts = sidm::LodOptions { max_error: Some(bound), ..Default::default() };
+    let guarded = sidm::lod_chain(&m, &floor(0.05), &[0.01, 1e9], &opts, &mut |_, _| {}).unwrap();
+    assert_eq!(guarded.max_error, Some(bound));
+    for l in &guarded.levels {
+        assert!(l.hausdorff_max <= bound, "level {}: {} > {bound}", l.level, l.hausdorff_max);
+    }
+    assert!(guarded.levels[1].faces() > chain.levels[1].faces());
+}
+
+/// Audit mode measures every estimated state exactly too, without changing any verdict.
+#[test]
+fn issue_22_audit_mode_changes_no_verdict() {
+    let m = asteroid();
+    let on = BudgetOptions { budget: Some(0.03), batch: 0.1, ..Default::default() };
+    let audit = BudgetOptions { estimates: sidm::Estimates::Audit, ..on.clone() };
+    let (a, b) = (
+        simplify_to_budget(&m, &floor(0.05), &on, &mut |_| {}).unwrap(),
+        simplify_to_budget(&m, &floor(0.05), &audit, &mut |_| {}).unwrap(),
+    );
+    assert_eq!(a.mesh, b.mesh);
+    let path = |r: &sidm::BudgetResult| {
+        r.checkpoints
+            .iter()
+            .chain(&r.bisection)
+            .map(|c| (c.collapses, c.passed, c.estimated))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(path(&a), path(&b));
+    for c in b.checkpoints.iter().chain(&b.bisection).filter(|c| c.estimated) {
+        let exact = c.exact.expect("audited");
+        // The asteroid is coarse: its estimates are exact values.
+        assert!((exact.sidm.unwrap() - c.sidm.unwrap()).abs() <= 1e-12, "{c:?}");
+    }
+    assert!(b.checkpoints.iter().any(|c| c.exact.is_some()));
 }

@@ -73,7 +73,7 @@ fn main() -> ExitCode {
         }
     };
     match &cli.command {
-        Command::Simplify(a) if a.budget.is_none() && a.image_budget.is_none() => alloc::for_decimation(),
+        Command::Simplify(a) if !a.searched() => alloc::for_decimation(),
         _ => alloc::for_saliency(),
     }
     // A panic is a bug, never the answer to bad input; still, report it on one line.

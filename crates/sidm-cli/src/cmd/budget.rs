@@ -1,5 +1,6 @@
-//! `sidm simplify --budget B` / `--image-budget E`: the perceptual budget loop of SPEC §5
-//! (and issue 8's image-space rule), its report, plot and progress bar.
+//! `sidm simplify --budget B` / `--image-budget E` / `--max-error E`: the search of SPEC §5
+//! (with issue 8's image-space rule and §5.7's error bound), its report, plot and progress
+//! bar.
 
 use super::simplify::{ms, notes, stats_json, Args};
 use crate::error::CliError;
@@ -7,20 +8,25 @@ use crate::load::{load_mesh, print_stdout, write_text};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
 use sidm::{
-    simplify_to_budget, BudgetError, BudgetOptions, BudgetStop, Checkpoint, CheckpointKind, DecimateOptions,
+    simplify_to_budget, BudgetError, BudgetOptions, BudgetResult, BudgetStop, Checkpoint, CheckpointKind,
+    DecimateOptions, Values,
 };
 use std::io::IsTerminal;
 use std::time::Instant;
 
 pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
+    let perceptual = args.budget.is_some() || args.image_budget.is_some();
     let opts = BudgetOptions {
         budget: args.budget,
         image_budget: args.image_budget,
+        // Every budget holds the default bound unless told otherwise (SPEC §5.7).
+        max_error: args.max_error.or(perceptual.then_some(sidm::DEFAULT_MAX_ERROR)),
         batch: args.batch,
         patience: args.patience,
         resolution: args.resolution,
         curvature: args.curvature,
         bins: args.bins,
+        estimates: args.estimates.into(),
     };
     opts.validate().map_err(|e| CliError::Usage(format!("--{e}")))?;
     let t0 = Instant::now();
@@ -42,6 +48,7 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
         BudgetError::DegenerateSource => CliError::Input(format!("{}: {e}", args.input.display())),
         BudgetError::Saliency(e) => CliError::Input(format!("{}: {e}", args.input.display())),
         BudgetError::Render(e) => CliError::Input(format!("{}: {e}", args.input.display())),
+        BudgetError::Spatial(e) => CliError::Input(format!("{}: {e}", args.input.display())),
         e => CliError::Other(e.into()),
     })?;
     if let Some(b) = &bar {
@@ -56,6 +63,7 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
     if r.stop == BudgetStop::FloorReached {
         notes.push(format!("the floor of {} faces was reached within the budget", r.floor_faces));
     }
+    notes.extend(guard_note(&r));
     for n in &notes {
         eprintln!("sidm: note: {n}");
     }
@@ -78,6 +86,9 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
             "h_output": r.h_output,
             "sidm": r.sidm,
             "image_error": r.image_error,
+            "max_error": r.max_error,
+            "hausdorff_max": r.hausdorff_max,
+            "estimates": opts.estimates.name(),
             "bins": r.bins,
             "curvature": opts.curvature.name(),
             "batch": opts.batch,
@@ -93,6 +104,7 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
                 "collapse": r.times.collapse,
                 "saliency": r.times.saliency,
                 "image": r.times.image,
+                "geometric": r.times.geometric,
                 "bisection": r.times.bisection,
                 "verify": r.times.verify,
                 "write": write_ms,
@@ -121,13 +133,40 @@ pub fn run(args: &Args, floor: DecimateOptions) -> Result<(), CliError> {
         if let (Some(e), Some(b)) = (r.image_error, r.image_budget) {
             line += &format!(", image error {e:.4} <= {b}");
         }
+        if let (Some(h), Some(e)) = (r.hausdorff_max, r.max_error) {
+            line += &format!(", Hausdorff max {h:.2e} <= {e}");
+        }
         debug_assert_eq!(c.faces, r.mesh.faces.len());
         print_stdout(&format!("{line}, {:.0} ms\n", ms(t0)))?;
     }
     Ok(())
 }
 
-/// ", SIDM x, image y" for the metrics a checkpoint has.
+/// When the error bound, not a budget, stopped the search: the state just past the
+/// output passed every budget but exceeded the bound.
+fn guard_note(r: &BudgetResult) -> Option<String> {
+    let e = r.max_error.filter(|&e| e < 1.0)?;
+    if r.budget.is_none() && r.image_budget.is_none() {
+        return None;
+    }
+    let past = r
+        .checkpoints
+        .iter()
+        .chain(&r.bisection)
+        .filter(|c| c.collapses > r.chosen.collapses && !c.estimated)
+        .min_by_key(|c| c.collapses)?;
+    let budgets_hold = r.budget.zip(past.sidm).is_none_or(|(b, s)| s <= b)
+        && r.image_budget.zip(past.image_error).is_none_or(|(b, x)| x <= b);
+    (budgets_hold && past.hausdorff_max.is_some_and(|h| h > e)).then(|| {
+        format!(
+            "the error bound stopped the reduction: {} faces are within the budget but their Hausdorff max {:.2e} exceeds --max-error {e}",
+            past.faces,
+            past.hausdorff_max.unwrap_or(f64::NAN)
+        )
+    })
+}
+
+/// ", SIDM x, image y, Hausdorff z" for the metrics a checkpoint has.
 fn metrics_text(c: &Checkpoint) -> String {
     let mut t = String::new();
     if let Some(s) = c.sidm {
@@ -136,7 +175,20 @@ fn metrics_text(c: &Checkpoint) -> String {
     if let Some(e) = c.image_error {
         t += &format!(", image {e:.4}");
     }
+    if let Some(h) = c.hausdorff_max {
+        t += &format!(", Hausdorff {h:.2e}");
+    }
     t
+}
+
+/// A set of values beside the ones shown ([`Checkpoint::estimate`], [`Checkpoint::exact`]).
+fn values_json(v: &Values) -> Value {
+    json!({
+        "sidm": v.sidm.filter(|s| s.is_finite()),
+        "h_q": v.h_q,
+        "hausdorff_max": v.hausdorff_max,
+        "passed": v.passed,
+    })
 }
 
 fn checkpoint_json(c: &Checkpoint) -> Value {
@@ -150,7 +202,11 @@ fn checkpoint_json(c: &Checkpoint) -> Value {
         "sidm": c.sidm.filter(|s| s.is_finite()),
         "h_q": c.h_q,
         "image_error": c.image_error,
+        "hausdorff_max": c.hausdorff_max,
         "passed": c.passed,
+        "estimated": c.estimated,
+        "estimate": c.estimate.as_ref().map(values_json),
+        "exact": c.exact.as_ref().map(values_json),
         "changed_vertices": c.changed,
         "full_recompute": c.full_recompute,
     })

@@ -1,6 +1,7 @@
-//! `sidm lod IN... --budgets B1,B2,... --out-dir DIR [--format obj|gltf|glb]` (SPEC §5, §6;
-//! issue 6): an LOD chain per input mesh in one decimation pass ([`sidm::lod_chain`]),
-//! level k being the largest reduction whose SIDM against the source stays ≤ B_k.
+//! `sidm lod IN... --budgets B1,B2,... --out-dir DIR [--format obj|gltf|glb] [--max-error E]`
+//! (SPEC §5, §5.7, §6; issue 6): an LOD chain per input mesh in one decimation pass
+//! ([`sidm::lod_chain`]), level k being the largest reduction whose SIDM against the source
+//! stays ≤ B_k and whose Hausdorff max to it stays ≤ E (default 0.01).
 //!
 //! ```text
 //! jobs := inputs expanded (a directory: its mesh files, sorted by name, not recursive)
@@ -98,6 +99,14 @@ pub struct Args {
     /// Entropy bin count (default: 2 % of the input's used vertices)
     #[arg(long, value_name = "N")]
     pub bins: Option<usize>,
+    /// Error bound of every level: its two-sided Hausdorff max to the input, as a fraction
+    /// of the input's bounding-box diagonal, in [0, 1] (1 turns it off)
+    #[arg(long, value_name = "E", allow_negative_numbers = true, default_value_t = sidm::DEFAULT_MAX_ERROR)]
+    pub max_error: f64,
+    /// Estimate checkpoints and bisection probes (every level and the state just past it are
+    /// exact either way), measure everything exactly (off), or also audit the estimates
+    #[arg(long, value_enum, value_name = "on|off|audit", default_value = "on")]
+    pub estimates: super::simplify::EstimatesArg,
     #[command(flatten)]
     pub decimation: super::simplify::DecimationFlags,
     /// No progress bar and no summary table
@@ -167,24 +176,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
 fn plan(args: &Args) -> Result<Plan, CliError> {
     let usage = |e: BudgetError| CliError::Usage(format!("--{e}"));
     let budgets = sorted_budgets(&args.budgets).map_err(usage)?;
+    super::simplify::check_max_error(Some(args.max_error))?;
     let opts = LodOptions {
         batch: args.batch,
         patience: args.patience,
         resolution: args.resolution,
         curvature: args.curvature,
         bins: args.bins,
+        max_error: Some(args.max_error),
+        estimates: args.estimates.into(),
         ..Default::default()
     };
-    let check = sidm::BudgetOptions {
-        budget: Some(budgets[0]),
-        image_budget: None,
-        batch: opts.batch,
-        patience: opts.patience,
-        resolution: opts.resolution,
-        curvature: opts.curvature,
-        bins: opts.bins,
-    };
-    check.validate().map_err(usage)?;
+    opts.level(budgets[0]).validate().map_err(usage)?;
     let floor = super::simplify::checked_options(
         args.faces,
         args.ratio,
@@ -397,6 +400,7 @@ fn summary_json(job: &Job, plan: &Plan, chain: &LodChain, source: &Mesh, names: 
             "hausdorff_max": l.hausdorff_max,
             "hausdorff_mean": l.hausdorff_mean,
             "hausdorff_rms": l.hausdorff_rms,
+            "max_error": chain.max_error,
             "reused": l.reused,
             "file": names[l.level],
             "collapses": l.collapses,
@@ -413,6 +417,8 @@ fn summary_json(job: &Job, plan: &Plan, chain: &LodChain, source: &Mesh, names: 
         "batch": plan.opts.batch,
         "patience": plan.opts.patience,
         "floor_faces": chain.floor_faces,
+        "max_error": chain.max_error,
+        "estimates": plan.opts.estimates.name(),
         "format": plan.format.ext(),
         "levels": levels,
     })

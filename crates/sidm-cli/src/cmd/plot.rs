@@ -1,7 +1,7 @@
-//! The curve of a budgeted run as an SVG (the paper's Figure 3): SIDM (or, with only an
-//! image budget, the image error) against the fraction of faces removed, one marker per
-//! evaluated state, the budget as a line and the chosen state highlighted. Drawn with
-//! plotters' SVG backend (no font files needed).
+//! The curve of a budgeted run as an SVG (the paper's Figure 3): SIDM (without a SIDM
+//! budget the image error, or with an error bound alone the Hausdorff max) against the
+//! fraction of faces removed, one marker per evaluated state, the budget as a line and the
+//! chosen state highlighted. Drawn with plotters' SVG backend (no font files needed).
 
 use plotters::prelude::*;
 use sidm::{BudgetResult, Checkpoint, CheckpointKind};
@@ -14,7 +14,12 @@ pub fn render_svg(r: &BudgetResult, title: &str) -> Result<String, String> {
     // The metric on the y axis: SIDM when measured, else the image error.
     let (metric, budget, output, name): (Metric, f64, f64, &str) = match (r.budget, r.sidm) {
         (Some(b), Some(s)) => (|c| c.sidm, b, s, "SIDM"),
-        _ => (|c| c.image_error, r.image_budget.unwrap_or(0.0), r.image_error.unwrap_or(0.0), "image error"),
+        _ if r.image_budget.is_some() => {
+            (|c| c.image_error, r.image_budget.unwrap_or(0.0), r.image_error.unwrap_or(0.0), "image error")
+        }
+        _ => {
+            (|c| c.hausdorff_max, r.max_error.unwrap_or(0.0), r.hausdorff_max.unwrap_or(0.0), "Hausdorff max")
+        }
     };
     let mut svg = String::new();
     {

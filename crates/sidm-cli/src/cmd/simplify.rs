@@ -1,8 +1,8 @@
-//! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
-//! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg]
-//! [--quiet]` (SPEC §5, §6).
-//! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
+//! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--image-budget E]
+//! [--max-error E] [--batch F] [--patience K] [--resolution C] [--estimates on|off|audit]
+//! [--curvature taubin|cotan] [--bins N] [--preserve-boundary] [--attribute-weight W]
+//! [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! Without a target, a budget or an error bound it keeps 50 % of the faces, like MeshLab.
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
@@ -54,6 +54,12 @@ pub struct Args {
     /// shaded renders from 24 views, framed on the input) stays <= E; with --budget both hold
     #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
     pub image_budget: Option<f64>,
+    /// Error bound: the output's two-sided Hausdorff max to the input (as `compare
+    /// --geometric` measures it), as a fraction of the input's bounding-box diagonal, in
+    /// [0, 1]. Alone: stop at the largest reduction within it (--faces/--ratio a floor).
+    /// Every budget holds one, default 0.01; 1 turns it off
+    #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
+    pub max_error: Option<f64>,
     /// With a budget: checkpoint every F of the input faces, in (0, 1)
     #[arg(long, value_name = "F", default_value_t = 0.05, requires = "perceptual")]
     pub batch: f64,
@@ -63,6 +69,11 @@ pub struct Args {
     /// With a budget: bisection resolution in collapses (default: 1 % of the failing batch)
     #[arg(long, value_name = "C", requires = "perceptual")]
     pub resolution: Option<usize>,
+    /// With a budget: estimate checkpoints and bisection probes (the output and the state
+    /// just past it are exact either way), measure everything exactly (off), or estimate
+    /// and also measure every estimated state exactly for the report (audit)
+    #[arg(long, value_enum, value_name = "on|off|audit", default_value = "on", requires = "perceptual")]
+    pub estimates: EstimatesArg,
     /// With a budget: mean-curvature estimator of the saliency
     #[arg(long, value_name = "taubin|cotan", default_value = "taubin", requires = "perceptual")]
     pub curvature: sidm::CurvatureKind,
@@ -82,6 +93,34 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// `--estimates` (SPEC §5.4).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EstimatesArg {
+    On,
+    Off,
+    Audit,
+}
+
+impl From<EstimatesArg> for sidm::Estimates {
+    fn from(e: EstimatesArg) -> Self {
+        match e {
+            EstimatesArg::On => sidm::Estimates::On,
+            EstimatesArg::Off => sidm::Estimates::Off,
+            EstimatesArg::Audit => sidm::Estimates::Audit,
+        }
+    }
+}
+
+impl Args {
+    /// A budget, an image budget or an error bound in force: the search of SPEC §5 (an
+    /// error bound of 1 or more alone is no bound: plain decimation).
+    pub fn searched(&self) -> bool {
+        self.budget.is_some()
+            || self.image_budget.is_some()
+            || self.max_error.is_some_and(|e| e < 1.0 || e.is_nan())
+    }
+}
+
 pub fn run(args: Args) -> Result<(), CliError> {
     // `simplify IN IN` replaces IN on success (asked for explicitly); a report or a plot
     // over the input, or over OUT or each other, is a mistake that would lose a file.
@@ -91,8 +130,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     crate::paths::check_outputs(&[&args.input], &side)?;
     side.insert(0, ("OUT", args.output.as_path()));
     crate::paths::check_outputs(&[], &side)?;
+    check_max_error(args.max_error)?;
     let opts = decimate_options(&args)?;
-    if args.budget.is_some() || args.image_budget.is_some() {
+    if args.searched() {
         return super::budget::run(&args, opts);
     }
     let t0 = Instant::now();
@@ -129,6 +169,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 "total": ms(t0),
             },
             "decimation": stats_json(&out.stats),
+            "max_error": args.max_error,
             "notes": notes,
         });
         write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
@@ -148,13 +189,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
     Ok(())
 }
 
+/// `--max-error` in [0, 1] (1 = no bound), else a usage error before any work.
+pub fn check_max_error(max_error: Option<f64>) -> Result<(), CliError> {
+    match max_error {
+        Some(e) if !(0.0..=1.0).contains(&e) => Err(CliError::Usage(format!(
+            "--max-error must be a fraction of the diagonal in [0, 1] (1 = no bound), got {e}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// The decimator's options from the flags; range errors are usage errors (exit 2).
 pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
-    let base = if args.budget.is_some() || args.image_budget.is_some() {
-        sidm::DEFAULT_FLOOR_RATIO
-    } else {
-        DecimateOptions::default().ratio
-    };
+    let base = if args.searched() { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
     checked_options(args.faces, args.ratio, base, &args.decimation)
 }
 
