@@ -19,6 +19,7 @@
 
 mod budget;
 mod checkpoint;
+pub mod density;
 mod error;
 mod evaluator;
 mod lod;

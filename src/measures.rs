@@ -7,7 +7,7 @@
 //!                           small states from scratch on the compacted mesh)
 //!                    image  exact (24 renders)
 //!                    H_max  only when the error bound is the only bound (the stop rule):
-//!                           on geometric_estimate()'s samples (fewer than the default)
+//!                           over every 8th sample of the exact measure (a lower bound)
 //!                    audit: exact(state) beside it, deciding nothing
 //! exact(state):      SIDM   exact, from scratch on the compacted mesh (what `sidm compare`
 //!                           computes); image; then, unless one of them failed, H_max on
@@ -23,6 +23,7 @@
 //! output, not one per checkpoint.
 
 use crate::checkpoint::{ms, Checkpoint, CheckpointKind, Values};
+use crate::density::dense;
 use crate::evaluator::{Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 use crate::options::Estimates;
 use crate::BudgetError;
@@ -33,11 +34,18 @@ use sidm_spatial::{ErrorOptions, ErrorSource};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The sampling of an estimated Hausdorff max: one sample per face on each side, at most
-/// 100,000 (the exact measure takes ten, at most 1,000,000).
-pub(crate) fn geometric_estimate() -> ErrorOptions {
-    ErrorOptions { samples_per_face: 1.0, max_samples: 100_000, ..ErrorOptions::default() }
-}
+/// An estimated Hausdorff max takes every `GEOMETRIC_STRIDE`-th sample of the exact
+/// measure ([`ErrorSource::hausdorff_floor`]): never above the exact value.
+const GEOMETRIC_STRIDE: usize = 8;
+
+/// An estimated SIDM this close to the budget decides nothing (the state is measured
+/// exactly where it matters, the bisection): the estimator's largest error measured on
+/// the shared meshes and their copies is below it (docs/decisions/070).
+pub(crate) const ESTIMATE_MARGIN: f64 = 2e-3;
+
+/// An estimated Hausdorff max (a lower bound) above the bound fails for certain; below
+/// this fraction of it, it is taken to pass; in between it decides nothing.
+const GEOMETRIC_MARGIN: f64 = 0.5;
 
 /// The metrics of one run: SIDM (an evaluator; in a pipeline copy an estimator or a blank
 /// linked to the last measurement), the image error (the source's renders) and the
@@ -52,10 +60,15 @@ pub(crate) struct Measures {
     /// The geometric bound in force (below 1).
     pub(crate) max_error: Option<f64>,
     pub(crate) estimates: Estimates,
+    /// This copy estimates (its SIDM evaluator is an estimator, its Hausdorff max strided);
+    /// otherwise its values are exact.
+    pub(crate) estimating: bool,
     /// Tests: added to every estimated SIDM value (to make estimates contradict exact
-    /// values on purpose).
+    /// values on purpose), and estimates made on coarse states too.
     #[cfg(test)]
     pub(crate) offset: f64,
+    #[cfg(test)]
+    pub(crate) always_estimate: bool,
 }
 
 /// What measuring one state found.
@@ -65,6 +78,9 @@ pub(crate) struct Measured {
     pub(crate) hausdorff: Option<f64>,
     /// SIDM or the Hausdorff max is an estimate.
     pub(crate) estimated: bool,
+    /// The verdict stands: the values are exact, or the estimates are clear of the bounds
+    /// ([`ESTIMATE_MARGIN`], `GEOMETRIC_MARGIN`).
+    pub(crate) decisive: bool,
     /// Audit mode: the exact values beside the estimates.
     pub(crate) exact: Option<Values>,
     pub(crate) saliency_ms: f64,
@@ -103,19 +119,34 @@ impl Measures {
             image_budget: budgets.1,
             max_error,
             estimates,
+            estimating: false,
             #[cfg(test)]
             offset: 0.0,
+            #[cfg(test)]
+            always_estimate: false,
         }
     }
 
-    /// A copy for a pipelined measurement: the same constants, no measured state; its SIDM
-    /// evaluator is an estimator when estimates are on ([`SidmEvaluator::estimator`]).
-    pub(crate) fn blank(&self) -> Measures {
-        let estimated = self.estimates.estimated();
+    /// A copy for a pipelined measurement: the same constants, no measured state; an
+    /// estimating one ([`SidmEvaluator::estimator`]) or an exact one
+    /// ([`SidmEvaluator::blank`]).
+    pub(crate) fn copy(&self, estimating: bool) -> Measures {
         Measures {
-            sidm: self.sidm.as_ref().map(|e| if estimated { e.estimator() } else { e.blank() }),
+            sidm: self.sidm.as_ref().map(|e| if estimating { e.estimator() } else { e.blank() }),
+            estimating,
             ..self.clone_constants()
         }
+    }
+
+    /// Whether a state is measured by an estimate: estimates are on and it is dense enough
+    /// (`threshold` vertices per cell, [`crate::density`]) for the estimator to be cheaper
+    /// than exact values; with an error bound alone, always.
+    pub(crate) fn estimates_state(&self, d: &Decimator, threshold: f64) -> bool {
+        #[cfg(test)]
+        if self.always_estimate {
+            return self.estimates.estimated();
+        }
+        self.estimates.estimated() && self.sidm.as_ref().is_none_or(|e| dense(d, e.diagonal(), threshold))
     }
 
     /// Everything but the SIDM evaluator (which is the only per-state part).
@@ -128,13 +159,16 @@ impl Measures {
             image_budget: self.image_budget,
             max_error: self.max_error,
             estimates: self.estimates,
+            estimating: self.estimating,
             #[cfg(test)]
             offset: self.offset,
+            #[cfg(test)]
+            always_estimate: self.always_estimate,
         }
     }
 
     /// A state measured by this copy's evaluator following the linked state (see
-    /// [`SidmEvaluator::evaluate_linked`]): an estimate when estimates are on, the
+    /// [`SidmEvaluator::evaluate_linked`]): an estimate from an estimating copy, the
     /// incremental exact value otherwise.
     pub(crate) fn measure_linked(&mut self, d: &Decimator, link: Link<'_>) -> Result<Measured, BudgetError> {
         let t = Instant::now();
@@ -144,12 +178,12 @@ impl Measures {
     }
 
     /// A small state from scratch on its compacted mesh, leaving the evaluator's state
-    /// alone: estimated in [`ESTIMATE_MODE`] when estimates are on, exact otherwise.
+    /// alone: estimated in [`ESTIMATE_MODE`] by an estimating copy, exact otherwise.
     pub(crate) fn measure_compact(&self, d: &Decimator) -> Result<Measured, BudgetError> {
         let mut mesh = Compacted { d, mesh: None };
         let t = Instant::now();
         let sidm = match &self.sidm {
-            Some(e) if self.estimates.estimated() => Some(e.evaluate_mesh_in(mesh.get(), ESTIMATE_MODE)?),
+            Some(e) if self.estimating => Some(e.evaluate_mesh_in(mesh.get(), ESTIMATE_MODE)?),
             Some(e) => Some(e.evaluate_mesh(mesh.get())?),
             None => None,
         };
@@ -165,18 +199,18 @@ impl Measures {
         sidm: Option<Evaluation>,
         saliency_ms: f64,
     ) -> Result<Measured, BudgetError> {
-        let estimated = self.estimates.estimated();
+        let estimated = self.estimating;
         #[cfg(test)]
         let sidm = sidm.map(|e| Evaluation { sidm: e.sidm + if estimated { self.offset } else { 0.0 }, ..e });
         let image = self.image_of(&mut mesh)?;
         let t = Instant::now();
-        let sampling = if estimated { geometric_estimate() } else { ErrorOptions::default() };
-        let hausdorff = self.hausdorff_of(&mut mesh, &sampling)?;
+        let hausdorff = self.hausdorff_of(&mut mesh, if estimated { GEOMETRIC_STRIDE } else { 1 })?;
         let mut m = Measured {
             sidm,
             image: image.0,
             hausdorff,
             estimated: estimated && (sidm.is_some() || hausdorff.is_some()),
+            decisive: !estimated || self.clear_of_bounds(sidm.map(|e| e.sidm), hausdorff),
             exact: None,
             saliency_ms,
             image_ms: image.1,
@@ -218,6 +252,7 @@ impl Measures {
             image,
             hausdorff,
             estimated: false,
+            decisive: true,
             exact: None,
             saliency_ms,
             image_ms,
@@ -235,19 +270,28 @@ impl Measures {
         Ok((image, ms(t)))
     }
 
-    /// The Hausdorff max of a checkpoint or probe on `sampling`, when the error bound is
-    /// the stop rule (beside a budget it is only measured exactly, see the module docs).
-    fn hausdorff_of(
-        &self,
-        mesh: &mut Compacted<'_>,
-        sampling: &ErrorOptions,
-    ) -> Result<Option<f64>, BudgetError> {
+    /// The Hausdorff max of a checkpoint or probe over every `stride`-th sample of the
+    /// exact measure, when the error bound is the stop rule (beside a budget it is only
+    /// measured exactly, see the module docs).
+    fn hausdorff_of(&self, mesh: &mut Compacted<'_>, stride: usize) -> Result<Option<f64>, BudgetError> {
         match (&self.geometry, self.max_error) {
             (Some(g), Some(_)) if self.budget.is_none() && self.image_budget.is_none() => {
-                Ok(Some(g.hausdorff_max(mesh.get(), sampling)?))
+                let sampling = ErrorOptions::default();
+                Ok(Some(match stride {
+                    1 => g.hausdorff_max(mesh.get(), &sampling)?,
+                    _ => g.hausdorff_floor(mesh.get(), &sampling, stride)?,
+                }))
             }
             _ => Ok(None),
         }
+    }
+
+    /// Estimated values clear enough of the bounds for their verdict to stand.
+    fn clear_of_bounds(&self, sidm: Option<f64>, hausdorff: Option<f64>) -> bool {
+        let sidm_clear = self.budget.zip(sidm).is_none_or(|(b, s)| (s - b).abs() > ESTIMATE_MARGIN);
+        let geometry_clear =
+            self.max_error.zip(hausdorff).is_none_or(|(e, h)| h > e || h < GEOMETRIC_MARGIN * e);
+        sidm_clear && geometry_clear
     }
 
     /// Every bound holds for these values (a missing value is a bound not asked for).

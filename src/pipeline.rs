@@ -6,9 +6,10 @@
 //! at checkpoint k (decimator thread):
 //!     take the verdicts that are due (at most MAX_IN_FLIGHT in flight)
 //!     start measuring a copy of the state: small -> from scratch on the compacted mesh;
-//!         estimates on  -> a linked estimator (waits for the last state's curvature only)
-//!         estimates off -> a blank exact evaluator linked to the measurement in flight
-//!                          (curvature, then sums), or the shared one when none is
+//!         estimates on and the state dense (density.rs)
+//!                       -> a linked estimator (waits for the last state's curvature only)
+//!         otherwise     -> a blank exact evaluator linked to the exact measurement in
+//!                          flight (curvature, then sums), or the shared one when none is
 //! verdict (checkpoint order): pass -> best := it, fails := 0
 //!                             fail -> fails += 1 (the first failure's snapshot is kept);
 //!                                     fails > patience -> stop, discard what came after
@@ -24,6 +25,7 @@
 //! recomputes its sums in full and needs only the curvature.
 
 use crate::checkpoint::{ms, BudgetTimes, Checkpoint, CheckpointKind};
+use crate::density::CHECKPOINT_OCCUPANCY;
 use crate::evaluator::{CurvatureState, Link};
 use crate::measures::{Measured, Measures};
 use crate::BudgetError;
@@ -107,10 +109,11 @@ pub(crate) fn forward(
         every,
         patience,
         source_faces,
-        blank: measures.blank(),
+        constants: measures.copy(false),
         measures: Some(measures),
         pending: VecDeque::new(),
         published: None,
+        coarse: false,
         in_flight: in_flight_limit(
             start.decimator.memory_bytes() + EVALUATION_BYTES_PER_VERTEX * start.decimator.positions().len(),
         ),
@@ -213,6 +216,8 @@ pub(crate) fn is_small(d: &Decimator) -> bool {
 struct Published {
     curvature: Receiver<Arc<CurvatureState>>,
     sums: Receiver<Arc<GaussianSums>>,
+    /// Its sums are exact (an estimator's cannot be followed by an exact delta).
+    exact: bool,
 }
 
 /// Measurements running at once, at most; more than one only while the extra ones fit in
@@ -245,11 +250,13 @@ struct BudgetRule<'a> {
     /// `None` while a [`Job`] holds them.
     measures: Option<Measures>,
     /// The metrics' constants, for blank copies (`measures` may be in flight).
-    blank: Measures,
+    constants: Measures,
     /// Oldest first.
     pending: VecDeque<Pending>,
     /// What the most recently started measurement publishes.
     published: Option<Published>,
+    /// A state was too coarse for estimates: every later one is measured exactly.
+    coarse: bool,
     /// Measurements allowed in flight ([`in_flight_limit`]).
     in_flight: usize,
     best: Snapshot,
@@ -280,10 +287,12 @@ impl BudgetRule<'_> {
         snap: Option<Decimator>,
         pipelined: bool,
     ) -> Result<(), BudgetError> {
-        let estimated = self.blank.estimates.estimated();
+        let estimating = !self.coarse && self.constants.estimates_state(d, CHECKPOINT_OCCUPANCY);
+        self.coarse |= self.constants.estimates.estimated() && !estimating;
+        let exact_link = self.published.as_ref().is_some_and(|p| p.exact);
         let mode = if is_small(d) {
             Mode::Compact
-        } else if estimated || (pipelined && !self.pending.is_empty()) {
+        } else if estimating || (pipelined && !self.pending.is_empty() && exact_link) {
             Mode::Linked
         } else {
             Mode::Shared
@@ -299,7 +308,7 @@ impl BudgetRule<'_> {
         let mut measures = if mode == Mode::Shared {
             self.measures.take().expect("every shared measurement finished")
         } else {
-            self.blank.blank()
+            self.constants.copy(estimating)
         };
         if mode == Mode::Compact {
             // Nothing to link to: a later state is at least as small.
@@ -313,7 +322,7 @@ impl BudgetRule<'_> {
         let (curvature_tx, curvature_rx) = channel();
         let (sums_tx, sums_rx) = channel();
         let last = if mode == Mode::Linked { self.published.take() } else { None };
-        self.published = Some(Published { curvature: curvature_rx, sums: sums_rx });
+        self.published = Some(Published { curvature: curvature_rx, sums: sums_rx, exact: !estimating });
         let job = move || {
             let (last_curvature, last_sums) = match last {
                 Some(p) => (Some(p.curvature), Some(p.sums)),
@@ -383,7 +392,7 @@ impl BudgetRule<'_> {
         self.waited += ms(t);
         // Exact metrics of a linked copy now follow the newest state measured; a compact
         // measurement or an estimator leaves the shared ones where they are.
-        let follows = p.mode == Mode::Shared || (p.mode == Mode::Linked && !measures.estimates.estimated());
+        let follows = p.mode == Mode::Shared || (p.mode == Mode::Linked && !measures.estimating);
         let m = match m {
             Ok(m) => m,
             Err(e) => {
@@ -399,7 +408,7 @@ impl BudgetRule<'_> {
         self.times.saliency += m.saliency_ms;
         self.times.image += m.image_ms;
         self.times.geometric += m.geometric_ms;
-        let c = self.blank.checkpoint(p.kind, &snap, self.source_faces, &m);
+        let c = self.constants.checkpoint(p.kind, &snap, self.source_faces, &m);
         self.checkpoints.push(c);
         (self.progress)(&c);
         if c.passed {

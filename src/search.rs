@@ -2,33 +2,40 @@
 //! forward run (`pipeline.rs`), then the boundary made exact, then the bisection.
 //!
 //! ```text
-//! forward run: checkpoints (estimated), patience        -> best, first failure F after it
+//! forward run: checkpoints (estimated where dense), patience -> best, first failure F
 //! (c) F estimated: measure F exactly; passes -> resume the forward run from F (repeat)
 //! lo := best, hi := F (exact failure; none when the floor passed)
 //! loop:
 //!     while hi - lo > resolution:                         bisection by replay from lo
-//!         mid; measure (estimated; exact once an exact value contradicted one)
+//!         mid; estimate it where very dense (density.rs), else exact (incremental from
+//!         the last probe), and exact once an exact value contradicted an estimate; an
+//!         estimate within ESTIMATE_MARGIN of the bound decides nothing: that probe is
+//!         measured exactly
 //!         pass -> lo := mid  else  hi := mid
 //!     (b) hi estimated: measure exactly; passes -> exact mode, lo := hi,
 //!                                                  hi := the failing state above it
 //!     (a) lo not measured from scratch: measure it exactly from scratch; fails ->
-//!         exact mode, hi := lo, lo := the passing state below it (replayed from the
-//!         start; the start itself passes)
+//!         exact mode, hi := lo, lo := the 1st, 2nd, 4th, ... passing state below it
+//!         that passes exactly (replayed from the start; the start itself passes)
 //!     otherwise: the output is lo, verified from scratch
 //! ```
 //!
 //! So the chosen state's values are exact from scratch and within every bound, the state
 //! just past it is exact, and the search goes on from exact values wherever they
-//! contradict an estimate. With estimates off every value is exact already and only the
+//! contradict an estimate. Exact values of large states come from the shared incremental
+//! evaluator (which follows the states it is shown), of small ones from scratch on the
+//! compacted mesh; with estimates off every value is exact already and only the
 //! from-scratch check of the output remains (a value within ~1e-13 of a bound could fail
 //! it, and the search then goes on below it the same way).
 
 use crate::checkpoint::{ms, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind};
+use crate::density::PROBE_OCCUPANCY;
 use crate::evaluator::Link;
 use crate::measures::{Measured, Measures};
 use crate::pipeline::{forward, is_small, Ahead, Schedule, Snapshot};
 use crate::BudgetError;
 use sidm_qem::{CollapseRecord, Decimator};
+use std::collections::BTreeSet;
 use std::time::Instant;
 
 /// The search's schedule and the bisection's `resolution` (`None`: 1 % of the failing
@@ -50,33 +57,6 @@ pub(crate) struct Found {
     pub(crate) stop: BudgetStop,
     /// Every phase but `init` (the caller's).
     pub(crate) times: BudgetTimes,
-}
-
-/// A state the boundary search stands on, and how its values are known.
-struct Point {
-    snap: Snapshot,
-    exact: Exactness,
-}
-
-enum Exactness {
-    /// The search's start: exact from scratch before the search (or the source itself).
-    Start,
-    /// Its checkpoint holds values measured exactly from scratch by this search.
-    Scratch,
-    /// Estimated, or exact but not from scratch.
-    Other,
-}
-
-impl Exactness {
-    /// How a state that is not the start is known: re-measured exactly (it keeps its
-    /// estimate) or measured exactly from the start in exact mode means from scratch.
-    fn of(c: &Checkpoint, exact_mode: bool) -> Exactness {
-        if !c.estimated && (c.estimate.is_some() || exact_mode) {
-            Exactness::Scratch
-        } else {
-            Exactness::Other
-        }
-    }
 }
 
 impl Search {
@@ -101,38 +81,11 @@ impl Search {
         progress: &mut dyn FnMut(&Checkpoint),
     ) -> Result<Found, BudgetError> {
         let origin = start.decimator.face_count();
-        let mut fw = forward(&self.schedule, origin, start.clone(), ahead, measures, progress)?;
-        let mut times = fw.times;
-        // (c) The first failure after the best state, exact; if it passes, go on from it.
-        let tv = Instant::now();
-        let mut verify_ms = 0.0;
-        while let Some(f) = fw.first_fail.take_if(|f| f.checkpoint.estimated) {
-            let m = fw.measures.measure_exact(&f.decimator)?;
-            let c = fw.measures.upgrade(&f.checkpoint, &m);
-            let at = fw.checkpoints.iter().position(|x| x.collapses == c.collapses).expect("measured");
-            fw.checkpoints[at] = c;
-            let f = Snapshot { decimator: f.decimator, checkpoint: c };
-            if !c.passed {
-                fw.first_fail = Some(f);
-                break;
-            }
-            // The run resumes from F: what it measured after F is measured again.
-            fw.checkpoints.truncate(at);
-            let mut again = forward(&self.schedule, origin, f, None, fw.measures, progress)?;
-            fw.checkpoints.append(&mut again.checkpoints);
-            again.checkpoints = std::mem::take(&mut fw.checkpoints);
-            add_times(&mut times, &again.times);
-            fw = again;
-        }
-        verify_ms += ms(tv);
-        let stop = match (&fw.first_fail, fw.stopped) {
-            (Some(_), _) | (None, true) => BudgetStop::BudgetExceeded,
-            (None, false) if fw.end.stats().reached_target => BudgetStop::FloorReached,
-            (None, false) => BudgetStop::NoValidCollapse,
-        };
+        let fw = forward(&self.schedule, origin, start.clone(), ahead, measures, progress)?;
         let mut boundary = Boundary {
             search: self,
-            records: fw.end.records().to_vec(),
+            records: Vec::new(),
+            scratch: BTreeSet::from([start.checkpoint.collapses]),
             start,
             measures: fw.measures,
             lower: Vec::new(),
@@ -140,23 +93,46 @@ impl Search {
             exact: false,
             bisection: Vec::new(),
             bisection_ms: 0.0,
-            verify_ms,
+            verify_ms: 0.0,
         };
+        let mut times = fw.times;
+        let (mut checkpoints, mut best, mut first_fail, mut end, mut stopped) =
+            (fw.checkpoints, fw.best, fw.first_fail, fw.end, fw.stopped);
+        // (c) The first failure after the best state, exact; if it passes, go on from it.
+        let tv = Instant::now();
+        while let Some(f) = first_fail.take_if(|f| f.checkpoint.estimated) {
+            let c = boundary.exactly(&f.decimator, &f.checkpoint, &mut checkpoints)?;
+            let f = Snapshot { decimator: f.decimator, checkpoint: c };
+            if !c.passed {
+                first_fail = Some(f);
+                break;
+            }
+            // The run resumes from F: what it measured after F is measured again.
+            let at = checkpoints.iter().position(|x| x.collapses == c.collapses).expect("measured");
+            checkpoints.truncate(at);
+            let lent = boundary.start_measures();
+            let measures = std::mem::replace(&mut boundary.measures, lent);
+            let again = forward(&self.schedule, origin, f, None, measures, progress)?;
+            checkpoints.extend(again.checkpoints);
+            add_times(&mut times, &again.times);
+            (best, first_fail, end, stopped) = (again.best, again.first_fail, again.end, again.stopped);
+            boundary.measures = again.measures;
+        }
+        boundary.verify_ms += ms(tv);
+        let stop = match (&first_fail, stopped) {
+            (Some(_), _) | (None, true) => BudgetStop::BudgetExceeded,
+            (None, false) if end.stats().reached_target => BudgetStop::FloorReached,
+            (None, false) => BudgetStop::NoValidCollapse,
+        };
+        boundary.records = end.records().to_vec();
         // Going below the best state rebuilds the passing checkpoints before it.
-        boundary.lower = fw
-            .checkpoints
+        boundary.lower = checkpoints
             .iter()
-            .filter(|c| c.passed && c.collapses < fw.best.checkpoint.collapses)
+            .filter(|c| c.passed && c.collapses < best.checkpoint.collapses)
             .copied()
             .collect();
-        let exact = if fw.best.checkpoint.collapses == boundary.start.checkpoint.collapses {
-            Exactness::Start
-        } else {
-            Exactness::of(&fw.best.checkpoint, false)
-        };
-        let lo = Point { snap: fw.best, exact };
-        let hi = fw.first_fail.map(|f| f.checkpoint);
-        let (chosen, past) = boundary.settle(lo, hi, &mut fw.checkpoints)?;
+        let hi = first_fail.map(|f| f.checkpoint);
+        let (chosen, past) = boundary.settle(best, hi, &mut checkpoints)?;
         // Some state after the chosen one failed (even if the floor was reached later).
         let stop = if past.is_some() { BudgetStop::BudgetExceeded } else { stop };
         times.bisection = boundary.bisection_ms;
@@ -164,7 +140,7 @@ impl Search {
         Ok(Found {
             chosen,
             measures: boundary.measures,
-            checkpoints: fw.checkpoints,
+            checkpoints,
             bisection: boundary.bisection,
             stop,
             times,
@@ -182,7 +158,7 @@ fn add_times(into: &mut BudgetTimes, t: &BudgetTimes) {
 /// What one round of the boundary search decided.
 enum Step {
     /// Bisect again between these.
-    Again(Point, Option<Checkpoint>),
+    Again(Snapshot, Option<Checkpoint>),
     /// The chosen state (exact values) and the state above it.
     Done(Snapshot, Option<Checkpoint>),
 }
@@ -192,6 +168,8 @@ struct Boundary<'a> {
     search: &'a Search,
     /// Every collapse from the source to the last state measured.
     records: Vec<CollapseRecord>,
+    /// The collapse counts of the states measured exactly from scratch (the start too).
+    scratch: BTreeSet<usize>,
     /// The search's start (exact, passing).
     start: Snapshot,
     measures: Measures,
@@ -207,18 +185,23 @@ struct Boundary<'a> {
 }
 
 impl Boundary<'_> {
+    /// A copy of the metrics' constants (while the shared ones are lent to a resumed run).
+    fn start_measures(&self) -> Measures {
+        self.measures.copy(false)
+    }
+
     /// Steps (b) and (a) around the bisection until the state below the boundary is exact
     /// from scratch and the one above it exact: that state (its checkpoint holds the exact
     /// values) and the state above it (`None`: nothing after it failed).
     fn settle(
         &mut self,
-        mut lo: Point,
+        mut lo: Snapshot,
         mut hi: Option<Checkpoint>,
         checkpoints: &mut [Checkpoint],
     ) -> Result<(Snapshot, Option<Checkpoint>), BudgetError> {
         loop {
             let tb = Instant::now();
-            let bisected = self.bisect(&mut lo, &mut hi);
+            let bisected = self.bisect(&mut lo, &mut hi, checkpoints);
             self.bisection_ms += ms(tb);
             bisected?;
             let tv = Instant::now();
@@ -234,75 +217,81 @@ impl Boundary<'_> {
     /// One round of (b) then (a) (module docs).
     fn step(
         &mut self,
-        lo: Point,
+        lo: Snapshot,
         mut hi: Option<Checkpoint>,
         checkpoints: &mut [Checkpoint],
     ) -> Result<Step, BudgetError> {
         // (b) The state just past the boundary, exact.
         if let Some(h) = hi.filter(|h| h.estimated) {
-            let state = self.replayed(&lo.snap, h.collapses)?;
-            let m = self.measures.measure_exact(&state)?;
-            let c = self.measures.upgrade(&h, &m);
-            self.record(c, checkpoints);
+            let state = self.replayed(&lo, h.collapses)?;
+            let c = self.exactly(&state, &h, checkpoints)?;
             if c.passed {
                 self.exact = true;
-                self.lower.push(lo.snap.checkpoint);
-                let lo =
-                    Point { snap: Snapshot { decimator: state, checkpoint: c }, exact: Exactness::Scratch };
-                return Ok(Step::Again(lo, self.upper.pop()));
+                self.lower.push(lo.checkpoint);
+                return Ok(Step::Again(Snapshot { decimator: state, checkpoint: c }, self.upper.pop()));
             }
             hi = Some(c);
         }
         // (a) The chosen state, exact from scratch.
-        let c = match lo.exact {
-            Exactness::Start | Exactness::Scratch => lo.snap.checkpoint,
-            Exactness::Other => {
-                let m = self.measures.measure_exact(&lo.snap.decimator)?;
-                let c = self.measures.upgrade(&lo.snap.checkpoint, &m);
-                self.record(c, checkpoints);
-                c
-            }
-        };
-        if matches!(lo.exact, Exactness::Start) {
-            return Ok(Step::Done(lo.snap, hi));
-        }
+        let c = self.scratch_checked(&lo.decimator, &lo.checkpoint, checkpoints)?;
         if !c.passed {
             self.exact = true;
             if let Some(h) = hi {
                 self.upper.push(h);
             }
-            let below = self.lower.pop();
-            return Ok(Step::Again(self.point_at(below)?, Some(c)));
+            return self.walk_down(c, checkpoints);
         }
-        Ok(Step::Done(Snapshot { decimator: lo.snap.decimator, checkpoint: c }, hi))
+        Ok(Step::Done(Snapshot { decimator: lo.decimator, checkpoint: c }, hi))
+    }
+
+    /// The chosen state `fail` failed exactly: the passing states below it are measured
+    /// exactly, the 1st, 2nd, 4th, ... further down, until one passes (the start does);
+    /// the bisection goes on between it and the lowest failure above it.
+    fn walk_down(
+        &mut self,
+        mut fail: Checkpoint,
+        checkpoints: &mut [Checkpoint],
+    ) -> Result<Step, BudgetError> {
+        let mut stride = 1;
+        loop {
+            let k = self.lower.len().saturating_sub(stride);
+            let below = self.lower.get(k).copied().filter(|c| c.collapses > self.start.checkpoint.collapses);
+            self.lower.truncate(k);
+            let Some(below) = below else { return Ok(Step::Again(self.start.clone(), Some(fail))) };
+            let d = self.replayed(&self.start, below.collapses)?;
+            let c = if below.estimated { self.exactly(&d, &below, checkpoints)? } else { below };
+            if c.passed {
+                return Ok(Step::Again(Snapshot { decimator: d, checkpoint: c }, Some(fail)));
+            }
+            self.upper.push(fail);
+            fail = c;
+            stride *= 2;
+        }
     }
 
     /// Bisection between `lo` (passing) and `hi` (failing) by replay from `lo`, down to
-    /// the resolution; true when `lo` moved.
-    fn bisect(&mut self, lo: &mut Point, hi: &mut Option<Checkpoint>) -> Result<(), BudgetError> {
+    /// the resolution.
+    fn bisect(
+        &mut self,
+        lo: &mut Snapshot,
+        hi: &mut Option<Checkpoint>,
+        checkpoints: &mut [Checkpoint],
+    ) -> Result<(), BudgetError> {
         let Some(h) = *hi else { return Ok(()) };
-        let base = lo.snap.checkpoint.collapses;
+        let base = lo.checkpoint.collapses;
         let width = h.collapses - base;
         let resolution = self.search.resolution.unwrap_or(((width as f64) * 0.01).ceil() as usize).max(1);
         let (mut a, mut b) = (0usize, width);
         while b - a > resolution {
             let mid = a + (b - a) / 2;
-            let mut state = lo.snap.clone();
+            let mut state = lo.clone();
             state.decimator.replay(&self.records[base + a..base + mid])?;
-            let m = self.probe(&state.decimator)?;
-            let c = self.measures.checkpoint(
-                CheckpointKind::Bisection,
-                &state.decimator,
-                self.search.schedule.source_faces,
-                &m,
-            );
-            self.bisection.push(c);
+            let c = self.probe(&state.decimator, checkpoints)?;
             if c.passed {
                 a = mid;
-                self.lower.push(lo.snap.checkpoint);
+                self.lower.push(lo.checkpoint);
                 state.checkpoint = c;
-                let exact = Exactness::of(&c, self.exact);
-                *lo = Point { snap: state, exact };
+                *lo = state;
             } else {
                 b = mid;
                 if let Some(old) = hi.replace(c) {
@@ -313,17 +302,64 @@ impl Boundary<'_> {
         Ok(())
     }
 
-    /// A bisection probe: exact from scratch once an exact value contradicted an
-    /// estimate; otherwise as the checkpoints are measured (estimated, or with estimates
-    /// off by the shared evaluator; small states from scratch on the compacted mesh).
-    fn probe(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
-        if self.exact {
+    /// A bisection probe, recorded: exact once an exact value contradicted an estimate;
+    /// otherwise as the checkpoints are measured (estimated where dense), and an estimate
+    /// too close to a bound to decide is measured exactly too.
+    fn probe(&mut self, d: &Decimator, checkpoints: &mut [Checkpoint]) -> Result<Checkpoint, BudgetError> {
+        let source_faces = self.search.schedule.source_faces;
+        if !self.exact && self.measures.estimates_state(d, PROBE_OCCUPANCY) {
+            let m = self.measures.copy(true).measure_compact(d)?;
+            let c = self.measures.checkpoint(CheckpointKind::Bisection, d, source_faces, &m);
+            self.bisection.push(c);
+            return if m.decisive { Ok(c) } else { self.exactly(d, &c, checkpoints) };
+        }
+        let m = self.exact_value(d)?;
+        let c = self.measures.checkpoint(CheckpointKind::Bisection, d, source_faces, &m);
+        self.bisection.push(c);
+        Ok(c)
+    }
+
+    /// The exact values of `d`'s state: small states from scratch on the compacted mesh,
+    /// others by the shared evaluator (incremental from the last state it measured).
+    fn exact_value(&mut self, d: &Decimator) -> Result<Measured, BudgetError> {
+        if is_small(d) {
+            self.scratch.insert(d.collapses());
             self.measures.measure_exact(d)
-        } else if self.measures.estimates.estimated() || is_small(d) {
-            self.measures.measure_compact(d)
         } else {
             self.measures.measure_linked(d, Link::none())
         }
+    }
+
+    /// `c`, the record of `d`'s state, measured exactly (see [`Self::exact_value`]) and
+    /// recorded.
+    fn exactly(
+        &mut self,
+        d: &Decimator,
+        c: &Checkpoint,
+        checkpoints: &mut [Checkpoint],
+    ) -> Result<Checkpoint, BudgetError> {
+        let m = self.exact_value(d)?;
+        let c = self.measures.upgrade(c, &m);
+        self.record(c, checkpoints);
+        Ok(c)
+    }
+
+    /// `c`, the record of `d`'s state, exact from scratch (SPEC §5.4 (a)): measured on the
+    /// compacted mesh unless it was already.
+    fn scratch_checked(
+        &mut self,
+        d: &Decimator,
+        c: &Checkpoint,
+        checkpoints: &mut [Checkpoint],
+    ) -> Result<Checkpoint, BudgetError> {
+        if self.scratch.contains(&c.collapses) {
+            return Ok(*c);
+        }
+        self.scratch.insert(c.collapses);
+        let m = self.measures.measure_exact(d)?;
+        let c = self.measures.upgrade(c, &m);
+        self.record(c, checkpoints);
+        Ok(c)
     }
 
     /// The state `collapses` reached by replay from `base` (which is not past it).
@@ -331,18 +367,6 @@ impl Boundary<'_> {
         let mut d = base.decimator.clone();
         d.replay(&self.records[base.checkpoint.collapses..collapses])?;
         Ok(d)
-    }
-
-    /// The passing state `c` as a point to stand on, rebuilt by replay from the start (the
-    /// start itself when there is none below).
-    fn point_at(&self, c: Option<Checkpoint>) -> Result<Point, BudgetError> {
-        match c.filter(|c| c.collapses > self.start.checkpoint.collapses) {
-            Some(c) => {
-                let d = self.replayed(&self.start, c.collapses)?;
-                Ok(Point { snap: Snapshot { decimator: d, checkpoint: c }, exact: Exactness::of(&c, false) })
-            }
-            None => Ok(Point { snap: self.start.clone(), exact: Exactness::Start }),
-        }
     }
 
     /// Replace the record of a re-measured state (a checkpoint or a bisection probe).
@@ -376,7 +400,11 @@ mod tests {
             ..Default::default()
         };
         let floor = DecimateOptions { ratio: 0.02, ..Default::default() };
-        simplify_with(m, &floor, &opts, &mut |_| {}, &|ms| ms.offset = offset).unwrap()
+        let adjust = |ms: &mut crate::measures::Measures| {
+            ms.offset = offset;
+            ms.always_estimate = true;
+        };
+        simplify_with(m, &floor, &opts, &mut |_| {}, &adjust).unwrap()
     }
 
     /// SPEC §5.4 (a), (b), (d): the output is exact from scratch and within the budget, the

@@ -343,15 +343,28 @@ fn issue_19_lod_levels_hold_the_error_bound() {
     assert!(guarded.levels[1].faces() > chain.levels[1].faces());
 }
 
-/// Audit mode measures every estimated state exactly too, without changing any verdict.
+/// A bumpy height field dense enough for fast mode (about 9 vertices per cell of 4 eps):
+/// its checkpoints are estimated.
+fn dense_field() -> Mesh {
+    let f = |x: f64, y: f64| {
+        0.04 * (9.0 * x).sin() * (7.0 * y).cos()
+            + 0.08 * (-((x - 0.3).powi(2) + (y - 0.6).powi(2)) * 30.0).exp()
+            + 0.015 * (31.0 * x + 17.0 * y).sin()
+    };
+    sidm_mesh::clean(shapes::height_field(180, 180, 1.0, f)).unwrap().0
+}
+
+/// Issue 22 (SPEC §5.4): on a dense mesh checkpoints are estimated; audit mode measures
+/// every estimated state exactly too without changing any verdict, the estimates are close,
+/// and the output is exact, within the budget, with an exact failure just past it.
 #[test]
-fn issue_22_audit_mode_changes_no_verdict() {
-    let m = asteroid();
-    let on = BudgetOptions { budget: Some(0.03), batch: 0.1, ..Default::default() };
+fn issue_22_estimates_on_a_dense_mesh_audited() {
+    let m = dense_field();
+    let on = BudgetOptions { budget: Some(0.05), ..Default::default() };
     let audit = BudgetOptions { estimates: sidm::Estimates::Audit, ..on.clone() };
     let (a, b) = (
-        simplify_to_budget(&m, &floor(0.05), &on, &mut |_| {}).unwrap(),
-        simplify_to_budget(&m, &floor(0.05), &audit, &mut |_| {}).unwrap(),
+        simplify_to_budget(&m, &floor(0.02), &on, &mut |_| {}).unwrap(),
+        simplify_to_budget(&m, &floor(0.02), &audit, &mut |_| {}).unwrap(),
     );
     assert_eq!(a.mesh, b.mesh);
     let path = |r: &sidm::BudgetResult| {
@@ -362,10 +375,23 @@ fn issue_22_audit_mode_changes_no_verdict() {
             .collect::<Vec<_>>()
     };
     assert_eq!(path(&a), path(&b));
-    for c in b.checkpoints.iter().chain(&b.bisection).filter(|c| c.estimated) {
+    let estimated: Vec<_> = b.checkpoints.iter().chain(&b.bisection).filter(|c| c.estimated).collect();
+    assert!(estimated.len() >= 3, "{:#?}", b.checkpoints);
+    for c in &estimated {
         let exact = c.exact.expect("audited");
-        // The asteroid is coarse: its estimates are exact values.
-        assert!((exact.sidm.unwrap() - c.sidm.unwrap()).abs() <= 1e-12, "{c:?}");
+        let (e, x) = (c.sidm.unwrap(), exact.sidm.unwrap());
+        assert!((e - x).abs() <= 5e-3, "estimate {e} vs exact {x} at {} faces", c.faces);
     }
-    assert!(b.checkpoints.iter().any(|c| c.exact.is_some()));
+    assert!(!a.chosen.estimated && a.sidm.unwrap() <= 0.05);
+    let cmp = compare(
+        (&m.positions, &m.faces),
+        (&a.mesh.positions, &a.mesh.faces),
+        &CompareOptions { bins: a.bins, ..Default::default() },
+    )
+    .unwrap();
+    assert_eq!(Some(cmp.sidm), a.sidm);
+    let past = a.checkpoints.iter().chain(&a.bisection).filter(|c| c.collapses > a.chosen.collapses);
+    if let Some(p) = past.min_by_key(|c| c.collapses) {
+        assert!(!p.estimated && !p.passed, "{p:?}");
+    }
 }

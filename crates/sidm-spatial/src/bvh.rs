@@ -61,6 +61,8 @@ pub struct TriangleBvh {
     face_ids: Vec<u32>,
     /// `slot_of[face]`: the slot of `face` (the inverse of `face_ids`).
     slot_of: Vec<u32>,
+    /// `leaf_of[slot]`: the node of the leaf holding the slot.
+    leaf_of: Vec<u32>,
     center: [f64; 3],
     margin: f64,
     max_depth: usize,
@@ -117,6 +119,11 @@ impl TriangleBvh {
         for (slot, &face) in face_ids.iter().enumerate() {
             slot_of[face as usize] = slot as u32;
         }
+        let mut leaf_of = vec![0u32; face_ids.len()];
+        for (n, node) in bvh.nodes.iter().enumerate().filter(|(_, node)| node.is_leaf()) {
+            let start = node.first_index as usize;
+            leaf_of[start..start + node.prim_count as usize].fill(n as u32);
+        }
         let tris = face_ids
             .iter()
             .map(|&fi| {
@@ -129,6 +136,7 @@ impl TriangleBvh {
             tris,
             face_ids,
             slot_of,
+            leaf_of,
             center,
             margin,
             max_depth: bvh.max_depth,
@@ -175,13 +183,25 @@ impl TriangleBvh {
         best
     }
 
-    /// The squared distance from `p` to face `face` (an index of the mesh's faces), or
-    /// `None` for any other index: an upper bound of [`Self::closest_point`]'s, computed
-    /// the same way.
-    pub fn face_distance_sq(&self, p: [f64; 3], face: u32) -> Option<f64> {
+    /// The nearest of the faces in the tree's leaf that holds face `face` (an index of the
+    /// mesh's faces; `None` for any other index) and its squared distance to `p`: an upper
+    /// bound of [`Self::closest_point`]'s (ties to the smaller face), computed the same way.
+    /// A leaf holds a few neighbouring faces, so this is a cheap test of whether a point
+    /// near the last answer is still as close.
+    pub fn leaf_distance_sq(&self, p: [f64; 3], face: u32) -> Option<(u32, f64)> {
         let &slot = self.slot_of.get(face as usize)?;
-        let [a, b, c] = self.tris[slot as usize];
-        Some(closest_point_on_triangle(p, a, b, c).1)
+        let leaf = &self.nodes[self.leaf_of[slot as usize] as usize];
+        let start = leaf.first_index as usize;
+        let mut best = (u32::MAX, f64::INFINITY);
+        for s in start..start + leaf.prim_count as usize {
+            let [a, b, c] = self.tris[s];
+            let d = closest_point_on_triangle(p, a, b, c).1;
+            let f = self.face_ids[s];
+            if d < best.1 || (d == best.1 && f < best.0) {
+                best = (f, d);
+            }
+        }
+        Some(best)
     }
 
     /// The faces (original indices, ascending) whose f64 distance to `p` is `<= r`.
@@ -407,8 +427,12 @@ mod tests {
             for hint in [0, (r.next_f64() * mesh.faces.len() as f64) as u32, plain.face, u32::MAX, 1 << 30] {
                 assert_eq!(bvh.closest_point_near(p, hint), plain, "at {p:?}, guess {hint}");
             }
-            assert_eq!(bvh.face_distance_sq(p, plain.face), Some(plain.distance_sq));
-            assert_eq!(bvh.face_distance_sq(p, u32::MAX), None);
+            let (face, d) = bvh.leaf_distance_sq(p, plain.face).unwrap();
+            assert_eq!((face, d), (plain.face, plain.distance_sq), "the nearest face is nearest in its leaf");
+            for hint in 0..mesh.faces.len() as u32 {
+                assert!(bvh.leaf_distance_sq(p, hint).unwrap().1 >= plain.distance_sq);
+            }
+            assert_eq!(bvh.leaf_distance_sq(p, u32::MAX), None);
         }
     }
 

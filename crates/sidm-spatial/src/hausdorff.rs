@@ -164,6 +164,24 @@ impl ErrorSource {
         );
         Ok(ab?.max(ba?) / self.diagonal)
     }
+
+    /// The largest distance over every `stride`-th sample of both sides of
+    /// [`ErrorSource::hausdorff_max`] (the same samples, a subset of them): a lower bound of
+    /// it, equal for `stride` 1, at about `1 / stride` of the queries (the other mesh's
+    /// BVH is still built).
+    pub fn hausdorff_floor(&self, b: &Mesh, opts: &ErrorOptions, stride: usize) -> Result<f64, SpatialError> {
+        if b.faces.is_empty() {
+            return Err(SpatialError::NoFaces);
+        }
+        let bvh_b = TriangleBvh::from_mesh(b)?;
+        let (na, nb) = opts.counts(self.mesh.faces.len(), b.faces.len());
+        let floor = |from: &Mesh, to: &TriangleBvh, n: usize| {
+            SurfaceSampler::new(&from.positions, &from.faces, opts.seed)
+                .map(|s| strided_max2(&s, to, n, stride))
+        };
+        let (ab, ba) = rayon::join(|| floor(&self.mesh, &bvh_b, na), || floor(b, &self.bvh, nb));
+        Ok(ab?.max(ba?).sqrt() / self.diagonal)
+    }
 }
 
 /// Raw sums of one direction (absolute units).
@@ -217,22 +235,28 @@ fn one_sided(from: &Mesh, to: &TriangleBvh, n: usize, seed: u64) -> Result<Sums,
     Ok(s)
 }
 
-/// The largest distance of [`one_sided`] (the same value): within each chunk, a sample
-/// whose distance to the last measured sample's nearest face is already within the chunk's
-/// running maximum cannot raise it (its own nearest face is no farther) and is not
-/// searched for; the others are, as in [`one_sided`].
+/// The largest distance of [`one_sided`] (the same value). Every `FLOOR_STRIDE`-th sample
+/// is measured first: their largest distance is a floor the maximum cannot be below. Then,
+/// within each chunk, a sample whose distance to the faces of the last answer's BVH leaf is
+/// within the running maximum (at least that floor) cannot raise it (its own nearest face is
+/// no farther) and is not searched for; the others are, as in [`one_sided`].
 fn one_sided_max(from: &Mesh, to: &TriangleBvh, n: usize, seed: u64) -> Result<f64, SpatialError> {
     const CHUNK: usize = 4096;
+    const FLOOR_STRIDE: usize = 64;
     let sampler = SurfaceSampler::new(&from.positions, &from.faces, seed)?;
+    let floor2 = strided_max2(&sampler, to, n, FLOOR_STRIDE);
     let maxima: Vec<f64> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
-            let (mut face, mut hint, mut max2) = (0, u32::MAX, 0.0f64);
+            let (mut face, mut hint, mut max2) = (0, u32::MAX, floor2);
             for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                 let (p, f) = sampler.point_from(i, n, face);
                 face = f;
-                if to.face_distance_sq(p, hint).is_some_and(|d| d <= max2) {
-                    continue;
+                if let Some((near, d)) = to.leaf_distance_sq(p, hint) {
+                    hint = near;
+                    if d <= max2 {
+                        continue;
+                    }
                 }
                 let hit = to.closest_point_near(p, hint);
                 hint = hit.face;
@@ -242,6 +266,16 @@ fn one_sided_max(from: &Mesh, to: &TriangleBvh, n: usize, seed: u64) -> Result<f
         })
         .collect();
     Ok(maxima.into_iter().fold(0.0, f64::max))
+}
+
+/// The largest squared distance to `to` of samples `0, stride, 2 stride, ...` of `n`.
+fn strided_max2(sampler: &SurfaceSampler<'_>, to: &TriangleBvh, n: usize, stride: usize) -> f64 {
+    let stride = stride.max(1);
+    (0..n.div_ceil(stride))
+        .into_par_iter()
+        .with_min_len(64)
+        .map(|k| to.closest_point(sampler.point(k * stride, n).0).distance_sq)
+        .reduce(|| 0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -316,6 +350,13 @@ mod tests {
                 let full = source.error(&b, &opts).unwrap();
                 assert_eq!(full, two_sided_error(&a, &b, &opts).unwrap());
                 assert_eq!(source.hausdorff_max(&b, &opts).unwrap().to_bits(), full.hausdorff_max.to_bits());
+                assert_eq!(
+                    source.hausdorff_floor(&b, &opts, 1).unwrap().to_bits(),
+                    full.hausdorff_max.to_bits()
+                );
+                for stride in [2, 7, 64] {
+                    assert!(source.hausdorff_floor(&b, &opts, stride).unwrap() <= full.hausdorff_max);
+                }
             }
         }
     }
