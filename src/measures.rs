@@ -217,19 +217,37 @@ impl Measures {
             geometric_ms: ms(t),
         };
         if self.estimates == Estimates::Audit {
-            let exact = self.exact_of(mesh.get())?;
+            let exact = self.exact_of(mesh.get(), true)?;
             m.exact = Some(self.values(&exact));
         }
         Ok(m)
     }
 
-    /// The exact metrics of `d`'s state from scratch (SPEC §5.4 (a), (b)).
+    /// The exact metrics of `d`'s state from scratch (SPEC §5.4 (a), (b)); the Hausdorff
+    /// max only where the error bound is the stop rule (a guard is checked on the output,
+    /// [`Measures::with_hausdorff`]).
     pub(crate) fn measure_exact(&self, d: &Decimator) -> Result<Measured, BudgetError> {
-        self.exact_of(&d.to_mesh())
+        self.exact_of(&d.to_mesh(), self.stop_rule())
     }
 
-    /// The exact metrics of a compacted state.
-    pub(crate) fn exact_of(&self, mesh: &Mesh) -> Result<Measured, BudgetError> {
+    /// The error bound is the only bound.
+    fn stop_rule(&self) -> bool {
+        self.budget.is_none() && self.image_budget.is_none()
+    }
+
+    /// `c`, the record of `d`'s state, with its exact Hausdorff max when the error bound is
+    /// a guard and every budget holds (the output's check, SPEC §5.7).
+    pub(crate) fn with_hausdorff(&self, d: &Decimator, c: Checkpoint) -> Result<Checkpoint, BudgetError> {
+        let (Some(g), Some(_)) = (&self.geometry, self.max_error) else { return Ok(c) };
+        if !c.passed || c.hausdorff_max.is_some() {
+            return Ok(c);
+        }
+        let h = g.hausdorff_max(&d.to_mesh(), &ErrorOptions::default())?;
+        Ok(Checkpoint { hausdorff_max: Some(h), passed: self.passes(c.sidm, c.image_error, Some(h)), ..c })
+    }
+
+    /// The exact metrics of a compacted state (the Hausdorff max when `geometry`).
+    pub(crate) fn exact_of(&self, mesh: &Mesh, geometry: bool) -> Result<Measured, BudgetError> {
         let t = Instant::now();
         let sidm = self.sidm.as_ref().map(|e| e.evaluate_mesh(mesh)).transpose()?;
         let saliency_ms = ms(t);
@@ -242,7 +260,7 @@ impl Measures {
         let t = Instant::now();
         // A state that fails a budget fails: its Hausdorff max would change nothing.
         let hausdorff = match (&self.geometry, self.max_error) {
-            (Some(g), Some(_)) if self.passes(sidm.map(|e| e.sidm), image, None) => {
+            (Some(g), Some(_)) if geometry && self.passes(sidm.map(|e| e.sidm), image, None) => {
                 Some(g.hausdorff_max(mesh, &ErrorOptions::default())?)
             }
             _ => None,

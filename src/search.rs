@@ -345,19 +345,20 @@ impl Boundary<'_> {
     }
 
     /// `c`, the record of `d`'s state, exact from scratch (SPEC §5.4 (a)): measured on the
-    /// compacted mesh unless it was already.
+    /// compacted mesh unless it was already, then held to a guarding error bound.
     fn scratch_checked(
         &mut self,
         d: &Decimator,
         c: &Checkpoint,
         checkpoints: &mut [Checkpoint],
     ) -> Result<Checkpoint, BudgetError> {
-        if self.scratch.contains(&c.collapses) {
-            return Ok(*c);
-        }
-        self.scratch.insert(c.collapses);
-        let m = self.measures.measure_exact(d)?;
-        let c = self.measures.upgrade(c, &m);
+        let c = if self.scratch.insert(c.collapses) {
+            let m = self.measures.measure_exact(d)?;
+            self.measures.upgrade(c, &m)
+        } else {
+            *c
+        };
+        let c = self.measures.with_hausdorff(d, c)?;
         self.record(c, checkpoints);
         Ok(c)
     }
