@@ -357,8 +357,8 @@ impl Measures {
         }
     }
 
-    /// `c` re-measured exactly (`m`): the exact values replace the estimates, which are
-    /// kept in [`Checkpoint::estimate`].
+    /// `c` re-measured exactly (`m`): the exact values replace the ones shown; estimates
+    /// among them are kept in [`Checkpoint::estimate`].
     pub(crate) fn upgrade(&self, c: &Checkpoint, m: &Measured) -> Checkpoint {
         let v = self.values(m);
         Checkpoint {
@@ -368,7 +368,7 @@ impl Measures {
             hausdorff_max: v.hausdorff_max,
             passed: v.passed,
             estimated: false,
-            estimate: Some(c.values()),
+            estimate: if c.estimated { Some(c.values()) } else { c.estimate },
             changed: m.sidm.map_or(0, |e| e.changed),
             full_recompute: true,
             ..*c

@@ -91,6 +91,7 @@ impl Search {
             lower: Vec::new(),
             upper: Vec::new(),
             exact: false,
+            guard_binds: false,
             bisection: Vec::new(),
             bisection_ms: 0.0,
             verify_ms: 0.0,
@@ -179,6 +180,9 @@ struct Boundary<'a> {
     upper: Vec<Checkpoint>,
     /// An exact value contradicted an estimate: every probe from now on is exact.
     exact: bool,
+    /// The guarding error bound failed where the budgets held: every exact value from now
+    /// on includes the Hausdorff max.
+    guard_binds: bool,
     bisection: Vec<Checkpoint>,
     bisection_ms: f64,
     verify_ms: f64,
@@ -259,7 +263,15 @@ impl Boundary<'_> {
             self.lower.truncate(k);
             let Some(below) = below else { return Ok(Step::Again(self.start.clone(), Some(fail))) };
             let d = self.replayed(&self.start, below.collapses)?;
-            let c = if below.estimated { self.exactly(&d, &below, checkpoints)? } else { below };
+            let c = if below.estimated {
+                self.exactly(&d, &below, checkpoints)?
+            } else if self.guard_binds {
+                let c = self.measures.with_hausdorff(&d, below)?;
+                self.record(c, checkpoints);
+                c
+            } else {
+                below
+            };
             if c.passed {
                 return Ok(Step::Again(Snapshot { decimator: d, checkpoint: c }, Some(fail)));
             }
@@ -315,6 +327,7 @@ impl Boundary<'_> {
         }
         let m = self.exact_value(d)?;
         let c = self.measures.checkpoint(CheckpointKind::Bisection, d, source_faces, &m);
+        let c = if self.guard_binds { self.measures.with_hausdorff(d, c)? } else { c };
         self.bisection.push(c);
         Ok(c)
     }
@@ -340,6 +353,7 @@ impl Boundary<'_> {
     ) -> Result<Checkpoint, BudgetError> {
         let m = self.exact_value(d)?;
         let c = self.measures.upgrade(c, &m);
+        let c = if self.guard_binds { self.measures.with_hausdorff(d, c)? } else { c };
         self.record(c, checkpoints);
         Ok(c)
     }
@@ -358,7 +372,9 @@ impl Boundary<'_> {
         } else {
             *c
         };
+        let budgets_hold = c.passed;
         let c = self.measures.with_hausdorff(d, c)?;
+        self.guard_binds |= budgets_hold && !c.passed;
         self.record(c, checkpoints);
         Ok(c)
     }

@@ -395,3 +395,30 @@ fn issue_22_estimates_on_a_dense_mesh_audited() {
         assert!(!p.estimated && !p.passed, "{p:?}");
     }
 }
+
+/// Issue 19: a guard that binds where the budget does not is searched for like a budget
+/// (bisection on exact values with the Hausdorff max), not crawled towards.
+#[test]
+fn issue_19_a_binding_guard_is_bisected() {
+    let m = asteroid();
+    let loose = BudgetOptions { budget: Some(0.5), max_error: Some(1.0), ..Default::default() };
+    let free = simplify_to_budget(&m, &floor(0.05), &loose, &mut |_| {}).unwrap();
+    let bound = free.chosen.hausdorff_max.unwrap_or_else(|| {
+        sidm_spatial::two_sided_error(&m, &free.mesh, &sidm_spatial::ErrorOptions::default())
+            .unwrap()
+            .hausdorff_max
+    }) / 4.0;
+    let opts = BudgetOptions { budget: Some(0.5), max_error: Some(bound), ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap();
+    assert!(r.hausdorff_max.unwrap() <= bound && r.sidm.unwrap() <= 0.5);
+    assert!(r.mesh.faces.len() > free.mesh.faces.len());
+    let measured = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.hausdorff_max.is_some()).count();
+    assert!(
+        r.bisection.len() <= 40 && measured <= 25,
+        "{} probes, {measured} Hausdorff measurements",
+        r.bisection.len()
+    );
+    let past = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.collapses > r.chosen.collapses);
+    let past = past.min_by_key(|c| c.collapses).unwrap();
+    assert!(!past.estimated && !past.passed, "{past:?}");
+}
