@@ -7,7 +7,7 @@
 //!                           small states from scratch on the compacted mesh)
 //!                    image  exact (24 renders)
 //!                    H_max  only when the error bound is the only bound (the stop rule):
-//!                           over every 8th sample of the exact measure (a lower bound)
+//!                           over every 32nd sample of the exact measure (a lower bound)
 //!                    audit: exact(state) beside it, deciding nothing
 //! exact(state):      SIDM   exact, from scratch on the compacted mesh (what `sidm compare`
 //!                           computes); image; then, unless one of them failed, H_max on
@@ -36,7 +36,7 @@ use std::time::Instant;
 
 /// An estimated Hausdorff max takes every `GEOMETRIC_STRIDE`-th sample of the exact
 /// measure ([`ErrorSource::hausdorff_floor`]): never above the exact value.
-const GEOMETRIC_STRIDE: usize = 8;
+const GEOMETRIC_STRIDE: usize = 32;
 
 /// An estimated SIDM this close to the budget decides nothing (the state is measured
 /// exactly where it matters, the bisection): the estimator's largest error measured on
