@@ -95,6 +95,9 @@ fn row(
     let (mut n, mut wrong, mut worst) = (0, 0, (0.0f64, 0usize));
     for c in all() {
         // An estimate, beside its exact value (audited), or re-measured at the boundary.
+        if !c.estimated && c.estimate.is_none() {
+            continue;
+        }
         let pair = match (c.exact, c.estimate) {
             (Some(x), _) => value(c, geometric)
                 .zip(if geometric { x.hausdorff_max } else { x.sidm })

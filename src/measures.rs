@@ -216,7 +216,7 @@ impl Measures {
             image_ms: image.1,
             geometric_ms: ms(t),
         };
-        if self.estimates == Estimates::Audit {
+        if estimated && self.estimates == Estimates::Audit {
             let exact = self.exact_of(mesh.get(), true)?;
             m.exact = Some(self.values(&exact));
         }
