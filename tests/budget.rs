@@ -343,7 +343,7 @@ fn issue_19_lod_levels_hold_the_error_bound() {
     assert!(guarded.levels[1].faces() > chain.levels[1].faces());
 }
 
-/// A bumpy height field dense enough for fast mode (about 9 vertices per cell of 4 eps):
+/// A bumpy height field dense enough for fast mode (about 17 vertices per cell of 4 eps):
 /// its checkpoints are estimated.
 fn dense_field() -> Mesh {
     let f = |x: f64, y: f64| {
@@ -351,7 +351,7 @@ fn dense_field() -> Mesh {
             + 0.08 * (-((x - 0.3).powi(2) + (y - 0.6).powi(2)) * 30.0).exp()
             + 0.015 * (31.0 * x + 17.0 * y).sin()
     };
-    sidm_mesh::clean(shapes::height_field(180, 180, 1.0, f)).unwrap().0
+    sidm_mesh::clean(shapes::height_field(240, 240, 1.0, f)).unwrap().0
 }
 
 /// Issue 22 (SPEC §5.4): on a dense mesh checkpoints are estimated; audit mode measures
