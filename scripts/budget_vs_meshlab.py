@@ -15,6 +15,7 @@ from its report (`time_ms`, medians over the reps). Writes the markdown table to
 """
 
 import argparse
+import importlib.metadata
 import json
 import os
 import statistics
@@ -132,7 +133,7 @@ def main():
     load = open("/proc/loadavg").read().split()[:3]
     head = [f"CPU: {cpu_line()}; load average before/after: {' '.join(load)}; {a.reps} interleaved reps; "
             f"`sidm simplify X OUT --budget {a.budget}` whole process, MeshLab (pymeshlab "
-            f"{pymeshlab.__version__}) `meshing_decimation_quadric_edge_collapse` defaults, filter call only, "
+            f"{importlib.metadata.version('pymeshlab')}) `meshing_decimation_quadric_edge_collapse` defaults, filter call only, "
             f"to sidm's face count.", "",
             "| mesh | faces | sidm output | SIDM | Hausdorff max | sidm s, median (range) | MeshLab s | ratio | sidm phases, ms (median) |",
             "|---|---:|---:|---:|---:|---|---|---:|---|"]
