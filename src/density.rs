@@ -1,29 +1,23 @@
-//! Whether a state is dense enough for fast mode to estimate it (SPEC §5.4's estimates are
-//! only worth making where they are cheaper than exact values).
+//! Whether a state is dense enough for a bisection probe to be estimated (SPEC §5.4's
+//! estimates are only worth making where they are cheaper than exact values; a probe's
+//! exact alternative is an incremental update from the last probe).
 //!
 //! ```text
 //! h     := FAST_CELL * 12 eps           (the cells of fast mode's coarsest scale, 4 eps)
 //! cells := distinct cells of side h, from the live vertices' bounding-box corner,
 //!          holding a live vertex        (a bitmap over the box: at most ~(1/4 eps)^3)
-//! dense := live vertices / cells >= 1.5 FAST_MIN_OCCUPANCY  (checkpoints)
-//!                                   >= 4 FAST_MIN_OCCUPANCY    (bisection probes)
+//! dense := live vertices / cells >= 4 FAST_MIN_OCCUPANCY
 //! ```
 //!
 //! Measured occupancies of the shared meshes: dragon 45, igea 15, sheen_cloth 8.0,
 //! nefertiti 7.3, mountain 4.9, human_neutral 4.7, bunny 4.5, spot 1.2, fandisk 1.1.
 //!
-//! This is the test `sidm_saliency`'s fast mode starts with (its public constants): below
-//! FAST_MIN_OCCUPANCY fast mode computes every scale exactly, and only well above it does
-//! it aggregate enough scales to cost less than an exact evaluation. Decimation only thins
-//! a state, so once a state is coarse every later one is.
+//! This is the test `sidm_saliency`'s fast mode starts with (its public constants): well
+//! above FAST_MIN_OCCUPANCY it aggregates all its scales, and the estimate costs a
+//! fraction of any exact evaluation.
 
 use sidm_qem::Decimator;
 use sidm_saliency::{EPS_PER_DIAGONAL, FAST_CELL, FAST_MIN_OCCUPANCY};
-
-/// Checkpoints are estimated from 1.5 times fast mode's own threshold: below it fast mode
-/// aggregates only its two coarsest scales and costs about what the exact value costs
-/// (docs/decisions/070: nefertiti at 6-7 vertices per cell, igea at 8).
-pub(crate) const CHECKPOINT_OCCUPANCY: f64 = 1.5 * FAST_MIN_OCCUPANCY;
 
 /// Bisection probes are estimated only where fast mode is far cheaper than exact sums
 /// (four times the threshold: dragon, 45 vertices per cell, not igea, 15): their
@@ -93,9 +87,9 @@ mod tests {
         let mesh = sidm_mesh::shapes::grid(400, 400, 400.0);
         let diagonal = mesh.diagonal();
         let mut d = Decimator::new(&mesh, &sidm_qem::DecimateOptions::default()).unwrap();
-        assert!(dense(&d, diagonal, CHECKPOINT_OCCUPANCY) && dense(&d, diagonal, PROBE_OCCUPANCY));
+        assert!(dense(&d, diagonal, PROBE_OCCUPANCY));
         d.set_target(mesh.faces.len() / 100).unwrap();
         d.run(&mut sidm_qem::TargetOnly);
-        assert!(!dense(&d, diagonal, CHECKPOINT_OCCUPANCY));
+        assert!(!dense(&d, diagonal, FAST_MIN_OCCUPANCY));
     }
 }

@@ -51,9 +51,10 @@ use sidm_saliency::{
 use std::sync::Arc;
 
 /// The saliency mode of SPEC §5.4's estimates: the Gaussian sums of a checkpoint's
-/// estimated SIDM ([`SidmEvaluator::estimator`]). Fast mode aggregates the coarse scales of
-/// dense states and is exact on coarse ones (see `sidm_saliency`'s fast mode).
-pub const ESTIMATE_MODE: SaliencyMode = SaliencyMode::Fast;
+/// estimated SIDM ([`SidmEvaluator::estimator`]): fast mode's cell aggregates where it
+/// aggregates, single precision elsewhere, by deltas where nothing is aggregated (see
+/// `sidm_saliency`'s estimator).
+pub const ESTIMATE_MODE: SaliencyMode = SaliencyMode::Estimate;
 
 /// One evaluation's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -189,8 +190,8 @@ impl SidmEvaluator {
     }
 
     /// [`SidmEvaluator::blank`] whose sums are computed in [`ESTIMATE_MODE`]: its
-    /// evaluations are SPEC §5.4 estimates (every update recomputes the sums in that mode;
-    /// the curvature still follows the linked state incrementally).
+    /// evaluations are SPEC §5.4 estimates (following a linked estimator's sums by deltas
+    /// where that mode has them; the curvature follows the linked state incrementally).
     pub fn estimator(&self) -> Self {
         self.blank_in(ESTIMATE_MODE)
     }

@@ -23,7 +23,7 @@
 //! output, not one per checkpoint.
 
 use crate::checkpoint::{ms, Checkpoint, CheckpointKind, Values};
-use crate::density::dense;
+use crate::density::{dense, PROBE_OCCUPANCY};
 use crate::evaluator::{Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 use crate::options::Estimates;
 use crate::BudgetError;
@@ -64,7 +64,7 @@ pub(crate) struct Measures {
     /// otherwise its values are exact.
     pub(crate) estimating: bool,
     /// Tests: added to every estimated SIDM value (to make estimates contradict exact
-    /// values on purpose), and estimates made on coarse states too.
+    /// values on purpose), and probes estimated on coarse states too.
     #[cfg(test)]
     pub(crate) offset: f64,
     #[cfg(test)]
@@ -138,15 +138,23 @@ impl Measures {
         }
     }
 
-    /// Whether a state is measured by an estimate: estimates are on and it is dense enough
-    /// (`threshold` vertices per cell, [`crate::density`]) for the estimator to be cheaper
-    /// than exact values; with an error bound alone, always.
-    pub(crate) fn estimates_state(&self, d: &Decimator, threshold: f64) -> bool {
+    /// Checkpoints are estimated when estimates are on: [`ESTIMATE_MODE`] costs less than
+    /// an exact evaluation on every state (docs/decisions/070).
+    pub(crate) fn estimates_checkpoints(&self) -> bool {
+        self.estimates.estimated()
+    }
+
+    /// Whether a bisection probe of `d`'s state is estimated: estimates are on and the
+    /// state is dense enough ([`crate::density::PROBE_OCCUPANCY`]) for the estimator to
+    /// cost less than an incremental exact update from the last probe; with an error bound
+    /// alone, always.
+    pub(crate) fn estimates_probe(&self, d: &Decimator) -> bool {
         #[cfg(test)]
         if self.always_estimate {
             return self.estimates.estimated();
         }
-        self.estimates.estimated() && self.sidm.as_ref().is_none_or(|e| dense(d, e.diagonal(), threshold))
+        self.estimates.estimated()
+            && self.sidm.as_ref().is_none_or(|e| dense(d, e.diagonal(), PROBE_OCCUPANCY))
     }
 
     /// Everything but the SIDM evaluator (which is the only per-state part).

@@ -6,10 +6,10 @@
 //! at checkpoint k (decimator thread):
 //!     take the verdicts that are due (at most MAX_IN_FLIGHT in flight)
 //!     start measuring a copy of the state: small -> from scratch on the compacted mesh;
-//!         estimates on and the state dense (density.rs)
-//!                       -> a linked estimator (waits for the last state's curvature only)
-//!         otherwise     -> a blank exact evaluator linked to the exact measurement in
-//!                          flight (curvature, then sums), or the shared one when none is
+//!         estimates on  -> a linked estimator (waits for the last state's curvature and,
+//!                          for a partial update, its sums)
+//!         estimates off -> a blank exact evaluator linked to the measurement in flight
+//!                          (curvature, then sums), or the shared one when none is
 //! verdict (checkpoint order): pass -> best := it, fails := 0
 //!                             fail -> fails += 1 (the first failure's snapshot is kept);
 //!                                     fails > patience -> stop, discard what came after
@@ -21,11 +21,11 @@
 //! copy of the metrics linked to it ([`crate::evaluator::Link`]): it waits for its
 //! predecessor's curvature (published first) and, for a partial update, its sums (published
 //! before the suppression), and does the expensive part of its own update in between, so the
-//! serial parts of one measurement fill the cores the others leave idle. An estimator
-//! recomputes its sums in full and needs only the curvature.
+//! serial parts of one measurement fill the cores the others leave idle. Estimators link to
+//! estimators the same way (in `ESTIMATE_MODE`; an exact chain never follows an
+//! estimator's sums).
 
 use crate::checkpoint::{ms, BudgetTimes, Checkpoint, CheckpointKind};
-use crate::density::CHECKPOINT_OCCUPANCY;
 use crate::evaluator::{CurvatureState, Link};
 use crate::measures::{Measured, Measures};
 use crate::BudgetError;
@@ -113,7 +113,6 @@ pub(crate) fn forward(
         measures: Some(measures),
         pending: VecDeque::new(),
         published: None,
-        coarse: false,
         in_flight: in_flight_limit(
             start.decimator.memory_bytes() + EVALUATION_BYTES_PER_VERTEX * start.decimator.positions().len(),
         ),
@@ -255,8 +254,6 @@ struct BudgetRule<'a> {
     pending: VecDeque<Pending>,
     /// What the most recently started measurement publishes.
     published: Option<Published>,
-    /// A state was too coarse for estimates: every later one is measured exactly.
-    coarse: bool,
     /// Measurements allowed in flight ([`in_flight_limit`]).
     in_flight: usize,
     best: Snapshot,
@@ -287,8 +284,7 @@ impl BudgetRule<'_> {
         snap: Option<Decimator>,
         pipelined: bool,
     ) -> Result<(), BudgetError> {
-        let estimating = !self.coarse && self.constants.estimates_state(d, CHECKPOINT_OCCUPANCY);
-        self.coarse |= self.constants.estimates.estimated() && !estimating;
+        let estimating = self.constants.estimates_checkpoints();
         let exact_link = self.published.as_ref().is_some_and(|p| p.exact);
         let mode = if is_small(d) {
             Mode::Compact

@@ -2,7 +2,7 @@
 //! forward run (`pipeline.rs`), then the boundary made exact, then the bisection.
 //!
 //! ```text
-//! forward run: checkpoints (estimated where dense), patience -> best, first failure F
+//! forward run: checkpoints (estimated), patience       -> best, first failure F
 //! (c) F estimated: measure F exactly; passes -> resume the forward run from F (repeat)
 //! lo := best, hi := F (exact failure; none when the floor passed)
 //! loop:
@@ -29,7 +29,6 @@
 //! it, and the search then goes on below it the same way).
 
 use crate::checkpoint::{ms, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind};
-use crate::density::PROBE_OCCUPANCY;
 use crate::evaluator::Link;
 use crate::measures::{Measured, Measures};
 use crate::pipeline::{forward, is_small, Ahead, Schedule, Snapshot};
@@ -319,7 +318,7 @@ impl Boundary<'_> {
     /// too close to a bound to decide is measured exactly too.
     fn probe(&mut self, d: &Decimator, checkpoints: &mut [Checkpoint]) -> Result<Checkpoint, BudgetError> {
         let source_faces = self.search.schedule.source_faces;
-        if !self.exact && self.measures.estimates_state(d, PROBE_OCCUPANCY) {
+        if !self.exact && self.measures.estimates_probe(d) {
             let m = self.measures.copy(true).measure_compact(d)?;
             let c = self.measures.checkpoint(CheckpointKind::Bisection, d, source_faces, &m);
             self.bisection.push(c);
@@ -449,19 +448,23 @@ mod tests {
     }
 
     #[test]
-    fn on_a_coarse_mesh_estimates_choose_what_exact_values_choose() {
-        // Fast mode is exact mode on coarse meshes: the same values, verdicts and output.
+    fn estimated_and_exact_loops_agree_where_the_estimates_are_clear_of_the_budget() {
+        // The asteroid's single-precision estimates differ from the exact values by up to
+        // ~1e-2 (few vertices, few bins): the loops take the same checkpoint verdicts where
+        // the estimates are clear of the budget, and both outputs hold it exactly.
         let m = asteroid();
         let exact = run(&m, 0.03, 0.0, Estimates::Off);
         let estimated = run(&m, 0.03, 0.0, Estimates::On);
         check_boundary(&m, &estimated, 0.03);
-        let values = |r: &BudgetResult| {
-            r.checkpoints.iter().chain(&r.bisection).map(|c| (c.faces, c.passed, c.sidm)).collect::<Vec<_>>()
-        };
-        assert_eq!(values(&estimated), values(&exact));
-        assert_eq!(estimated.sidm.map(f64::to_bits), exact.sidm.map(f64::to_bits));
-        assert!(estimated.mesh == exact.mesh);
+        check_boundary(&m, &exact, 0.03);
         assert!(estimated.checkpoints[1..].iter().any(|c| c.estimated));
+        for (e, x) in estimated.checkpoints.iter().zip(&exact.checkpoints) {
+            assert_eq!(e.collapses, x.collapses);
+            let clear = e.sidm.is_some_and(|s| (s - 0.03).abs() > 0.015);
+            assert!(!clear || e.passed == x.passed, "{e:?} vs {x:?}");
+        }
+        let (a, b) = (estimated.mesh.faces.len(), exact.mesh.faces.len());
+        assert!(a.abs_diff(b) <= b / 10, "{a} vs {b} faces");
     }
 
     #[test]
