@@ -38,6 +38,12 @@ use std::time::Instant;
 /// measure ([`ErrorSource::hausdorff_floor`]): never above the exact value.
 const GEOMETRIC_STRIDE: usize = 32;
 
+/// States with at most this many live vertices are measured exactly: their exact value
+/// costs little, and with the source's bin count their few vertices per entropy bin make
+/// an estimate noisy (single precision moved spot's SIDM by up to 1e-2 at 874 faces,
+/// fandisk's by 8e-3 at 634, docs/decisions/070).
+pub(crate) const EXACT_BELOW: usize = 20_000;
+
 /// An estimated SIDM this close to the budget decides nothing (the state is measured
 /// exactly where it matters, the bisection): the estimator's largest error measured on
 /// the shared meshes and their copies is below it (docs/decisions/070).
@@ -64,7 +70,7 @@ pub(crate) struct Measures {
     /// otherwise its values are exact.
     pub(crate) estimating: bool,
     /// Tests: added to every estimated SIDM value (to make estimates contradict exact
-    /// values on purpose), and probes estimated on coarse states too.
+    /// values on purpose), and small and coarse states estimated too.
     #[cfg(test)]
     pub(crate) offset: f64,
     #[cfg(test)]
@@ -138,10 +144,15 @@ impl Measures {
         }
     }
 
-    /// Checkpoints are estimated when estimates are on: [`ESTIMATE_MODE`] costs less than
-    /// an exact evaluation on every state (docs/decisions/070).
-    pub(crate) fn estimates_checkpoints(&self) -> bool {
-        self.estimates.estimated()
+    /// Whether a checkpoint of `d`'s state is estimated: estimates are on ([`ESTIMATE_MODE`]
+    /// costs less than an exact evaluation on every state, docs/decisions/070) and the
+    /// state has more than [`EXACT_BELOW`] live vertices.
+    pub(crate) fn estimates_checkpoint(&self, d: &Decimator) -> bool {
+        #[cfg(test)]
+        if self.always_estimate {
+            return self.estimates.estimated();
+        }
+        self.estimates.estimated() && d.vertex_count() > EXACT_BELOW
     }
 
     /// Whether a bisection probe of `d`'s state is estimated: estimates are on and the

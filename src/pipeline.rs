@@ -6,10 +6,11 @@
 //! at checkpoint k (decimator thread):
 //!     take the verdicts that are due (at most MAX_IN_FLIGHT in flight)
 //!     start measuring a copy of the state: small -> from scratch on the compacted mesh;
-//!         estimates on  -> a linked estimator (waits for the last state's curvature and,
+//!         estimated (estimates on, more than EXACT_BELOW live vertices)
+//!                       -> a linked estimator (waits for the last state's curvature and,
 //!                          for a partial update, its sums)
-//!         estimates off -> a blank exact evaluator linked to the measurement in flight
-//!                          (curvature, then sums), or the shared one when none is
+//!         otherwise     -> a blank exact evaluator linked to the exact measurement in
+//!                          flight (curvature, then sums), or the shared one when none is
 //! verdict (checkpoint order): pass -> best := it, fails := 0
 //!                             fail -> fails += 1 (the first failure's snapshot is kept);
 //!                                     fails > patience -> stop, discard what came after
@@ -284,7 +285,7 @@ impl BudgetRule<'_> {
         snap: Option<Decimator>,
         pipelined: bool,
     ) -> Result<(), BudgetError> {
-        let estimating = self.constants.estimates_checkpoints();
+        let estimating = self.constants.estimates_checkpoint(d);
         let exact_link = self.published.as_ref().is_some_and(|p| p.exact);
         let mode = if is_small(d) {
             Mode::Compact
