@@ -75,7 +75,14 @@ fn chain_on(name: &str) {
             l["sidm"]
         );
         let h = l["hausdorff_max"].as_f64().unwrap();
-        assert!(h > 0.0 && h < 0.1, "{name} level {k}: hausdorff_max {h}");
+        // Every level holds the default error bound (SPEC §5.7), as `compare --geometric`
+        // measures it.
+        assert!(h > 0.0 && h <= 0.01, "{name} level {k}: hausdorff_max {h}");
+        assert_eq!(l["max_error"], 0.01, "{name} level {k}");
+        let g =
+            json(&sidm(&["compare", src.to_str().unwrap(), file.to_str().unwrap(), "--geometric", "--json"]));
+        let hg = g["hausdorff_max"].as_f64().unwrap();
+        assert!((hg - h).abs() <= 1e-12 * h, "{name} level {k}: summary {h} vs compare --geometric {hg}");
     }
     // The coarsest level removes most of the faces.
     assert!(levels[3]["faces"].as_u64().unwrap() < levels[0]["faces"].as_u64().unwrap() / 2);
@@ -195,6 +202,12 @@ fn issue_6_bad_budgets_are_usage_errors() {
     ]);
     assert_bad_input(&o, "attribute-weight");
     assert!(!out.exists());
+    for e in ["-0.1", "nan", "1.5"] {
+        let o =
+            sidm(&["lod", "demo:", "--budgets", "0.1", "--max-error", e, "--out-dir", out.to_str().unwrap()]);
+        assert_bad_input(&o, "max-error");
+        assert!(!out.exists(), "nothing written for --max-error {e}");
+    }
     // A lone bad input file: exit 2, one line naming it.
     let bad = dir.path().join("bad.obj");
     std::fs::write(&bad, "v 0 0 nan\n").unwrap();
