@@ -27,7 +27,7 @@ use crate::evaluator::SidmEvaluator;
 use crate::measures::Measures;
 use crate::options::{check_max_error, Estimates, DEFAULT_MAX_ERROR};
 use crate::pipeline::Snapshot;
-use crate::search::Search;
+use crate::search::{Found, Search};
 use crate::{BudgetError, BudgetOptions};
 use sidm_mesh::Mesh;
 use sidm_qem::DecimateOptions;
@@ -212,70 +212,78 @@ pub fn lod_chain(
         let level = i + 1;
         measures.budget = Some(budget);
         let found = search.run(start.clone(), None, measures, &mut |c| progress(level, c))?;
-        measures = found.measures;
-        let mut times = found.times;
         let tv = Instant::now();
-        let chosen = found.chosen;
-        let lod = if chosen.checkpoint.collapses > start.checkpoint.collapses {
-            let out = chosen.decimator.to_decimated();
-            let g = match &measures.geometry {
-                Some(source) => source.error(&out.mesh, &opts.geometric)?,
-                None => sidm_spatial::two_sided_error(mesh, &out.mesh, &opts.geometric)?,
-            };
-            LodLevel {
-                level,
-                budget,
-                collapses: chosen.checkpoint.collapses,
-                sidm: chosen.checkpoint.sidm.unwrap_or(0.0),
-                h_q: chosen.checkpoint.h_q.unwrap_or(h_source),
-                hausdorff_max: g.hausdorff_max,
-                hausdorff_mean: g.hausdorff_mean,
-                hausdorff_rms: g.hausdorff_rms,
-                reused: false,
-                mesh: out.mesh,
-                vertex_birth: out.vertex_birth,
-                checkpoints: found.checkpoints,
-                bisection: found.bisection,
-                stop: found.stop,
-                times,
-            }
-        } else {
-            // Nothing passed below the start: this level is the previous one (or the source).
-            let base = match levels.last() {
-                Some(prev) => LodLevel { level, budget, reused: true, ..prev.clone() },
-                None => LodLevel {
-                    level,
-                    budget,
-                    mesh: mesh.clone(),
-                    vertex_birth: (0..mesh.positions.len() as u32).collect(),
-                    collapses: 0,
-                    sidm: 0.0,
-                    h_q: h_source,
-                    hausdorff_max: 0.0,
-                    hausdorff_mean: 0.0,
-                    hausdorff_rms: 0.0,
-                    reused: true,
-                    checkpoints: Vec::new(),
-                    bisection: Vec::new(),
-                    stop: found.stop,
-                    times,
-                },
-            };
-            LodLevel {
-                checkpoints: found.checkpoints,
-                bisection: found.bisection,
-                stop: found.stop,
-                times,
-                ..base
-            }
-        };
-        times.verify += ms(tv);
-        levels.push(LodLevel { times, ..lod });
+        let (m, chosen, mut lod) = level_of(mesh, (level, budget), found, &start, levels.last(), opts)?;
+        measures = m;
+        lod.times.verify += ms(tv);
+        levels.push(lod);
         if !levels.last().is_some_and(|l| l.reused) {
             start = chosen;
         }
     }
     Ok(LodChain { h_source, bins, floor_faces, max_error: opts.max_error, levels, init_ms })
+}
+
+/// Level `level` (with its `budget`) from its search's result: the chosen state with its
+/// geometric error against the source, or (nothing passed below `start`) the previous level
+/// again, or the source. Returns the metrics and the state the next level starts from too.
+fn level_of(
+    mesh: &Mesh,
+    (level, budget): (usize, f64),
+    found: Found,
+    start: &Snapshot,
+    previous: Option<&LodLevel>,
+    opts: &LodOptions,
+) -> Result<(Measures, Snapshot, LodLevel), BudgetError> {
+    let Found { chosen, measures, checkpoints, bisection, stop, times } = found;
+    let h_source = measures.sidm.as_ref().map_or(0.0, |e| e.h_p());
+    if chosen.checkpoint.collapses > start.checkpoint.collapses {
+        let out = chosen.decimator.to_decimated();
+        let g = match &measures.geometry {
+            Some(source) => source.error(&out.mesh, &opts.geometric)?,
+            None => sidm_spatial::two_sided_error(mesh, &out.mesh, &opts.geometric)?,
+        };
+        let lod = LodLevel {
+            level,
+            budget,
+            collapses: chosen.checkpoint.collapses,
+            sidm: chosen.checkpoint.sidm.unwrap_or(0.0),
+            h_q: chosen.checkpoint.h_q.unwrap_or(h_source),
+            hausdorff_max: g.hausdorff_max,
+            hausdorff_mean: g.hausdorff_mean,
+            hausdorff_rms: g.hausdorff_rms,
+            reused: false,
+            mesh: out.mesh,
+            vertex_birth: out.vertex_birth,
+            checkpoints,
+            bisection,
+            stop,
+            times,
+        };
+        return Ok((measures, chosen, lod));
+    }
+    // Nothing passed below the start: this level is the previous one (or the source).
+    let base = match previous {
+        Some(prev) => LodLevel { level, budget, reused: true, ..prev.clone() },
+        None => LodLevel {
+            level,
+            budget,
+            mesh: mesh.clone(),
+            vertex_birth: (0..mesh.positions.len() as u32).collect(),
+            collapses: 0,
+            sidm: 0.0,
+            h_q: h_source,
+            hausdorff_max: 0.0,
+            hausdorff_mean: 0.0,
+            hausdorff_rms: 0.0,
+            reused: true,
+            checkpoints: Vec::new(),
+            bisection: Vec::new(),
+            stop,
+            times,
+        },
+    };
+    Ok((measures, start.clone(), LodLevel { checkpoints, bisection, stop, times, ..base }))
 }
 
 #[cfg(test)]
