@@ -226,7 +226,7 @@ fn issue_5_bad_budget_options_are_errors() {
         simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
         Err(BudgetError::BadOption(_))
     ));
-    let opts = BudgetOptions { budget: None, image_budget: None, ..Default::default() };
+    let opts = BudgetOptions { budget: None, image_budget: None, max_error: None, ..Default::default() };
     assert!(matches!(
         simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
         Err(BudgetError::BadOption(_))
@@ -265,4 +265,160 @@ fn issue_8_image_budget_alone_and_with_sidm() {
     assert!(r2.sidm.unwrap() <= 0.05 && r2.image_error.unwrap() <= 0.02);
     // Both must hold: never further than the image rule alone allows.
     assert!(r2.mesh.faces.len() >= r.mesh.faces.len(), "{} vs {}", r2.mesh.faces.len(), r.mesh.faces.len());
+}
+
+/// Issue 19 / SPEC §5.7: the error bound alone is a stop rule; beside a budget it is a
+/// guard; verified on the output with the default sampling (`sidm compare --geometric`).
+#[test]
+fn issue_19_max_error_is_a_stop_rule_and_a_guard() {
+    let m = asteroid();
+    let geometric = |r: &sidm::BudgetResult| {
+        sidm_spatial::two_sided_error(&m, &r.mesh, &sidm_spatial::ErrorOptions::default())
+            .unwrap()
+            .hausdorff_max
+    };
+    // Without any bound in force the budget runs to the floor.
+    let loose = BudgetOptions { budget: Some(1e9), max_error: Some(1.0), ..Default::default() };
+    let free = simplify_to_budget(&m, &floor(0.05), &loose, &mut |_| {}).unwrap();
+    assert_eq!(free.stop, BudgetStop::FloorReached);
+    assert!(free.hausdorff_max.is_none() && free.checkpoints.iter().all(|c| c.hausdorff_max.is_none()));
+    let bound = geometric(&free) / 3.0;
+    for (budget, name) in [(None, "stop rule"), (Some(1e9), "guard")] {
+        let opts = BudgetOptions { budget, max_error: Some(bound), ..Default::default() };
+        let r = simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap();
+        let h = r.hausdorff_max.unwrap();
+        assert_eq!(h.to_bits(), geometric(&r).to_bits(), "{name}: the reported value is the default measure");
+        assert!(h <= bound && r.mesh.faces.len() > free.mesh.faces.len(), "{name}: {h} vs {bound}");
+        assert!(r.mesh.faces.len() < m.faces.len() / 2, "{name}: {} faces", r.mesh.faces.len());
+        assert_eq!(r.stop, BudgetStop::BudgetExceeded);
+        // The first state measured past the output is exact and exceeds the bound.
+        let past = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.collapses > r.chosen.collapses);
+        let past = past.min_by_key(|c| c.collapses).unwrap();
+        assert!(!past.estimated && past.hausdorff_max.is_some_and(|h| h > bound), "{name}: {past:?}");
+        assert_eq!(r.sidm.is_some(), budget.is_some());
+    }
+    // A floor above the bound's reach: the floor.
+    let opts = BudgetOptions { budget: None, max_error: Some(bound), ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.8), &opts, &mut |_| {}).unwrap();
+    assert_eq!(r.stop, BudgetStop::FloorReached);
+    assert!(r.hausdorff_max.unwrap() <= bound);
+}
+
+#[test]
+fn issue_19_bad_max_error_is_an_error() {
+    let m = asteroid();
+    for e in [-0.1, f64::NAN, 1.5, f64::INFINITY] {
+        for budget in [None, Some(0.05)] {
+            let opts = BudgetOptions { budget, max_error: Some(e), ..Default::default() };
+            let r = simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {});
+            assert!(matches!(r, Err(BudgetError::BadOption(_))), "{e} {budget:?}");
+        }
+        let lod = sidm::LodOptions { max_error: Some(e), ..Default::default() };
+        assert!(matches!(
+            sidm::lod_chain(&m, &floor(0.5), &[0.05], &lod, &mut |_, _| {}),
+            Err(BudgetError::BadOption(_))
+        ));
+    }
+    // An error bound of 1 alone bounds nothing: not a stop rule.
+    let opts = BudgetOptions { budget: None, max_error: Some(1.0), ..Default::default() };
+    assert!(matches!(
+        simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
+        Err(BudgetError::BadOption(_))
+    ));
+}
+
+/// Every level of a chain holds the error bound.
+#[test]
+fn issue_19_lod_levels_hold_the_error_bound() {
+    let m = asteroid();
+    let free = sidm::LodOptions { max_error: Some(1.0), ..Default::default() };
+    let chain = sidm::lod_chain(&m, &floor(0.05), &[0.01, 1e9], &free, &mut |_, _| {}).unwrap();
+    let bound = chain.levels[1].hausdorff_max / 2.0;
+    let opts = sidm::LodOptions { max_error: Some(bound), ..Default::default() };
+    let guarded = sidm::lod_chain(&m, &floor(0.05), &[0.01, 1e9], &opts, &mut |_, _| {}).unwrap();
+    assert_eq!(guarded.max_error, Some(bound));
+    for l in &guarded.levels {
+        assert!(l.hausdorff_max <= bound, "level {}: {} > {bound}", l.level, l.hausdorff_max);
+    }
+    assert!(guarded.levels[1].faces() > chain.levels[1].faces());
+}
+
+/// A bumpy height field dense enough for fast mode (about 17 vertices per cell of 4 eps):
+/// its checkpoints are estimated.
+fn dense_field() -> Mesh {
+    let f = |x: f64, y: f64| {
+        0.04 * (9.0 * x).sin() * (7.0 * y).cos()
+            + 0.08 * (-((x - 0.3).powi(2) + (y - 0.6).powi(2)) * 30.0).exp()
+            + 0.015 * (31.0 * x + 17.0 * y).sin()
+    };
+    sidm_mesh::clean(shapes::height_field(240, 240, 1.0, f)).unwrap().0
+}
+
+/// Issue 22 (SPEC §5.4): on a dense mesh checkpoints are estimated; audit mode measures
+/// every estimated state exactly too without changing any verdict, the estimates are close,
+/// and the output is exact, within the budget, with an exact failure just past it.
+#[test]
+fn issue_22_estimates_on_a_dense_mesh_audited() {
+    let m = dense_field();
+    let on = BudgetOptions { budget: Some(0.05), ..Default::default() };
+    let audit = BudgetOptions { estimates: sidm::Estimates::Audit, ..on.clone() };
+    let (a, b) = (
+        simplify_to_budget(&m, &floor(0.02), &on, &mut |_| {}).unwrap(),
+        simplify_to_budget(&m, &floor(0.02), &audit, &mut |_| {}).unwrap(),
+    );
+    assert_eq!(a.mesh, b.mesh);
+    let path = |r: &sidm::BudgetResult| {
+        r.checkpoints
+            .iter()
+            .chain(&r.bisection)
+            .map(|c| (c.collapses, c.passed, c.estimated))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(path(&a), path(&b));
+    let estimated: Vec<_> = b.checkpoints.iter().chain(&b.bisection).filter(|c| c.estimated).collect();
+    assert!(estimated.len() >= 3, "{:#?}", b.checkpoints);
+    for c in &estimated {
+        let exact = c.exact.expect("audited");
+        let (e, x) = (c.sidm.unwrap(), exact.sidm.unwrap());
+        assert!((e - x).abs() <= 5e-3, "estimate {e} vs exact {x} at {} faces", c.faces);
+    }
+    assert!(!a.chosen.estimated && a.sidm.unwrap() <= 0.05);
+    let cmp = compare(
+        (&m.positions, &m.faces),
+        (&a.mesh.positions, &a.mesh.faces),
+        &CompareOptions { bins: a.bins, ..Default::default() },
+    )
+    .unwrap();
+    assert_eq!(Some(cmp.sidm), a.sidm);
+    let past = a.checkpoints.iter().chain(&a.bisection).filter(|c| c.collapses > a.chosen.collapses);
+    if let Some(p) = past.min_by_key(|c| c.collapses) {
+        assert!(!p.estimated && !p.passed, "{p:?}");
+    }
+}
+
+/// Issue 19: a guard that binds where the budget does not is searched for like a budget
+/// (bisection on exact values with the Hausdorff max), not crawled towards.
+#[test]
+fn issue_19_a_binding_guard_is_bisected() {
+    let m = asteroid();
+    let loose = BudgetOptions { budget: Some(0.5), max_error: Some(1.0), ..Default::default() };
+    let free = simplify_to_budget(&m, &floor(0.05), &loose, &mut |_| {}).unwrap();
+    let bound = free.chosen.hausdorff_max.unwrap_or_else(|| {
+        sidm_spatial::two_sided_error(&m, &free.mesh, &sidm_spatial::ErrorOptions::default())
+            .unwrap()
+            .hausdorff_max
+    }) / 4.0;
+    let opts = BudgetOptions { budget: Some(0.5), max_error: Some(bound), ..Default::default() };
+    let r = simplify_to_budget(&m, &floor(0.05), &opts, &mut |_| {}).unwrap();
+    assert!(r.hausdorff_max.unwrap() <= bound && r.sidm.unwrap() <= 0.5);
+    assert!(r.mesh.faces.len() > free.mesh.faces.len());
+    let measured = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.hausdorff_max.is_some()).count();
+    assert!(
+        r.bisection.len() <= 40 && measured <= 25,
+        "{} probes, {measured} Hausdorff measurements",
+        r.bisection.len()
+    );
+    let past = r.checkpoints.iter().chain(&r.bisection).filter(|c| c.collapses > r.chosen.collapses);
+    let past = past.min_by_key(|c| c.collapses).unwrap();
+    assert!(!past.estimated && !past.passed, "{past:?}");
 }

@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Counts, bounding box, borders, non-manifold elements, components
     Info(cmd::info::Args),
-    /// Quadric edge-collapse decimation to a face count, a ratio, or a perceptual budget
+    /// Quadric edge-collapse decimation to a face count, a ratio, a perceptual budget or an error bound
     Simplify(cmd::simplify::Args),
     /// Per-vertex Lee mesh saliency (text, one value per input vertex; or a heat-map PLY)
     Saliency(cmd::saliency::Args),
@@ -73,7 +73,7 @@ fn main() -> ExitCode {
         }
     };
     match &cli.command {
-        Command::Simplify(a) if a.budget.is_none() && a.image_budget.is_none() => alloc::for_decimation(),
+        Command::Simplify(a) if !a.searched() => alloc::for_decimation(),
         _ => alloc::for_saliency(),
     }
     // A panic is a bug, never the answer to bad input; still, report it on one line.
