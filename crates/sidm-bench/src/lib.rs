@@ -13,6 +13,7 @@
 pub mod corpus;
 pub mod harness;
 pub mod meshlab;
+pub mod meshopt_attributes;
 pub mod meshopt_tool;
 pub mod metrics;
 pub mod raw;
