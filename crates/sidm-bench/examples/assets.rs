@@ -5,17 +5,60 @@
 //! ```
 //!
 //! Per file and ratio: sidm (attributes), sidm on the geometry alone, meshopt-attributes at
-//! the same target (no error limit) and meshopt-attributes within a 1 % error; faces,
-//! two-sided RMS and Hausdorff max (fraction of the diagonal), UV-flipped faces,
-//! non-manifold edges, decimation time.
+//! the same target (no error limit) and within a 1 % error. Where sidm and
+//! meshopt-attributes stop at different counts, the one that went further is run again
+//! at the other's count (rows `@`), so that every comparison is at one face count. Columns:
+//! faces, two-sided RMS and Hausdorff max (fraction of the diagonal), UV-flipped faces
+//! (exact, `uv_flips.rs`), new non-manifold edges, image error, decimation time.
+//! `QEM_CREASE`, `QEM_NORMAL_WEIGHT`, `QEM_ATTRIBUTE_WEIGHT`, `QEM_MAX_TURN` override
+//! sidm's options; `TOOLS=sidm,meshopt-attr` keeps only those rows.
 
 use anyhow::{Context, Result};
 use sidm_bench::corpus::compact;
-use sidm_bench::metrics::{non_manifold_edges, uv_flipped_faces};
+use sidm_bench::metrics::non_manifold_edges;
+use sidm_bench::tool::Outcome;
 use sidm_bench::{meshopt_attributes, sidm_tool};
 use sidm_mesh::Mesh;
-use sidm_spatial::{two_sided_error, ErrorOptions, TriangleBvh};
+use sidm_qem::DecimateOptions;
+use sidm_spatial::{two_sided_error, ErrorOptions};
 use std::path::PathBuf;
+
+fn options(target: usize) -> DecimateOptions {
+    let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    let b = DecimateOptions::default();
+    DecimateOptions {
+        target_faces: Some(target),
+        crease_angle_deg: env("QEM_CREASE", b.crease_angle_deg),
+        normal_weight: env("QEM_NORMAL_WEIGHT", b.normal_weight),
+        attribute_weight: env("QEM_ATTRIBUTE_WEIGHT", b.attribute_weight),
+        max_normal_turn_deg: env("QEM_MAX_TURN", b.max_normal_turn_deg),
+        ..b
+    }
+}
+
+struct Row {
+    tool: String,
+    out: Outcome,
+}
+
+/// The runs of one file at one ratio.
+fn runs(mesh: &Mesh, geometry: &Mesh, target: usize) -> Result<Vec<Row>> {
+    let row = |tool: &str, out| Row { tool: tool.to_string(), out };
+    let sidm = |m: &Mesh, t| sidm_tool::run_options(m, &options(t), 1);
+    let mo = |t| meshopt_attributes::run(mesh, t, None, 1);
+    let s = sidm(mesh, target)?;
+    let m = mo(target)?;
+    let (fs, fm) = (s.mesh.faces.len(), m.mesh.faces.len());
+    let mut rows = vec![row("sidm", s), row("meshopt-attr", m)];
+    if fs > fm + 1 {
+        rows.push(row("meshopt-attr@", mo(fs)?));
+    } else if fm > fs + 1 {
+        rows.push(row("sidm@", sidm(mesh, fm)?));
+    }
+    rows.push(row("sidm-geometry", sidm(geometry, target)?));
+    rows.push(row("meshopt-attr-1%", meshopt_attributes::run(mesh, target, Some(0.01), 1)?));
+    Ok(rows)
+}
 
 fn main() -> Result<()> {
     let mut files = Vec::new();
@@ -29,41 +72,39 @@ fn main() -> Result<()> {
             files.push(PathBuf::from(a));
         }
     }
+    let only: Option<Vec<String>> =
+        std::env::var("TOOLS").ok().map(|t| t.split(',').map(String::from).collect());
     let eo = ErrorOptions { min_samples: 200_000, ..Default::default() };
     println!(
-        "{:<22} {:>5} {:<16} {:>7} {:>9} {:>9} {:>5} {:>3} {:>8}",
-        "file", "ratio", "tool", "faces", "rms", "hmax", "uvflp", "nm", "ms"
+        "{:<20} {:>5} {:<16} {:>7} {:>9} {:>9} {:>5} {:>3} {:>7} {:>8}",
+        "file", "ratio", "tool", "faces", "rms", "hmax", "uvflp", "nm", "image", "ms"
     );
     for file in &files {
         let (mesh, _) = sidm_io::load_mesh(file).with_context(|| format!("loading {}", file.display()))?;
         let geometry = compact(&mesh);
-        let bvh = TriangleBvh::from_mesh(&geometry)?;
         let name = file.file_name().unwrap().to_string_lossy().to_string();
-        let nm0 = non_manifold_edges(&geometry);
+        let nm0 = non_manifold_edges(&geometry) as i64;
+        let image = sidm_render::PreparedSource::new(&mesh, &sidm_render::ImageOptions::default())?;
         for &r in &ratios {
             let target = ((r * mesh.faces.len() as f64).round() as usize).max(1);
-            let runs: Vec<(&str, Mesh, f64)> = vec![
-                ("sidm", sidm_tool::run(&mesh, target, true, 1)?),
-                ("sidm-geometry", sidm_tool::run(&geometry, target, true, 1)?),
-                ("meshopt-attr", meshopt_attributes::run(&mesh, target, None, 1)?),
-                ("meshopt-attr-1%", meshopt_attributes::run(&mesh, target, Some(0.01), 1)?),
-            ]
-            .into_iter()
-            .map(|(n, o)| (n, o.mesh, o.times_ms[0]))
-            .collect();
-            for (tool, out, ms) in runs {
-                let e = two_sided_error(&geometry, &compact(&out), &eo)?;
+            for row in runs(&mesh, &geometry, target)? {
+                if only.as_ref().is_some_and(|o| !o.iter().any(|x| *x == row.tool.trim_end_matches('@'))) {
+                    continue;
+                }
+                let out = &row.out.mesh;
+                let e = two_sided_error(&geometry, &compact(out), &eo)?;
                 println!(
-                    "{:<22} {:>5} {:<16} {:>7} {:>9.2e} {:>9.2e} {:>5} {:>3} {:>8.1}",
+                    "{:<20} {:>5} {:<16} {:>7} {:>9.2e} {:>9.2e} {:>5} {:>3} {:>7.4} {:>8.1}",
                     name,
                     r,
-                    tool,
+                    row.tool,
                     out.faces.len(),
                     e.hausdorff_rms,
                     e.hausdorff_max,
-                    uv_flipped_faces(&mesh, &bvh, &out),
-                    non_manifold_edges(&out) as i64 - nm0 as i64,
-                    ms
+                    row.out.uv_flipped.map_or("-".to_string(), |n| n.to_string()),
+                    non_manifold_edges(out) as i64 - nm0,
+                    image.compare(out)?.error(),
+                    row.out.times_ms[0]
                 );
             }
         }

@@ -38,29 +38,6 @@ fn run(mesh: &Mesh, ratio: f64) -> Result<(Vec<CollapseEvent>, sidm_qem::Decimat
     Ok((t.0, d.stats().clone(), d.to_mesh()))
 }
 
-/// Distinct (uv, normal, material) keys per vertex of the source.
-fn keys(mesh: &Mesh) -> Vec<usize> {
-    let mut k: Vec<Vec<Vec<u64>>> = vec![Vec::new(); mesh.positions.len()];
-    for (f, t) in mesh.faces.iter().enumerate() {
-        for (j, &v) in t.iter().enumerate() {
-            let mut key = Vec::new();
-            if let Some(w) = &mesh.uv {
-                key.extend(w.corner(f, j).map(|x| (x + 0.0).to_bits()));
-            }
-            if let Some(w) = &mesh.normals {
-                key.extend(w.corner(f, j).map(|x| (x + 0.0).to_bits()));
-            }
-            if let Some(m) = &mesh.materials {
-                key.push(m.face[f] as u64);
-            }
-            if !k[v as usize].contains(&key) {
-                k[v as usize].push(key);
-            }
-        }
-    }
-    k.iter().map(Vec::len).collect()
-}
-
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (file, ratio, top) = match args.as_slice() {
@@ -106,7 +83,7 @@ fn main() -> Result<()> {
         let (g, gm) = at(&tg, f);
         println!("{f:>6} {a:>10.2e} {am:>10.2e} {g:>10.2e} {gm:>10.2e}");
     }
-    let k = keys(&mesh);
+    let k = sidm_bench::corpus::keys_per_vertex(&mesh, true);
     let mut hist = [0usize; 4];
     for &n in &k {
         hist[n.min(3)] += 1;

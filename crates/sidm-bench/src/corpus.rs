@@ -58,6 +58,31 @@ pub fn compact(mesh: &Mesh) -> Mesh {
     Mesh::new(positions, faces)
 }
 
+/// Distinct attribute keys per vertex of `mesh` (its corners' UV, normal when
+/// `with_normals`, and material, by value): 1 off the seams, 2 on a seam, more at seam
+/// corners (what the diagnostic examples print).
+pub fn keys_per_vertex(mesh: &Mesh, with_normals: bool) -> Vec<usize> {
+    let mut k: Vec<Vec<Vec<u64>>> = vec![Vec::new(); mesh.positions.len()];
+    for (f, t) in mesh.faces.iter().enumerate() {
+        for (j, &v) in t.iter().enumerate() {
+            let mut key = Vec::new();
+            if let Some(w) = &mesh.uv {
+                key.extend(w.corner(f, j).map(|x| (x + 0.0).to_bits()));
+            }
+            if let (true, Some(w)) = (with_normals, &mesh.normals) {
+                key.extend(w.corner(f, j).map(|x| (x + 0.0).to_bits()));
+            }
+            if let Some(m) = &mesh.materials {
+                key.push(m.face[f] as u64);
+            }
+            if !k[v as usize].contains(&key) {
+                k[v as usize].push(key);
+            }
+        }
+    }
+    k.iter().map(Vec::len).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,6 +20,7 @@ pub mod raw;
 pub mod report;
 pub mod sidm_tool;
 pub mod tool;
+pub mod uv_flips;
 
 pub use harness::{run, Config, Report, RunRecord};
 pub use tool::Tool;

@@ -146,6 +146,7 @@ pub fn decimate(python: &str, source: &Mesh, jobs: &[Job]) -> Result<(Vec<Outcom
         outcomes.push(Outcome {
             mesh: read_raw(Path::new(&r.output))?,
             times_ms: r.times_s.iter().map(|t| t * 1e3).collect(),
+            uv_flipped: None,
         });
     }
     if outcomes.len() != jobs.len() {

@@ -12,6 +12,9 @@
 //!     same face count), target_error = f32::MAX unless an error limit is asked for
 //! output: the faces by position index, UV / normal wedges and materials from the
 //!     vertices they use (meshoptimizer never moves a vertex or changes a value)
+//! UV flips: after the split every vertex is used by faces of one UV winding only (or
+//!     flat ones), so an output face is flipped when its winding differs from that of
+//!     its vertices' source faces (exact: `uv_flips.rs`)
 //! ```
 //!
 //! Positions go in as f32 re-centred on the bounding-box centre, as in `meshopt_tool.rs`.
@@ -84,29 +87,56 @@ impl Unwelded {
         u
     }
 
-    /// gltfpack's `simplifyUvSplit`: vertices used by faces of both UV windings get a copy
-    /// for the faces of negative UV area; returns the number of vertices before the split.
-    fn split_uv_mirrors(&mut self, faces: usize) -> usize {
-        let n = self.position.len();
-        let sign: Vec<u8> = (0..faces)
+    /// Signed UV area of the face with vertices `t`.
+    fn uv_area(&self, t: [u32; 3]) -> f64 {
+        let [a, b, c] = t.map(|v| self.uv[v as usize]);
+        (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+    }
+
+    /// UV winding of each source face: 1 positive, 2 negative, 0 flat.
+    fn windings(&self, faces: usize) -> Vec<u8> {
+        (0..faces)
             .map(|f| {
-                let [a, b, c] = [0, 1, 2].map(|k| self.uv[self.corner[3 * f + k] as usize]);
-                let area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
-                if area > 0.0 {
-                    1
-                } else if area < 0.0 {
-                    2
-                } else {
-                    0
-                }
+                let area = self.uv_area([0, 1, 2].map(|k| self.corner[3 * f + k]));
+                u8::from(area > 0.0) + 2 * u8::from(area < 0.0)
             })
-            .collect();
-        let mut seen = vec![0u8; n];
-        for (f, s) in sign.iter().enumerate() {
+            .collect()
+    }
+
+    /// Per vertex, the windings of the source faces using it (bit set: 1, 2 or 3).
+    fn vertex_windings(&self, faces: usize) -> Vec<u8> {
+        let mut seen = vec![0u8; self.position.len()];
+        for (f, s) in self.windings(faces).iter().enumerate() {
             for k in 0..3 {
                 seen[self.corner[3 * f + k] as usize] |= s;
             }
         }
+        seen
+    }
+
+    /// Output faces (`out`, vertex triples) whose UV winding differs from their vertices'
+    /// source windings (flat ones count where their vertices' faces are not flat).
+    fn uv_flipped(&self, faces: usize, out: &[u32]) -> usize {
+        let seen = self.vertex_windings(faces);
+        out.chunks_exact(3)
+            .filter(|t| {
+                let w = t.iter().fold(0u8, |a, &v| a | seen[v as usize]);
+                let s = match w {
+                    1 => 1.0,
+                    2 => -1.0,
+                    _ => return false,
+                };
+                crate::uv_flips::flipped(s, self.uv_area([t[0], t[1], t[2]]))
+            })
+            .count()
+    }
+
+    /// gltfpack's `simplifyUvSplit`: vertices used by faces of both UV windings get a copy
+    /// for the faces of negative UV area; returns the number of vertices before the split.
+    fn split_uv_mirrors(&mut self, faces: usize) -> usize {
+        let n = self.position.len();
+        let sign = self.windings(faces);
+        let seen = self.vertex_windings(faces);
         let mut copy = vec![u32::MAX; n];
         for v in 0..n {
             if seen[v] == 3 {
@@ -223,7 +253,8 @@ pub fn run(mesh: &Mesh, target_faces: usize, target_error: Option<f32>, reps: us
         out = simplify();
         times_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    Ok(Outcome { mesh: u.to_mesh(mesh, &out), times_ms })
+    let uv_flipped = mesh.uv.as_ref().map(|_| u.uv_flipped(mesh.faces.len(), &out));
+    Ok(Outcome { mesh: u.to_mesh(mesh, &out), times_ms, uv_flipped })
 }
 
 #[cfg(test)]

@@ -41,7 +41,7 @@ pub fn run(mesh: &Mesh, target_faces: usize, reps: usize) -> Result<Outcome> {
         times_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let faces = out.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-    Ok(Outcome { mesh: Mesh::new(mesh.positions.clone(), faces), times_ms })
+    Ok(Outcome { mesh: Mesh::new(mesh.positions.clone(), faces), times_ms, uv_flipped: None })
 }
 
 #[cfg(test)]

@@ -4,9 +4,8 @@
 
 use crate::corpus::{compact, Source};
 use anyhow::{Context, Result};
-use rayon::prelude::*;
 use sidm_mesh::Mesh;
-use sidm_spatial::{flipped_faces, two_sided_error, ErrorOptions, GeometricError, TriangleBvh};
+use sidm_spatial::{flipped_faces, two_sided_error, ErrorOptions, GeometricError};
 use std::time::Instant;
 
 /// Measurements of one output mesh.
@@ -36,34 +35,6 @@ pub fn measure(source: &Source, output: &Mesh, opts: &ErrorOptions) -> Result<Me
         output_faces: out.faces.len(),
         us_per_query,
     })
-}
-
-/// Signed UV area of face `f` (None without UVs).
-fn uv_area(mesh: &Mesh, f: usize) -> Option<f64> {
-    let w = mesh.uv.as_ref()?;
-    let [a, b, c] = [0, 1, 2].map(|k| w.corner(f, k));
-    Some((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
-}
-
-/// UV-flipped faces of `output` against `source` (both with UVs; `source_bvh` over the
-/// source's faces in its order): faces whose UV winding differs from the winding of the
-/// source face nearest to their centroid, or whose UV triangle is flat where that source
-/// face's is not. A source measured against itself counts 0. 0 without UVs.
-pub fn uv_flipped_faces(source: &Mesh, source_bvh: &TriangleBvh, output: &Mesh) -> usize {
-    if source.uv.is_none() || output.uv.is_none() {
-        return 0;
-    }
-    (0..output.faces.len())
-        .into_par_iter()
-        .filter(|&f| {
-            let t = output.faces[f].map(|v| output.positions[v as usize]);
-            let c = [0, 1, 2].map(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0);
-            let hit = source_bvh.closest_point(c);
-            let s = uv_area(source, hit.face as usize).unwrap_or(0.0);
-            let o = uv_area(output, f).unwrap_or(0.0);
-            s != 0.0 && (o == 0.0 || (o > 0.0) != (s > 0.0))
-        })
-        .count()
 }
 
 /// Number of undirected edges with more than two incident faces.

@@ -47,6 +47,9 @@ pub struct Outcome {
     pub mesh: Mesh,
     /// Decimation time alone, milliseconds, one per repetition.
     pub times_ms: Vec<f64>,
+    /// UV-flipped faces counted exactly from the tool's own correspondence (`uv_flips.rs`),
+    /// when it gives one.
+    pub uv_flipped: Option<usize>,
 }
 
 /// Median of `xs` (mean of the two middle values for an even count; NaN if empty).

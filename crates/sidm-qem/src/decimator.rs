@@ -180,6 +180,7 @@ pub(crate) enum Reject {
     Quality,
     Seam,
     UvFlip,
+    Skin,
 }
 
 /// The compacted result of a decimation.
@@ -258,6 +259,7 @@ impl Decimator {
                         Reject::Quality => rj.quality += 1,
                         Reject::Seam => rj.seam += 1,
                         Reject::UvFlip => rj.uv_flip += 1,
+                        Reject::Skin => rj.skin += 1,
                     }
                     continue;
                 }

@@ -25,7 +25,7 @@ use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, 
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::source_flips::SourceFlips;
-use crate::wedges::CornerAttributes;
+use crate::wedges::{AttributeWeights, CornerAttributes};
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
@@ -125,7 +125,12 @@ impl Decimator {
             });
         }
         if let Some(m) = attributes {
-            d.attr = CornerAttributes::build(m, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
+            let weights = AttributeWeights {
+                uv: opts.attribute_weight,
+                normal: opts.normal_weight,
+                cos_crease: opts.crease_angle_deg.to_radians().cos(),
+            };
+            d.attr = CornerAttributes::build(m, &d.lists, weights, |v| d.lp(v))?.map(Box::new);
         }
         if init == Init::Lean {
             return Ok(d);

@@ -42,6 +42,7 @@
 //! geometric. A mesh without attributes runs the geometry-only path unchanged
 //! (byte-identical output, same speed).
 
+mod attribute_layout;
 mod attribute_quadric;
 mod corner_lists;
 mod decimator;
@@ -51,6 +52,7 @@ mod face_check;
 pub mod heap;
 mod init;
 mod link_condition;
+mod normal_wedges;
 mod options;
 mod partition;
 #[doc(hidden)]
@@ -58,6 +60,7 @@ pub mod placement;
 #[doc(hidden)]
 pub mod quadric;
 mod seams;
+mod skin;
 mod source_flips;
 mod stats;
 mod stop_rule;
@@ -94,7 +97,7 @@ pub fn decimate_owned(mut mesh: Mesh, opts: &DecimateOptions) -> Result<Decimate
 }
 
 fn has_attributes(mesh: &Mesh) -> bool {
-    mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some()
+    mesh.has_attributes()
 }
 
 /// `geometry`'s positions and faces with the attributes of `attributes`, if any.

@@ -56,6 +56,18 @@ pub struct DecimateOptions {
     /// (spot: +4 % stretch, +0.7 % error, −10 % UV drift); 1e-2 gave −10 % / +2 % and
     /// +15 % stretch on spot.
     pub attribute_weight: f64,
+    /// Weight of the normal attribute quadrics in the priority (Hoppe 1999), relative to
+    /// the geometric quadric: a deviation of 1 in a unit normal's component from the faces'
+    /// linear interpolation costs as much as a distance of 1 diagonal (area-weighted).
+    /// `≥ 0`; 0 = normals carried and interpolated but not in the cost. Ignored without
+    /// normals. Measured in `docs/decisions/010-soft-normals.md`.
+    pub normal_weight: f64,
+    /// Normal splits whose two normals differ by more than this angle (degrees, in
+    /// `[0, 180]`) are creases, kept like UV seams; smaller splits (a flat-shaded sphere's
+    /// facets) are soft: the normals are carried as an attribute and the split may move
+    /// or merge. 180 makes every split soft, 0 every split a crease (the issue-6
+    /// behaviour). Measured in `docs/decisions/010-soft-normals.md`.
+    pub crease_angle_deg: f64,
     /// Refuse a collapse that leaves a face near a border (a corner within one vertex ring
     /// of it) facing away from every source face nearest to its centroid: the comparison
     /// harness's flip test, asked of each collapse about to be made (`source_flips.rs`; a
@@ -79,6 +91,8 @@ impl Default for DecimateOptions {
             min_quality: 0.003,
             record_collapses: false,
             attribute_weight: 1e-3,
+            normal_weight: 1e-4,
+            crease_angle_deg: 60.0,
             source_flip_guard: true,
         }
     }
@@ -108,6 +122,12 @@ impl DecimateOptions {
         }
         if !(self.attribute_weight >= 0.0 && self.attribute_weight.is_finite()) {
             return bad("attribute_weight", self.attribute_weight, ">= 0");
+        }
+        if !(self.normal_weight >= 0.0 && self.normal_weight.is_finite()) {
+            return bad("normal_weight", self.normal_weight, ">= 0");
+        }
+        if !(0.0..=180.0).contains(&self.crease_angle_deg) {
+            return bad("crease_angle_deg", self.crease_angle_deg, "[0, 180]");
         }
         if !(self.max_normal_turn_deg > 0.0 && self.max_normal_turn_deg <= 180.0) {
             return bad("max_normal_turn_deg", self.max_normal_turn_deg, "(0, 180]");

@@ -28,12 +28,16 @@
 //! dozen half-edges), so they follow the mesh as it changes.
 
 use crate::decimator::{dist2, pinned, Candidate, Decimator, Reject, BORDER, LENGTH_TERM, NONE};
+use crate::normal_wedges::NormalWedges;
 use crate::placement::{place, place_on_segment, Pinned, Placement};
 use crate::quadric::Quadric;
-use crate::wedges::{CornerAttributes, UV};
+use crate::wedges::CornerAttributes;
 
 /// Corners beyond which a vertex is treated as locked (keeps the scratch on the stack).
 const MAX_CORNERS: usize = 32;
+
+/// A collapse's soft normal pairs (and their count) and the corner relabels (and theirs).
+type NormalRelabels = ([(u32, u32); 2], usize, [(u32, u32); MAX_CORNERS], usize);
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Kind {
@@ -173,11 +177,62 @@ impl Decimator {
         }
     }
 
-    /// Attribute cost of collapsing `removed` into `kept` at `position` (source units).
+    /// Attribute cost of collapsing `removed` into `kept` at `position` (source units): the
+    /// key wedges' UV error and the soft normals' error (`normal_wedges.rs`).
     fn seam_attribute_cost(&self, a: &CornerAttributes, kept: u32, removed: u32, position: [f64; 3]) -> f64 {
         let (pairs, n) = self.edge_pairs(a, kept, removed);
         let t = edge_parameter(self.pos[kept as usize], self.pos[removed as usize], position);
-        a.cost(&pairs[..n.min(2)], self.local(position), t)
+        let x = self.local(position);
+        let mut cost = a.cost(&pairs[..n.min(2)], x, t);
+        if let Some(nw) = a.normals.as_ref().filter(|nw| nw.quadric.channels() > 0) {
+            let (np, nn) = self.normal_pairs(nw, kept, removed);
+            let np = &np[..nn.min(2)];
+            let mut moved = [NONE; MAX_CORNERS];
+            let mut m = self.unpaired_normals(nw, removed, np, |p| p.1, &mut moved, 0);
+            if position != self.pos[kept as usize] {
+                m = self.unpaired_normals(nw, kept, np, |p| p.0, &mut moved, m);
+            }
+            cost += nw.cost(np, &moved[..m], x, t);
+        }
+        cost
+    }
+
+    /// `(normal wedge of a, of b)` in each face holding both `a` and `b` (at most 2).
+    fn normal_pairs(&self, nw: &NormalWedges, a: u32, b: u32) -> ([(u32, u32); 2], usize) {
+        let mut pairs = [(NONE, NONE); 2];
+        let mut n = 0;
+        for &c in self.lists.get(a) {
+            let f = c / 3;
+            if let Some(j) = self.faces[f as usize].iter().position(|&x| x == b) {
+                if n < 2 {
+                    pairs[n] = (nw.corner[c as usize], nw.corner[3 * f as usize + j]);
+                }
+                n += 1;
+            }
+        }
+        (pairs, n)
+    }
+
+    /// Append to `out[from..]` the distinct normal wedges of `x` that no pair holds (on the
+    /// side `side` picks); returns the new length.
+    fn unpaired_normals(
+        &self,
+        nw: &NormalWedges,
+        x: u32,
+        pairs: &[(u32, u32)],
+        side: impl Fn(&(u32, u32)) -> u32,
+        out: &mut [u32; MAX_CORNERS],
+        from: usize,
+    ) -> usize {
+        let mut m = from;
+        for &c in self.lists.get(x) {
+            let w = nw.corner[c as usize];
+            if m < MAX_CORNERS && !pairs.iter().any(|p| side(p) == w) && !out[from..m].contains(&w) {
+                out[m] = w;
+                m += 1;
+            }
+        }
+        m
     }
 
     /// [`Decimator::edge_cost`] of a mesh with attributes: the planned placement's
@@ -207,6 +262,10 @@ impl Decimator {
         let mode = self.seam_plan(a, u, v, pin).ok_or(Reject::Seam)?;
         let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (kept, removed, position, placed) = self.seam_place(&q, u, v, mode);
+        let (pairs, n) = self.edge_pairs(a, kept, removed);
+        if !a.pairs_allowed(&pairs[..n.min(2)]) {
+            return Err(Reject::Skin);
+        }
         let q_min = self.check_faces(u, v, self.local(position))?;
         if a.has_uv && self.flips_uv(a, kept, removed, position) {
             return Err(Reject::UvFlip);
@@ -236,16 +295,14 @@ impl Decimator {
                 let Some(&(k, r)) = pairs.iter().find(|p| if m == kept { p.0 == w } else { p.1 == w }) else {
                     continue;
                 };
-                let new = a.lerp(k, r, t);
-                let old = a.value[w as usize];
+                let new = a.lerp_uv(k, r, t);
+                let old = a.uv(w);
                 let j = c % 3;
-                let va = a.value[a.corner[(3 * f + (j + 1) % 3) as usize] as usize];
-                let vb = a.value[a.corner[(3 * f + (j + 2) % 3) as usize] as usize];
-                let area = |p: [f64; 5]| {
-                    (va[UV] - p[UV]) * (vb[UV + 1] - p[UV + 1]) - (vb[UV] - p[UV]) * (va[UV + 1] - p[UV + 1])
-                };
+                let va = a.uv(a.corner[(3 * f + (j + 1) % 3) as usize]);
+                let vb = a.uv(a.corner[(3 * f + (j + 2) % 3) as usize]);
+                let area = |p: [f64; 2]| (va[0] - p[0]) * (vb[1] - p[1]) - (vb[0] - p[0]) * (va[1] - p[1]);
                 let (a0, a1) = (area(old), area(new));
-                if a0 != 0.0 && (a0 > 0.0) != (a1 > 0.0) {
+                if a0 != 0.0 && (a1 == 0.0 || (a0 > 0.0) != (a1 > 0.0)) {
                     return true;
                 }
             }
@@ -257,13 +314,21 @@ impl Decimator {
     /// lists, before `removed`'s corners are merged and `kept` moves): relabel the
     /// surviving corners of `removed` and merge the wedge pairs.
     pub(crate) fn seam_collapse(&mut self, kept: u32, removed: u32, dead: [u32; 2], position: [f64; 3]) {
+        let t = edge_parameter(self.pos[kept as usize], self.pos[removed as usize], position);
+        let normals = self.soft_normal_relabels(kept, removed, dead);
         let Some(a) = self.attr.as_deref_mut() else { return };
+        if let (Some(nw), Some((pairs, n, relabel, m))) = (a.normals.as_mut(), normals) {
+            for &(c, w) in &relabel[..m] {
+                nw.corner[c as usize] = w;
+            }
+            nw.merge(&pairs[..n], t);
+        }
         let mut pairs = [(NONE, NONE); 2];
         let mut n = 0;
         for &f in dead.iter().filter(|&&f| f != NONE) {
-            let t = self.faces[f as usize];
+            let tri = self.faces[f as usize];
             let (Some(jk), Some(jr)) =
-                (t.iter().position(|&x| x == kept), t.iter().position(|&x| x == removed))
+                (tri.iter().position(|&x| x == kept), tri.iter().position(|&x| x == removed))
             else {
                 continue;
             };
@@ -279,8 +344,41 @@ impl Decimator {
             debug_assert!(pairs[..n].iter().any(|p| p.1 == *w), "corner {c}: key without a pair");
             *w = to;
         }
-        let t = edge_parameter(self.pos[kept as usize], self.pos[removed as usize], position);
         a.merge(&pairs[..n], t);
+    }
+
+    /// The soft normal wedges' side of step 1b: the pairs of the dying faces and the new
+    /// normal wedge of every surviving corner of `removed` that changes (`normal_wedges.rs`;
+    /// a removed vertex is never Locked, so it has at most `MAX_CORNERS` corners).
+    fn soft_normal_relabels(&self, kept: u32, removed: u32, dead: [u32; 2]) -> Option<NormalRelabels> {
+        let nw = self.attr.as_deref()?.normals.as_ref()?;
+        let mut pairs = [(NONE, NONE); 2];
+        let mut n = 0;
+        for &f in dead.iter().filter(|&&f| f != NONE) {
+            let tri = self.faces[f as usize];
+            if let (Some(jk), Some(jr)) =
+                (tri.iter().position(|&x| x == kept), tri.iter().position(|&x| x == removed))
+            {
+                pairs[n] = (nw.corner[3 * f as usize + jk], nw.corner[3 * f as usize + jr]);
+                n += 1;
+            }
+        }
+        let mut relabel = [(NONE, NONE); MAX_CORNERS];
+        let mut m = 0;
+        for &c in self.lists.get(removed).iter().take(MAX_CORNERS) {
+            let w = nw.corner[c as usize];
+            let tri = self.faces[(c / 3) as usize];
+            let p = tri.map(|x| self.vert[x as usize].lp);
+            let face_n = crate::face_check::cross(
+                crate::face_check::sub(p[1], p[0]),
+                crate::face_check::sub(p[2], p[0]),
+            );
+            if let Some(k) = nw.pair_for(&pairs[..n], w, face_n) {
+                relabel[m] = (c, k);
+                m += 1;
+            }
+        }
+        Some((pairs, n, relabel, m))
     }
 }
 

@@ -24,6 +24,9 @@ pub struct Rejections {
     pub seam: usize,
     /// A surviving face's UV triangle would turn over or become flat. Always 0 without UVs.
     pub uv_flip: usize,
+    /// The collapse would merge skin wedges whose dominant joints differ (glTF
+    /// `JOINTS_n` / `WEIGHTS_n`). Always 0 without skin streams.
+    pub skin: usize,
 }
 
 /// Why the collapse loop stopped.

@@ -1,49 +1,83 @@
-//! Per-corner attributes travelling through the collapses (issue 6): UV and normal wedges
-//! and the face's material slot, welded into one attribute *key* per corner.
+//! Per-corner attributes travelling through the collapses (issues 6 and 19): every stream
+//! of the mesh but the normals, the face's material slot and group, and the corner's
+//! smoothing class, welded into one attribute *key* per corner; normals in their own soft
+//! wedges (`normal_wedges.rs`).
 //!
 //! ```text
-//! build:     per vertex, corners in ascending order: key = (uv value, normal value,
-//!            material slot), equal values welded (by value, not by source index)
-//!            -> wedge ids; UV attribute quadrics of every face added to its 3 wedges
+//! build:     per vertex, corners in ascending order: key = (value: UV and every
+//!            Mesh::extra stream (attribute_layout.rs), material, group, smoothing
+//!            class), equal keys welded (by value, not by source index) -> wedge ids;
+//!            UV attribute quadrics of every face added to its 3 wedges
 //! collapse:  kept k <- removed r, dying faces fl (fr):
 //!            pair (wedge of k, wedge of r) per dying face (the same side of the edge)
 //!            every surviving corner of r: its wedge -> the kept wedge of its pair
-//!            per pair: value(k) = (1-t)·value(k) + t·value(r), Q(k) += Q(r)
+//!            per pair: value(k) = merge(value(k), value(r), t), Q(k) += Q(r)
 //!            t = edge parameter of the new position: clamp(((x-p_k)·(p_r-p_k)) / |p_r-p_k|², 0, 1)
 //! output:    wedges of the live faces in first-use order; per stream, equal values once;
-//!            normals renormalised
+//!            normals and tangents renormalised
 //! ```
 //!
 //! The seam rules (`seams.rs`) guarantee that every surviving key of the removed vertex has
 //! a pair. The edge-parameter interpolation keeps each value on the segment between two
 //! values of the same chart, so a wedge never leaves its input chart's UV bounding box.
 
+use crate::attribute_layout::{check_wedges, Layout};
 use crate::attribute_quadric::AttributeQuadrics;
 use crate::corner_lists::CornerLists;
+use crate::normal_wedges::{crease_classes, NormalWedges};
 use crate::QemError;
-use sidm_mesh::{Materials, Mesh, Wedges};
+use sidm_mesh::{Attribute, Groups, Materials, Mesh, Wedges};
 use std::collections::HashMap;
 
-/// Channel slots of a wedge value: UV in 0..2, normal in 2..5.
+/// Channel slot of the UV in a wedge value.
 pub(crate) const UV: usize = 0;
-pub(crate) const NORMAL: usize = 2;
 
-/// Attribute state of the decimator (present when the mesh has UVs, normals or materials).
+/// What [`CornerAttributes::build`] needs from the options.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AttributeWeights {
+    /// `DecimateOptions::attribute_weight` (UV quadrics).
+    pub uv: f64,
+    /// `DecimateOptions::normal_weight`.
+    pub normal: f64,
+    /// Cosine of `DecimateOptions::crease_angle_deg`.
+    pub cos_crease: f64,
+}
+
+/// Attribute state of the decimator (present when the mesh has any attribute).
 #[derive(Debug, Clone)]
 pub(crate) struct CornerAttributes {
-    /// Corner `3f + k` -> wedge id.
+    /// Corner `3f + k` -> key wedge id.
     pub corner: Vec<u32>,
-    /// Per wedge: UV in `[0..2]`, normal in `[2..5]` (zero when absent).
-    pub value: Vec<[f64; 5]>,
-    /// The value slots the cost uses (UV when present), in order.
-    pub slots: Vec<usize>,
-    /// Attribute quadrics per wedge (no channels when `weight == 0` or without UVs).
+    /// Per key wedge, `layout.dim` numbers.
+    pub value: Vec<f64>,
+    pub layout: Layout,
+    /// UV attribute quadrics per wedge (no channels when the weight is 0 or without UVs).
     pub quadric: AttributeQuadrics,
     /// `attribute_weight` of the options.
     pub weight: f64,
     pub has_uv: bool,
-    pub has_normals: bool,
+    /// Soft normal wedges (None without normals).
+    pub normals: Option<NormalWedges>,
     pub materials: Option<Materials>,
+    pub groups: Option<Groups>,
+}
+
+/// A corner's key while welding: value, material, group, smoothing class.
+struct KeyOf<'a> {
+    mesh: &'a Mesh,
+    layout: &'a Layout,
+    class: Option<Vec<u32>>,
+}
+
+impl KeyOf<'_> {
+    fn tag(&self, c: usize) -> [u32; 3] {
+        let f = c / 3;
+        [
+            self.mesh.materials.as_ref().map_or(0, |m| m.face[f]),
+            self.mesh.groups.as_ref().map_or(0, |g| g.face[f]),
+            self.class.as_ref().map_or(0, |cl| cl[c]),
+        ]
+    }
 }
 
 impl CornerAttributes {
@@ -52,126 +86,118 @@ impl CornerAttributes {
     pub fn build(
         mesh: &Mesh,
         lists: &CornerLists,
-        weight: f64,
+        weights: AttributeWeights,
         local: impl Fn(u32) -> [f64; 3],
     ) -> Result<Option<Self>, QemError> {
-        if mesh.uv.is_none() && mesh.normals.is_none() && mesh.materials.is_none() {
+        if !mesh.has_attributes() {
             return Ok(None);
         }
         let nf = mesh.faces.len();
-        check_stream("uv", mesh.uv.as_ref(), nf)?;
-        check_stream("normal", mesh.normals.as_ref(), nf)?;
-        if let Some(m) = &mesh.materials {
-            if m.face.len() != nf {
-                return Err(QemError::BadAttribute { stream: "material", why: "not one slot per face" });
-            }
+        check_wedges("normal", mesh.normals.as_ref(), nf)?;
+        let layout = Layout::of(mesh)?;
+        if mesh.materials.as_ref().is_some_and(|m| m.face.len() != nf) {
+            return Err(QemError::BadAttribute { stream: "material", why: "not one slot per face" });
         }
-        let value_of = |c: usize| {
-            let (f, k) = (c / 3, c % 3);
-            let mut x = [0.0; 5];
-            if let Some(w) = &mesh.uv {
-                x[UV..UV + 2].copy_from_slice(&w.corner(f, k));
-            }
-            if let Some(w) = &mesh.normals {
-                x[NORMAL..NORMAL + 3].copy_from_slice(&w.corner(f, k));
-            }
-            x
-        };
-        let material_of = |c: usize| mesh.materials.as_ref().map_or(0, |m| m.face[c / 3]);
-        let mut corner = vec![u32::MAX; 3 * nf];
-        let mut value: Vec<[f64; 5]> = Vec::new();
-        let mut material: Vec<u32> = Vec::new();
-        for v in 0..mesh.positions.len() as u32 {
-            let first = value.len();
-            for &c in lists.get(v) {
-                let (x, m) = (value_of(c as usize), material_of(c as usize));
-                let found = (first..value.len()).find(|&w| value[w] == x && material[w] == m);
-                corner[c as usize] = match found {
-                    Some(w) => w as u32,
-                    None => {
-                        value.push(x);
-                        material.push(m);
-                        (value.len() - 1) as u32
-                    }
-                };
-            }
+        if mesh.groups.as_ref().is_some_and(|g| g.face.len() != nf) {
+            return Err(QemError::BadAttribute { stream: "group", why: "not one group per face" });
         }
-        // The cost uses the UV channels only. Normals are interpolated and their seams kept,
-        // but their quadric (a normal's deviation grows like curvature × edge, a
-        // position's like curvature × edge²) drowned the geometry at every weight that
-        // changed anything: human_neutral at 10 %, mean collapse error +17 % at an
-        // effective weight of 1e-4, with a larger mean normal drift, not a smaller one.
-        let slots: Vec<usize> = if mesh.uv.is_some() { (UV..UV + 2).collect() } else { Vec::new() };
-        let channels = if weight > 0.0 { slots.len() } else { 0 };
-        let mut quadric = AttributeQuadrics::new(value.len(), channels);
+        let class = mesh.normals.as_ref().map(|_| crease_classes(mesh, lists, weights.cos_crease));
+        let key = KeyOf { mesh, layout: &layout, class };
+        let (corner, value) = weld(&key, lists);
+        let channels = if weights.uv > 0.0 && layout.has_uv { 2 } else { 0 };
+        let dim = layout.dim;
+        let mut quadric = AttributeQuadrics::new(value.len() / dim.max(1), channels);
         if channels > 0 {
             for (f, t) in mesh.faces.iter().enumerate() {
                 let p = t.map(&local);
                 let w = [corner[3 * f], corner[3 * f + 1], corner[3 * f + 2]];
-                for (ch, &s) in slots.iter().enumerate() {
-                    let vals = w.map(|w| value[w as usize][s]);
+                for ch in 0..channels {
+                    let vals = w.map(|w| value[w as usize * dim + UV + ch]);
                     for &wk in &w {
                         quadric.add_face(wk, ch, p, vals, 1.0);
                     }
                 }
             }
         }
+        let normals = mesh.normals.as_ref().map(|_| NormalWedges::build(mesh, lists, weights.normal, &local));
         Ok(Some(CornerAttributes {
             corner,
             value,
-            slots,
             quadric,
-            weight,
-            has_uv: mesh.uv.is_some(),
-            has_normals: mesh.normals.is_some(),
+            weight: weights.uv,
+            has_uv: layout.has_uv,
+            layout,
+            normals,
             materials: mesh.materials.clone(),
+            groups: mesh.groups.clone(),
         }))
     }
 
     pub fn bytes(&self) -> usize {
-        self.corner.capacity() * 4 + self.value.capacity() * 40 + self.quadric.bytes()
+        self.corner.capacity() * 4
+            + self.value.capacity() * 8
+            + self.quadric.bytes()
+            + self.normals.as_ref().map_or(0, NormalWedges::bytes)
     }
 
-    /// The values the channels of a merged wedge take at edge parameter `t`.
+    /// The value of key wedge `w`.
     #[inline]
-    pub fn lerp(&self, kept: u32, removed: u32, t: f64) -> [f64; 5] {
-        let (a, b) = (self.value[kept as usize], self.value[removed as usize]);
-        let mut x = [0.0; 5];
-        for k in 0..5 {
-            x[k] = a[k] + t * (b[k] - a[k]);
-        }
-        x
+    pub fn val(&self, w: u32) -> &[f64] {
+        let d = self.layout.dim;
+        &self.value[w as usize * d..(w as usize + 1) * d]
     }
 
-    /// Weighted attribute error of merging the wedge pairs `(kept, removed)` with the
-    /// kept vertex at local `x` and edge parameter `t` (0 when the weight is 0).
+    /// The UV of key wedge `w` (zeros without UVs).
+    #[inline]
+    pub fn uv(&self, w: u32) -> [f64; 2] {
+        if self.has_uv {
+            let v = self.val(w);
+            [v[UV], v[UV + 1]]
+        } else {
+            [0.0; 2]
+        }
+    }
+
+    /// The UV a merged wedge takes at edge parameter `t`.
+    #[inline]
+    pub fn lerp_uv(&self, kept: u32, removed: u32, t: f64) -> [f64; 2] {
+        let (a, b) = (self.uv(kept), self.uv(removed));
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+    }
+
+    /// May the wedge pairs merge? (Their dominant skin joints agree.)
+    pub fn pairs_allowed(&self, pairs: &[(u32, u32)]) -> bool {
+        pairs.iter().all(|&(k, r)| self.layout.same_dominant_joint(self.val(k), self.val(r)))
+    }
+
+    /// Weighted UV attribute error of merging the key wedge pairs `(kept, removed)` with
+    /// the kept vertex at local `x` and edge parameter `t` (0 when the weight is 0).
     pub fn cost(&self, pairs: &[(u32, u32)], x: [f64; 3], t: f64) -> f64 {
         if self.quadric.channels() == 0 {
             return 0.0;
         }
         let mut e = 0.0;
-        let mut a = [0.0; 5];
         for (i, &(k, r)) in pairs.iter().enumerate() {
-            if pairs[..i].contains(&(k, r)) {
-                continue;
+            if !pairs[..i].contains(&(k, r)) {
+                e += self.quadric.eval_pair(k, r, x, &self.lerp_uv(k, r, t));
             }
-            let v = self.lerp(k, r, t);
-            for (ch, &s) in self.slots.iter().enumerate() {
-                a[ch] = v[s];
-            }
-            e += self.quadric.eval_pair(k, r, x, &a[..self.slots.len()]);
         }
         self.weight * e
     }
 
-    /// Merge the wedge pairs of a collapse (values and quadrics); the corners are
+    /// Merge the key wedge pairs of a collapse (values and quadrics); the corners are
     /// relabelled by the caller.
     pub fn merge(&mut self, pairs: &[(u32, u32)], t: f64) {
+        let d = self.layout.dim;
+        let mut out = vec![0.0; d];
         for (i, &(k, r)) in pairs.iter().enumerate() {
-            if pairs[..i].contains(&(k, r)) {
+            if pairs[..i].contains(&(k, r)) || k == r {
                 continue;
             }
-            self.value[k as usize] = self.lerp(k, r, t);
+            if d > 0 {
+                self.layout.merge(self.val(k), self.val(r), t, &mut out);
+                self.value[k as usize * d..(k as usize + 1) * d].copy_from_slice(&out);
+            }
             if self.quadric.channels() > 0 {
                 self.quadric.merge(k, r);
             }
@@ -183,31 +209,71 @@ impl CornerAttributes {
     pub fn write_to(&self, mesh: &mut Mesh, face_birth: &[u32]) {
         let mut uv = Stream::<2>::default();
         let mut nor = Stream::<3>::default();
+        let mut extra: Vec<(Attribute, HashMap<Vec<u64>, u32>)> =
+            self.layout.streams.iter().map(|s| (Layout::empty_attribute(s), HashMap::new())).collect();
+        let mut scratch = Vec::new();
         for &f in face_birth {
-            let w = [0, 1, 2].map(|k| self.corner[3 * f as usize + k] as usize);
+            let w = [0, 1, 2].map(|k| self.corner[3 * f as usize + k]);
             if self.has_uv {
-                uv.push(w.map(|w| [self.value[w][UV], self.value[w][UV + 1]]));
+                uv.push(w.map(|w| self.uv(w)));
             }
-            if self.has_normals {
-                nor.push(w.map(|w| {
-                    let n = [self.value[w][NORMAL], self.value[w][NORMAL + 1], self.value[w][NORMAL + 2]];
-                    let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-                    if l > 0.0 && l.is_finite() {
-                        [n[0] / l, n[1] / l, n[2] / l]
-                    } else {
-                        n
-                    }
-                }));
+            if let Some(n) = &self.normals {
+                nor.push([0, 1, 2].map(|k| n.output(n.corner[3 * f as usize + k])));
+            }
+            for (s, (a, index)) in self.layout.streams.iter().zip(extra.iter_mut()) {
+                let ids = w.map(|w| {
+                    scratch.clear();
+                    self.layout.output(s, self.val(w), &mut scratch);
+                    let key: Vec<u64> = scratch.iter().map(|x| (x + 0.0).to_bits()).collect();
+                    *index.entry(key).or_insert_with(|| {
+                        a.values.extend_from_slice(&scratch);
+                        (a.values.len() / a.dim - 1) as u32
+                    })
+                });
+                a.corners.push(ids);
             }
         }
         mesh.uv = self.has_uv.then_some(uv.out);
-        mesh.normals = self.has_normals.then_some(nor.out);
+        mesh.normals = self.normals.as_ref().map(|_| nor.out);
         mesh.materials = self.materials.as_ref().map(|m| Materials {
             names: m.names.clone(),
             face: face_birth.iter().map(|&f| m.face[f as usize]).collect(),
             source: m.source.clone(),
         });
+        mesh.groups = self.groups.as_ref().map(|g| Groups {
+            names: g.names.clone(),
+            face: face_birth.iter().map(|&f| g.face[f as usize]).collect(),
+        });
+        mesh.extra = extra.into_iter().map(|(a, _)| a).collect();
     }
+}
+
+/// Per vertex, its corners welded into key wedges: (corner -> wedge, wedge values).
+fn weld(key: &KeyOf, lists: &CornerLists) -> (Vec<u32>, Vec<f64>) {
+    let dim = key.layout.dim;
+    let mut corner = vec![u32::MAX; 3 * key.mesh.faces.len()];
+    let mut value: Vec<f64> = Vec::new();
+    let mut tags: Vec<[u32; 3]> = Vec::new();
+    let mut x = Vec::with_capacity(dim);
+    for v in 0..key.mesh.positions.len() as u32 {
+        let first = tags.len();
+        for &c in lists.get(v) {
+            let (f, k) = ((c / 3) as usize, (c % 3) as usize);
+            x.clear();
+            key.layout.push_corner(key.mesh, f, k, &mut x);
+            let tag = key.tag(c as usize);
+            let same = |w: usize| tags[w] == tag && value[w * dim..(w + 1) * dim] == x[..];
+            corner[c as usize] = match (first..tags.len()).find(|&w| same(w)) {
+                Some(w) => w as u32,
+                None => {
+                    value.extend_from_slice(&x);
+                    tags.push(tag);
+                    (tags.len() - 1) as u32
+                }
+            };
+        }
+    }
+    (corner, value)
 }
 
 /// One output stream being compacted: equal values (bitwise) stored once, first use first.
@@ -228,22 +294,4 @@ impl<const N: usize> Stream<N> {
         });
         self.out.corners.push(ids);
     }
-}
-
-fn check_stream<const N: usize>(
-    stream: &'static str,
-    w: Option<&Wedges<N>>,
-    nf: usize,
-) -> Result<(), QemError> {
-    let Some(w) = w else { return Ok(()) };
-    if w.corners.len() != nf {
-        return Err(QemError::BadAttribute { stream, why: "not one corner triple per face" });
-    }
-    if w.corners.iter().flatten().any(|&i| i as usize >= w.values.len()) {
-        return Err(QemError::BadAttribute { stream, why: "corner index out of range" });
-    }
-    if w.values.iter().flatten().any(|x| !x.is_finite()) {
-        return Err(QemError::BadAttribute { stream, why: "non-finite value" });
-    }
-    Ok(())
 }

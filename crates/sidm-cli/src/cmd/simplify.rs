@@ -210,6 +210,7 @@ pub fn stats_json(s: &DecimateStats) -> Value {
             "quality": s.rejections.quality,
             "seam": s.rejections.seam,
             "uv_flip": s.rejections.uv_flip,
+            "skin": s.rejections.skin,
         },
         "frozen_vertices": s.frozen_vertices,
         "non_manifold_vertices": s.non_manifold_vertices,
