@@ -11,7 +11,6 @@ use sidm_mesh::{Mesh, Topology};
 use sidm_qem::{decimate, DecimateOptions};
 use sidm_spatial::{SurfaceSampler, TriangleBvh};
 
-
 thread_local!(static FROM_FACE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) });
 
 fn worst(from: &Mesh, to: &TriangleBvh, n: usize) -> Vec<(f64, [f64; 3], u32)> {

@@ -20,6 +20,7 @@ use crate::metrics::{measure, Metrics};
 use crate::tool::{median, Outcome, Tool};
 use crate::{meshopt_tool, sidm_tool};
 use anyhow::Result;
+use sidm_qem::{DecimateOptions, Weld};
 use sidm_spatial::ErrorOptions;
 use std::path::PathBuf;
 
@@ -108,6 +109,11 @@ pub fn run_tool(source: &Source, tool: Tool, target: usize, reps: usize) -> Resu
     match tool {
         Tool::Sidm => sidm_tool::run(&source.mesh, target, true, reps),
         Tool::SidmNoFlipGuard => sidm_tool::run(&source.mesh, target, false, reps),
+        Tool::SidmWeld => {
+            let opts =
+                DecimateOptions { target_faces: Some(target), weld: Weld::Always, ..Default::default() };
+            sidm_tool::run_options(&source.mesh, &opts, reps)
+        }
         Tool::Meshopt => meshopt_tool::run(&source.mesh, target, reps),
         Tool::MeshlabDefault | Tool::MeshlabBest => {
             anyhow::bail!("MeshLab runs through meshlab::decimate")

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! sidm-bench [--meshes bunny,fandisk] [--ratios 0.5,0.1,0.02] [--reps 3]
-//!            [--tools sidm,sidm-no-flip-guard,meshlab,meshopt] [--meshes-dir DIR] [--python python3]
+//!            [--tools sidm,sidm-no-flip-guard,sidm-weld,meshlab,meshopt] [--meshes-dir DIR] [--python python3]
 //!            [--out-json FILE] [--out-md FILE]
 //! ```
 
@@ -25,7 +25,7 @@ struct Cli {
     /// Repetitions per decimation (the median time is reported).
     #[arg(long, default_value_t = 3)]
     reps: usize,
-    /// Tools: sidm, sidm-no-flip-guard, meshlab (both settings), meshlab-default,
+    /// Tools: sidm, sidm-no-flip-guard, sidm-weld, meshlab (both settings), meshlab-default,
     /// meshlab-normal-boundary, meshopt.
     #[arg(long, value_delimiter = ',', default_value = "sidm,sidm-no-flip-guard,meshlab,meshopt")]
     tools: Vec<String>,
@@ -49,6 +49,7 @@ fn parse_tools(names: &[String]) -> Result<Vec<Tool>> {
         match n.as_str() {
             "sidm" => tools.push(Tool::Sidm),
             "sidm-no-flip-guard" => tools.push(Tool::SidmNoFlipGuard),
+            "sidm-weld" => tools.push(Tool::SidmWeld),
             "meshlab" => tools.extend([Tool::MeshlabDefault, Tool::MeshlabBest]),
             "meshlab-default" => tools.push(Tool::MeshlabDefault),
             "meshlab-normal-boundary" => tools.push(Tool::MeshlabBest),

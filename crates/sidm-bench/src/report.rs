@@ -95,9 +95,10 @@ fn tool_order(t: Tool) -> usize {
     match t {
         Tool::Sidm => 0,
         Tool::SidmNoFlipGuard => 1,
-        Tool::MeshlabDefault => 2,
-        Tool::MeshlabBest => 3,
-        Tool::Meshopt => 4,
+        Tool::SidmWeld => 2,
+        Tool::MeshlabDefault => 3,
+        Tool::MeshlabBest => 4,
+        Tool::Meshopt => 5,
     }
 }
 

@@ -16,6 +16,9 @@ pub enum Tool {
     Sidm,
     /// `sidm_qem::decimate` without the source-flip guard (`source_flip_guard: false`).
     SidmNoFlipGuard,
+    /// `sidm_qem::decimate` welding coincident positions of plain meshes too
+    /// (`weld: Weld::Always`).
+    SidmWeld,
     /// MeshLab's quadric edge collapse with its default parameters.
     MeshlabDefault,
     /// MeshLab with `preservenormal=True, preserveboundary=True` (its most accurate
@@ -30,6 +33,7 @@ impl Tool {
         match self {
             Tool::Sidm => "sidm",
             Tool::SidmNoFlipGuard => "sidm-no-flip-guard",
+            Tool::SidmWeld => "sidm-weld",
             Tool::MeshlabDefault => "meshlab-default",
             Tool::MeshlabBest => "meshlab-normal-boundary",
             Tool::Meshopt => "meshopt",

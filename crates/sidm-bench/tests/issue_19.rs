@@ -43,3 +43,38 @@ fn issue_19_damaged_helmet_at_28_percent_is_not_shredded() {
     assert!(es.hausdorff_rms <= em.hausdorff_rms, "{es:?} against {em:?}");
     assert_eq!(sidm.uv_flipped, Some(0));
 }
+
+/// Border loops and components of `mesh` with coincident positions welded.
+fn welded_topology(mesh: &Mesh) -> (usize, usize, usize) {
+    let mut faces = mesh.faces.clone();
+    let w = sidm_mesh::weld_coincident(&mesh.positions, &mut faces);
+    let live: Vec<[u32; 3]> = faces
+        .iter()
+        .enumerate()
+        .filter(|(f, _)| w.dead_faces.binary_search(&(*f as u32)).is_err())
+        .map(|(_, t)| *t)
+        .collect();
+    let m = Mesh::new(mesh.positions.clone(), live);
+    let topo = sidm_mesh::Topology::new(&m);
+    (topo.boundary_loops(&m).len(), topo.components().0, w.merged_vertices)
+}
+
+#[test]
+fn issue_19_pirate_obj_seams_are_welded_and_never_open() {
+    let Some(mesh) = asset("pirate.obj") else { return };
+    let (loops, components, merged) = welded_topology(&mesh);
+    assert!(merged > 0, "pirate.obj repeats positions at its seams");
+    for ratio in [0.5, 0.3, 0.1] {
+        let opts = DecimateOptions { ratio, ..Default::default() };
+        let out = sidm_qem::decimate(&mesh, &opts).unwrap();
+        assert_eq!(out.stats.welded_vertices, merged);
+        let (out_loops, out_components, out_merged) = welded_topology(&out.mesh);
+        eprintln!(
+            "pirate at {ratio}: {} faces, border loops {loops} -> {out_loops}, components {components} -> {out_components}",
+            out.mesh.faces.len()
+        );
+        // The output holds one vertex per position, and no seam opened into a crack.
+        assert_eq!(out_merged, 0);
+        assert_eq!((out_loops, out_components), (loops, components));
+    }
+}

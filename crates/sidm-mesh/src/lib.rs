@@ -7,6 +7,8 @@
 //!   zero-area faces, rejects non-finite coordinates and out-of-range indices.
 //! * [`Topology`] holds the vertex→face CSR, the unique edges, borders, non-manifold
 //!   elements and components; [`MeshInfo`] is the summary `sidm info` prints.
+//! * [`weld_coincident`] re-indexes faces so that coincident positions are one vertex
+//!   (welding for topology, SPEC §1).
 //! * [`shapes`] builds procedural meshes for tests and the built-in demo.
 
 mod clean;
@@ -14,8 +16,10 @@ mod error;
 mod mesh;
 pub mod shapes;
 mod topology;
+mod weld;
 
 pub use clean::{clean, is_zero_area, CleanReport};
 pub use error::MeshError;
 pub use mesh::{Aabb, Attribute, Encoding, Groups, MaterialSource, Materials, Mesh, Semantic, Wedges};
 pub use topology::{MeshInfo, Topology};
+pub use weld::{weld_coincident, welded_geometry, Welded};

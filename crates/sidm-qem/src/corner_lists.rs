@@ -32,9 +32,15 @@ pub(crate) struct CornerLists {
 impl CornerLists {
     /// Lists of the corners of `faces`, ascending corner order per vertex.
     pub fn build(faces: &[[u32; 3]], nv: usize) -> Self {
+        Self::build_skipping(faces, nv, &[])
+    }
+
+    /// [`Self::build`] without the faces `dead` (ascending).
+    pub fn build_skipping(faces: &[[u32; 3]], nv: usize, dead: &[u32]) -> Self {
         let mut slots = vec![Slot::default(); nv];
-        for f in faces {
-            for &v in f {
+        let live = |f: usize| dead.binary_search(&(f as u32)).is_err();
+        for (_, t) in faces.iter().enumerate().filter(|(f, _)| dead.is_empty() || live(*f)) {
+            for &v in t {
                 slots[v as usize].len += 1;
             }
         }
@@ -46,14 +52,14 @@ impl CornerLists {
             s.len = 0;
         }
         let mut arena = vec![0u32; start as usize];
-        for (f, t) in faces.iter().enumerate() {
+        for (f, t) in faces.iter().enumerate().filter(|(f, _)| dead.is_empty() || live(*f)) {
             for (k, &v) in t.iter().enumerate() {
                 let s = &mut slots[v as usize];
                 arena[(s.start + s.len) as usize] = (3 * f + k) as u32;
                 s.len += 1;
             }
         }
-        CornerLists { slots, arena, entries: 3 * faces.len() }
+        CornerLists { slots, arena, entries: 3 * (faces.len() - dead.len()) }
     }
 
     /// The corners of `v`.

@@ -25,7 +25,8 @@ use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, 
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::source_flips::SourceFlips;
-use crate::wedges::{AttributeWeights, CornerAttributes};
+use crate::wedges::{AttributeWeights, Connectivity, CornerAttributes};
+use crate::Weld;
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
@@ -106,14 +107,29 @@ impl Decimator {
         if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
             return Err(QemError::NonFinite(v));
         }
-        let lists = CornerLists::build(&mesh.faces, nv);
         let (center, scale) = match mesh.bbox() {
             Some(b) if b.diagonal() > 0.0 => (b.center(), b.diagonal()),
             Some(b) => (b.center(), 1.0),
             None => ([0.0; 3], 1.0),
         };
-        let mut d =
-            Decimator::assemble(opts.clone(), target, mesh.positions, mesh.faces, lists, center, scale);
+        // Coincident positions are one vertex for topology (`sidm_mesh::weld_coincident`);
+        // faces that the weld makes degenerate or duplicate are dead from the start.
+        let mut faces = mesh.faces;
+        let weld = match opts.weld {
+            Weld::Never => false,
+            Weld::Attributes => attributes.is_some_and(Mesh::has_attributes),
+            Weld::Always => true,
+        };
+        let welded =
+            if weld { sidm_mesh::weld_coincident(&mesh.positions, &mut faces) } else { Default::default() };
+        let lists = CornerLists::build_skipping(&faces, nv, &welded.dead_faces);
+        let mut d = Decimator::assemble(opts.clone(), target, mesh.positions, faces, lists, center, scale);
+        for &f in &welded.dead_faces {
+            d.face_alive[f as usize] = false;
+        }
+        d.live_faces -= welded.dead_faces.len();
+        d.stats.welded_vertices = welded.merged_vertices;
+        d.stats.welded_faces = welded.dead_faces.len();
         if opts.source_flip_guard {
             d.source_flips = SourceFlips::build(&d.pos, &d.faces, &d.lists, scale).map(std::sync::Arc::new);
         }
@@ -130,7 +146,8 @@ impl Decimator {
                 normal: opts.normal_weight,
                 cos_crease: opts.crease_angle_deg.to_radians().cos(),
             };
-            d.attr = CornerAttributes::build(m, &d.lists, weights, |v| d.lp(v))?.map(Box::new);
+            let topo = Connectivity { faces: &d.faces, alive: &d.face_alive, lists: &d.lists };
+            d.attr = CornerAttributes::build(m, topo, weights, |v| d.lp(v))?.map(Box::new);
         }
         if init == Init::Lean {
             return Ok(d);
@@ -147,7 +164,7 @@ impl Decimator {
         d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
         d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
         d.stats.output_vertices = d.live_vertices;
-        d.stats.output_faces = nf;
+        d.stats.output_faces = d.live_faces;
         if init == Init::Full {
             d.rebuild_queue();
         }

@@ -68,7 +68,7 @@ mod wedges;
 
 pub use decimator::{Decimated, Decimator};
 pub use error::QemError;
-pub use options::DecimateOptions;
+pub use options::{DecimateOptions, Weld};
 pub use stats::{DecimateStats, Rejections, StopReason};
 pub use stop_rule::{
     CollapseEvent, CollapseRecord, Control, FirstCheckpoint, StateView, StopRule, TargetOnly,

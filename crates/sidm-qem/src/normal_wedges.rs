@@ -24,7 +24,7 @@
 //! ```
 
 use crate::attribute_quadric::AttributeQuadrics;
-use crate::corner_lists::CornerLists;
+use crate::wedges::Connectivity;
 use sidm_mesh::Mesh;
 
 /// Soft normal wedges of the decimator.
@@ -56,9 +56,9 @@ pub(crate) fn smooth(a: [f64; 3], b: [f64; 3], cos_crease: f64) -> bool {
 
 /// Per corner, its smoothing class at its vertex: the smallest corner id of its class
 /// (corners joined across edges whose normals at the vertex are within the crease angle).
-pub(crate) fn crease_classes(mesh: &Mesh, lists: &CornerLists, cos_crease: f64) -> Vec<u32> {
+pub(crate) fn crease_classes(mesh: &Mesh, topo: Connectivity, cos_crease: f64) -> Vec<u32> {
     let n = mesh.normals.as_ref().expect("crease classes need normals");
-    let nf = mesh.faces.len();
+    let (nf, lists) = (topo.faces.len(), topo.lists);
     let mut class = vec![u32::MAX; 3 * nf];
     let normal = |c: u32| n.corner((c / 3) as usize, (c % 3) as usize);
     let mut parent: Vec<usize> = Vec::new();
@@ -67,9 +67,9 @@ pub(crate) fn crease_classes(mesh: &Mesh, lists: &CornerLists, cos_crease: f64) 
         parent.clear();
         parent.extend(0..cs.len());
         for i in 0..cs.len() {
-            let ti = mesh.faces[(cs[i] / 3) as usize];
+            let ti = topo.faces[(cs[i] / 3) as usize];
             for j in i + 1..cs.len() {
-                let tj = mesh.faces[(cs[j] / 3) as usize];
+                let tj = topo.faces[(cs[j] / 3) as usize];
                 let shares_edge = ti.iter().filter(|&&x| x != v && tj.contains(&x)).count() > 0;
                 if shares_edge && smooth(normal(cs[i]), normal(cs[j]), cos_crease) {
                     let (a, b) = (root(&mut parent, i), root(&mut parent, j));
@@ -96,9 +96,10 @@ fn root(p: &mut [usize], x: usize) -> usize {
 impl NormalWedges {
     /// Normal wedges of `mesh` (which has normals), welded by value per vertex, with their
     /// attribute quadrics when `weight > 0`. `local` maps a vertex to its local position.
-    pub fn build(mesh: &Mesh, lists: &CornerLists, weight: f64, local: &impl Fn(u32) -> [f64; 3]) -> Self {
+    pub fn build(mesh: &Mesh, topo: Connectivity, weight: f64, local: &impl Fn(u32) -> [f64; 3]) -> Self {
         let n = mesh.normals.as_ref().expect("normal wedges need normals");
-        let mut corner = vec![u32::MAX; 3 * mesh.faces.len()];
+        let lists = topo.lists;
+        let mut corner = vec![u32::MAX; 3 * topo.faces.len()];
         let mut value: Vec<[f64; 3]> = Vec::new();
         for v in 0..mesh.positions.len() as u32 {
             let first = value.len();
@@ -116,7 +117,7 @@ impl NormalWedges {
         let channels = if weight > 0.0 { 3 } else { 0 };
         let mut quadric = AttributeQuadrics::new(value.len(), channels);
         if channels > 0 {
-            for (f, t) in mesh.faces.iter().enumerate() {
+            for (f, t) in topo.faces.iter().enumerate().filter(|(f, _)| topo.alive[*f]) {
                 let p = t.map(local);
                 let w = [corner[3 * f], corner[3 * f + 1], corner[3 * f + 2]];
                 for ch in [0usize, 1, 2] {
@@ -202,6 +203,7 @@ impl NormalWedges {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::corner_lists::CornerLists;
 
     #[test]
     fn smoothness_is_the_angle() {
@@ -215,7 +217,9 @@ mod tests {
     fn a_cube_has_three_classes_per_corner_and_a_flat_grid_one() {
         let cube = sidm_mesh::shapes::uv_cube();
         let lists = CornerLists::build(&cube.faces, cube.positions.len());
-        let class = crease_classes(&cube, &lists, 60f64.to_radians().cos());
+        let alive = vec![true; cube.faces.len()];
+        let topo = Connectivity { faces: &cube.faces, alive: &alive, lists: &lists };
+        let class = crease_classes(&cube, topo, 60f64.to_radians().cos());
         for v in 0..8u32 {
             let mut cs: Vec<u32> = lists.get(v).iter().map(|&c| class[c as usize]).collect();
             cs.sort_unstable();
@@ -226,7 +230,9 @@ mod tests {
         let nf = grid.faces.len();
         grid.normals = Some(sidm_mesh::Wedges { values: vec![[0.0, 0.0, 1.0]], corners: vec![[0; 3]; nf] });
         let lists = CornerLists::build(&grid.faces, grid.positions.len());
-        let class = crease_classes(&grid, &lists, 0.5);
+        let alive = vec![true; nf];
+        let class =
+            crease_classes(&grid, Connectivity { faces: &grid.faces, alive: &alive, lists: &lists }, 0.5);
         for v in 0..grid.positions.len() as u32 {
             let first = class[lists.get(v)[0] as usize];
             assert!(lists.get(v).iter().all(|&c| class[c as usize] == first));

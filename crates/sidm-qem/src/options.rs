@@ -77,6 +77,28 @@ pub struct DecimateOptions {
     /// interleaved medians; bunny and mountain have no flagged face either way). Closed
     /// meshes are unaffected (no border, no locator).
     pub source_flip_guard: bool,
+    /// Which meshes have their used vertices at exactly equal positions welded into one
+    /// for topology (`sidm_mesh::weld_coincident`): faces the weld leaves degenerate or
+    /// duplicate are dropped, and the output holds one vertex per position. Default
+    /// [`Weld::Attributes`]: OBJ and PLY exporters repeat a position wherever its UV or
+    /// normal changes, and unwelded those seams open into cracks (pirate.obj: 229
+    /// coincident vertices, 56 border loops that are 19 welded). A plain mesh is left as
+    /// it is: dragon.obj's 2,100 coincident vertices weld its 151 pieces into one closed
+    /// surface, and decimated that way its flipped faces at 10 % went from 0 to 111 and its
+    /// Hausdorff max from 4.7e-4 to 1.5e-3 (`docs/decisions/012-welding.md`).
+    pub weld: Weld,
+}
+
+/// When [`DecimateOptions::weld`] welds coincident positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Weld {
+    /// Never: the faces' vertex indices are the topology.
+    Never,
+    /// Meshes with attributes (UVs, normals, materials, groups or further streams).
+    #[default]
+    Attributes,
+    /// Every mesh.
+    Always,
 }
 
 impl Default for DecimateOptions {
@@ -94,6 +116,7 @@ impl Default for DecimateOptions {
             normal_weight: 1e-4,
             crease_angle_deg: 60.0,
             source_flip_guard: true,
+            weld: Weld::Attributes,
         }
     }
 }

@@ -392,7 +392,8 @@ fn split_faces(d: &Decimator, depth: u32) -> Vec<Vec<u32>> {
     let mut axes = [0usize, 1, 2];
     axes.sort_by(|&a, &b| (hi[b] - lo[b]).total_cmp(&(hi[a] - lo[a])).then(a.cmp(&b)));
     let mut out = Vec::with_capacity(1 << depth);
-    bisect((0..d.faces.len() as u32).collect(), &c, &axes, depth, &mut out);
+    let live = (0..d.faces.len() as u32).filter(|&f| d.face_alive[f as usize]).collect();
+    bisect(live, &c, &axes, depth, &mut out);
     out
 }
 

@@ -64,6 +64,12 @@ pub struct DecimateStats {
     /// Vertices that never move: non-manifold ones (always) and border ones with
     /// `preserve_boundary`.
     pub frozen_vertices: usize,
+    /// Used vertices at exactly the position of an earlier one, welded into it for
+    /// topology (`sidm_mesh::weld_coincident`: OBJ exporters repeat positions at seams).
+    pub welded_vertices: usize,
+    /// Faces the weld left degenerate (two corners at one position) or duplicate: not
+    /// part of the decimation, not in the output.
+    pub welded_faces: usize,
     pub non_manifold_vertices: usize,
     pub reached_target: bool,
     pub reason: StopReason,

@@ -43,6 +43,15 @@ pub(crate) struct AttributeWeights {
     pub cos_crease: f64,
 }
 
+/// The decimator's connectivity the attributes are built on: its faces (welded:
+/// `sidm_mesh::weld_coincident`), which of them are live, and the vertex corner lists.
+#[derive(Clone, Copy)]
+pub(crate) struct Connectivity<'a> {
+    pub faces: &'a [[u32; 3]],
+    pub alive: &'a [bool],
+    pub lists: &'a CornerLists,
+}
+
 /// Attribute state of the decimator (present when the mesh has any attribute).
 #[derive(Debug, Clone)]
 pub(crate) struct CornerAttributes {
@@ -85,7 +94,7 @@ impl CornerAttributes {
     /// `local` maps a vertex to its local (diagonal 1) position.
     pub fn build(
         mesh: &Mesh,
-        lists: &CornerLists,
+        topo: Connectivity,
         weights: AttributeWeights,
         local: impl Fn(u32) -> [f64; 3],
     ) -> Result<Option<Self>, QemError> {
@@ -101,14 +110,14 @@ impl CornerAttributes {
         if mesh.groups.as_ref().is_some_and(|g| g.face.len() != nf) {
             return Err(QemError::BadAttribute { stream: "group", why: "not one group per face" });
         }
-        let class = mesh.normals.as_ref().map(|_| crease_classes(mesh, lists, weights.cos_crease));
+        let class = mesh.normals.as_ref().map(|_| crease_classes(mesh, topo, weights.cos_crease));
         let key = KeyOf { mesh, layout: &layout, class };
-        let (corner, value) = weld(&key, lists);
+        let (corner, value) = weld(&key, topo.lists);
         let channels = if weights.uv > 0.0 && layout.has_uv { 2 } else { 0 };
         let dim = layout.dim;
         let mut quadric = AttributeQuadrics::new(value.len() / dim.max(1), channels);
         if channels > 0 {
-            for (f, t) in mesh.faces.iter().enumerate() {
+            for (f, t) in topo.faces.iter().enumerate().filter(|(f, _)| topo.alive[*f]) {
                 let p = t.map(&local);
                 let w = [corner[3 * f], corner[3 * f + 1], corner[3 * f + 2]];
                 for ch in 0..channels {
@@ -119,7 +128,7 @@ impl CornerAttributes {
                 }
             }
         }
-        let normals = mesh.normals.as_ref().map(|_| NormalWedges::build(mesh, lists, weights.normal, &local));
+        let normals = mesh.normals.as_ref().map(|_| NormalWedges::build(mesh, topo, weights.normal, &local));
         Ok(Some(CornerAttributes {
             corner,
             value,
