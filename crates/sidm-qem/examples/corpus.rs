@@ -2,9 +2,10 @@
 //! and the decimator's memory: `cargo run --release -p sidm-qem --example corpus -- 0.1
 //! bunny igea dragon` (RAYON_NUM_THREADS=1 for single-thread numbers). With
 //! `QEM_OUT_DIR=dir` the outputs are written there as OBJ (for an external error check);
-//! `QEM_BOUNDARY_WEIGHT`, `QEM_PRESERVE_BOUNDARY`, `QEM_MAX_TURN`, `QEM_MIN_QUALITY`, `QEM_QUALITY_THRESHOLD`
+//! `QEM_BOUNDARY_WEIGHT`, `QEM_PRESERVE_BOUNDARY`, `QEM_NORMAL_WEIGHT`, `QEM_ATTRIBUTE_WEIGHT`, `QEM_MAX_TURN`, `QEM_MIN_QUALITY`, `QEM_QUALITY_THRESHOLD`
 //! override the options (for tuning); `QEM_NEAREST_FLIPS=1` also counts flips against the
-//! nearest input face (brute force, small meshes).
+//! nearest input face (brute force, small meshes); `QEM_ATTRIBUTES=1` decimates the mesh with
+//! generated normals and a UV atlas (`common::with_generated_attributes`).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -27,6 +28,11 @@ fn main() {
     let names = if names.is_empty() { vec!["bunny".into(), "igea".into(), "dragon".into()] } else { names };
     for name in names {
         let Some(mesh) = common::shared_mesh(&format!("{name}.obj")) else { continue };
+        let mesh = if std::env::var("QEM_ATTRIBUTES").is_ok() {
+            common::with_generated_attributes(&mesh)
+        } else {
+            mesh
+        };
         let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
         let base = DecimateOptions::default();
         let opts = DecimateOptions {
@@ -35,6 +41,8 @@ fn main() {
             max_normal_turn_deg: env("QEM_MAX_TURN", base.max_normal_turn_deg),
             min_quality: env("QEM_MIN_QUALITY", base.min_quality),
             quality_threshold: env("QEM_QUALITY_THRESHOLD", base.quality_threshold),
+            normal_weight: env("QEM_NORMAL_WEIGHT", base.normal_weight),
+            attribute_weight: env("QEM_ATTRIBUTE_WEIGHT", base.attribute_weight),
             preserve_boundary: std::env::var("QEM_PRESERVE_BOUNDARY").is_ok(),
             ..base
         };

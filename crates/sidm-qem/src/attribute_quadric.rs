@@ -44,6 +44,12 @@ impl AttributeQuadrics {
         self.data.capacity() * 8
     }
 
+    /// Append wedge `w` of `other` (same channel count) as the last wedge.
+    pub fn push_from(&mut self, other: &AttributeQuadrics, w: u32) {
+        debug_assert_eq!(self.channels, other.channels);
+        self.data.extend_from_slice(other.slot(w));
+    }
+
     #[inline]
     fn slot(&self, w: u32) -> &[f64] {
         let n = self.channels * STRIDE;
@@ -52,8 +58,16 @@ impl AttributeQuadrics {
 
     /// Add channel `ch` of a face (local positions `p`, values `s`), weighted by `scale`,
     /// to wedge `w`. A degenerate face (no well-defined gradient) adds nothing.
+    #[cfg(test)]
     pub fn add_face(&mut self, w: u32, ch: usize, p: [[f64; 3]; 3], s: [f64; 3], scale: f64) {
-        let Some((g, d, area)) = gradient(p, s) else { return };
+        if let Some(frame) = FaceFrame::new(p) {
+            self.add_gradient(w, ch, frame.gradient(s), scale);
+        }
+    }
+
+    /// Add the linear function `(g, d)` over a face of `area` (what [`FaceFrame::gradient`]
+    /// gives), weighted by `scale`, to channel `ch` of wedge `w`.
+    pub fn add_gradient(&mut self, w: u32, ch: usize, (g, d, area): ([f64; 3], f64, f64), scale: f64) {
         let area = area * scale;
         let h = [g[0], g[1], g[2], -1.0];
         let n = self.channels * STRIDE;
@@ -84,42 +98,76 @@ impl AttributeQuadrics {
     pub fn eval_pair(&self, w1: u32, w2: u32, x: [f64; 3], a: &[f64]) -> f64 {
         let (q1, q2) = (self.slot(w1), self.slot(w2));
         let mut e = 0.0;
-        for (ch, &ach) in a.iter().enumerate().take(self.channels) {
-            let o = ch * STRIDE;
-            let z = [x[0], x[1], x[2], ach];
-            let mut s = q1[o + 14] + q2[o + 14];
-            let mut i = 0;
-            for r in 0..4 {
-                for c in r..4 {
-                    let m = q1[o + i] + q2[o + i];
-                    s += if r == c { m * z[r] * z[r] } else { 2.0 * m * z[r] * z[c] };
-                    i += 1;
-                }
-                s += 2.0 * (q1[o + 10 + r] + q2[o + 10 + r]) * z[r];
-            }
-            e += s.max(0.0);
+        for ((c1, c2), &ach) in q1.chunks_exact(STRIDE).zip(q2.chunks_exact(STRIDE)).zip(a) {
+            e += eval_channel(c1.try_into().expect("stride"), c2.try_into().expect("stride"), x, ach);
         }
         e
     }
 }
 
+/// `(Q1 + Q2)(x, a)` of one channel, clamped at 0 (unrolled: this is the attribute path's
+/// innermost loop).
+#[inline]
+fn eval_channel(q1: &[f64; STRIDE], q2: &[f64; STRIDE], x: [f64; 3], a: f64) -> f64 {
+    let m: [f64; STRIDE] = std::array::from_fn(|i| q1[i] + q2[i]);
+    let [x0, x1, x2] = x;
+    // Upper triangle row by row: 00 01 02 03 11 12 13 22 23 33, then b, then c.
+    let square = m[0] * x0 * x0 + m[4] * x1 * x1 + m[7] * x2 * x2 + m[9] * a * a;
+    let cross =
+        m[1] * x0 * x1 + m[2] * x0 * x2 + m[3] * x0 * a + m[5] * x1 * x2 + m[6] * x1 * a + m[8] * x2 * a;
+    let linear = m[10] * x0 + m[11] * x1 + m[12] * x2 + m[13] * a;
+    (square + 2.0 * (cross + linear) + m[14]).max(0.0)
+}
+
+/// What the gradient of any attribute over one face needs from its geometry, computed once
+/// per face for all its channels.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FaceFrame {
+    p0: [f64; 3],
+    e1: [f64; 3],
+    e2: [f64; 3],
+    a: f64,
+    b: f64,
+    c: f64,
+    det: f64,
+}
+
+impl FaceFrame {
+    /// None for a degenerate face (no well-defined gradient).
+    pub fn new(p: [[f64; 3]; 3]) -> Option<Self> {
+        let e1 = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
+        let e2 = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
+        let (a, b, c) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
+        let det = a * c - b * b;
+        if det.is_nan() || det <= 1e-24 * a * c || !det.is_finite() {
+            return None;
+        }
+        Some(FaceFrame { p0: p[0], e1, e2, a, b, c, det })
+    }
+
+    /// The linear function `s(x) = g·x + d` (g in the face plane) interpolating `s` at the
+    /// corners, and the face area.
+    pub fn gradient(&self, s: [f64; 3]) -> ([f64; 3], f64, f64) {
+        let FaceFrame { p0, e1, e2, a, b, c, det } = *self;
+        let (r1, r2) = (s[1] - s[0], s[2] - s[0]);
+        let al = (c * r1 - b * r2) / det;
+        let be = (a * r2 - b * r1) / det;
+        let g = [al * e1[0] + be * e2[0], al * e1[1] + be * e2[1], al * e1[2] + be * e2[2]];
+        let d = s[0] - dot(g, p0);
+        (g, d, 0.5 * det.sqrt())
+    }
+}
+
+#[inline]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
 /// The linear function `s(x) = g·x + d` (g in the face plane) interpolating `s` at the
 /// corners `p`, and the face area; None for a degenerate face.
+#[cfg(test)]
 pub(crate) fn gradient(p: [[f64; 3]; 3], s: [f64; 3]) -> Option<([f64; 3], f64, f64)> {
-    let e1 = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
-    let e2 = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let (a, b, c) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
-    let det = a * c - b * b;
-    if det.is_nan() || det <= 1e-24 * a * c || !det.is_finite() {
-        return None;
-    }
-    let (r1, r2) = (s[1] - s[0], s[2] - s[0]);
-    let al = (c * r1 - b * r2) / det;
-    let be = (a * r2 - b * r1) / det;
-    let g = [al * e1[0] + be * e2[0], al * e1[1] + be * e2[1], al * e1[2] + be * e2[2]];
-    let d = s[0] - dot(g, p[0]);
-    Some((g, d, 0.5 * det.sqrt()))
+    FaceFrame::new(p).map(|f| f.gradient(s))
 }
 
 #[cfg(test)]

@@ -742,7 +742,16 @@ impl Decimator {
             self.prefetch_ring_positions(n);
         }
         // 4. Re-key every edge around u (one queue entry per edge, at its smallest corner).
-        self.rekey_around(u);
+        if self.attr.is_some() {
+            // The dead faces' third vertices (their faces changed; seams.rs refreshes kinds).
+            let opposite = dead.map(|f| match f {
+                NONE => NONE,
+                f => self.faces[f as usize].into_iter().find(|&w| w != u && w != v).unwrap_or(NONE),
+            });
+            self.rekey_around_with_kinds(u, v, opposite);
+        } else {
+            self.rekey_around(u);
+        }
         self.collapses += 1;
         let record = CollapseRecord {
             kept,
@@ -757,6 +766,23 @@ impl Decimator {
     }
 
     fn rekey_around(&mut self, u: u32) {
+        self.rekey_edges(u, |_| true);
+    }
+
+    /// [`Self::rekey_around`] with attributes: the seam kinds of `u` and of the dead faces'
+    /// third vertices `opposite` may have changed (the only ones that can: `seams.rs`);
+    /// refresh them first, and re-key the other edges of those whose kind changed.
+    fn rekey_around_with_kinds(&mut self, u: u32, v: u32, opposite: [u32; 2]) {
+        let changed = self.refresh_kinds(u, v, opposite);
+        self.rekey_edges(u, |_| true);
+        for &w in changed.iter().filter(|&&w| w != NONE) {
+            self.rekey_edges(w, |y| y != u);
+        }
+    }
+
+    /// Re-key every edge `x`–`w` with `take(w)` (one queue entry per edge, at its smallest
+    /// corner).
+    fn rekey_edges(&mut self, u: u32, take: impl Fn(u32) -> bool) {
         let mut pairs = std::mem::take(&mut self.pairs);
         pairs.clear();
         for &c in self.lists.get(u) {
@@ -779,7 +805,7 @@ impl Decimator {
         // order of the queue operations does not matter (the queue order is total).
         for i in 0..pairs.len() {
             let (w, mut canonical, mut degenerate) = pairs[i];
-            if w == NONE {
+            if w == NONE || !take(w) {
                 continue;
             }
             for h in pairs[i + 1..].iter_mut().filter(|h| h.0 == w) {

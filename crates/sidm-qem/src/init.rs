@@ -153,6 +153,7 @@ impl Decimator {
             return Ok(d);
         }
         d.classify_and_accumulate();
+        d.init_kinds();
         if let Some(sf) = d.source_flips.clone() {
             for (v, f) in d.vflags.iter_mut().enumerate() {
                 if sf.guarded(v as u32) {

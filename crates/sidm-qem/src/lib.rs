@@ -43,6 +43,7 @@
 //! (byte-identical output, same speed).
 
 mod attribute_layout;
+mod attribute_parts;
 mod attribute_quadric;
 mod corner_lists;
 mod decimator;
@@ -109,7 +110,7 @@ fn decimate_geometry(
     let t0 = std::time::Instant::now();
     let (nv, nf) = (geometry.positions.len(), geometry.faces.len());
     let target = opts.target_for(nf)?;
-    let split = partition::wanted(nf, target, attributes.is_some());
+    let split = partition::wanted(nf, target);
     let init = if split { Init::Lean } else { Init::Full };
     let mut d = Decimator::build_owned(geometry, attributes, opts, target, init)?;
     d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;

@@ -23,7 +23,8 @@
 //! output:    values renormalised
 //! ```
 
-use crate::attribute_quadric::AttributeQuadrics;
+use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
+use crate::decimator::NONE;
 use crate::wedges::Connectivity;
 use sidm_mesh::Mesh;
 
@@ -36,6 +37,9 @@ pub(crate) struct NormalWedges {
     /// Three channels per wedge when `weight > 0`, none otherwise.
     pub quadric: AttributeQuadrics,
     pub weight: f64,
+    /// Per vertex: more than one normal wedge (a soft split), kept current by the
+    /// collapses (`refresh_split`).
+    pub split: Vec<bool>,
 }
 
 #[inline]
@@ -64,6 +68,13 @@ pub(crate) fn crease_classes(mesh: &Mesh, topo: Connectivity, cos_crease: f64) -
     let mut parent: Vec<usize> = Vec::new();
     for v in 0..mesh.positions.len() as u32 {
         let cs = lists.get(v);
+        // One normal value (no split at all): one class.
+        if cs.iter().all(|&c| normal(c) == normal(cs[0])) {
+            for &c in cs {
+                class[c as usize] = cs[0];
+            }
+            continue;
+        }
         parent.clear();
         parent.extend(0..cs.len());
         for i in 0..cs.len() {
@@ -101,6 +112,7 @@ impl NormalWedges {
         let lists = topo.lists;
         let mut corner = vec![u32::MAX; 3 * topo.faces.len()];
         let mut value: Vec<[f64; 3]> = Vec::new();
+        let mut split = vec![false; mesh.positions.len()];
         for v in 0..mesh.positions.len() as u32 {
             let first = value.len();
             for &c in lists.get(v) {
@@ -113,26 +125,43 @@ impl NormalWedges {
                     }
                 };
             }
+            split[v as usize] = value.len() > first + 1;
         }
         let channels = if weight > 0.0 { 3 } else { 0 };
         let mut quadric = AttributeQuadrics::new(value.len(), channels);
         if channels > 0 {
             for (f, t) in topo.faces.iter().enumerate().filter(|(f, _)| topo.alive[*f]) {
-                let p = t.map(local);
+                let Some(frame) = FaceFrame::new(t.map(local)) else { continue };
                 let w = [corner[3 * f], corner[3 * f + 1], corner[3 * f + 2]];
                 for ch in [0usize, 1, 2] {
-                    let vals = w.map(|w| value[w as usize][ch]);
+                    let grad = frame.gradient(w.map(|w| value[w as usize][ch]));
                     for &wk in &w {
-                        quadric.add_face(wk, ch, p, vals, 1.0);
+                        quadric.add_gradient(wk, ch, grad, 1.0);
                     }
                 }
             }
         }
-        NormalWedges { corner, value, quadric, weight }
+        NormalWedges { corner, value, quadric, weight, split }
     }
 
     pub fn bytes(&self) -> usize {
-        self.corner.capacity() * 4 + self.value.capacity() * 24 + self.quadric.bytes()
+        self.corner.capacity() * 4 + self.value.capacity() * 24 + self.quadric.bytes() + self.split.capacity()
+    }
+
+    /// Recompute `split[v]` from the corners `corners` of `v`.
+    pub fn refresh_split(&mut self, v: u32, corners: impl Iterator<Item = u32>) {
+        let mut first = NONE;
+        let mut split = false;
+        for c in corners {
+            let w = self.corner[c as usize];
+            if first == NONE {
+                first = w;
+            } else if w != first {
+                split = true;
+                break;
+            }
+        }
+        self.split[v as usize] = split;
     }
 
     #[inline]

@@ -32,10 +32,12 @@
 //! The split and the part targets depend on the mesh alone and every part runs in
 //! sequence inside itself, so the output is the same for any number of threads.
 
+use crate::attribute_parts::WedgeIds;
 use crate::corner_lists::CornerLists;
 use crate::decimator::{Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
+use crate::wedges::CornerAttributes;
 use crate::{DecimateStats, TargetOnly};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -53,9 +55,10 @@ const MAX_DEPTH: u32 = 2;
 /// igea, with a few % more RMS on nefertiti and bunny at 2 %).
 const PHASE1: f64 = 0.9;
 
-/// Should [`crate::decimate`] split a mesh of `faces` faces decimated to `target`?
-pub(crate) fn wanted(faces: usize, target: usize, attributes: bool) -> bool {
-    !attributes && depth_for(faces) > 0 && faces.saturating_sub(target) as f64 >= 0.05 * faces as f64
+/// Should [`crate::decimate`] split a mesh of `faces` faces decimated to `target`? (With
+/// or without attributes: `attribute_parts.rs` splits and gathers the wedges.)
+pub(crate) fn wanted(faces: usize, target: usize) -> bool {
+    depth_for(faces) > 0 && faces.saturating_sub(target) as f64 >= 0.05 * faces as f64
 }
 
 /// Levels of bisection for a mesh of `faces` faces: the most, up to `MAX_DEPTH`, that
@@ -74,6 +77,8 @@ struct Part {
     faces: Vec<u32>,
     verts: Vec<u32>,
     d: Decimator,
+    /// The part's wedge ids in the whole mesh's (with attributes).
+    ids: WedgeIds,
 }
 
 /// What a decimated part leaves for the whole mesh.
@@ -87,6 +92,10 @@ struct Outcome {
     items: Vec<(f32, u32)>,
     stats: DecimateStats,
     collapses: usize,
+    /// Part face of each of `faces` (with attributes).
+    local_faces: Vec<u32>,
+    /// The part's attributes and their whole-mesh ids.
+    attr: Option<(Box<CornerAttributes>, WedgeIds)>,
 }
 
 /// The decimator of the second phase, over the live vertices and faces renumbered in
@@ -177,7 +186,7 @@ impl Decimator {
         let t1 = Instant::now();
         self.stats.init_ms += t1.duration_since(t0).as_secs_f64() * 1e3;
 
-        let outcomes: Vec<Outcome> = parts
+        let mut outcomes: Vec<Outcome> = parts
             .into_par_iter()
             .map(|mut p| {
                 p.d.run(&mut TargetOnly);
@@ -231,16 +240,27 @@ impl Decimator {
         let mut tris = vec![[0u32; 3]; live_faces];
         let mut items = Vec::with_capacity(outcomes.iter().map(|o| o.items.len()).sum());
         let mut collapses = 0;
-        for o in outcomes {
-            for (f, t) in o.faces {
+        // With attributes: per live face, (part, part face, whole face), for the gather.
+        let mut face_src = vec![(0u32, 0u32, 0u32); if self.attr.is_some() { live_faces } else { 0 }];
+        for (p, o) in outcomes.iter_mut().enumerate() {
+            for (i, &(f, t)) in o.faces.iter().enumerate() {
                 let j = new_face[f as usize] as usize;
                 face_of[j] = f;
                 tris[j] = t.map(|v| new_id[v as usize]);
+                if let Some(&lf) = o.local_faces.get(i) {
+                    face_src[j] = (p as u32, lf, f);
+                }
             }
-            items.extend(o.items);
+            items.append(&mut o.items);
             self.merge_stats(&o.stats);
             collapses += o.collapses;
         }
+        let attr = self.attr.take().map(|whole| {
+            let parts: Vec<(&CornerAttributes, &WedgeIds)> =
+                outcomes.iter().filter_map(|o| o.attr.as_ref().map(|(a, ids)| (&**a, ids))).collect();
+            Box::new(CornerAttributes::gather(&whole, &parts, &face_src))
+        });
+        drop(outcomes);
         let lists = CornerLists::build(&tris, n);
         let mut c =
             Decimator::assemble(self.opts.clone(), self.target, pos, tris, lists, self.center, self.scale);
@@ -249,6 +269,8 @@ impl Decimator {
         c.zero_area_faces = self.zero_area_faces;
         c.source_flips = self.source_flips.clone();
         c.live_vertices = n;
+        c.attr = attr;
+        c.init_kinds();
         c.collapses = collapses;
         c.stats = DecimateStats {
             frozen_vertices: c.vflags.iter().filter(|&&f| f & FROZEN != 0).count(),
@@ -291,6 +313,9 @@ impl Decimator {
         r.fold += q.fold;
         r.source_flip += q.source_flip;
         r.quality += q.quality;
+        r.seam += q.seam;
+        r.uv_flip += q.uv_flip;
+        r.skin += q.skin;
     }
 
     /// The decimator of one part, queue not built: `faces` (ids of the whole mesh) in this
@@ -340,14 +365,21 @@ impl Decimator {
                 d.vflags[l] = flags | self.near_flag(verts[l]);
             }
         }
-        Part { faces, verts, d }
+        let mut ids = WedgeIds::default();
+        if let Some(a) = &self.attr {
+            let (pa, wid) = a.split(&faces);
+            d.attr = Some(Box::new(pa));
+            d.init_kinds();
+            ids = wid;
+        }
+        Part { faces, verts, d, ids }
     }
 }
 
 impl Part {
     /// The live data of a decimated part, in ids of the whole mesh; frees the rest.
     fn outcome(self, seam: &[bool]) -> Outcome {
-        let Part { faces, verts, d } = self;
+        let Part { faces, verts, mut d, ids } = self;
         let items = d.heap.entries().map(|(key, c)| (key, 3 * faces[(c / 3) as usize] + c % 3)).collect();
         let mut o = Outcome {
             verts: Vec::with_capacity(d.live_vertices),
@@ -355,6 +387,8 @@ impl Part {
             items,
             stats: d.stats.clone(),
             collapses: d.collapses,
+            local_faces: Vec::new(),
+            attr: None,
         };
         for (l, &v) in verts.iter().enumerate() {
             if !seam[v as usize] && d.vflags[l] & ALIVE != 0 {
@@ -364,8 +398,12 @@ impl Part {
         for (l, &f) in faces.iter().enumerate() {
             if d.face_alive[l] {
                 o.faces.push((f, d.faces[l].map(|v| verts[v as usize])));
+                if d.attr.is_some() {
+                    o.local_faces.push(l as u32);
+                }
             }
         }
+        o.attr = d.attr.take().map(|a| (a, ids));
         o
     }
 }
@@ -458,9 +496,8 @@ mod tests {
         assert_eq!(depth_for(4 * MIN_PART_FACES - 1), 1);
         assert_eq!(depth_for(4 * MIN_PART_FACES), 2);
         assert_eq!(depth_for(871_414), MAX_DEPTH);
-        assert!(!wanted(9_999, 100, false));
-        assert!(wanted(12_946, 1_295, false));
-        assert!(!wanted(12_946, 1_295, true));
-        assert!(!wanted(12_946, 12_500, false));
+        assert!(!wanted(9_999, 100));
+        assert!(wanted(12_946, 1_295));
+        assert!(!wanted(12_946, 12_500));
     }
 }

@@ -36,6 +36,34 @@ use crate::wedges::CornerAttributes;
 /// Corners beyond which a vertex is treated as locked (keeps the scratch on the stack).
 const MAX_CORNERS: usize = 32;
 
+/// The wedges of the faces on an edge: per face (at most two), `(at one end, at the
+/// other)` for the key and the soft normal wedges (NONE without normals).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct EdgeWedges {
+    pub key: [(u32, u32); 2],
+    pub normal: [(u32, u32); 2],
+    /// Faces on the edge (more than 2: non-manifold).
+    pub n: usize,
+}
+
+impl EdgeWedges {
+    /// The pairs swapped unless `first` (the edge was gathered from the other end).
+    fn oriented(mut self, first: bool) -> Self {
+        if !first {
+            for p in self.key.iter_mut().chain(self.normal.iter_mut()) {
+                *p = (p.1, p.0);
+            }
+        }
+        self
+    }
+    fn keys(&self) -> &[(u32, u32)] {
+        &self.key[..self.n.min(2)]
+    }
+    fn normals(&self) -> &[(u32, u32)] {
+        &self.normal[..self.n.min(2)]
+    }
+}
+
 /// A collapse's soft normal pairs (and their count) and the corner relabels (and theirs).
 type NormalRelabels = ([(u32, u32); 2], usize, [(u32, u32); MAX_CORNERS], usize);
 
@@ -64,10 +92,9 @@ impl Decimator {
         }
         let mut keys = [NONE; 2];
         let mut nk = 0;
-        // (other endpoint, key at x, key at the other endpoint) per half-edge.
-        let mut half = [(0u32, 0u32, 0u32); 2 * MAX_CORNERS];
-        let mut n = 0;
-        for &c in corners {
+        // Per corner: (next vertex, previous vertex, key at x, key at next, key at previous).
+        let mut half = [(0u32, 0u32, 0u32, 0u32, 0u32); MAX_CORNERS];
+        for (i, &c) in corners.iter().enumerate() {
             let w = a.corner[c as usize];
             if !keys[..nk].contains(&w) {
                 if nk == 2 {
@@ -76,27 +103,22 @@ impl Decimator {
                 keys[nk] = w;
                 nk += 1;
             }
-            let (f, k) = (c / 3, (c % 3) as usize);
+            let (f, k) = (c / 3, c % 3);
             let t = self.faces[f as usize];
-            let next = 3 * f + ((k + 1) % 3) as u32;
-            let prev = 3 * f + ((k + 2) % 3) as u32;
-            half[n] = (t[(k + 1) % 3], w, a.corner[next as usize]);
-            half[n + 1] = (t[(k + 2) % 3], w, a.corner[prev as usize]);
-            n += 2;
+            let (next, prev) = (3 * f + (k + 1) % 3, 3 * f + (k + 2) % 3);
+            let (kn, kp) = (a.corner[next as usize], a.corner[prev as usize]);
+            half[i] = (t[((k + 1) % 3) as usize], t[((k + 2) % 3) as usize], w, kn, kp);
         }
-        let half = &mut half[..n];
-        half.sort_unstable();
+        let half = &half[..corners.len()];
+        // Each interior edge x–y once, from the face where it runs x -> y: its twin is the
+        // face where y precedes x. A seam edge when the two faces disagree at x or at y.
         let mut seams = 0;
-        let mut i = 0;
-        while i < n {
-            let mut j = i + 1;
-            while j < n && half[j].0 == half[i].0 {
-                j += 1;
+        for h in half {
+            if let Some(g) = half.iter().find(|g| g.1 == h.0) {
+                if h.2 != g.2 || h.3 != g.4 {
+                    seams += 1;
+                }
             }
-            if j - i == 2 && (half[i].1 != half[i + 1].1 || half[i].2 != half[i + 1].2) {
-                seams += 1;
-            }
-            i = j;
         }
         match (nk, seams) {
             (1, 0) => Kind::Plain,
@@ -105,31 +127,107 @@ impl Decimator {
         }
     }
 
-    /// `(key of a, key of b)` in each face holding both `a` and `b` (at most 2).
-    pub(crate) fn edge_pairs(&self, at: &CornerAttributes, a: u32, b: u32) -> ([(u32, u32); 2], usize) {
-        let mut pairs = [(NONE, NONE); 2];
-        let mut n = 0;
+    /// The seam kind and the soft normal split of every vertex (after the flags are set).
+    pub(crate) fn init_kinds(&mut self) {
+        use rayon::prelude::*;
+        let Some(a) = self.attr.as_deref() else { return };
+        let n = self.pos.len() as u32;
+        let kinds: Vec<Kind> =
+            (0..n).into_par_iter().with_min_len(4096).map(|x| self.vertex_kind(a, x)).collect();
+        let lists = &self.lists;
+        let a = self.attr.as_deref_mut().expect("attributes");
+        a.kind = kinds;
+        if let Some(nw) = a.normals.as_mut() {
+            nw.split = vec![false; n as usize];
+            for x in 0..n {
+                nw.refresh_split(x, lists.get(x).iter().copied());
+            }
+        }
+    }
+
+    /// Recompute the kinds of the kept vertex `u` (into which `v` was merged) and of the
+    /// dead faces' third vertices `opposite` after a collapse; returns those of `opposite` whose kind changed (NONE
+    /// elsewhere). Only these can change: every other vertex of the removed vertex's ring
+    /// keeps its keys, and the corners that now name `u` carry the pair of the key they had,
+    /// which keeps distinct keys distinct and equal ones equal, so its seam edges are the
+    /// same.
+    pub(crate) fn refresh_kinds(&mut self, u: u32, v: u32, opposite: [u32; 2]) -> [u32; 2] {
+        let mut changed = [NONE; 2];
+        // A plain vertex merged into a plain one next to plain ones: every key involved is
+        // the only one of its vertex, so every pair of faces still agrees: all stay plain.
+        // (The kinds cached for u and v are those from before the collapse.)
+        if self.attr.as_deref().is_some_and(|a| {
+            [u, v, opposite[0], opposite[1]].iter().all(|&x| x == NONE || a.kind[x as usize] == Kind::Plain)
+        }) {
+            return changed;
+        }
+        for (i, x) in [u, opposite[0], opposite[1]].into_iter().enumerate() {
+            if x == NONE || (i == 2 && x == opposite[0]) {
+                continue;
+            }
+            let a = self.attr.as_deref().expect("attributes");
+            let k = self.vertex_kind(a, x);
+            let a = self.attr.as_deref_mut().expect("attributes");
+            if a.kind[x as usize] != k {
+                a.kind[x as usize] = k;
+                if i > 0 {
+                    changed[i - 1] = x;
+                }
+            }
+        }
+        changed
+    }
+
+    /// The key and soft normal wedges of the faces on edge `a`–`b`, `(at a, at b)`. Two
+    /// plain vertices without a soft normal split have one key and one normal wedge each,
+    /// the same in every face: read from their first corner, no scan of the faces.
+    pub(crate) fn edge_wedges(&self, at: &CornerAttributes, a: u32, b: u32) -> EdgeWedges {
+        let plain = |x: u32| {
+            at.kind[x as usize] == Kind::Plain && at.normals.as_ref().is_none_or(|nw| !nw.split[x as usize])
+        };
+        if plain(a) && plain(b) {
+            let (ca, cb) = (self.lists.get(a)[0] as usize, self.lists.get(b)[0] as usize);
+            let normal = match &at.normals {
+                Some(nw) => [(nw.corner[ca], nw.corner[cb]); 2],
+                None => [(NONE, NONE); 2],
+            };
+            // One pair (counted once by the costs), two faces unless on a border: `n` is
+            // only used to tell 0, 1–2 and more faces apart, and a manifold edge has 1–2.
+            return EdgeWedges { key: [(at.corner[ca], at.corner[cb]); 2], normal, n: 1 };
+        }
+        let mut e = EdgeWedges { key: [(NONE, NONE); 2], normal: [(NONE, NONE); 2], n: 0 };
         for &c in self.lists.get(a) {
             let f = c / 3;
             let t = self.faces[f as usize];
             if let Some(j) = t.iter().position(|&x| x == b) {
-                if n < 2 {
-                    pairs[n] = (at.corner[c as usize], at.corner[3 * f as usize + j]);
+                if e.n < 2 {
+                    let cb = 3 * f as usize + j;
+                    e.key[e.n] = (at.corner[c as usize], at.corner[cb]);
+                    if let Some(nw) = &at.normals {
+                        e.normal[e.n] = (nw.corner[c as usize], nw.corner[cb]);
+                    }
                 }
-                n += 1;
+                e.n += 1;
             }
         }
-        (pairs, n)
+        e
     }
 
     /// The seam rules of the module doc: how `u`–`v` may collapse, None to reject.
-    pub(crate) fn seam_plan(&self, a: &CornerAttributes, u: u32, v: u32, pin: Pinned) -> Option<Mode> {
-        let (e, n) = self.edge_pairs(a, u, v);
+    pub(crate) fn seam_plan(
+        &self,
+        a: &CornerAttributes,
+        u: u32,
+        v: u32,
+        pin: Pinned,
+        ew: &EdgeWedges,
+    ) -> Option<Mode> {
+        let (e, n) = (ew.key, ew.n);
         if n == 0 || n > 2 {
             return None;
         }
         let seam_edge = n == 2 && e[0] != e[1];
-        let (ku, kv) = (self.vertex_kind(a, u), self.vertex_kind(a, v));
+        let (ku, kv) = (a.kind[u as usize], a.kind[v as usize]);
         use Kind::*;
         let mode = if !seam_edge {
             match (ku, kv) {
@@ -178,39 +276,33 @@ impl Decimator {
     }
 
     /// Attribute cost of collapsing `removed` into `kept` at `position` (source units): the
-    /// key wedges' UV error and the soft normals' error (`normal_wedges.rs`).
-    fn seam_attribute_cost(&self, a: &CornerAttributes, kept: u32, removed: u32, position: [f64; 3]) -> f64 {
-        let (pairs, n) = self.edge_pairs(a, kept, removed);
+    /// key wedges' UV error and the soft normals' error (`normal_wedges.rs`); `ew` is the
+    /// edge's wedges oriented `(at kept, at removed)`.
+    fn seam_attribute_cost(
+        &self,
+        a: &CornerAttributes,
+        kept: u32,
+        removed: u32,
+        position: [f64; 3],
+        ew: &EdgeWedges,
+    ) -> f64 {
         let t = edge_parameter(self.pos[kept as usize], self.pos[removed as usize], position);
         let x = self.local(position);
-        let mut cost = a.cost(&pairs[..n.min(2)], x, t);
+        let mut cost = a.cost(ew.keys(), x, t);
         if let Some(nw) = a.normals.as_ref().filter(|nw| nw.quadric.channels() > 0) {
-            let (np, nn) = self.normal_pairs(nw, kept, removed);
-            let np = &np[..nn.min(2)];
+            let np = ew.normals();
+            // A vertex with one normal wedge has it in every face on the edge: paired.
             let mut moved = [NONE; MAX_CORNERS];
-            let mut m = self.unpaired_normals(nw, removed, np, |p| p.1, &mut moved, 0);
-            if position != self.pos[kept as usize] {
+            let mut m = 0;
+            if nw.split[removed as usize] {
+                m = self.unpaired_normals(nw, removed, np, |p| p.1, &mut moved, 0);
+            }
+            if nw.split[kept as usize] && position != self.pos[kept as usize] {
                 m = self.unpaired_normals(nw, kept, np, |p| p.0, &mut moved, m);
             }
             cost += nw.cost(np, &moved[..m], x, t);
         }
         cost
-    }
-
-    /// `(normal wedge of a, of b)` in each face holding both `a` and `b` (at most 2).
-    fn normal_pairs(&self, nw: &NormalWedges, a: u32, b: u32) -> ([(u32, u32); 2], usize) {
-        let mut pairs = [(NONE, NONE); 2];
-        let mut n = 0;
-        for &c in self.lists.get(a) {
-            let f = c / 3;
-            if let Some(j) = self.faces[f as usize].iter().position(|&x| x == b) {
-                if n < 2 {
-                    pairs[n] = (nw.corner[c as usize], nw.corner[3 * f as usize + j]);
-                }
-                n += 1;
-            }
-        }
-        (pairs, n)
     }
 
     /// Append to `out[from..]` the distinct normal wedges of `x` that no pair holds (on the
@@ -236,18 +328,24 @@ impl Decimator {
     }
 
     /// [`Decimator::edge_cost`] of a mesh with attributes: the planned placement's
-    /// geometric and attribute error (the unrestricted one for a collapse the seam rules
-    /// forbid, so that it is popped, counted and dropped).
+    /// geometric and attribute error, infinite for a collapse the seam rules forbid now (it
+    /// waits at the queue's end, and is re-keyed when a collapse changes either endpoint's
+    /// kind: `refresh_kinds`). Keys without the attribute error, re-keyed at the pop, were
+    /// measured: igea with generated attributes at 10 % popped 1.34 M times instead of
+    /// 0.12 M (the attribute error outweighs the geometric one on a smooth scan) and took
+    /// three times the collapse time.
     pub(crate) fn seam_edge_cost(&self, a: &CornerAttributes, u: u32, v: u32) -> f64 {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
-        let Some(mode) = self.seam_plan(a, u, v, pin) else {
-            return place(&q, pu, pv, pin).error + LENGTH_TERM * dist2(pu, pv);
+        let ew = self.edge_wedges(a, u, v);
+        let Some(mode) = self.seam_plan(a, u, v, pin, &ew) else {
+            return f64::INFINITY;
         };
         let (kept, removed, position, placed) = self.seam_place(&q, u, v, mode);
-        placed.error + LENGTH_TERM * dist2(pu, pv) + self.seam_attribute_cost(a, kept, removed, position)
+        let ew = ew.oriented(kept == u);
+        placed.error + LENGTH_TERM * dist2(pu, pv) + self.seam_attribute_cost(a, kept, removed, position, &ew)
     }
 
     /// [`Decimator::evaluate`] after the link condition, for a mesh with attributes.
@@ -259,30 +357,37 @@ impl Decimator {
     ) -> Result<Candidate, Reject> {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
-        let mode = self.seam_plan(a, u, v, pin).ok_or(Reject::Seam)?;
+        let ew = self.edge_wedges(a, u, v);
+        let mode = self.seam_plan(a, u, v, pin, &ew).ok_or(Reject::Seam)?;
         let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (kept, removed, position, placed) = self.seam_place(&q, u, v, mode);
-        let (pairs, n) = self.edge_pairs(a, kept, removed);
-        if !a.pairs_allowed(&pairs[..n.min(2)]) {
+        let ew = ew.oriented(kept == u);
+        if !a.pairs_allowed(ew.keys()) {
             return Err(Reject::Skin);
         }
         let q_min = self.check_faces(u, v, self.local(position))?;
-        if a.has_uv && self.flips_uv(a, kept, removed, position) {
+        if a.has_uv && self.flips_uv(a, kept, removed, position, ew.keys()) {
             return Err(Reject::UvFlip);
         }
         let pu = self.local(self.pos[u as usize]);
         let pv = self.local(self.pos[v as usize]);
-        let cost =
-            placed.error + LENGTH_TERM * dist2(pu, pv) + self.seam_attribute_cost(a, kept, removed, position);
+        let cost = placed.error
+            + LENGTH_TERM * dist2(pu, pv)
+            + self.seam_attribute_cost(a, kept, removed, position, &ew);
         let priority = self.penalised(u, v, cost, q_min);
         Ok(Candidate { kept, removed, position, priority, error: crate::decimator::rms_error(&q, placed.x) })
     }
 
     /// Would the collapse turn a surviving face's UV triangle over (or flatten it)? Only
     /// the moved or relabelled corner of each face changes its UV.
-    fn flips_uv(&self, a: &CornerAttributes, kept: u32, removed: u32, position: [f64; 3]) -> bool {
-        let (pairs, n) = self.edge_pairs(a, kept, removed);
-        let pairs = &pairs[..n.min(2)];
+    fn flips_uv(
+        &self,
+        a: &CornerAttributes,
+        kept: u32,
+        removed: u32,
+        position: [f64; 3],
+        pairs: &[(u32, u32)],
+    ) -> bool {
         let t = edge_parameter(self.pos[kept as usize], self.pos[removed as usize], position);
         for (m, other) in [(kept, removed), (removed, kept)] {
             for &c in self.lists.get(m) {
@@ -322,6 +427,8 @@ impl Decimator {
                 nw.corner[c as usize] = w;
             }
             nw.merge(&pairs[..n], t);
+            let (lk, lr) = (self.lists.get(kept), self.lists.get(removed));
+            nw.refresh_split(kept, lk.iter().chain(lr).copied());
         }
         let mut pairs = [(NONE, NONE); 2];
         let mut n = 0;
@@ -392,4 +499,55 @@ pub(crate) fn edge_parameter(k: [f64; 3], r: [f64; 3], x: [f64; 3]) -> f64 {
     }
     let s = ((x[0] - k[0]) * d[0] + (x[1] - k[1]) * d[1] + (x[2] - k[2]) * d[2]) / l2;
     s.clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{DecimateOptions, TargetOnly};
+    use sidm_mesh::{shapes, Wedges};
+
+    /// An icosphere whose faces above z = 0 and below it use UV charts 10 units apart (a
+    /// seam along the equator's edges), with a soft normal split on the faces of x > 0.5.
+    fn seamed_sphere() -> sidm_mesh::Mesh {
+        let mut m = shapes::icosphere(3, 1.0);
+        let mut uv = Wedges::<2>::default();
+        let mut nor = Wedges::<3>::default();
+        for t in &m.faces {
+            let p = t.map(|v| m.positions[v as usize]);
+            let up = p.iter().map(|q| q[2]).sum::<f64>() > 0.0;
+            let east = p.iter().map(|q| q[0]).sum::<f64>() > 1.5;
+            let base = uv.values.len() as u32;
+            for q in p {
+                uv.values.push([q[0] + if up { 0.0 } else { 10.0 }, q[1]]);
+                nor.values.push(if east { [q[0], q[1], q[2] + 0.1] } else { q });
+            }
+            uv.corners.push([base, base + 1, base + 2]);
+            nor.corners.push([base, base + 1, base + 2]);
+        }
+        m.uv = Some(uv);
+        m.normals = Some(nor);
+        m
+    }
+
+    #[test]
+    fn cached_kinds_and_splits_follow_the_collapses() {
+        let m = seamed_sphere();
+        let mut d = Decimator::new(&m, &DecimateOptions { ratio: 1.0, ..Default::default() }).unwrap();
+        for target in (200..m.faces.len()).rev().step_by(40) {
+            d.set_target(target).unwrap();
+            d.run(&mut TargetOnly);
+            let a = d.attr.as_deref().unwrap();
+            for x in 0..d.pos.len() as u32 {
+                if d.is_alive(x) {
+                    assert_eq!(a.kind[x as usize], d.vertex_kind(a, x), "vertex {x} at {target} faces");
+                    let nw = a.normals.as_ref().unwrap();
+                    let first = nw.corner[d.lists.get(x)[0] as usize];
+                    let split = d.lists.get(x).iter().any(|&c| nw.corner[c as usize] != first);
+                    assert_eq!(nw.split[x as usize], split, "vertex {x} at {target} faces");
+                }
+            }
+        }
+        assert!(d.face_count() < 400, "{} faces", d.face_count());
+    }
 }

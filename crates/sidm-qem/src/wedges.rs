@@ -22,9 +22,10 @@
 //! values of the same chart, so a wedge never leaves its input chart's UV bounding box.
 
 use crate::attribute_layout::{check_wedges, Layout};
-use crate::attribute_quadric::AttributeQuadrics;
+use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
 use crate::corner_lists::CornerLists;
 use crate::normal_wedges::{crease_classes, NormalWedges};
+use crate::seams::Kind;
 use crate::QemError;
 use sidm_mesh::{Attribute, Groups, Materials, Mesh, Wedges};
 use std::collections::HashMap;
@@ -55,6 +56,8 @@ pub(crate) struct Connectivity<'a> {
 /// Attribute state of the decimator (present when the mesh has any attribute).
 #[derive(Debug, Clone)]
 pub(crate) struct CornerAttributes {
+    /// Number of key wedges.
+    pub wedges: usize,
     /// Corner `3f + k` -> key wedge id.
     pub corner: Vec<u32>,
     /// Per key wedge, `layout.dim` numbers.
@@ -69,6 +72,8 @@ pub(crate) struct CornerAttributes {
     pub normals: Option<NormalWedges>,
     pub materials: Option<Materials>,
     pub groups: Option<Groups>,
+    /// Seam kind per vertex (`seams.rs`), kept current by the collapses.
+    pub kind: Vec<Kind>,
 }
 
 /// A corner's key while welding: value, material, group, smoothing class.
@@ -112,24 +117,25 @@ impl CornerAttributes {
         }
         let class = mesh.normals.as_ref().map(|_| crease_classes(mesh, topo, weights.cos_crease));
         let key = KeyOf { mesh, layout: &layout, class };
-        let (corner, value) = weld(&key, topo.lists);
+        let (corner, value, wedges) = weld(&key, topo.lists);
         let channels = if weights.uv > 0.0 && layout.has_uv { 2 } else { 0 };
         let dim = layout.dim;
-        let mut quadric = AttributeQuadrics::new(value.len() / dim.max(1), channels);
+        let mut quadric = AttributeQuadrics::new(wedges, channels);
         if channels > 0 {
             for (f, t) in topo.faces.iter().enumerate().filter(|(f, _)| topo.alive[*f]) {
-                let p = t.map(&local);
+                let Some(frame) = FaceFrame::new(t.map(&local)) else { continue };
                 let w = [corner[3 * f], corner[3 * f + 1], corner[3 * f + 2]];
                 for ch in 0..channels {
-                    let vals = w.map(|w| value[w as usize * dim + UV + ch]);
+                    let grad = frame.gradient(w.map(|w| value[w as usize * dim + UV + ch]));
                     for &wk in &w {
-                        quadric.add_face(wk, ch, p, vals, 1.0);
+                        quadric.add_gradient(wk, ch, grad, 1.0);
                     }
                 }
             }
         }
         let normals = mesh.normals.as_ref().map(|_| NormalWedges::build(mesh, topo, weights.normal, &local));
         Ok(Some(CornerAttributes {
+            wedges,
             corner,
             value,
             quadric,
@@ -139,11 +145,13 @@ impl CornerAttributes {
             normals,
             materials: mesh.materials.clone(),
             groups: mesh.groups.clone(),
+            kind: Vec::new(),
         }))
     }
 
     pub fn bytes(&self) -> usize {
         self.corner.capacity() * 4
+            + self.kind.capacity()
             + self.value.capacity() * 8
             + self.quadric.bytes()
             + self.normals.as_ref().map_or(0, NormalWedges::bytes)
@@ -257,8 +265,8 @@ impl CornerAttributes {
     }
 }
 
-/// Per vertex, its corners welded into key wedges: (corner -> wedge, wedge values).
-fn weld(key: &KeyOf, lists: &CornerLists) -> (Vec<u32>, Vec<f64>) {
+/// Per vertex, its corners welded into key wedges: (corner -> wedge, wedge values, wedges).
+fn weld(key: &KeyOf, lists: &CornerLists) -> (Vec<u32>, Vec<f64>, usize) {
     let dim = key.layout.dim;
     let mut corner = vec![u32::MAX; 3 * key.mesh.faces.len()];
     let mut value: Vec<f64> = Vec::new();
@@ -282,7 +290,8 @@ fn weld(key: &KeyOf, lists: &CornerLists) -> (Vec<u32>, Vec<f64>) {
             };
         }
     }
-    (corner, value)
+    let wedges = tags.len();
+    (corner, value, wedges)
 }
 
 /// One output stream being compacted: equal values (bitwise) stored once, first use first.

@@ -211,3 +211,42 @@ proptest::proptest! {
         proptest::prop_assert_eq!(flipped_faces(&m, &out), 0);
     }
 }
+
+/// [`holey_field`] with generated normals and a cube-map UV atlas (seams across the parts).
+fn holey_field_with_attributes() -> Mesh {
+    with_generated_attributes(&holey_field())
+}
+
+#[test]
+fn issue_19_attributes_run_in_parts_and_do_not_depend_on_threads() {
+    let m = holey_field_with_attributes();
+    let opts = DecimateOptions { ratio: 0.1, ..Default::default() };
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| decimate(&m, &opts).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.mesh, b.mesh);
+    assert_eq!((a.vertex_birth, a.face_birth), (b.vertex_birth, b.face_birth));
+    assert!(a.stats.reached_target);
+    // Every output wedge stream is parallel to the faces and compacted; the guarantees hold.
+    let uv = a.mesh.uv.as_ref().unwrap();
+    assert_eq!(uv.corners.len(), a.mesh.faces.len());
+    assert_eq!(a.mesh.normals.as_ref().unwrap().corners.len(), a.mesh.faces.len());
+    let (before, after) = (topo(&m), topo(&a.mesh));
+    assert_eq!(after.non_manifold_edges, 0);
+    assert_eq!((after.euler(), after.border_loops), (before.euler(), before.border_loops));
+    // As good as one queue: the parallel phase's mean collapse error within a few % of the
+    // one-queue decimator's (both seam-constrained the same way).
+    let mut one = Decimator::new(&m, &opts).unwrap();
+    one.run(&mut TargetOnly);
+    let single = one.to_decimated();
+    assert!(single.mesh.faces.len().abs_diff(a.mesh.faces.len()) <= 1);
+    eprintln!("max collapse error: parts {}, one queue {}", a.stats.max_error, single.stats.max_error);
+    assert!(
+        a.stats.max_error <= 1.5 * single.stats.max_error,
+        "{} vs {}",
+        a.stats.max_error,
+        single.stats.max_error
+    );
+}

@@ -281,3 +281,70 @@ pub fn shared_mesh_with_attributes(name: &str) -> Option<Mesh> {
     let (mesh, _) = sidm_mesh::clean(mesh).unwrap();
     Some(mesh)
 }
+
+/// `mesh` with generated attributes, for the attribute path's speed (benches) and tests:
+/// smooth area-weighted vertex normals, and a cube-map UV atlas (each face in the chart of
+/// the dominant axis of its centroid's direction from the bounding-box centre, projected
+/// on that cube side into a 3 x 2 atlas), so charts are large and seams run where the
+/// charts meet.
+pub fn with_generated_attributes(mesh: &Mesh) -> Mesh {
+    let mut m = mesh.clone();
+    let mut vn = vec![[0.0f64; 3]; m.positions.len()];
+    for &f in &m.faces {
+        let n = face_normal(&m, f);
+        for v in f {
+            for k in 0..3 {
+                vn[v as usize][k] += n[k];
+            }
+        }
+    }
+    let normals: Vec<[f64; 3]> = vn
+        .iter()
+        .map(|n| {
+            let l = dot(*n, *n).sqrt();
+            if l > 0.0 {
+                n.map(|x| x / l)
+            } else {
+                [0.0, 0.0, 1.0]
+            }
+        })
+        .collect();
+    m.normals = Some(sidm_mesh::Wedges { values: normals, corners: m.faces.clone() });
+    let b = m.bbox().expect("faces");
+    let (c, size) = (b.center(), b.diagonal());
+    let mut values = Vec::with_capacity(3 * m.faces.len());
+    let mut corners = Vec::with_capacity(m.faces.len());
+    for &f in &m.faces {
+        let p = f.map(|v| m.positions[v as usize]);
+        let d = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0 - c[k]);
+        let axis = (0..3).max_by(|&i, &j| d[i].abs().total_cmp(&d[j].abs())).unwrap();
+        let side = 2 * axis + usize::from(d[axis] < 0.0);
+        let (u_axis, v_axis) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (u0, v0) = ((side % 3) as f64 / 3.0, (side / 3) as f64 / 2.0);
+        let base = values.len() as u32;
+        for q in p {
+            let u = 0.5 + (q[u_axis] - c[u_axis]) / size;
+            let v = 0.5 + (q[v_axis] - c[v_axis]) / size;
+            values.push([u0 + u / 3.0, v0 + v / 2.0]);
+        }
+        corners.push([base, base + 1, base + 2]);
+    }
+    // Weld the UV values per position (one value per vertex and chart), as a file would.
+    let mut index = HashMap::new();
+    let mut welded = Vec::new();
+    let corners = corners
+        .iter()
+        .zip(&m.faces)
+        .map(|(c, t)| {
+            [0, 1, 2].map(|k| {
+                let x: [f64; 2] = values[c[k] as usize];
+                *index.entry((t[k], x.map(f64::to_bits))).or_insert_with(|| {
+                    welded.push(x);
+                    (welded.len() - 1) as u32
+                })
+            })
+        })
+        .collect();
+    m.uv = Some(sidm_mesh::Wedges { values: welded, corners });
+    m
+}
