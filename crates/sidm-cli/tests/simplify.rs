@@ -155,3 +155,68 @@ fn issue_3_failed_run_leaves_existing_output_intact() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(fs::read_to_string(&out).unwrap(), "previous content\n");
 }
+
+/// A flat UV-mapped grid and a small square (a second part) 0.005 above it: `--prune`
+/// removes the square once nothing else is left to collapse; without it the run stops and
+/// the report says what blocked.
+#[test]
+fn issue_19_permissive_and_prune_flags_reach_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("parts.obj");
+    let mut obj = String::new();
+    // A 6 x 6 grid (the main part) and a small square above its middle.
+    for j in 0..=6 {
+        for i in 0..=6 {
+            obj += &format!("v {} {} 0\n", i as f64 / 6.0, j as f64 / 6.0);
+            obj += &format!("vt {} {}\n", i as f64 / 6.0, j as f64 / 6.0);
+        }
+    }
+    for j in 0..6 {
+        for i in 0..6 {
+            let (a, b, c, d) = (j * 7 + i + 1, j * 7 + i + 2, (j + 1) * 7 + i + 2, (j + 1) * 7 + i + 1);
+            obj += &format!("f {a}/{a} {b}/{b} {c}/{c}\nf {a}/{a} {c}/{c} {d}/{d}\n");
+        }
+    }
+    obj += "v 0.5 0.5 0.005\nv 0.52 0.5 0.005\nv 0.52 0.52 0.005\nv 0.5 0.52 0.005\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
+    obj += "f 50/50 51/51 52/52\nf 50/50 52/52 53/53\n";
+    fs::write(&src, obj).unwrap();
+    let (out, rep) = (dir.path().join("o.obj"), dir.path().join("r.json"));
+    let o = sidm(&[
+        "simplify",
+        src.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--faces",
+        "1",
+        "--permissive",
+        "--prune",
+        "--report",
+        rep.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
+    let d = &r["decimation"];
+    assert_eq!(d["pruned_parts"], 1, "{d}");
+    assert_eq!(d["pruned_faces"], 2);
+    assert!(stderr(&o).contains("1 parts removed whole (2 faces)"), "{}", stderr(&o));
+    // Without --prune the square stays, and the run says which guarantees stopped it.
+    let o = sidm(&[
+        "simplify",
+        src.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--faces",
+        "1",
+        "--report",
+        rep.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
+    let d = &r["decimation"];
+    assert_eq!(
+        (d["pruned_parts"].as_u64(), d["stop_reason"].as_str()),
+        (Some(0), Some("NoValidCollapse")),
+        "{d}"
+    );
+    let blocked: u64 = d["blocked"].as_object().unwrap().values().map(|v| v.as_u64().unwrap()).sum();
+    assert!(blocked > 0, "{d}");
+    assert!(stderr(&o).contains("edges left"), "{}", stderr(&o));
+}

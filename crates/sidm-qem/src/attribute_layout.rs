@@ -85,6 +85,25 @@ impl Layout {
         Ok(l)
     }
 
+    /// Per channel, the range (max - min) of its values over `mesh`.
+    pub fn ranges(&self, mesh: &Mesh) -> Vec<f64> {
+        let mut lo = vec![f64::INFINITY; self.dim];
+        let mut hi = vec![f64::NEG_INFINITY; self.dim];
+        let mut see = |o: usize, v: &[f64]| {
+            for (i, &x) in v.iter().enumerate() {
+                lo[o + i] = lo[o + i].min(x);
+                hi[o + i] = hi[o + i].max(x);
+            }
+        };
+        if let Some(w) = &mesh.uv {
+            w.values.iter().for_each(|v| see(0, v));
+        }
+        for (a, s) in mesh.extra.iter().zip(&self.streams) {
+            a.values.chunks_exact(a.dim).for_each(|v| see(s.offset, v));
+        }
+        lo.iter().zip(&hi).map(|(l, h)| if h > l { h - l } else { 0.0 }).collect()
+    }
+
     /// Append corner `(f, k)`'s value to `out`.
     pub fn push_corner(&self, mesh: &Mesh, f: usize, k: usize, out: &mut Vec<f64>) {
         if let Some(w) = &mesh.uv {

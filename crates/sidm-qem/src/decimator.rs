@@ -141,6 +141,8 @@ pub struct Decimator {
     /// The source near its borders (`DecimateOptions::source_flip_guard`), shared by the
     /// parts and the snapshots.
     pub(crate) source_flips: Option<std::sync::Arc<crate::source_flips::SourceFlips>>,
+    /// The parts that `DecimateOptions::prune_error` lets go whole (`prune.rs`).
+    pub(crate) prune: Option<Box<crate::prune::Prune>>,
 }
 
 /// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes:
@@ -234,6 +236,10 @@ impl Decimator {
                 };
             }
             let Some((key, corner)) = self.heap.pop() else {
+                // Out of collapses above the target: the next prunable part, if any.
+                if self.prune_next().is_some() {
+                    continue;
+                }
                 if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
                     self.stats.rescans += 1;
                     self.rebuild_queue();
@@ -270,6 +276,26 @@ impl Decimator {
                 self.heap.set(corner, queue_key(cand.priority));
                 continue;
             }
+            // A part whose removal costs no more than this collapse goes first, and a small
+            // part keeps its shape until it can go whole (`prune.rs`).
+            if let Some(pr) = self.prune.as_deref() {
+                if pr.breaks_shape(cand.kept, cand.error) {
+                    self.stats.rejections.small_part += 1;
+                    continue;
+                }
+            }
+            if self
+                .prune
+                .as_deref()
+                .and_then(crate::prune::Prune::next_error)
+                .is_some_and(|e| e <= cand.error)
+            {
+                self.prune_next();
+                if self.face_alive[(corner / 3) as usize] {
+                    self.heap.set(corner, key);
+                }
+                continue;
+            }
             // The source-flip guard last: a BVH query per face, asked only of a collapse
             // that would be made now.
             if self.source_flipped(cand.kept, cand.removed, cand.position) {
@@ -278,6 +304,9 @@ impl Decimator {
             }
             let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
             self.stats.max_error = self.stats.max_error.max(cand.error);
+            if cand.error > LARGE_COLLAPSE {
+                self.stats.large_collapses += 1;
+            }
             let event = CollapseEvent {
                 record,
                 index: self.collapses - 1,
@@ -299,6 +328,9 @@ impl Decimator {
                 }
             }
         };
+        if reason == StopReason::NoValidCollapse {
+            self.census();
+        }
         self.stats.reason = reason;
         self.stats.reached_target = self.live_faces <= self.target;
         self.stats.output_faces = self.live_faces;
@@ -333,6 +365,12 @@ impl Decimator {
     /// a `run` after a replay may order later collapses differently from the original run.
     pub fn replay(&mut self, records: &[CollapseRecord]) -> Result<(), QemError> {
         for (index, r) in records.iter().enumerate() {
+            if r.kept == NONE {
+                if !self.replay_prune(r.removed) {
+                    return Err(QemError::ReplayMismatch { index, why: "not the next part to prune" });
+                }
+                continue;
+            }
             let (k, v) = (r.kept as usize, r.removed as usize);
             if k >= self.pos.len() || v >= self.pos.len() || k == v {
                 return Err(QemError::ReplayMismatch { index, why: "vertex out of range" });
@@ -468,7 +506,7 @@ impl Decimator {
     }
 
     #[inline]
-    fn touch(&mut self, v: u32) {
+    pub(crate) fn touch(&mut self, v: u32) {
         if self.track_dirty && !self.dirty_flag[v as usize] {
             self.dirty_flag[v as usize] = true;
             self.dirty.push(v);
@@ -608,7 +646,7 @@ impl Decimator {
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
     /// checks and the true priority.
-    fn evaluate(&mut self, corner: u32, next: Option<u32>) -> Result<Candidate, Reject> {
+    pub(crate) fn evaluate(&mut self, corner: u32, next: Option<u32>) -> Result<Candidate, Reject> {
         let f = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
@@ -863,6 +901,10 @@ fn below(mut next: usize, every: usize, faces: usize) -> usize {
     }
     next
 }
+
+/// A collapse error above this (fraction of the diagonal) is counted in
+/// `DecimateStats::large_collapses`: the default error bound of the budget modes.
+pub(crate) const LARGE_COLLAPSE: f64 = 0.01;
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
 pub(crate) const LENGTH_TERM: f64 = 1e-15;

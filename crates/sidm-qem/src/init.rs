@@ -141,10 +141,12 @@ impl Decimator {
             });
         }
         if let Some(m) = attributes {
+            let crease = if opts.permissive { 180.0 } else { opts.crease_angle_deg };
             let weights = AttributeWeights {
                 uv: opts.attribute_weight,
                 normal: opts.normal_weight,
-                cos_crease: opts.crease_angle_deg.to_radians().cos(),
+                cos_crease: crease.to_radians().cos(),
+                permissive: opts.permissive,
             };
             let topo = Connectivity { faces: &d.faces, alive: &d.face_alive, lists: &d.lists };
             d.attr = CornerAttributes::build(m, topo, weights, |v| d.lp(v))?.map(Box::new);
@@ -154,6 +156,9 @@ impl Decimator {
         }
         d.classify_and_accumulate();
         d.init_kinds();
+        if let Some(bound) = opts.prune_error {
+            d.prune = crate::prune::Prune::build(&d, bound).map(Box::new);
+        }
         if let Some(sf) = d.source_flips.clone() {
             for (v, f) in d.vflags.iter_mut().enumerate() {
                 if sf.guarded(v as u32) {
@@ -211,6 +216,7 @@ impl Decimator {
             collapses_at_build: 0,
             attr: None,
             source_flips: None,
+            prune: None,
             stats: DecimateStats {
                 input_vertices: nv,
                 input_faces: nf,

@@ -45,6 +45,7 @@
 mod attribute_layout;
 mod attribute_parts;
 mod attribute_quadric;
+mod census;
 mod corner_lists;
 mod decimator;
 mod error;
@@ -58,6 +59,7 @@ mod options;
 mod partition;
 #[doc(hidden)]
 pub mod placement;
+mod prune;
 #[doc(hidden)]
 pub mod quadric;
 mod seams;
@@ -110,7 +112,7 @@ fn decimate_geometry(
     let t0 = std::time::Instant::now();
     let (nv, nf) = (geometry.positions.len(), geometry.faces.len());
     let target = opts.target_for(nf)?;
-    let split = partition::wanted(nf, target);
+    let split = partition::wanted(nf, target) && opts.prune_error.is_none();
     let init = if split { Init::Lean } else { Init::Full };
     let mut d = Decimator::build_owned(geometry, attributes, opts, target, init)?;
     d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;

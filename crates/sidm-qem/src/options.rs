@@ -87,6 +87,20 @@ pub struct DecimateOptions {
     /// surface, and decimated that way its flipped faces at 10 % went from 0 to 111 and its
     /// Hausdorff max from 4.7e-4 to 1.5e-3 (`docs/decisions/012-welding.md`).
     pub weld: Weld,
+    /// Let whole parts (face components joined by shared vertices) go when removing one
+    /// costs no more than the collapses being made and at most this error (fraction of the
+    /// diagonal: the largest distance from the part to the rest of the source surface):
+    /// meshoptimizer's Prune (`prune.rs`). None (the default) keeps every part; the facade
+    /// sets it from `--max-error` under `--prune`. Pruning runs in one queue (no parallel
+    /// first phase).
+    pub prune_error: Option<f64>,
+    /// meshoptimizer's Permissive, with gltfpack's protection of UV charts: every normal
+    /// split is soft (creases included: `crease_angle_deg` is taken as 180), and corners
+    /// whose UVs and further streams differ by at most `PERMISSIVE_TOLERANCE` of each
+    /// channel's range are one key, so a seam whose two sides (nearly) agree collapses,
+    /// its attribute error in the cost; UV charts that really differ, materials and groups
+    /// stay protected. Off by default.
+    pub permissive: bool,
 }
 
 /// When [`DecimateOptions::weld`] welds coincident positions.
@@ -117,6 +131,8 @@ impl Default for DecimateOptions {
             crease_angle_deg: 60.0,
             source_flip_guard: true,
             weld: Weld::Attributes,
+            prune_error: None,
+            permissive: false,
         }
     }
 }
@@ -145,6 +161,9 @@ impl DecimateOptions {
         }
         if !(self.attribute_weight >= 0.0 && self.attribute_weight.is_finite()) {
             return bad("attribute_weight", self.attribute_weight, ">= 0");
+        }
+        if let Some(e) = self.prune_error.filter(|e| !(*e >= 0.0 && e.is_finite())) {
+            return bad("prune_error", e, ">= 0");
         }
         if !(self.normal_weight >= 0.0 && self.normal_weight.is_finite()) {
             return bad("normal_weight", self.normal_weight, ">= 0");

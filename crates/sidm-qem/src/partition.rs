@@ -304,6 +304,7 @@ impl Decimator {
     fn merge_stats(&mut self, t: &DecimateStats) {
         let s = &mut self.stats;
         s.max_error = s.max_error.max(t.max_error);
+        s.large_collapses += t.large_collapses;
         s.pops += t.pops;
         s.rekeys += t.rekeys;
         s.rescans += t.rescans;
@@ -316,6 +317,7 @@ impl Decimator {
         r.seam += q.seam;
         r.uv_flip += q.uv_flip;
         r.skin += q.skin;
+        r.small_part += q.small_part;
     }
 
     /// The decimator of one part, queue not built: `faces` (ids of the whole mesh) in this

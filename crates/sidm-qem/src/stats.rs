@@ -27,6 +27,9 @@ pub struct Rejections {
     /// The collapse would merge skin wedges whose dominant joints differ (glTF
     /// `JOINTS_n` / `WEIGHTS_n`). Always 0 without skin streams.
     pub skin: usize,
+    /// With `DecimateOptions::prune_error`: the collapse would cost a small part its shape
+    /// (`prune.rs`); the part waits to go whole. Always 0 without pruning.
+    pub small_part: usize,
 }
 
 /// Why the collapse loop stopped.
@@ -70,6 +73,18 @@ pub struct DecimateStats {
     /// Faces the weld left degenerate (two corners at one position) or duplicate: not
     /// part of the decimation, not in the output.
     pub welded_faces: usize,
+    /// Parts (face components) removed whole by `DecimateOptions::prune_error`.
+    pub pruned_parts: usize,
+    /// Their faces.
+    pub pruned_faces: usize,
+    /// Collapses whose error ([`CollapseEvent::error`](crate::CollapseEvent)) exceeded
+    /// 1 % of the diagonal (`LARGE_COLLAPSE`): the guarantees left only costly collapses.
+    pub large_collapses: usize,
+    /// When the run stopped with [`StopReason::NoValidCollapse`]: every edge left, counted
+    /// once by the first guarantee that refuses it (`census.rs`). Zero otherwise.
+    pub blocked: Rejections,
+    /// Of those edges, the ones with a frozen or non-manifold end.
+    pub blocked_frozen: usize,
     pub non_manifold_vertices: usize,
     pub reached_target: bool,
     pub reason: StopReason,

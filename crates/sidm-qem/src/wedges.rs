@@ -42,7 +42,13 @@ pub(crate) struct AttributeWeights {
     pub normal: f64,
     /// Cosine of `DecimateOptions::crease_angle_deg`.
     pub cos_crease: f64,
+    /// `DecimateOptions::permissive`: key values welded within `PERMISSIVE_TOLERANCE`.
+    pub permissive: bool,
 }
+
+/// With `DecimateOptions::permissive`, key values closer than this fraction of their
+/// channel's range (over the mesh) are one key.
+pub const PERMISSIVE_TOLERANCE: f64 = 1e-3;
 
 /// The decimator's connectivity the attributes are built on: its faces (welded:
 /// `sidm_mesh::weld_coincident`), which of them are live, and the vertex corner lists.
@@ -81,6 +87,8 @@ struct KeyOf<'a> {
     mesh: &'a Mesh,
     layout: &'a Layout,
     class: Option<Vec<u32>>,
+    /// Per channel, the largest difference welded (0: equal values only).
+    tolerance: Vec<f64>,
 }
 
 impl KeyOf<'_> {
@@ -116,7 +124,12 @@ impl CornerAttributes {
             return Err(QemError::BadAttribute { stream: "group", why: "not one group per face" });
         }
         let class = mesh.normals.as_ref().map(|_| crease_classes(mesh, topo, weights.cos_crease));
-        let key = KeyOf { mesh, layout: &layout, class };
+        let tolerance = if weights.permissive {
+            layout.ranges(mesh).into_iter().map(|r| PERMISSIVE_TOLERANCE * r).collect()
+        } else {
+            vec![0.0; layout.dim]
+        };
+        let key = KeyOf { mesh, layout: &layout, class, tolerance };
         let (corner, value, wedges) = weld(&key, topo.lists);
         let channels = if weights.uv > 0.0 && layout.has_uv { 2 } else { 0 };
         let dim = layout.dim;
@@ -279,7 +292,14 @@ fn weld(key: &KeyOf, lists: &CornerLists) -> (Vec<u32>, Vec<f64>, usize) {
             x.clear();
             key.layout.push_corner(key.mesh, f, k, &mut x);
             let tag = key.tag(c as usize);
-            let same = |w: usize| tags[w] == tag && value[w * dim..(w + 1) * dim] == x[..];
+            let same = |w: usize| {
+                tags[w] == tag
+                    && value[w * dim..(w + 1) * dim]
+                        .iter()
+                        .zip(&x)
+                        .zip(&key.tolerance)
+                        .all(|((a, b), t)| (a - b).abs() <= *t)
+            };
             corner[c as usize] = match (first..tags.len()).find(|&w| same(w)) {
                 Some(w) => w as u32,
                 None => {

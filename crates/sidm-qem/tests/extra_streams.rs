@@ -232,3 +232,45 @@ fn issue_19_a_skinned_strip_never_mixes_dominant_bones() {
     }
     assert!(out.stats.rejections.skin > 0, "the strip's blend region never tested the rule");
 }
+
+#[test]
+fn issue_19_permissive_lets_creases_and_near_seams_collapse() {
+    // The cube of `issue_19_a_cube_keeps_its_creases`: only normals mark its edges.
+    let mut cube = shapes::uv_cube();
+    cube.uv = None;
+    let cube = subdivided_cube(&cube, 3);
+    let opts = DecimateOptions { ratio: 0.01, ..Default::default() };
+    let strict = decimate(&cube, &opts).unwrap();
+    let loose = decimate(&cube, &DecimateOptions { permissive: true, ..opts.clone() }).unwrap();
+    assert!(
+        loose.mesh.faces.len() < strict.mesh.faces.len(),
+        "{} vs {}",
+        loose.mesh.faces.len(),
+        strict.mesh.faces.len()
+    );
+    assert!(strict.stats.blocked.seam > 0, "{:?}", strict.stats);
+
+    // A grid whose right half has UVs 1e-6 off the left half's: a seam by value only.
+    let mut grid = shapes::height_field(16, 16, 1.0, |x, y| 0.05 * (5.0 * x).sin() * (3.0 * y).cos());
+    let mut uv = Wedges::<2>::default();
+    for t in &grid.faces {
+        let right = t.iter().map(|&v| grid.positions[v as usize][0]).sum::<f64>() > 1.5;
+        let base = uv.values.len() as u32;
+        for &v in t {
+            let p = grid.positions[v as usize];
+            uv.values.push([p[0] + if right { 1e-6 } else { 0.0 }, p[1]]);
+        }
+        uv.corners.push([base, base + 1, base + 2]);
+    }
+    grid.uv = Some(uv);
+    let seam = decimate(&grid, &DecimateOptions { ratio: 0.05, ..Default::default() }).unwrap();
+    let welded =
+        decimate(&grid, &DecimateOptions { ratio: 0.05, permissive: true, ..Default::default() }).unwrap();
+    let on_seam = |m: &Mesh| m.positions.iter().filter(|p| (p[0] - 0.5).abs() < 1e-12).count();
+    assert!(
+        on_seam(&welded.mesh) < on_seam(&seam.mesh),
+        "{} vs {}",
+        on_seam(&welded.mesh),
+        on_seam(&seam.mesh)
+    );
+}

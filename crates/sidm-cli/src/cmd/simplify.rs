@@ -1,6 +1,7 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
 //! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg]
+//! [--attribute-weight W] [--no-source-flip-guard] [--permissive] [--prune]
+//! [--report FILE.json] [--plot FILE.svg]
 //! [--quiet]` (SPEC §5, §6).
 //! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
 
@@ -31,7 +32,21 @@ pub struct DecimationFlags {
     /// meshes with holes decimate faster)
     #[arg(long)]
     pub no_source_flip_guard: bool,
+    /// Let normal creases and seams whose sides (nearly) agree collapse, the attribute error
+    /// in the cost (meshoptimizer's Permissive); UV charts, materials and groups stay
+    /// protected
+    #[arg(long)]
+    pub permissive: bool,
+    /// Remove whole parts (connected pieces) whose removal stays within the error bound
+    /// (--max-error, default 0.01 of the diagonal) once collapses cost as much; small parts
+    /// keep their shape until then (meshoptimizer's Prune)
+    #[arg(long)]
+    pub prune: bool,
 }
+
+/// The error bound `--prune` uses when none is given (fraction of the diagonal; the
+/// budget modes' default `--max-error`).
+pub const DEFAULT_PRUNE_ERROR: f64 = 0.01;
 
 #[derive(clap::Args, Debug)]
 #[command(group = clap::ArgGroup::new("perceptual").multiple(true))]
@@ -167,7 +182,8 @@ pub fn checked_options(
     default_ratio: f64,
     flags: &DecimationFlags,
 ) -> Result<DecimateOptions, CliError> {
-    let DecimationFlags { preserve_boundary, attribute_weight, no_source_flip_guard } = *flags;
+    let DecimationFlags { preserve_boundary, attribute_weight, no_source_flip_guard, permissive, prune } =
+        *flags;
     if !(attribute_weight >= 0.0 && attribute_weight.is_finite()) {
         return Err(CliError::Usage(format!("--attribute-weight must be >= 0, got {attribute_weight}")));
     }
@@ -175,6 +191,8 @@ pub fn checked_options(
         preserve_boundary,
         attribute_weight,
         source_flip_guard: !no_source_flip_guard,
+        permissive,
+        prune_error: prune.then_some(DEFAULT_PRUNE_ERROR),
         ratio: default_ratio,
         ..Default::default()
     };
@@ -211,7 +229,24 @@ pub fn stats_json(s: &DecimateStats) -> Value {
             "seam": s.rejections.seam,
             "uv_flip": s.rejections.uv_flip,
             "skin": s.rejections.skin,
+            "small_part": s.rejections.small_part,
         },
+        "blocked": {
+            "frozen": s.blocked_frozen,
+            "link": s.blocked.link,
+            "normal_turn": s.blocked.normal_turn,
+            "fold": s.blocked.fold,
+            "source_flip": s.blocked.source_flip,
+            "quality": s.blocked.quality,
+            "seam": s.blocked.seam,
+            "uv_flip": s.blocked.uv_flip,
+            "skin": s.blocked.skin,
+            "small_part": s.blocked.small_part,
+        },
+        "large_collapses": s.large_collapses,
+        "pruned_parts": s.pruned_parts,
+        "pruned_faces": s.pruned_faces,
+        "welded_vertices": s.welded_vertices,
         "frozen_vertices": s.frozen_vertices,
         "non_manifold_vertices": s.non_manifold_vertices,
     })
@@ -220,18 +255,57 @@ pub fn stats_json(s: &DecimateStats) -> Value {
 /// Human-readable notes on how the run ended, when it is not the plain case.
 pub fn notes(s: &DecimateStats) -> Vec<String> {
     use sidm_qem::StopReason::*;
-    match s.reason {
+    let mut out = match s.reason {
         TargetAboveInput => vec![format!(
             "target {} faces is not below the input's {}: nothing to remove, output equals input",
             s.target_faces, s.input_faces
         )],
         NoValidCollapse => vec![format!(
-            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee \
-             (link condition, normal turn, face quality) or touch a frozen vertex",
-            s.output_faces, s.target_faces
+            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee; {}",
+            s.output_faces,
+            s.target_faces,
+            blocked_note(s)
         )],
         _ => vec![],
+    };
+    if s.large_collapses > 0 {
+        out.push(format!(
+            "{} collapses cost more than 1 % of the diagonal (the largest {:.1} %): the guarantees left only costly \
+             collapses; --max-error bounds the error instead",
+            s.large_collapses,
+            100.0 * s.max_error
+        ));
     }
+    if s.pruned_parts > 0 {
+        out.push(format!("{} parts removed whole ({} faces)", s.pruned_parts, s.pruned_faces));
+    }
+    out
+}
+
+/// Which guarantees refuse the edges left (`DecimateStats::blocked`), largest first.
+fn blocked_note(s: &DecimateStats) -> String {
+    let b = &s.blocked;
+    let mut parts = vec![
+        (b.seam, "attribute seams (UV, material, group, crease)"),
+        (b.link, "the link condition (topology)"),
+        (b.normal_turn, "the normal-turn limit"),
+        (s.blocked_frozen, "a frozen or non-manifold vertex"),
+        (b.fold, "the fold test at borders"),
+        (b.source_flip, "the source-flip guard"),
+        (b.quality, "the face-quality floor"),
+        (b.uv_flip, "a UV flip"),
+        (b.skin, "different dominant skin joints"),
+        (b.small_part, "a small part's shape"),
+    ];
+    parts.retain(|p| p.0 > 0);
+    parts.sort_by_key(|p| std::cmp::Reverse(p.0));
+    let total: usize = parts.iter().map(|p| p.0).sum();
+    let list: Vec<String> = parts.iter().map(|(n, what)| format!("{n} by {what}")).collect();
+    let mut note = format!("of the {total} edges left, {}", list.join(", "));
+    if b.seam > 0 {
+        note.push_str(" (--permissive relaxes creases and near-continuous seams)");
+    }
+    note
 }
 
 pub fn ms(t: Instant) -> f64 {
