@@ -181,36 +181,21 @@ fn issue_19_permissive_and_prune_flags_reach_the_report() {
     obj += "f 50/50 51/51 52/52\nf 50/50 52/52 53/53\n";
     fs::write(&src, obj).unwrap();
     let (out, rep) = (dir.path().join("o.obj"), dir.path().join("r.json"));
-    let o = sidm(&[
-        "simplify",
-        src.to_str().unwrap(),
-        out.to_str().unwrap(),
-        "--faces",
-        "1",
-        "--permissive",
-        "--prune",
-        "--report",
-        rep.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
-    let d = &r["decimation"];
+    let run = |flags: &[&str]| {
+        let mut args = vec!["simplify", src.to_str().unwrap(), out.to_str().unwrap(), "--faces", "1"];
+        args.extend_from_slice(flags);
+        args.extend_from_slice(&["--report", rep.to_str().unwrap()]);
+        let o = sidm(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
+        (o, r["decimation"].clone())
+    };
+    let (o, d) = run(&["--permissive", "--prune"]);
     assert_eq!(d["pruned_parts"], 1, "{d}");
     assert_eq!(d["pruned_faces"], 2);
     assert!(stderr(&o).contains("1 parts removed whole (2 faces)"), "{}", stderr(&o));
     // Without --prune the square stays, and the run says which guarantees stopped it.
-    let o = sidm(&[
-        "simplify",
-        src.to_str().unwrap(),
-        out.to_str().unwrap(),
-        "--faces",
-        "1",
-        "--report",
-        rep.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let r: serde_json::Value = serde_json::from_slice(&fs::read(&rep).unwrap()).unwrap();
-    let d = &r["decimation"];
+    let (o, d) = run(&[]);
     assert_eq!(
         (d["pruned_parts"].as_u64(), d["stop_reason"].as_str()),
         (Some(0), Some("NoValidCollapse")),

@@ -9,7 +9,7 @@
 //!           a small part's shape, source flip  -> blocked.small_part / .source_flip
 //! ```
 
-use crate::decimator::{Decimator, Reject};
+use crate::decimator::Decimator;
 use crate::Rejections;
 
 impl Decimator {
@@ -33,15 +33,7 @@ impl Decimator {
                 continue;
             }
             match self.evaluate(corner, None) {
-                Err(r) => match r {
-                    Reject::Link => blocked.link += 1,
-                    Reject::NormalTurn => blocked.normal_turn += 1,
-                    Reject::Fold => blocked.fold += 1,
-                    Reject::Quality => blocked.quality += 1,
-                    Reject::Seam => blocked.seam += 1,
-                    Reject::UvFlip => blocked.uv_flip += 1,
-                    Reject::Skin => blocked.skin += 1,
-                },
+                Err(r) => blocked.count(r),
                 Ok(c) => {
                     if self.prune.as_deref().is_some_and(|p| p.breaks_shape(c.kept, c.error)) {
                         blocked.small_part += 1;

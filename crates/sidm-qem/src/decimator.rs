@@ -185,6 +185,21 @@ pub(crate) enum Reject {
     Skin,
 }
 
+impl crate::Rejections {
+    /// Count one refusal.
+    pub(crate) fn count(&mut self, r: Reject) {
+        match r {
+            Reject::Link => self.link += 1,
+            Reject::NormalTurn => self.normal_turn += 1,
+            Reject::Fold => self.fold += 1,
+            Reject::Quality => self.quality += 1,
+            Reject::Seam => self.seam += 1,
+            Reject::UvFlip => self.uv_flip += 1,
+            Reject::Skin => self.skin += 1,
+        }
+    }
+}
+
 /// The compacted result of a decimation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decimated {
@@ -257,16 +272,7 @@ impl Decimator {
             let cand = match self.evaluate(corner, next) {
                 Ok(c) => c,
                 Err(r) => {
-                    let rj = &mut self.stats.rejections;
-                    match r {
-                        Reject::Link => rj.link += 1,
-                        Reject::NormalTurn => rj.normal_turn += 1,
-                        Reject::Fold => rj.fold += 1,
-                        Reject::Quality => rj.quality += 1,
-                        Reject::Seam => rj.seam += 1,
-                        Reject::UvFlip => rj.uv_flip += 1,
-                        Reject::Skin => rj.skin += 1,
-                    }
+                    self.stats.rejections.count(r);
                     continue;
                 }
             };
