@@ -6,10 +6,14 @@
 //! * `tool.rs`, `sidm_tool.rs`, `meshopt_tool.rs`, `meshlab.rs`: the decimators.
 //! * `metrics.rs`: two-sided error, flipped faces, non-manifold edges.
 //! * `harness.rs`: the run loop; `report.rs`: JSON and Markdown.
+//! * `assets.rs`, `assets_report.rs`: issue 19's assets table (attributes kept): sidm,
+//!   `meshopt_attributes.rs` and MeshLab's texture filter; `uv_flips.rs`.
 //! * `raw.rs`: the raw mesh format shared with the Python side.
 //!
 //! Not published; the library crates never depend on it.
 
+pub mod assets;
+pub mod assets_report;
 pub mod corpus;
 pub mod harness;
 pub mod meshlab;

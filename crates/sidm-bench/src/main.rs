@@ -1,6 +1,8 @@
 //! `sidm-bench`: runs the comparison and writes the JSON report and the Markdown table.
 //!
 //! ```text
+//! sidm-bench --assets [--files A.glb,B.obj] [--ratios 0.5,0.3,0.1] [--reps 3]
+//!            [--python python3] [--out-json FILE] [--out-md FILE]     # issue 19's table
 //! sidm-bench [--meshes bunny,fandisk] [--ratios 0.5,0.1,0.02] [--reps 3]
 //!            [--tools sidm,sidm-no-flip-guard,sidm-weld,meshlab,meshopt] [--meshes-dir DIR] [--python python3]
 //!            [--out-json FILE] [--out-md FILE]
@@ -41,6 +43,14 @@ struct Cli {
     /// Markdown table path.
     #[arg(long)]
     out_md: Option<PathBuf>,
+    /// Run the assets table instead (issue 19): real assets with their attributes, sidm
+    /// against meshopt-attributes and MeshLab's texture filter (default ratios 0.5,0.3,0.1)
+    #[arg(long)]
+    assets: bool,
+    /// With --assets: the files (default: every mesh of ../shared/assets, and
+    /// human_neutral, spot and sheen_cloth of ../shared/meshes)
+    #[arg(long, value_delimiter = ',')]
+    files: Vec<PathBuf>,
 }
 
 fn parse_tools(names: &[String]) -> Result<Vec<Tool>> {
@@ -61,6 +71,38 @@ fn parse_tools(names: &[String]) -> Result<Vec<Tool>> {
     Ok(tools)
 }
 
+/// Write `text` to `path`, or print it.
+fn emit(path: &Option<PathBuf>, text: &str) -> Result<()> {
+    match path {
+        Some(p) => std::fs::write(p, text).with_context(|| format!("writing {}", p.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn run_assets(cli: &Cli) -> Result<()> {
+    let mut config = sidm_bench::assets::AssetConfig {
+        reps: cli.reps,
+        python: Some(cli.python.clone()),
+        ..Default::default()
+    };
+    if !cli.files.is_empty() {
+        config.files = cli.files.clone();
+    }
+    if cli.ratios != [0.5, 0.1, 0.02] {
+        config.ratios = cli.ratios.clone();
+    }
+    let report = sidm_bench::assets::run(&config, |line| eprintln!("{line}"))?;
+    let date = utc_now();
+    emit(
+        &cli.out_json,
+        &(serde_json::to_string_pretty(&sidm_bench::assets_report::to_json(&report, &date))? + "\n"),
+    )?;
+    emit(&cli.out_md, &sidm_bench::assets_report::to_markdown(&report, &date))
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     if let Some(r) = cli.ratios.iter().find(|r| !(**r > 0.0 && **r <= 1.0)) {
@@ -68,6 +110,9 @@ fn main() -> Result<()> {
     }
     if cli.reps == 0 {
         bail!("--reps must be at least 1");
+    }
+    if cli.assets {
+        return run_assets(&cli);
     }
     let config = Config {
         meshes: cli.meshes,

@@ -6,6 +6,8 @@
 //!                          python3 meshlab_decimate.py source.raw jobs.json dir result.json
 //!                          read result.json (times measured around the filter call only)
 //!                          read dir/<job>.raw
+//! decimate_textured:       the same through meshlab_texture.py, the texture-aware filter,
+//!                          with OBJ files (per-wedge UVs) instead of raw ones
 //! ```
 //!
 //! Every filter parameter is passed explicitly on every call (SPEC §7: the filter
@@ -124,33 +126,85 @@ pub fn decimate(python: &str, source: &Mesh, jobs: &[Job]) -> Result<(Vec<Outcom
     let dir = Scratch::new("meshlab")?;
     let input = dir.0.join("source.raw");
     write_raw(&input, source)?;
-    let spec: Vec<Value> = jobs
+    let params: Vec<Value> = jobs.iter().map(|j| filter_params(j.tool, j.target_faces)).collect();
+    let reps: Vec<usize> = jobs.iter().map(|j| j.reps).collect();
+    run_jobs(python, "meshlab_decimate.py", &dir, &input, &params, &reps, read_raw)
+}
+
+/// All parameters of `meshing_decimation_quadric_edge_collapse_with_texture`, explicit, at
+/// its defaults but for the absolute face target (`targetperc = 0`).
+pub fn texture_filter_params(target_faces: usize) -> Value {
+    json!({
+        "targetfacenum": target_faces,
+        "targetperc": 0.0,
+        "qualitythr": 0.3,
+        "extratcoordw": 1.0,
+        "preserveboundary": false,
+        "boundaryweight": 1.0,
+        "optimalplacement": true,
+        "preservenormal": false,
+        "planarquadric": false,
+        "selected": false,
+    })
+}
+
+/// MeshLab's texture-aware decimation of `source` (which has UVs) to each of `targets`,
+/// `reps` times each, in one Python process: the mesh crosses as OBJ (the filter needs its
+/// per-wedge UVs) and comes back as OBJ, with its UVs.
+pub fn decimate_textured(
+    python: &str,
+    source: &Mesh,
+    targets: &[usize],
+    reps: usize,
+) -> Result<(Vec<Outcome>, Versions)> {
+    let dir = Scratch::new("meshlab-texture")?;
+    let input = dir.0.join("source.obj");
+    let geometry_and_uv =
+        Mesh { uv: source.uv.clone(), ..Mesh::new(source.positions.clone(), source.faces.clone()) };
+    sidm_io::write_mesh(&input, &geometry_and_uv).context("writing the OBJ for MeshLab")?;
+    let params: Vec<Value> = targets.iter().map(|&t| texture_filter_params(t)).collect();
+    let reps = vec![reps; targets.len()];
+    run_jobs(python, "meshlab_texture.py", &dir, &input, &params, &reps, |p| {
+        Ok(sidm_io::load_mesh(p).with_context(|| format!("reading {}", p.display()))?.0)
+    })
+}
+
+/// Write the jobs (`params`, `reps` each, after the warm-up), run `script` on `input` and
+/// read each job's output with `read`.
+fn run_jobs(
+    python: &str,
+    script: &str,
+    dir: &Scratch,
+    input: &Path,
+    params: &[Value],
+    reps: &[usize],
+    read: impl Fn(&Path) -> Result<Mesh>,
+) -> Result<(Vec<Outcome>, Versions)> {
+    let spec: Vec<Value> = params
         .iter()
+        .zip(reps)
         .enumerate()
-        .map(|(i, j)| {
-            json!({"id": format!("job{i}"), "reps": j.reps.max(1), "warmup": crate::tool::WARMUP,
-                   "params": filter_params(j.tool, j.target_faces)})
-        })
+        .map(|(i, (p, r))| json!({"id": format!("job{i}"), "reps": (*r).max(1), "warmup": crate::tool::WARMUP, "params": p}))
         .collect();
     let jobs_path = dir.0.join("jobs.json");
     std::fs::write(&jobs_path, serde_json::to_vec(&spec)?)?;
     let result_path = dir.0.join("result.json");
-    run_script(python, "meshlab_decimate.py", &[&input, &jobs_path, &dir.0, &result_path])?;
+    run_script(python, script, &[input, &jobs_path, &dir.0, &result_path])?;
     let result: DecimateResult = serde_json::from_slice(&std::fs::read(&result_path)?)
-        .context("parsing meshlab_decimate.py output")?;
-    let mut outcomes = Vec::with_capacity(jobs.len());
+        .with_context(|| format!("parsing {script} output"))?;
+    let mut outcomes = Vec::with_capacity(params.len());
     for (i, r) in result.results.iter().enumerate() {
         if r.id != format!("job{i}") {
-            bail!("meshlab_decimate.py returned job {} out of order", r.id);
+            bail!("{script} returned job {} out of order", r.id);
         }
         outcomes.push(Outcome {
-            mesh: read_raw(Path::new(&r.output))?,
+            mesh: read(Path::new(&r.output))?,
             times_ms: r.times_s.iter().map(|t| t * 1e3).collect(),
             uv_flipped: None,
         });
     }
-    if outcomes.len() != jobs.len() {
-        bail!("meshlab_decimate.py returned {} of {} jobs", outcomes.len(), jobs.len());
+    if outcomes.len() != params.len() {
+        bail!("{script} returned {} of {} jobs", outcomes.len(), params.len());
     }
     Ok((outcomes, result.versions))
 }

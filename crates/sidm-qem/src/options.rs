@@ -128,7 +128,7 @@ impl Default for DecimateOptions {
             record_collapses: false,
             attribute_weight: 1e-3,
             normal_weight: 1e-4,
-            crease_angle_deg: 60.0,
+            crease_angle_deg: 85.0,
             source_flip_guard: true,
             weld: Weld::Attributes,
             prune_error: None,
