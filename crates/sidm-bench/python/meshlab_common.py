@@ -65,3 +65,41 @@ def versions():
         tmp.seek(0)
         banner = tmp.read().decode("utf-8", "replace").strip()
     return {"pymeshlab": importlib.metadata.version("pymeshlab"), "banner": banner}
+
+
+def run_jobs(argv, required, load, apply, save):
+    """The job loop of the decimation scripts: ``argv`` is ``IN JOBS.json OUT_DIR
+    RESULT.json``; per job, every parameter in ``required`` must be given; each rep builds
+    a fresh MeshSet with ``load(ms, IN)``, and only ``apply(ms, params)`` is timed, after
+    the job's "warmup" untimed reps; ``save(ms, OUT_DIR, id)`` writes the last rep's
+    output and returns its path. Writes ``{"versions", "results"}`` to RESULT.json."""
+    import json
+    import time
+
+    import pymeshlab
+
+    inp, jobs_path, out_dir, result_path = argv[1:5]
+    with open(jobs_path) as fh:
+        jobs = json.load(fh)
+    results = []
+    for job in jobs:
+        params = job["params"]
+        missing = required - set(params)
+        if missing:
+            raise SystemExit(f"job {job['id']}: parameters not given: {sorted(missing)}")
+        times = []
+        ms = None
+        warmup = int(job.get("warmup", 0))
+        for rep in range(warmup + int(job["reps"])):
+            ms = pymeshlab.MeshSet()
+            load(ms, inp)
+            t0 = time.perf_counter()
+            apply(ms, params)
+            if rep >= warmup:
+                times.append(time.perf_counter() - t0)
+        out = save(ms, out_dir, job["id"])
+        m = ms.current_mesh()
+        results.append({"id": job["id"], "times_s": times, "output": out,
+                        "vertices": int(m.vertex_number()), "faces": int(m.face_number())})
+    with open(result_path, "w") as fh:
+        json.dump({"versions": versions(), "results": results}, fh)
