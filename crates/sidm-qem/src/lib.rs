@@ -28,19 +28,23 @@
 //! moved or removed); zero-area faces are removed only by collapses; unreferenced
 //! vertices are dropped from the output.
 //!
-//! Attributes (issue 6): UV and normal wedges and per-face materials travel through the
-//! collapses and come out compacted in [`Decimated::mesh`] (`wedges.rs`). A corner's key is
-//! its welded (UV, normal, material) triple; seams (edges whose two faces disagree on a
-//! key, material boundaries included) are never torn: meshoptimizer-style vertex kinds
-//! decide which collapses are allowed (`seams.rs`): plain edges collapse freely, a seam
-//! edge only between two vertices of that seam with the new position on the edge segment,
-//! a seam vertex never leaves its seam (a plain vertex merged into it pins it), seam ends
-//! and corners never move. A collapse that would turn a UV triangle over is rejected.
-//! New wedge values are interpolated with the edge parameter of the new position, so a UV
-//! stays inside its chart's box. The cost adds `attribute_weight` × the attribute quadrics
-//! of Garland & Heckbert 1998 / Hoppe 1999 (`attribute_quadric.rs`); the placement stays
-//! geometric. A mesh without attributes runs the geometry-only path unchanged
-//! (byte-identical output, same speed).
+//! Attributes (issues 6 and 19): UV wedges, the further streams of `Mesh::extra`, per-face
+//! materials and groups travel through the collapses and come out compacted in
+//! [`Decimated::mesh`] (`wedges.rs`, `attribute_layout.rs`). A corner's key is its welded
+//! (UV, streams, material, group, smoothing class) tuple; seams (edges whose two faces
+//! disagree on a key) are never torn: meshoptimizer-style vertex kinds decide which
+//! collapses are allowed (`seams.rs`): plain edges collapse freely, a seam edge only
+//! between two vertices of that seam with the new position on the edge segment, a seam
+//! vertex never leaves its seam, seam ends and corners never move. Normals are a soft
+//! attribute except at creases (`normal_wedges.rs`); skin influences merge and never mix
+//! dominant joints (`skin.rs`). A collapse that would turn a UV triangle over is rejected.
+//! New values are interpolated with the edge parameter of the new position, so a UV stays
+//! inside its chart's box. The cost adds `attribute_weight` and `normal_weight` × the
+//! attribute quadrics of Garland & Heckbert 1998 / Hoppe 1999 (`attribute_quadric.rs`);
+//! the placement stays geometric. Coincident positions of an attribute mesh are welded
+//! for topology first (`DecimateOptions::weld`); `prune_error` lets small parts go whole
+//! (`prune.rs`); a run that stops short says what blocked (`census.rs`). A mesh without
+//! attributes runs the geometry-only path unchanged (byte-identical output, same speed).
 
 mod attribute_layout;
 mod attribute_parts;
@@ -81,9 +85,10 @@ use init::Init;
 use sidm_mesh::Mesh;
 
 /// Decimate `mesh` to the target of `opts` (default: half the faces).
-/// Meshes of at least 10,000 faces without attributes are first decimated in independent
-/// parts in parallel, two below 20,000 faces and four from there (`partition.rs`); the result depends on the mesh and the
-/// options only, never on the number of threads. [`Decimator`] runs one queue.
+/// Meshes of at least 10,000 faces are first decimated in independent parts in parallel,
+/// two below 20,000 faces and four from there (`partition.rs`; with attributes too, not
+/// with `prune_error`); the result depends on the mesh and the options only, never on the
+/// number of threads. [`Decimator`] runs one queue.
 pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
     let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
     decimate_geometry(geometry, has_attributes(mesh).then_some(mesh), opts)
