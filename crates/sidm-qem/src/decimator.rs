@@ -141,6 +141,8 @@ pub struct Decimator {
     /// The source near its borders (`DecimateOptions::source_flip_guard`), shared by the
     /// parts and the snapshots.
     pub(crate) source_flips: Option<std::sync::Arc<crate::source_flips::SourceFlips>>,
+    /// The parts that `DecimateOptions::prune_error` lets go whole (`prune.rs`).
+    pub(crate) prune: Option<Box<crate::prune::Prune>>,
 }
 
 /// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes:
@@ -180,6 +182,22 @@ pub(crate) enum Reject {
     Quality,
     Seam,
     UvFlip,
+    Skin,
+}
+
+impl crate::Rejections {
+    /// Count one refusal.
+    pub(crate) fn count(&mut self, r: Reject) {
+        match r {
+            Reject::Link => self.link += 1,
+            Reject::NormalTurn => self.normal_turn += 1,
+            Reject::Fold => self.fold += 1,
+            Reject::Quality => self.quality += 1,
+            Reject::Seam => self.seam += 1,
+            Reject::UvFlip => self.uv_flip += 1,
+            Reject::Skin => self.skin += 1,
+        }
+    }
 }
 
 /// The compacted result of a decimation.
@@ -233,6 +251,10 @@ impl Decimator {
                 };
             }
             let Some((key, corner)) = self.heap.pop() else {
+                // Out of collapses above the target: the next prunable part, if any.
+                if self.prune_next().is_some() {
+                    continue;
+                }
                 if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
                     self.stats.rescans += 1;
                     self.rebuild_queue();
@@ -250,15 +272,7 @@ impl Decimator {
             let cand = match self.evaluate(corner, next) {
                 Ok(c) => c,
                 Err(r) => {
-                    let rj = &mut self.stats.rejections;
-                    match r {
-                        Reject::Link => rj.link += 1,
-                        Reject::NormalTurn => rj.normal_turn += 1,
-                        Reject::Fold => rj.fold += 1,
-                        Reject::Quality => rj.quality += 1,
-                        Reject::Seam => rj.seam += 1,
-                        Reject::UvFlip => rj.uv_flip += 1,
-                    }
+                    self.stats.rejections.count(r);
                     continue;
                 }
             };
@@ -266,6 +280,26 @@ impl Decimator {
             if queue_key(cand.priority) > key {
                 self.stats.rekeys += 1;
                 self.heap.set(corner, queue_key(cand.priority));
+                continue;
+            }
+            // A part whose removal costs no more than this collapse goes first, and a small
+            // part keeps its shape until it can go whole (`prune.rs`).
+            if let Some(pr) = self.prune.as_deref() {
+                if pr.breaks_shape(cand.kept, cand.error) {
+                    self.stats.rejections.small_part += 1;
+                    continue;
+                }
+            }
+            if self
+                .prune
+                .as_deref()
+                .and_then(crate::prune::Prune::next_error)
+                .is_some_and(|e| e <= cand.error)
+            {
+                self.prune_next();
+                if self.face_alive[(corner / 3) as usize] {
+                    self.heap.set(corner, key);
+                }
                 continue;
             }
             // The source-flip guard last: a BVH query per face, asked only of a collapse
@@ -276,6 +310,9 @@ impl Decimator {
             }
             let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
             self.stats.max_error = self.stats.max_error.max(cand.error);
+            if cand.error > LARGE_COLLAPSE {
+                self.stats.large_collapses += 1;
+            }
             let event = CollapseEvent {
                 record,
                 index: self.collapses - 1,
@@ -297,6 +334,9 @@ impl Decimator {
                 }
             }
         };
+        if reason == StopReason::NoValidCollapse {
+            self.census();
+        }
         self.stats.reason = reason;
         self.stats.reached_target = self.live_faces <= self.target;
         self.stats.output_faces = self.live_faces;
@@ -331,6 +371,12 @@ impl Decimator {
     /// a `run` after a replay may order later collapses differently from the original run.
     pub fn replay(&mut self, records: &[CollapseRecord]) -> Result<(), QemError> {
         for (index, r) in records.iter().enumerate() {
+            if r.kept == NONE {
+                if !self.replay_prune(r.removed) {
+                    return Err(QemError::ReplayMismatch { index, why: "not the next part to prune" });
+                }
+                continue;
+            }
             let (k, v) = (r.kept as usize, r.removed as usize);
             if k >= self.pos.len() || v >= self.pos.len() || k == v {
                 return Err(QemError::ReplayMismatch { index, why: "vertex out of range" });
@@ -466,7 +512,7 @@ impl Decimator {
     }
 
     #[inline]
-    fn touch(&mut self, v: u32) {
+    pub(crate) fn touch(&mut self, v: u32) {
         if self.track_dirty && !self.dirty_flag[v as usize] {
             self.dirty_flag[v as usize] = true;
             self.dirty.push(v);
@@ -606,7 +652,7 @@ impl Decimator {
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
     /// checks and the true priority.
-    fn evaluate(&mut self, corner: u32, next: Option<u32>) -> Result<Candidate, Reject> {
+    pub(crate) fn evaluate(&mut self, corner: u32, next: Option<u32>) -> Result<Candidate, Reject> {
         let f = self.faces[(corner / 3) as usize];
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
@@ -740,7 +786,16 @@ impl Decimator {
             self.prefetch_ring_positions(n);
         }
         // 4. Re-key every edge around u (one queue entry per edge, at its smallest corner).
-        self.rekey_around(u);
+        if self.attr.is_some() {
+            // The dead faces' third vertices (their faces changed; seams.rs refreshes kinds).
+            let opposite = dead.map(|f| match f {
+                NONE => NONE,
+                f => self.faces[f as usize].into_iter().find(|&w| w != u && w != v).unwrap_or(NONE),
+            });
+            self.rekey_around_with_kinds(u, v, opposite);
+        } else {
+            self.rekey_around(u);
+        }
         self.collapses += 1;
         let record = CollapseRecord {
             kept,
@@ -755,6 +810,23 @@ impl Decimator {
     }
 
     fn rekey_around(&mut self, u: u32) {
+        self.rekey_edges(u, |_| true);
+    }
+
+    /// [`Self::rekey_around`] with attributes: the seam kinds of `u` and of the dead faces'
+    /// third vertices `opposite` may have changed (the only ones that can: `seams.rs`);
+    /// refresh them first, and re-key the other edges of those whose kind changed.
+    fn rekey_around_with_kinds(&mut self, u: u32, v: u32, opposite: [u32; 2]) {
+        let changed = self.refresh_kinds(u, v, opposite);
+        self.rekey_edges(u, |_| true);
+        for &w in changed.iter().filter(|&&w| w != NONE) {
+            self.rekey_edges(w, |y| y != u);
+        }
+    }
+
+    /// Re-key every edge `x`–`w` with `take(w)` (one queue entry per edge, at its smallest
+    /// corner).
+    fn rekey_edges(&mut self, u: u32, take: impl Fn(u32) -> bool) {
         let mut pairs = std::mem::take(&mut self.pairs);
         pairs.clear();
         for &c in self.lists.get(u) {
@@ -777,7 +849,7 @@ impl Decimator {
         // order of the queue operations does not matter (the queue order is total).
         for i in 0..pairs.len() {
             let (w, mut canonical, mut degenerate) = pairs[i];
-            if w == NONE {
+            if w == NONE || !take(w) {
                 continue;
             }
             for h in pairs[i + 1..].iter_mut().filter(|h| h.0 == w) {
@@ -835,6 +907,10 @@ fn below(mut next: usize, every: usize, faces: usize) -> usize {
     }
     next
 }
+
+/// A collapse error above this (fraction of the diagonal) is counted in
+/// `DecimateStats::large_collapses`: the default error bound of the budget modes.
+pub(crate) const LARGE_COLLAPSE: f64 = 0.01;
 
 /// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
 pub(crate) const LENGTH_TERM: f64 = 1e-15;

@@ -25,7 +25,8 @@ use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, 
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
 use crate::source_flips::SourceFlips;
-use crate::wedges::CornerAttributes;
+use crate::wedges::{AttributeWeights, Connectivity, CornerAttributes};
+use crate::Weld;
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
@@ -106,14 +107,29 @@ impl Decimator {
         if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
             return Err(QemError::NonFinite(v));
         }
-        let lists = CornerLists::build(&mesh.faces, nv);
         let (center, scale) = match mesh.bbox() {
             Some(b) if b.diagonal() > 0.0 => (b.center(), b.diagonal()),
             Some(b) => (b.center(), 1.0),
             None => ([0.0; 3], 1.0),
         };
-        let mut d =
-            Decimator::assemble(opts.clone(), target, mesh.positions, mesh.faces, lists, center, scale);
+        // Coincident positions are one vertex for topology (`sidm_mesh::weld_coincident`);
+        // faces that the weld makes degenerate or duplicate are dead from the start.
+        let mut faces = mesh.faces;
+        let weld = match opts.weld {
+            Weld::Never => false,
+            Weld::Attributes => attributes.is_some_and(Mesh::has_attributes),
+            Weld::Always => true,
+        };
+        let welded =
+            if weld { sidm_mesh::weld_coincident(&mesh.positions, &mut faces) } else { Default::default() };
+        let lists = CornerLists::build_skipping(&faces, nv, &welded.dead_faces);
+        let mut d = Decimator::assemble(opts.clone(), target, mesh.positions, faces, lists, center, scale);
+        for &f in &welded.dead_faces {
+            d.face_alive[f as usize] = false;
+        }
+        d.live_faces -= welded.dead_faces.len();
+        d.stats.welded_vertices = welded.merged_vertices;
+        d.stats.welded_faces = welded.dead_faces.len();
         if opts.source_flip_guard {
             d.source_flips = SourceFlips::build(&d.pos, &d.faces, &d.lists, scale).map(std::sync::Arc::new);
         }
@@ -125,12 +141,24 @@ impl Decimator {
             });
         }
         if let Some(m) = attributes {
-            d.attr = CornerAttributes::build(m, &d.lists, opts.attribute_weight, |v| d.lp(v))?.map(Box::new);
+            let crease = if opts.permissive { 180.0 } else { opts.crease_angle_deg };
+            let weights = AttributeWeights {
+                uv: opts.attribute_weight,
+                normal: opts.normal_weight,
+                cos_crease: crease.to_radians().cos(),
+                permissive: opts.permissive,
+            };
+            let topo = Connectivity { faces: &d.faces, alive: &d.face_alive, lists: &d.lists };
+            d.attr = CornerAttributes::build(m, topo, weights, |v| d.lp(v))?.map(Box::new);
         }
         if init == Init::Lean {
             return Ok(d);
         }
         d.classify_and_accumulate();
+        d.init_kinds();
+        if let Some(bound) = opts.prune_error {
+            d.prune = crate::prune::Prune::build(&d, bound).map(Box::new);
+        }
         if let Some(sf) = d.source_flips.clone() {
             for (v, f) in d.vflags.iter_mut().enumerate() {
                 if sf.guarded(v as u32) {
@@ -142,7 +170,7 @@ impl Decimator {
         d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
         d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
         d.stats.output_vertices = d.live_vertices;
-        d.stats.output_faces = nf;
+        d.stats.output_faces = d.live_faces;
         if init == Init::Full {
             d.rebuild_queue();
         }
@@ -188,6 +216,7 @@ impl Decimator {
             collapses_at_build: 0,
             attr: None,
             source_flips: None,
+            prune: None,
             stats: DecimateStats {
                 input_vertices: nv,
                 input_faces: nf,

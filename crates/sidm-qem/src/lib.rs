@@ -28,21 +28,28 @@
 //! moved or removed); zero-area faces are removed only by collapses; unreferenced
 //! vertices are dropped from the output.
 //!
-//! Attributes (issue 6): UV and normal wedges and per-face materials travel through the
-//! collapses and come out compacted in [`Decimated::mesh`] (`wedges.rs`). A corner's key is
-//! its welded (UV, normal, material) triple; seams (edges whose two faces disagree on a
-//! key, material boundaries included) are never torn: meshoptimizer-style vertex kinds
-//! decide which collapses are allowed (`seams.rs`): plain edges collapse freely, a seam
-//! edge only between two vertices of that seam with the new position on the edge segment,
-//! a seam vertex never leaves its seam (a plain vertex merged into it pins it), seam ends
-//! and corners never move. A collapse that would turn a UV triangle over is rejected.
-//! New wedge values are interpolated with the edge parameter of the new position, so a UV
-//! stays inside its chart's box. The cost adds `attribute_weight` × the attribute quadrics
-//! of Garland & Heckbert 1998 / Hoppe 1999 (`attribute_quadric.rs`); the placement stays
-//! geometric. A mesh without attributes runs the geometry-only path unchanged
-//! (byte-identical output, same speed).
+//! Attributes (issues 6 and 19): UV wedges, the further streams of `Mesh::extra`, per-face
+//! materials and groups travel through the collapses and come out compacted in
+//! [`Decimated::mesh`] (`wedges.rs`, `attribute_layout.rs`). A corner's key is its welded
+//! (UV, streams, material, group, smoothing class) tuple; seams (edges whose two faces
+//! disagree on a key) are never torn: meshoptimizer-style vertex kinds decide which
+//! collapses are allowed (`seams.rs`): plain edges collapse freely, a seam edge only
+//! between two vertices of that seam with the new position on the edge segment, a seam
+//! vertex never leaves its seam, seam ends and corners never move. Normals are a soft
+//! attribute except at creases (`normal_wedges.rs`); skin influences merge and never mix
+//! dominant joints (`skin.rs`). A collapse that would turn a UV triangle over is rejected.
+//! New values are interpolated with the edge parameter of the new position, so a UV stays
+//! inside its chart's box. The cost adds `attribute_weight` and `normal_weight` × the
+//! attribute quadrics of Garland & Heckbert 1998 / Hoppe 1999 (`attribute_quadric.rs`);
+//! the placement stays geometric. Coincident positions of an attribute mesh are welded
+//! for topology first (`DecimateOptions::weld`); `prune_error` lets small parts go whole
+//! (`prune.rs`); a run that stops short says what blocked (`census.rs`). A mesh without
+//! attributes runs the geometry-only path unchanged (byte-identical output, same speed).
 
+mod attribute_layout;
+mod attribute_parts;
 mod attribute_quadric;
+mod census;
 mod corner_lists;
 mod decimator;
 mod error;
@@ -51,13 +58,16 @@ mod face_check;
 pub mod heap;
 mod init;
 mod link_condition;
+mod normal_wedges;
 mod options;
 mod partition;
 #[doc(hidden)]
 pub mod placement;
+mod prune;
 #[doc(hidden)]
 pub mod quadric;
 mod seams;
+mod skin;
 mod source_flips;
 mod stats;
 mod stop_rule;
@@ -65,7 +75,7 @@ mod wedges;
 
 pub use decimator::{Decimated, Decimator};
 pub use error::QemError;
-pub use options::DecimateOptions;
+pub use options::{DecimateOptions, Weld};
 pub use stats::{DecimateStats, Rejections, StopReason};
 pub use stop_rule::{
     CollapseEvent, CollapseRecord, Control, FirstCheckpoint, StateView, StopRule, TargetOnly,
@@ -75,9 +85,10 @@ use init::Init;
 use sidm_mesh::Mesh;
 
 /// Decimate `mesh` to the target of `opts` (default: half the faces).
-/// Meshes of at least 10,000 faces without attributes are first decimated in independent
-/// parts in parallel, two below 20,000 faces and four from there (`partition.rs`); the result depends on the mesh and the
-/// options only, never on the number of threads. [`Decimator`] runs one queue.
+/// Meshes of at least 10,000 faces are first decimated in independent parts in parallel,
+/// two below 20,000 faces and four from there (`partition.rs`; with attributes too, not
+/// with `prune_error`); the result depends on the mesh and the options only, never on the
+/// number of threads. [`Decimator`] runs one queue.
 pub fn decimate(mesh: &Mesh, opts: &DecimateOptions) -> Result<Decimated, QemError> {
     let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
     decimate_geometry(geometry, has_attributes(mesh).then_some(mesh), opts)
@@ -94,7 +105,7 @@ pub fn decimate_owned(mut mesh: Mesh, opts: &DecimateOptions) -> Result<Decimate
 }
 
 fn has_attributes(mesh: &Mesh) -> bool {
-    mesh.uv.is_some() || mesh.normals.is_some() || mesh.materials.is_some()
+    mesh.has_attributes()
 }
 
 /// `geometry`'s positions and faces with the attributes of `attributes`, if any.
@@ -106,7 +117,7 @@ fn decimate_geometry(
     let t0 = std::time::Instant::now();
     let (nv, nf) = (geometry.positions.len(), geometry.faces.len());
     let target = opts.target_for(nf)?;
-    let split = partition::wanted(nf, target, attributes.is_some());
+    let split = partition::wanted(nf, target) && opts.prune_error.is_none();
     let init = if split { Init::Lean } else { Init::Full };
     let mut d = Decimator::build_owned(geometry, attributes, opts, target, init)?;
     d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
