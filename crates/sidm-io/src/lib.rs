@@ -16,7 +16,9 @@
 //!   an [`IoError`] whose one-line `Display` names the file (and the line for text formats).
 //!
 //! * material slots ([`sidm_mesh::Materials`]): OBJ `usemtl`/`mtllib`, glTF primitive
-//!   materials (every primitive, mesh and node merged into one mesh); `None` without any.
+//!   materials (every primitive, mesh and node merged into one mesh); `None` without any;
+//! * parts ([`sidm_mesh::Groups`]): OBJ `o` / `g`; vertex colours (a
+//!   [`sidm_mesh::Semantic::Color`] stream): OBJ `v x y z r g b`, PLY red/green/blue[/alpha].
 //!
 //! Format specifics are in the module docs: `obj_read` (why not tobj, `usemtl`), `obj_write`,
 //! `ply_read`, `gltf_read` (node transforms, welding, materials), `gltf_write` (primitives
@@ -31,6 +33,7 @@ mod gltf_read;
 mod gltf_write;
 mod obj_read;
 mod obj_write;
+mod per_vertex;
 mod ply_header;
 mod ply_read;
 mod ply_write;
@@ -105,10 +108,11 @@ pub fn write_mesh(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
 /// file in the target directory and renamed over `path`. On any failure the temporary file
 /// is removed and an existing `path` is left untouched.
 ///
-/// What each format keeps: OBJ everything (lossless, shortest round-trip decimals; material
-/// slots as `usemtl` groups, `mtllib` names as in the source, .mtl files not copied); PLY
-/// positions and faces (lossless with the default double precision) plus normals and UVs
-/// when they have no seams (PLY attributes are per vertex); glTF/GLB positions
+/// What each format keeps: OBJ everything but further streams (lossless, shortest
+/// round-trip decimals; material slots as `usemtl` groups, `mtllib` names as in the source,
+/// .mtl files not copied; groups as `g`; per-vertex colours as `v x y z r g b`); PLY
+/// positions and faces (lossless with the default double precision) plus normals, UVs and
+/// colours when they have no seams (PLY attributes are per vertex); glTF/GLB positions
 /// as f32, UVs and normals (wedges are un-welded into glTF vertices, unreferenced vertices
 /// are dropped), one primitive per material slot with the source's material objects and
 /// textures; STL positions as f32, triangles only.
@@ -191,16 +195,37 @@ fn check_writable(path: &Path, mesh: &Mesh) -> Result<(), IoError> {
             return Err(bad(format!("{name} stream refers to a value past its {count} values")));
         }
     }
-    if let Some(m) = &mesh.materials {
-        if m.face.len() != mesh.faces.len() {
+    for a in &mesh.extra {
+        let name = format!("{:?} stream", a.semantic);
+        if a.dim == 0 || a.values.len() % a.dim != 0 {
+            return Err(bad(format!("{name} has {} values for {} channels", a.values.len(), a.dim)));
+        }
+        if a.corners.len() != mesh.faces.len() {
             return Err(bad(format!(
-                "material stream has {} entries for {} faces",
-                m.face.len(),
+                "{name} has {} corner triples for {} faces",
+                a.corners.len(),
                 mesh.faces.len()
             )));
         }
-        if m.face.iter().any(|&s| s as usize >= m.names.len()) {
-            return Err(bad(format!("material stream refers to a slot past its {} names", m.names.len())));
+        if a.corners.iter().flatten().any(|&i| i as usize >= a.len()) {
+            return Err(bad(format!("{name} refers to a value past its {} values", a.len())));
+        }
+    }
+    let labels = [
+        ("material", mesh.materials.as_ref().map(|m| (&m.face, m.names.len()))),
+        ("group", mesh.groups.as_ref().map(|g| (&g.face, g.names.len()))),
+    ];
+    for (name, l) in labels {
+        let Some((face, count)) = l else { continue };
+        if face.len() != mesh.faces.len() {
+            return Err(bad(format!(
+                "{name} stream has {} entries for {} faces",
+                face.len(),
+                mesh.faces.len()
+            )));
+        }
+        if face.iter().any(|&s| s as usize >= count) {
+            return Err(bad(format!("{name} stream refers to a slot past its {count} names")));
         }
     }
     Ok(())

@@ -13,13 +13,20 @@
 //!                              each triangle gets the current material slot
 //!     usemtl NAME           -> current slot = slot of NAME (new slots in first-use order)
 //!     mtllib A.mtl [B.mtl]  -> libraries += names (as written, relative to the file)
-//!     anything else (o, g, s, l, p, ...) -> ignored
+//!     o NAME / g NAME       -> current group = group of NAME (new groups in first-use order)
+//!     anything else (s, l, p, ...) -> ignored
 //! every index < its record count (forward references are allowed), else error
 //! materials = None without usemtl, else Materials { names, face, MaterialSource::Obj }
+//! groups    = None without o / g,  else Groups { names, face }
+//! colour    = Color(0) stream (3 channels, corners = the faces) when every v has r g b
 //! ```
 //!
-//! Faces before the first `usemtl` of a file that has one go to a slot named `default`.
-//! The `.mtl` files are not read: their names are kept for the writer.
+//! Faces before the first `usemtl` of a file that has one go to a slot named `default`, and
+//! faces before the first `o` / `g` to a group named `default`. `o` and `g` both start a
+//! group (the last one read names the faces that follow; `g a b` keeps `a b`). The `.mtl`
+//! files are not read: their names are kept for the writer. Vertex colours (`v x y z r g
+//! b`, the common extension) are kept only when every `v` record has them, as a
+//! [`sidm_mesh::Semantic::Color`] stream whose corners are the faces (per vertex).
 //!
 //! Why not tobj: with `single_index: false` tobj renumbers positions per model in order of
 //! first use and drops unreferenced `v` records (bunny.obj comes out with 34,834 of its
@@ -39,13 +46,14 @@
 //! Files of at least 1 MB are cut after newlines into parts parsed in parallel: a first
 //! parallel pass counts each part's `v`/`vt`/`vn` records (the base of its relative
 //! indices), the parts are parsed with those bases and joined in order (streams by the
-//! same "every face so far" rule). The result is the one pass's. A file with `usemtl` or
-//! `mtllib`, or a part that fails, takes the one pass, which reports the first error with
+//! same "every face so far" rule; a part's faces before its first `o` / `g` take the group
+//! current at the end of the parts before it). The result is the one pass's. A file with
+//! `usemtl` or `mtllib`, or a part that fails, takes the one pass, which reports the first error with
 //! its line (dragon.obj: `read_mesh` 130 -> ~95 ms on the 2-core machine).
 
 use crate::error::Failure;
 use rayon::prelude::*;
-use sidm_mesh::{MaterialSource, Materials, Mesh, Wedges};
+use sidm_mesh::{Attribute, Encoding, Groups, MaterialSource, Materials, Mesh, Semantic, Wedges};
 use std::collections::HashMap;
 
 /// Where each record came from: `vertex[k]` is the 1-based line of the k-th `v` record,
@@ -131,6 +139,8 @@ struct Builder {
     /// `v`, `vt` and `vn` records before this part of the file (relative indices count
     /// them); zero for a whole file.
     base: [usize; 3],
+    /// A whole file or its first part (no records before it).
+    first: bool,
     positions: Vec<[f64; 3]>,
     uv_values: Vec<[f64; 2]>,
     normal_values: Vec<[f64; 3]>,
@@ -144,23 +154,59 @@ struct Builder {
     max_vn: u32,
     short_faces: usize,
     /// Material slot names in first-use order, and the slot of each face.
-    slot_names: Vec<String>,
-    slot_index: HashMap<String, u32>,
+    slots: Labels,
     face_slot: Vec<u32>,
     /// The slot of the last `usemtl` (None before the first one).
     current: Option<u32>,
     libraries: Vec<String>,
+    /// Group names in first-use order, the group of each face (after `group_lead`), the
+    /// group of the last `o` / `g` (None before the first one).
+    groups: Labels,
+    face_group: Vec<u32>,
+    group: Option<u32>,
+    /// Faces of this part before its first `o` / `g` (a part after the first: their group
+    /// is the one current at the end of the parts before; a whole file: 0, they go to
+    /// `default`).
+    group_lead: usize,
+    /// Vertex colours (`v x y z r g b`), and whether every `v` record so far has one.
+    colors: Vec<[f64; 3]>,
+    color: Stream,
+}
+
+/// Names numbered in first-use order (material slots, groups).
+#[derive(Default)]
+struct Labels {
+    names: Vec<String>,
+    index: HashMap<String, u32>,
+}
+
+impl Labels {
+    /// The number of `name`, new or given before.
+    fn slot(&mut self, name: &str) -> u32 {
+        if let Some(&s) = self.index.get(name) {
+            return s;
+        }
+        let s = self.names.len() as u32;
+        self.names.push(name.to_owned());
+        self.index.insert(name.to_owned(), s);
+        s
+    }
 }
 
 impl Builder {
-    fn slot(&mut self, name: &str) -> u32 {
-        if let Some(&s) = self.slot_index.get(name) {
-            return s;
+    /// An `o NAME` / `g NAME` record.
+    fn start_group(&mut self, name: &str) {
+        if self.group.is_none() && !self.faces.is_empty() {
+            if self.first {
+                // the faces so far: group 0, `default`
+                let d = self.groups.slot("default");
+                self.face_group.resize(self.faces.len(), d);
+            } else {
+                // a later part: their group is decided when the parts are joined
+                self.group_lead = self.faces.len();
+            }
         }
-        let s = self.slot_names.len() as u32;
-        self.slot_names.push(name.to_owned());
-        self.slot_index.insert(name.to_owned(), s);
-        s
+        self.group = Some(self.groups.slot(name));
     }
 }
 
@@ -173,7 +219,7 @@ fn parse_text(text: &str, mut lines: Option<&mut LineMap>) -> Result<(Mesh, Vec<
             return finish(b, None);
         }
     }
-    let b = parse_records(text, [0; 3], lines.as_deref_mut())?;
+    let b = parse_records(text, [0; 3], true, lines.as_deref_mut())?;
     finish(b, lines.as_deref())
 }
 
@@ -192,8 +238,12 @@ fn parse_parts(text: &str) -> Option<Builder> {
         bases.push(base);
         base = [base[0] + c[0], base[1] + c[1], base[2] + c[2]];
     }
-    let built: Vec<Result<Builder, Failure>> =
-        parts.par_iter().zip(bases).map(|(p, base)| parse_records(p, base, None)).collect();
+    let built: Vec<Result<Builder, Failure>> = parts
+        .par_iter()
+        .zip(bases)
+        .enumerate()
+        .map(|(i, (p, base))| parse_records(p, base, i == 0, None))
+        .collect();
     let mut built = built.into_iter();
     let mut b = built.next()?.ok()?;
     for part in built {
@@ -242,6 +292,13 @@ fn join(b: &mut Builder, p: Builder) {
         (x, y) if x == y => x,
         _ => Stream::Partial,
     };
+    join_groups(b, &p);
+    b.color = both(b.color, p.color);
+    if b.color == Stream::Present {
+        b.colors.extend(p.colors);
+    } else {
+        b.colors = Vec::new();
+    }
     b.positions.extend(p.positions);
     b.uv_values.extend(p.uv_values);
     b.normal_values.extend(p.normal_values);
@@ -265,12 +322,38 @@ fn join(b: &mut Builder, p: Builder) {
     b.short_faces += p.short_faces;
 }
 
+/// The groups of the next part `p` joined to `b` (before `b` takes `p`'s faces): `p`'s faces
+/// before its first `o` / `g` are in `b`'s current group, as one pass would have them.
+fn join_groups(b: &mut Builder, p: &Builder) {
+    let before = b.faces.len();
+    let lead = if p.group.is_some() { p.group_lead } else { p.faces.len() };
+    match b.group {
+        Some(g) => b.face_group.extend(std::iter::repeat_n(g, lead)),
+        None if p.group.is_some() && before + lead > 0 => {
+            let d = b.groups.slot("default");
+            b.face_group.resize(before + lead, d);
+        }
+        None => {}
+    }
+    if p.group.is_some() {
+        let remap: Vec<u32> = p.groups.names.iter().map(|n| b.groups.slot(n)).collect();
+        b.face_group.extend(p.face_group.iter().map(|&g| remap[g as usize]));
+        b.group = p.group.map(|g| remap[g as usize]);
+    }
+}
+
 /// The records of `text` (a whole file, or whole lines after `base` records).
-fn parse_records(text: &str, base: [usize; 3], mut lines: Option<&mut LineMap>) -> Result<Builder, Failure> {
+fn parse_records(
+    text: &str,
+    base: [usize; 3],
+    first: bool,
+    mut lines: Option<&mut LineMap>,
+) -> Result<Builder, Failure> {
     // a rough guess that avoids most reallocations: ~30 bytes per v line, ~2 faces per vertex
     let guess = text.len() / 90;
     let mut b = Builder {
         base,
+        first,
         positions: Vec::with_capacity(guess),
         uv_values: Vec::new(),
         normal_values: Vec::new(),
@@ -283,11 +366,16 @@ fn parse_records(text: &str, base: [usize; 3], mut lines: Option<&mut LineMap>) 
         max_vt: 0,
         max_vn: 0,
         short_faces: 0,
-        slot_names: Vec::new(),
-        slot_index: HashMap::new(),
+        slots: Labels::default(),
         face_slot: Vec::new(),
         current: None,
         libraries: Vec::new(),
+        groups: Labels::default(),
+        face_group: Vec::new(),
+        group: None,
+        group_lead: 0,
+        colors: Vec::new(),
+        color: Stream::Unknown,
     };
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
     for (i, raw) in text.split('\n').enumerate() {
@@ -296,8 +384,14 @@ fn parse_records(text: &str, base: [usize; 3], mut lines: Option<&mut LineMap>) 
         let Some(key) = tok.next() else { continue };
         match key {
             "v" => {
-                let p = parse_position(&mut tok).map_err(|m| Failure::at(line_no, m))?;
+                let (p, rgb) = parse_position(&mut tok).map_err(|m| Failure::at(line_no, m))?;
                 b.positions.push(p);
+                b.color.update(rgb.is_some());
+                match rgb {
+                    Some(c) if b.color == Stream::Present => b.colors.push(c),
+                    _ if b.color == Stream::Partial => b.colors = Vec::new(),
+                    _ => {}
+                }
                 if let Some(map) = lines.as_deref_mut() {
                     map.vertex.push(line_no as u32);
                 }
@@ -350,10 +444,10 @@ fn parse_records(text: &str, base: [usize; 3], mut lines: Option<&mut LineMap>) 
                 let name = tok.collect::<Vec<_>>().join(" ");
                 if b.current.is_none() && !b.faces.is_empty() {
                     // the faces so far: slot 0, `default`
-                    b.slot("default");
+                    b.slots.slot("default");
                     b.face_slot.resize(b.faces.len(), 0);
                 }
-                b.current = Some(b.slot(&name));
+                b.current = Some(b.slots.slot(&name));
             }
             "mtllib" => {
                 for name in tok {
@@ -362,6 +456,7 @@ fn parse_records(text: &str, base: [usize; 3], mut lines: Option<&mut LineMap>) 
                     }
                 }
             }
+            "o" | "g" => b.start_group(&tok.collect::<Vec<_>>().join(" ")),
             _ => {}
         }
     }
@@ -396,11 +491,25 @@ fn finish(b: Builder, lines: Option<&LineMap>) -> Result<(Mesh, Vec<String>), Fa
         _ => None,
     };
     let materials = b.current.map(|_| Materials {
-        names: b.slot_names,
+        names: b.slots.names,
         face: b.face_slot,
         source: MaterialSource::Obj { libraries: b.libraries },
     });
-    Ok((Mesh { positions: b.positions, faces: b.faces, uv, normals, materials, ..Default::default() }, notes))
+    let groups = b.group.map(|_| Groups { names: b.groups.names, face: b.face_group });
+    let mut extra = Vec::new();
+    match b.color {
+        Stream::Present => extra.push(Attribute {
+            semantic: Semantic::Color(0),
+            encoding: Encoding::F32,
+            dim: 3,
+            values: b.colors.into_iter().flatten().collect(),
+            corners: b.faces.clone(),
+        }),
+        Stream::Partial => notes.push("vertex colours dropped: only some v records have r g b".into()),
+        _ => {}
+    }
+    let mesh = Mesh { positions: b.positions, faces: b.faces, uv, normals, materials, groups, extra };
+    Ok((mesh, notes))
 }
 
 fn add_face(b: &mut Builder, corners: &[Corner]) {
@@ -416,6 +525,9 @@ fn add_face(b: &mut Builder, corners: &[Corner]) {
     }
     if let Some(slot) = b.current {
         b.face_slot.extend(std::iter::repeat_n(slot, corners.len() - 2));
+    }
+    if let Some(g) = b.group {
+        b.face_group.extend(std::iter::repeat_n(g, corners.len() - 2));
     }
     let c0 = corners[0];
     for k in 1..corners.len() - 1 {
@@ -469,14 +581,23 @@ fn check_ranges(b: &Builder, lines: Option<&LineMap>) -> Result<(), Failure> {
     Ok(())
 }
 
-fn parse_position(tok: &mut Tokens<'_>) -> Result<[f64; 3], String> {
+/// The position of a `v` record and its colour (`v x y z r g b`), if it has one.
+fn parse_position(tok: &mut Tokens<'_>) -> Result<([f64; 3], Option<[f64; 3]>), String> {
     let mut p = [0.0f64; 3];
     for x in p.iter_mut() {
         let s = tok.next().ok_or("v record needs 3 coordinates")?;
         *x = number(s, "v")?;
     }
     // optional: w (one value) or a colour (three values)
-    let extra: [Option<&str>; 2] = [tok.next(), tok.next()];
+    let extra: [Option<&str>; 3] = [tok.next(), tok.next(), tok.next()];
+    let mut rgb = None;
+    if let [Some(r), Some(g), Some(b)] = extra {
+        let c = [number(r, "v")?, number(g, "v")?, number(b, "v")?];
+        if !c.iter().all(|x| x.is_finite()) {
+            return Err("vertex colour is not finite".into());
+        }
+        rgb = Some(c);
+    }
     if let (Some(w), None) = (extra[0], extra[1]) {
         let w = number(w, "v")?;
         if w == 0.0 || !w.is_finite() {
@@ -492,7 +613,7 @@ fn parse_position(tok: &mut Tokens<'_>) -> Result<[f64; 3], String> {
         let what = if x.is_nan() { "NaN" } else { "inf" };
         return Err(format!("vertex has a non-finite coordinate ({what})"));
     }
-    Ok(p)
+    Ok((p, rgb))
 }
 
 /// Whitespace-separated tokens of one line (a leaner `split_ascii_whitespace`); a token
@@ -647,10 +768,35 @@ mod tests {
     }
 
     #[test]
-    fn w_divides_and_colour_is_ignored() {
-        let m = parse("v 2 4 6 2\nv 1 2 3 0.5 0.5 0.5\nv 0 0 1\nf 1 2 3\n").unwrap();
+    fn w_divides_and_a_partial_colour_is_dropped() {
+        let (m, notes) = parse_obj(b"v 2 4 6 2\nv 1 2 3 0.5 0.5 0.5\nv 0 0 1\nf 1 2 3\n").unwrap();
         assert_eq!(m.positions[0], [1.0, 2.0, 3.0]);
         assert_eq!(m.positions[1], [1.0, 2.0, 3.0]);
+        assert!(m.extra.is_empty());
+        assert_eq!(notes, vec!["vertex colours dropped: only some v records have r g b".to_string()]);
+    }
+
+    #[test]
+    fn vertex_colours_are_a_per_vertex_stream() {
+        let m = parse("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 1 1 0 0.5 0.5 0.5\nf 1 2 3\nf 2 4 3\n")
+            .unwrap();
+        let c = m.attribute(&Semantic::Color(0)).expect("a colour stream");
+        assert_eq!((c.dim, c.encoding, c.len()), (3, Encoding::F32, 4));
+        assert_eq!(c.corners, m.faces);
+        assert_eq!(c.corner(1, 1), &[0.5, 0.5, 0.5]);
+        assert!(parse("v 0 0 0 1 nan 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").is_err());
+    }
+
+    #[test]
+    fn o_and_g_records_are_groups() {
+        let m = parse(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\no body\nf 2 4 3\ng a b\nf 1 2 4 3\ng body\nf 1 3 4\n",
+        )
+        .unwrap();
+        let g = m.groups.expect("groups");
+        assert_eq!(g.names, vec!["default".to_string(), "body".into(), "a b".into()]);
+        assert_eq!(g.face, vec![0, 1, 2, 2, 1]);
+        assert!(parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap().groups.is_none());
     }
 
     #[test]
@@ -695,7 +841,7 @@ mod tests {
 
     /// One pass over the whole text (what the parallel parts must reproduce).
     fn one_pass(text: &str) -> Result<(Mesh, Vec<String>), Failure> {
-        finish(parse_records(text, [0; 3], None)?, None)
+        finish(parse_records(text, [0; 3], true, None)?, None)
     }
 
     /// A file above `PARALLEL_MIN_BYTES`: positions, UVs and normals interleaved with
@@ -754,6 +900,36 @@ mod tests {
         let m = in_parts(&big_obj("f 1//1 2//1 3//1\n"));
         assert!(m.0.uv.is_none() && m.0.normals.is_some());
         assert_eq!(m.1, vec!["UVs dropped: only some faces have vt indices".to_string()]);
+    }
+
+    /// A big file with groups starting late, in the middle of parts and repeated, and
+    /// colours on every vertex: the parts give the one pass's groups and colours.
+    #[test]
+    fn parallel_parts_give_the_one_pass_groups_and_colours() {
+        let mut text = String::new();
+        let mut k = 0usize;
+        while text.len() < PARALLEL_MIN_BYTES + 300_000 {
+            let x = k as f64 * 0.01;
+            text +=
+                &format!("v {x} 0 0 0.1 0.2 {}\nv {x} 1 0 1 1 1\nv {x} 0 1 0 0 0\n", (k % 7) as f64 / 7.0);
+            text += &format!("f {} {} {}\n", 3 * k + 1, 3 * k + 2, 3 * k + 3);
+            match k {
+                5000 => text += "o late start\n",
+                9000 | 20000 => text += "g second\n",
+                15000 => text += "g late start\n",
+                _ => {}
+            }
+            k += 1;
+        }
+        let parts = finish(parse_parts(&text).expect("parsed in parts"), None).unwrap();
+        let whole = one_pass(&text).unwrap();
+        assert_eq!(parts.0, whole.0);
+        let g = whole.0.groups.as_ref().unwrap();
+        assert_eq!(g.names, vec!["default".to_string(), "late start".into(), "second".into()]);
+        assert_eq!(whole.0.extra.len(), 1);
+        // without any group record: no groups, in parts too
+        let plain = big_obj("");
+        assert!(finish(parse_parts(&plain).unwrap(), None).unwrap().0.groups.is_none());
     }
 
     #[test]

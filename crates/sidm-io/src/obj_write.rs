@@ -2,15 +2,21 @@
 //!
 //! ```text
 //! materials from an OBJ: "mtllib A.mtl B.mtl"   // the source's names, relative to it
-//! for p in positions: "v x y z"          // shortest round-trip decimal (ryu), so
+//! for p in positions: "v x y z [r g b]"  // shortest round-trip decimal (ryu), so
 //! for t in uv values: "vt u v"           //   read(write(m)) == m bit for bit
 //! for n in normal values: "vn x y z"
-//! order = face order, or a stable sort by material slot when the slots are not first used
-//!         in increasing order (so the reader, which numbers slots by first use, gets the
-//!         same slot numbers)
-//! for each face in order: "usemtl NAME" when its slot differs from the previous face's;
+//! order = face order, or a stable sort by (group, material slot) when the groups or the
+//!         slots are not first used in increasing order (so the reader, which numbers them
+//!         by first use, gets the same numbers)
+//! for each face in order: "g NAME" when its group differs from the previous face's,
+//!     "usemtl NAME" when its slot does (or the group changed);
 //!     "f a b c" with a = v[/vt][/vn], 1-based
 //! ```
+//!
+//! Groups are written as `g` records (an `o` of the source comes back as a `g`: both start
+//! a group). A [`sidm_mesh::Semantic::Color`] set 0 stream is written as `v x y z r g b`
+//! when every corner of a vertex has the same colour (OBJ colours are per vertex; alpha is
+//! not written), else not at all.
 //!
 //! The `.mtl` files are not copied: `mtllib` names them as the source did, so they resolve
 //! when the output is written next to the source (or the files are copied by hand).
@@ -19,7 +25,8 @@
 //! Everything goes into one buffer (ryu/itoa, no `fmt` machinery); the caller writes it
 //! atomically.
 
-use sidm_mesh::{MaterialSource, Mesh};
+use crate::per_vertex::per_vertex;
+use sidm_mesh::{MaterialSource, Mesh, Semantic};
 
 /// Encode `mesh` as OBJ text.
 pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
@@ -47,8 +54,12 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
         }
         out.push(b'\n');
     };
-    for p in &mesh.positions {
-        vec_line(&mut out, b"v", p);
+    let colors = vertex_colors(mesh);
+    for (v, p) in mesh.positions.iter().enumerate() {
+        match &colors {
+            None => vec_line(&mut out, b"v", p),
+            Some(c) => vec_line(&mut out, b"v", &[p[0], p[1], p[2], c[v][0], c[v][1], c[v][2]]),
+        }
     }
     if let Some(w) = uv {
         for t in &w.values {
@@ -60,10 +71,26 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
             vec_line(&mut out, b"vn", n);
         }
     }
-    let order = face_order(mesh.faces.len(), materials.map(|m| m.face.as_slice()));
+    let groups = mesh.groups.as_ref().filter(|g| g.face.len() == mesh.faces.len());
+    let order =
+        face_order(mesh.faces.len(), groups.map(|g| g.face.as_slice()), materials.map(|m| m.face.as_slice()));
     let mut previous = None;
+    let mut previous_group = None;
     for f in order {
         let face = &mesh.faces[f];
+        if let Some(g) = groups {
+            let gi = g.face[f];
+            if previous_group != Some(gi) {
+                out.extend_from_slice(b"g");
+                if let Some(name) = g.names.get(gi as usize).filter(|n| !n.is_empty()) {
+                    out.push(b' ');
+                    out.extend_from_slice(name.as_bytes());
+                }
+                out.push(b'\n');
+                previous_group = Some(gi);
+                previous = None;
+            }
+        }
         if let Some(m) = materials {
             let s = m.face[f];
             if previous != Some(s) {
@@ -100,14 +127,23 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
     out
 }
 
-/// The order faces are written in: as stored when the slots are first used in increasing
-/// order (or there are none), else stably sorted by slot.
-fn face_order(n: usize, slots: Option<&[u32]>) -> Vec<usize> {
+/// The order faces are written in: as stored when the groups and the slots are each first
+/// used in increasing order (or there are none), else stably sorted by (group, slot).
+fn face_order(n: usize, groups: Option<&[u32]>, slots: Option<&[u32]>) -> Vec<usize> {
     let mut order: Vec<usize> = (0..n).collect();
-    let Some(slots) = slots else { return order };
+    if groups.is_none_or(in_first_use_order) && slots.is_none_or(in_first_use_order) {
+        return order;
+    }
+    let key = |s: Option<&[u32]>, f: usize| s.map_or(0, |s| s[f]);
+    order.sort_by_key(|&f| (key(groups, f), key(slots, f)));
+    order
+}
+
+/// True when the labels are first used in increasing order (0, then 1, ...).
+fn in_first_use_order(labels: &[u32]) -> bool {
     let mut highest: Option<u32> = None;
     let mut seen = std::collections::HashSet::new();
-    let in_first_use_order = slots.iter().all(|&s| {
+    labels.iter().all(|&s| {
         if seen.insert(s) {
             let ok = highest.is_none_or(|h| s > h);
             highest = Some(s);
@@ -115,11 +151,16 @@ fn face_order(n: usize, slots: Option<&[u32]>) -> Vec<usize> {
         } else {
             true
         }
-    });
-    if !in_first_use_order {
-        order.sort_by_key(|&f| slots[f]);
-    }
-    order
+    })
+}
+
+/// The RGB colour of every vertex from the colour set 0 stream, when each vertex has one
+/// colour on all its corners (unreferenced vertices: black); `None` without such a stream.
+fn vertex_colors(mesh: &Mesh) -> Option<Vec<[f64; 3]>> {
+    let a =
+        mesh.attribute(&Semantic::Color(0)).filter(|a| a.dim >= 3 && a.corners.len() == mesh.faces.len())?;
+    let v = per_vertex(&mesh.faces, mesh.positions.len(), &a.values, a.dim, &a.corners)?;
+    Some(v.chunks_exact(a.dim).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
 /// Shortest decimal that parses back to `x` exactly; `1.0` is written `1`.
@@ -178,6 +219,32 @@ mod material_tests {
         assert_eq!(text.matches("usemtl").count(), 4);
         let (back, _) = parse_obj(text.as_bytes()).unwrap();
         assert_eq!(back, m);
+    }
+
+    #[test]
+    fn groups_and_colours_round_trip() {
+        let mut m = quad_strip(vec![0, 1, 1, 0, 1]);
+        m.groups =
+            Some(sidm_mesh::Groups { names: vec!["a".into(), "b c".into()], face: vec![0, 0, 1, 1, 1] });
+        let n = m.positions.len();
+        m.extra.push(sidm_mesh::Attribute {
+            semantic: Semantic::Color(0),
+            encoding: sidm_mesh::Encoding::F32,
+            dim: 3,
+            values: (0..3 * n).map(|i| i as f64 / 30.0).collect(),
+            corners: m.faces.clone(),
+        });
+        let text = String::from_utf8(encode_obj(&m)).unwrap();
+        assert!(text.contains("\ng a\nusemtl a\n") && text.contains("\ng b c\nusemtl b b\n"), "{text}");
+        let (back, _) = parse_obj(text.as_bytes()).unwrap();
+        assert_eq!(back, m);
+        // groups out of first-use order: sorted by (group, slot), read back with the names
+        m.groups.as_mut().unwrap().face = vec![1, 0, 1, 0, 1];
+        let (back, _) = parse_obj(&encode_obj(&m)).unwrap();
+        let g = back.groups.unwrap();
+        assert_eq!(g.names, vec!["a".to_string(), "b c".into()]);
+        assert_eq!(g.face, vec![0, 0, 1, 1, 1]);
+        assert_eq!(back.faces, vec![m.faces[3], m.faces[1], m.faces[0], m.faces[2], m.faces[4]]);
     }
 
     #[test]

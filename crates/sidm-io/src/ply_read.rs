@@ -5,6 +5,7 @@
 //! for each element, in header order:
 //!     vertex: per instance read every property by its type, keep x, y, z (any scalar type)
 //!             and, when all present, nx, ny, nz and s, t (or u, v / texture_u, texture_v)
+//!             and red, green, blue [alpha] (uchar / 255, ushort / 65535, float as is)
 //!     face:   per instance read `vertex_indices` (or `vertex_index`), a list of any integer
 //!             type; fan (i0, ik, ik+1); polygons with < 3 indices are skipped with a note
 //!     other:  skipped by type (a binary element of scalars in one step)
@@ -14,11 +15,13 @@
 //! actually present, a body that ends early is a "truncated" error naming how many
 //! records were complete, and every read is bounds-checked, so a lying or absurd header
 //! costs neither memory nor a panic. Per-vertex normals and UVs become wedges whose corners
-//! are the faces (no seams: PLY cannot express them); colours and anything else are skipped.
+//! are the faces (no seams: PLY cannot express them); vertex colours become a
+//! [`sidm_mesh::Semantic::Color`] set 0 stream (3 or 4 channels, its encoding the property
+//! type) whose corners are the faces; anything else is skipped.
 
 use crate::error::Failure;
 use crate::ply_header::{parse_header, Element, Encoding, Kind, Scalar};
-use sidm_mesh::{Mesh, Wedges};
+use sidm_mesh::{Attribute, Encoding as StreamEncoding, Mesh, Semantic, Wedges};
 
 /// Why a value could not be read.
 enum Stop {
@@ -219,7 +222,18 @@ fn read_body<V: Values>(elements: &[Element], src: &mut V) -> Result<(Mesh, Vec<
     // per-vertex attributes become wedges whose corners are the faces themselves
     let uv = v.uv.map(|values| Wedges { values, corners: faces.clone() });
     let normals = v.normals.map(|values| Wedges { values, corners: faces.clone() });
-    Ok((Mesh { positions: v.positions, faces, uv, normals, ..Default::default() }, notes))
+    let extra = v
+        .colors
+        .map(|(dim, encoding, values)| Attribute {
+            semantic: Semantic::Color(0),
+            encoding,
+            dim,
+            values,
+            corners: faces.clone(),
+        })
+        .into_iter()
+        .collect();
+    Ok((Mesh { positions: v.positions, faces, uv, normals, extra, ..Default::default() }, notes))
 }
 
 #[derive(Default)]
@@ -227,16 +241,32 @@ struct Vertices {
     positions: Vec<[f64; 3]>,
     normals: Option<Vec<[f64; 3]>>,
     uv: Option<Vec<[f64; 2]>>,
+    /// Channels, encoding and `dim` values per vertex.
+    colors: Option<(usize, StreamEncoding, Vec<f64>)>,
 }
 
 /// Property names read from the vertex element: slot = index into the per-vertex record.
 const POSITION: [&[&str]; 3] = [&["x"], &["y"], &["z"]];
 const NORMAL: [&[&str]; 3] = [&["nx"], &["ny"], &["nz"]];
 const UV: [&[&str]; 2] = [&["s", "u", "texture_u", "texture_s"], &["t", "v", "texture_v", "texture_t"]];
-const SKIP: usize = 8;
+const COLOR: [&[&str]; 3] = [&["red"], &["green"], &["blue"]];
+const ALPHA: [&[&str]; 1] = [&["alpha"]];
+const SKIP: usize = 12;
+
+/// How a colour property of type `s` is stored and the divisor that maps it to `[0, 1]`; `None` for a type
+/// that is no colour encoding (the channels are then skipped).
+fn color_encoding(s: Scalar) -> Option<(StreamEncoding, f64)> {
+    match s {
+        Scalar::U8 => Some((StreamEncoding::U8Norm, 255.0)),
+        Scalar::U16 => Some((StreamEncoding::U16Norm, 65535.0)),
+        Scalar::F32 | Scalar::F64 => Some((StreamEncoding::F32, 1.0)),
+        _ => None,
+    }
+}
 
 fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vertices, Failure> {
-    let mut slot = vec![SKIP; el.props.len()]; // 0..3 position, 3..6 normal, 6..8 uv
+    // 0..3 position, 3..6 normal, 6..8 uv, 8..12 colour
+    let mut slot = vec![SKIP; el.props.len()];
     let mut assign = |names: &[&[&str]], first: usize, required: bool| -> Result<bool, Failure> {
         let found: Vec<Option<usize>> = names.iter().map(|n| el.find(n)).collect();
         let scalar = |i: usize| matches!(el.props[i].kind, Kind::Scalar(_));
@@ -258,12 +288,21 @@ fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vertices, Failu
     assign(&POSITION, 0, true)?;
     let has_normal = assign(&NORMAL, 3, false)?;
     let has_uv = assign(&UV, 6, false)?;
+    let color = color_properties(el);
+    if color.is_some() {
+        assign(&COLOR, 8, false)?;
+        if color.is_some_and(|(dim, _, _)| dim == 4) {
+            assign(&ALPHA, 11, false)?;
+        }
+    }
     let cap = capacity(src, el);
     let mut out = Vertices {
         positions: Vec::with_capacity(cap),
         normals: has_normal.then(|| Vec::with_capacity(cap)),
         uv: has_uv.then(|| Vec::with_capacity(cap)),
+        colors: color.map(|(dim, e, _)| (dim, e, Vec::with_capacity(cap * dim))),
     };
+    let color_scale = color.map_or(1.0, |c| c.2);
     for done in 0..el.count {
         let mut p = [0.0f64; SKIP + 1];
         for (prop, &s) in el.props.iter().zip(&slot) {
@@ -277,7 +316,8 @@ fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vertices, Failu
         if let Some(k) = p[..SKIP].iter().position(|x| !x.is_finite()) {
             let x = p[k];
             let what = if x.is_nan() { "NaN" } else { "inf" };
-            let attr = ["coordinate", "normal", "texture coordinate"][(k >= 3) as usize + (k >= 6) as usize];
+            let attr = ["coordinate", "normal", "texture coordinate", "colour"]
+                [(k >= 3) as usize + (k >= 6) as usize + (k >= 8) as usize];
             let message = match src.line() {
                 Some(_) => format!("vertex has a non-finite {attr} ({what})"),
                 None => format!("vertex {done} has a non-finite {attr} ({what})"),
@@ -291,8 +331,27 @@ fn read_vertices<V: Values>(el: &Element, src: &mut V) -> Result<Vertices, Failu
         if let Some(t) = out.uv.as_mut() {
             t.push([p[6], p[7]]);
         }
+        if let Some((dim, _, c)) = out.colors.as_mut() {
+            c.extend(p[8..8 + *dim].iter().map(|x| x / color_scale));
+        }
     }
     Ok(out)
+}
+
+/// The colour channels of the vertex element (3, or 4 with `alpha`), their encoding and
+/// divisor, when `red`, `green` and `blue` are scalars of one colour type (`alpha` too).
+fn color_properties(el: &Element) -> Option<(usize, StreamEncoding, f64)> {
+    let scalar = |names: &[&str]| match el.find(names).map(|i| &el.props[i].kind) {
+        Some(Kind::Scalar(s)) => Some(*s),
+        _ => None,
+    };
+    let types: Vec<Scalar> = COLOR.iter().map(|n| scalar(n)).collect::<Option<_>>()?;
+    if types.iter().any(|&t| t != types[0]) {
+        return None;
+    }
+    let (encoding, scale) = color_encoding(types[0])?;
+    let dim = if scalar(ALPHA[0]) == Some(types[0]) { 4 } else { 3 };
+    Some((dim, encoding, scale))
 }
 
 fn read_faces<V: Values>(

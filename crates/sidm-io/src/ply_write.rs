@@ -5,6 +5,8 @@
 //! element vertex N: double x, y, z   (float with PlyPrecision::Float)
 //!                   [nx, ny, nz] [s, t]  (when the wedges have no seams, i.e. one value per vertex)
 //!                   [uchar red, green, blue]   (write_ply_colored)
+//!                   [red, green, blue [alpha]] (a per-vertex Color(0) stream: uchar for
+//!                                               U8Norm, ushort for U16Norm, else float)
 //! element face M:   list uchar int vertex_indices (uint if N > i32::MAX)
 //! ```
 //!
@@ -15,7 +17,8 @@
 //! are written only when every corner of a vertex has the same value (no seams), else dropped.
 
 use crate::obj_write::push_f64;
-use sidm_mesh::{Mesh, Wedges};
+use crate::per_vertex::per_vertex;
+use sidm_mesh::{Encoding, Mesh, Semantic, Wedges};
 
 /// PLY body encoding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -55,8 +58,8 @@ pub(crate) fn encode_ply(mesh: &Mesh, colors: Option<&[[u8; 3]]>, opt: &PlyOptio
         PlyPrecision::Float => "float",
         PlyPrecision::Double => "double",
     };
-    let normals = mesh.normals.as_ref().and_then(|w| per_vertex(mesh, w));
-    let uv = mesh.uv.as_ref().and_then(|w| per_vertex(mesh, w));
+    let normals = mesh.normals.as_ref().and_then(|w| per_vertex_wedges(mesh, w));
+    let uv = mesh.uv.as_ref().and_then(|w| per_vertex_wedges(mesh, w));
     let mut names = vec!["x", "y", "z"];
     if normals.is_some() {
         names.extend(["nx", "ny", "nz"]);
@@ -89,12 +92,31 @@ pub(crate) fn encode_ply(mesh: &Mesh, colors: Option<&[[u8; 3]]>, opt: &PlyOptio
     if colors.is_some() {
         head.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
     }
+    // the heat-map colours of write_ply_colored take the place of a colour stream
+    let stream = if colors.is_none() { stream_colors(mesh) } else { None };
+    if let Some(c) = &stream {
+        let ty = match c.kind {
+            ColorKind::U8 => "uchar",
+            ColorKind::U16 => "ushort",
+            ColorKind::F32 => "float",
+        };
+        for name in ["red", "green", "blue", "alpha"].iter().take(c.dim) {
+            head.push_str(&format!("property {ty} {name}\n"));
+        }
+    }
     head.push_str(&format!(
         "element face {}\nproperty list uchar {index} vertex_indices\nend_header\n",
         mesh.faces.len()
     ));
     out.extend_from_slice(head.as_bytes());
-    let body = Body { rows: &rows, width, colors, faces: &mesh.faces, precision: opt.precision };
+    let body = Body {
+        rows: &rows,
+        width,
+        colors,
+        stream: stream.as_ref(),
+        faces: &mesh.faces,
+        precision: opt.precision,
+    };
     match opt.format {
         PlyFormat::Ascii => body.ascii(&mut out),
         PlyFormat::BinaryLittleEndian => body.binary::<false>(&mut out),
@@ -105,28 +127,54 @@ pub(crate) fn encode_ply(mesh: &Mesh, colors: Option<&[[u8; 3]]>, opt: &PlyOptio
 
 /// The value of each vertex when every corner of a vertex carries the same value (no
 /// seams), else `None`: PLY attributes are per vertex. Unreferenced vertices get zeros.
-fn per_vertex<const N: usize>(mesh: &Mesh, w: &Wedges<N>) -> Option<Vec<[f64; N]>> {
-    let mut out = vec![[0.0; N]; mesh.positions.len()];
-    let mut set = vec![false; mesh.positions.len()];
-    for (f, face) in mesh.faces.iter().enumerate() {
-        for (k, &v) in face.iter().enumerate() {
-            let x = w.corner(f, k);
-            let v = v as usize;
-            if !set[v] {
-                set[v] = true;
-                out[v] = x;
-            } else if out[v] != x {
-                return None;
-            }
-        }
+fn per_vertex_wedges<const N: usize>(mesh: &Mesh, w: &Wedges<N>) -> Option<Vec<[f64; N]>> {
+    let v = per_vertex(&mesh.faces, mesh.positions.len(), w.values.as_flattened(), N, &w.corners)?;
+    Some(v.chunks_exact(N).map(|c| std::array::from_fn(|k| c[k])).collect())
+}
+
+/// How the colours of a colour stream are written.
+#[derive(Clone, Copy, PartialEq)]
+enum ColorKind {
+    U8,
+    U16,
+    F32,
+}
+
+/// The per-vertex colours of the colour set 0 stream: `dim` values per vertex in `[0, 1]`.
+struct StreamColors {
+    kind: ColorKind,
+    dim: usize,
+    values: Vec<f64>,
+}
+
+impl StreamColors {
+    /// Channel `c` of vertex `v` as the integer it is stored as (U8 / U16 kinds).
+    fn int(&self, v: usize, c: usize) -> u16 {
+        let max = if self.kind == ColorKind::U8 { 255.0 } else { 65535.0 };
+        (self.values[v * self.dim + c].clamp(0.0, 1.0) * max).round() as u16
     }
-    Some(out)
+}
+
+/// The colour set 0 stream when every corner of a vertex has the same colour (PLY colours
+/// are per vertex), else `None`.
+fn stream_colors(mesh: &Mesh) -> Option<StreamColors> {
+    let a = mesh
+        .attribute(&Semantic::Color(0))
+        .filter(|a| (a.dim == 3 || a.dim == 4) && a.corners.len() == mesh.faces.len())?;
+    let kind = match a.encoding {
+        Encoding::U8Norm => ColorKind::U8,
+        Encoding::U16Norm => ColorKind::U16,
+        _ => ColorKind::F32,
+    };
+    let values = per_vertex(&mesh.faces, mesh.positions.len(), &a.values, a.dim, &a.corners)?;
+    Some(StreamColors { kind, dim: a.dim, values })
 }
 
 struct Body<'a> {
     rows: &'a [f64],
     width: usize,
     colors: Option<&'a [[u8; 3]]>,
+    stream: Option<&'a StreamColors>,
     faces: &'a [[u32; 3]],
     precision: PlyPrecision,
 }
@@ -152,6 +200,17 @@ impl Body<'_> {
                 for &ch in &c[v] {
                     out.push(b' ');
                     out.extend_from_slice(ib.format(ch).as_bytes());
+                }
+            }
+            if let Some(c) = self.stream {
+                for ch in 0..c.dim {
+                    out.push(b' ');
+                    if c.kind == ColorKind::F32 {
+                        let s = fb.format(c.values[v * c.dim + ch] as f32).as_bytes();
+                        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+                    } else {
+                        out.extend_from_slice(ib.format(c.int(v, ch)).as_bytes());
+                    }
                 }
             }
             out.push(b'\n');
@@ -181,6 +240,21 @@ impl Body<'_> {
             }
             if let Some(c) = self.colors {
                 out.extend_from_slice(&c[v]);
+            }
+            if let Some(c) = self.stream {
+                for ch in 0..c.dim {
+                    match c.kind {
+                        ColorKind::U8 => out.push(c.int(v, ch) as u8),
+                        ColorKind::U16 => {
+                            let x = c.int(v, ch);
+                            out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+                        }
+                        ColorKind::F32 => {
+                            let x = c.values[v * c.dim + ch] as f32;
+                            out.extend_from_slice(&if BE { x.to_be_bytes() } else { x.to_le_bytes() })
+                        }
+                    }
+                }
             }
         }
         for f in self.faces {
@@ -212,7 +286,9 @@ mod tests {
             let (back, _) = parse_ply(&encode_ply(&m, None, &opt)).unwrap();
             assert_eq!(back, m, "{format:?}");
             let colors = [[255, 0, 0], [0, 255, 0], [1, 2, 3]];
-            let (back, _) = parse_ply(&encode_ply(&m, Some(&colors), &opt)).unwrap();
+            let (mut back, _) = parse_ply(&encode_ply(&m, Some(&colors), &opt)).unwrap();
+            let c = back.extra.pop().expect("the colours are read back");
+            assert_eq!(c.value(2), &[1.0 / 255.0, 2.0 / 255.0, 3.0 / 255.0]);
             assert_eq!(back, m, "{format:?} coloured");
         }
     }
@@ -255,6 +331,32 @@ mod tests {
         m.uv.as_mut().unwrap().corners[1] = [2, 1, 1];
         let (back, _) = parse_ply(&encode_ply(&m, None, &PlyOptions::default())).unwrap();
         assert!(back.uv.is_none() && back.normals.is_some());
+    }
+
+    /// Colour streams of every encoding, with and without alpha, round-trip in every format.
+    #[test]
+    fn colour_streams_round_trip() {
+        for (encoding, dim) in [(Encoding::U8Norm, 3), (Encoding::U16Norm, 4), (Encoding::F32, 4)] {
+            let mut m = mesh();
+            let scale = match encoding {
+                Encoding::U8Norm => 255.0,
+                Encoding::U16Norm => 65535.0,
+                _ => 4.0,
+            };
+            let values = (0..3 * dim).map(|i| (i as f64 * 7.0 % scale) / scale).collect();
+            m.extra.push(sidm_mesh::Attribute {
+                semantic: Semantic::Color(0),
+                encoding,
+                dim,
+                values,
+                corners: m.faces.clone(),
+            });
+            for format in [PlyFormat::Ascii, PlyFormat::BinaryLittleEndian, PlyFormat::BinaryBigEndian] {
+                let opt = PlyOptions { format, precision: PlyPrecision::Double };
+                let (back, _) = parse_ply(&encode_ply(&m, None, &opt)).unwrap();
+                assert_eq!(back, m, "{encoding:?} {format:?}");
+            }
+        }
     }
 
     #[test]

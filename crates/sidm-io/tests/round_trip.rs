@@ -137,13 +137,17 @@ fn ply_float_rounds_to_f32() {
 }
 
 #[test]
-fn ply_colored_reads_back_positions() {
+fn ply_colored_reads_back_positions_and_colours() {
     let dir = tmp();
     let m = shapes::icosphere(1, 1.0);
     let colors: Vec<[u8; 3]> = (0..m.positions.len()).map(|i| [i as u8, 255 - i as u8, 7]).collect();
     let p = dir.path().join("heat.ply");
     sidm_io::write_ply_colored(&p, &m, &colors, &PlyOptions::default()).unwrap();
-    assert_eq!(read_mesh(&p).unwrap(), m);
+    let mut back = read_mesh(&p).unwrap();
+    let c = back.extra.pop().expect("the heat-map colours come back as a colour stream");
+    assert_eq!(c.semantic, sidm_mesh::Semantic::Color(0));
+    assert_eq!(c.value(3), &[3.0 / 255.0, 252.0 / 255.0, 7.0 / 255.0]);
+    assert_eq!(back, m);
     let e = sidm_io::write_ply_colored(&p, &m, &colors[1..], &PlyOptions::default()).unwrap_err();
     assert!(e.to_string().contains("colours given for"), "{e}");
 }
