@@ -31,9 +31,9 @@ pub enum IoError {
     /// offending record when the reader could locate it.
     #[error("{}{}: {}", .path.display(), line_suffix(*.line), .source)]
     Mesh { path: PathBuf, line: Option<usize>, source: MeshError },
-    /// A glTF feature sidm does not decode (Draco or meshopt compression, ...).
+    /// A glTF feature sidm does not decode (Draco compression).
     /// Fix: decompress the file first (e.g. `gltf-transform copy`).
-    #[error("{}: unsupported glTF extension {name} (decompress the file first)", .path.display())]
+    #[error("{}: unsupported glTF extension {name} (no maintained decoder; decompress the file first)", .path.display())]
     UnsupportedExtension { path: PathBuf, name: String },
     /// The output could not be written (the target is unchanged).
     #[error("{}: cannot write: {}", .path.display(), one_line(.source))]

@@ -376,7 +376,7 @@ impl<'a> DocBuilder<'a> {
 }
 
 /// GLB container (glTF 2.0 §4.4): header, JSON chunk (space padded), BIN chunk (zero padded).
-fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
+pub(crate) fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
     let pad = |len: usize| (4 - len % 4) % 4;
     let json_len = json.len() + pad(json.len());
     let bin_len = bin.len() + pad(bin.len());

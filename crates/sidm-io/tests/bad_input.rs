@@ -196,11 +196,20 @@ fn gltf_bad_inputs() {
     let c = Case::new();
     let p = c.file("draco.gltf", br#"{"asset":{"version":"2.0"},"extensionsRequired":["KHR_draco_mesh_compression"],"extensionsUsed":["KHR_draco_mesh_compression"]}"#);
     fails(&p, None, "unsupported glTF extension KHR_draco_mesh_compression");
-    let p = c.file(
-        "meshopt.glb",
-        br#"{"asset":{"version":"2.0"},"extensionsRequired":["EXT_meshopt_compression"]}"#,
+    // a meshopt-compressed bufferView with an unknown mode
+    let g = br#"{"asset":{"version":"2.0"},"extensionsRequired":["EXT_meshopt_compression"],
+        "extensionsUsed":["EXT_meshopt_compression"],
+        "buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="},
+                   {"byteLength":36,"extensions":{"EXT_meshopt_compression":{"fallback":true}}}],
+        "bufferViews":[{"buffer":1,"byteLength":36,"byteStride":12,"extensions":{"EXT_meshopt_compression":
+            {"buffer":0,"byteLength":4,"byteStride":12,"count":3,"mode":"LINES"}}}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]}"#;
+    fails(
+        &c.file("meshopt.gltf", g),
+        None,
+        "bufferView 0: EXT_meshopt_compression has an unknown mode 'LINES'",
     );
-    fails(&p, None, "unsupported glTF extension EXT_meshopt_compression");
     let p = c.file("junk.gltf", b"{ not json");
     fails(&p, None, "invalid glTF");
     // a buffer shorter than it says

@@ -100,3 +100,90 @@ fn khronos_validator_reports_no_errors() {
     assert_eq!(summaries.len(), files.len(), "one report per file expected:\n{stdout}\n{stderr}");
     assert!(summaries.iter().all(|s| s.contains(": errors=0 ")), "{stdout}");
 }
+
+/// Issue 20: every glTF of ../shared/assets and every fixture of `common/scenes.rs`,
+/// written back as a scene (`.glb`, `.gltf` + `.bin`, plain and `--compress`ed) and as an
+/// LOD chain per node (levels from sidm_qem::decimate at 50 % and 20 % for the meshes whose
+/// streams the decimator carries; the others keep their one level): 0 errors and 0
+/// warnings from the Khronos validator.
+#[test]
+fn issue_20_scene_outputs_have_no_errors_and_no_warnings() {
+    use sidm_io::{read_gltf_scene, write_gltf_scene, write_gltf_scene_lods, SceneWriteOptions};
+    let Some(modules) = validator() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let mut files = Vec::new();
+    for input in common::scenes::inputs(dir.path()) {
+        let scene = read_gltf_scene(&input).unwrap();
+        let stem = input.file_stem().unwrap().to_string_lossy().into_owned();
+        let meshes: Vec<Option<&Mesh>> =
+            scene.meshes.iter().map(|m| m.keep.is_none().then_some(&m.mesh)).collect();
+        let cleaned: Vec<Option<Mesh>> = scene
+            .meshes
+            .iter()
+            .map(|m| m.keep.is_none().then(|| sidm_mesh::clean(m.mesh.clone()).ok().map(|c| c.0)).flatten())
+            .collect();
+        let chains: Vec<Vec<Mesh>> = scene
+            .meshes
+            .iter()
+            .zip(&cleaned)
+            .map(|(sm, c)| match c {
+                Some(c) if c.faces.len() >= 64 => {
+                    let levels: Vec<Mesh> = [0.5, 0.2]
+                        .iter()
+                        .map(|&ratio| {
+                            decimate(c, &DecimateOptions { ratio, ..Default::default() }).unwrap().mesh
+                        })
+                        .collect();
+                    if levels.iter().all(|l| sm.missing_streams(l).is_empty()) {
+                        std::iter::once(c.clone()).chain(levels).collect()
+                    } else {
+                        vec![c.clone()]
+                    }
+                }
+                Some(c) => vec![c.clone()],
+                None => Vec::new(),
+            })
+            .collect();
+        let levels: Vec<Vec<&Mesh>> = chains.iter().map(|c| c.iter().collect()).collect();
+        let coverage: Vec<Vec<f64>> = chains.iter().map(|c| [0.5, 0.2, 0.05][..c.len()].to_vec()).collect();
+        for ext in ["glb", "gltf"] {
+            for compress in [false, true] {
+                let opts = SceneWriteOptions { compress };
+                let tag = if compress { "-meshopt" } else { "" };
+                let p = out.join(format!("{stem}{tag}.{ext}"));
+                write_gltf_scene(&p, &scene, &meshes, &opts).unwrap_or_else(|e| panic!("{e}"));
+                files.push(p);
+                let p = out.join(format!("{stem}{tag}_lods.{ext}"));
+                write_gltf_scene_lods(&p, &scene, &levels, &coverage, &opts)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                files.push(p);
+            }
+        }
+    }
+    let report = run_validator(&modules, &files);
+    let summaries: Vec<&str> = report.lines().filter(|l| l.contains(": errors=")).collect();
+    assert_eq!(summaries.len(), files.len(), "one report per file expected:\n{report}");
+    assert!(summaries.iter().all(|s| s.contains(": errors=0 warnings=0 ")), "{report}");
+}
+
+/// The validator's stdout over `files` (it exits 1 on errors: that is for the caller to judge).
+fn run_validator(modules: &Path, files: &[PathBuf]) -> String {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scripts/validate-gltf.mjs");
+    let run = Command::new("node")
+        .arg(script)
+        .arg(modules)
+        .args(files)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run node (Node.js is needed for the validator): {e}"));
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+    eprint!("{stdout}");
+    assert!(
+        matches!(run.status.code(), Some(0 | 1)),
+        "validator failed ({}):\n{}",
+        run.status,
+        String::from_utf8_lossy(&run.stderr)
+    );
+    stdout
+}

@@ -59,3 +59,4 @@ fn base64(b: &[u8]) -> String {
     }
     s
 }
+pub mod scenes;
