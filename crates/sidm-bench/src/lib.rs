@@ -13,12 +13,14 @@
 pub mod corpus;
 pub mod harness;
 pub mod meshlab;
+pub mod meshopt_attributes;
 pub mod meshopt_tool;
 pub mod metrics;
 pub mod raw;
 pub mod report;
 pub mod sidm_tool;
 pub mod tool;
+pub mod uv_flips;
 
 pub use harness::{run, Config, Report, RunRecord};
 pub use tool::Tool;

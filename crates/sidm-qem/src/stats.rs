@@ -24,6 +24,9 @@ pub struct Rejections {
     pub seam: usize,
     /// A surviving face's UV triangle would turn over or become flat. Always 0 without UVs.
     pub uv_flip: usize,
+    /// The collapse would merge skin wedges whose dominant joints differ (glTF
+    /// `JOINTS_n` / `WEIGHTS_n`). Always 0 without skin streams.
+    pub skin: usize,
 }
 
 /// Why the collapse loop stopped.
@@ -61,6 +64,12 @@ pub struct DecimateStats {
     /// Vertices that never move: non-manifold ones (always) and border ones with
     /// `preserve_boundary`.
     pub frozen_vertices: usize,
+    /// Used vertices at exactly the position of an earlier one, welded into it for
+    /// topology (`sidm_mesh::weld_coincident`: OBJ exporters repeat positions at seams).
+    pub welded_vertices: usize,
+    /// Faces the weld left degenerate (two corners at one position) or duplicate: not
+    /// part of the decimation, not in the output.
+    pub welded_faces: usize,
     pub non_manifold_vertices: usize,
     pub reached_target: bool,
     pub reason: StopReason,
