@@ -7,6 +7,7 @@
 //! bisection by replay, a from-scratch check of the output), with SIDM and/or the image
 //! error of `sidm-render` (issue 8) as its budgets. [`lod_chain`] runs the same loop once
 //! per budget of an increasing list, each level continuing from the previous one (issue 6).
+//! [`simplify_scene`] and [`lod_scene`] do either for every mesh of a glTF scene (issue 20).
 //!
 //! ```no_run
 //! use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions};
@@ -21,6 +22,7 @@ mod budget;
 mod error;
 mod evaluator;
 mod lod;
+mod scene;
 
 pub use budget::{
     simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
@@ -29,6 +31,9 @@ pub use budget::{
 pub use error::BudgetError;
 pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
+pub use scene::{
+    lod_scene, simplify_scene, MeshChain, MeshOutcome, SceneLevel, SceneOptions, SceneResult, SceneTarget,
+};
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{
     decimate, decimate_owned, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly,

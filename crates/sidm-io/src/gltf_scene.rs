@@ -112,10 +112,10 @@ pub fn read_gltf_scene_bytes(path: &Path, bytes: &[u8]) -> Result<GltfScene, IoE
     let mut notes = Vec::new();
     let mut meshes = Vec::with_capacity(src.doc.meshes().len());
     for m in src.doc.meshes() {
-        let mut sm = read_mesh(&src, &m, &mut notes).map_err(fail)?;
-        sm.instances =
+        let instances: Vec<usize> =
             nodes.iter().enumerate().filter(|(_, n)| n.mesh == Some(m.index())).map(|(i, _)| i).collect();
-        check_joints(&src, &sm).map_err(fail)?;
+        let mut sm = read_mesh(&src, &m, joint_limit(&src, &instances), &mut notes).map_err(fail)?;
+        sm.instances = instances;
         meshes.push(sm);
     }
     Ok(GltfScene {
@@ -238,7 +238,24 @@ fn read_nodes(doc: &gltf::Document) -> Result<Vec<SceneNode>, String> {
 const PRIMITIVE_EXTENSIONS_KEPT: &[&str] = &["KHR_materials_variants"];
 const PRIMITIVE_EXTENSIONS_DROPPED: &[&str] = &[crate::gltf_source::DRACO];
 
-fn read_mesh(src: &Source, m: &gltf::Mesh<'_>, notes: &mut Vec<String>) -> Result<SceneMesh, String> {
+/// The skin with the fewest joints among the instances of a mesh: (node, skin, joints).
+type JointLimit = Option<(usize, usize, usize)>;
+
+fn joint_limit(src: &Source, instances: &[usize]) -> JointLimit {
+    instances
+        .iter()
+        .filter_map(|&n| {
+            src.doc.nodes().nth(n).and_then(|node| node.skin()).map(|s| (n, s.index(), s.joints().len()))
+        })
+        .min_by_key(|l| l.2)
+}
+
+fn read_mesh(
+    src: &Source,
+    m: &gltf::Mesh<'_>,
+    joints: JointLimit,
+    notes: &mut Vec<String>,
+) -> Result<SceneMesh, String> {
     let name = m.name().map_or_else(|| format!("mesh_{}", m.index()), str::to_owned);
     let mut b = MeshBuilder::default();
     let mut keep = None;
@@ -263,7 +280,7 @@ fn read_mesh(src: &Source, m: &gltf::Mesh<'_>, notes: &mut Vec<String>) -> Resul
                 format!("{at} has the extension {e}, which may depend on its vertices")
             });
         }
-        if let Some(reason) = b.add_primitive(src, &prim, &at)? {
+        if let Some(reason) = b.add_primitive(src, &prim, &at, joints)? {
             keep.get_or_insert(reason);
         }
     }
@@ -344,13 +361,14 @@ impl MeshBuilder {
         src: &Source,
         prim: &gltf::Primitive<'_>,
         at: &str,
+        joints: JointLimit,
     ) -> Result<Option<String>, String> {
         let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
             return Ok(Some(format!("{at} has no POSITION")));
         };
         let positions = read_accessor(&pos_acc, &src.views, 3).map_err(|e| format!("{at}: POSITION {e}"))?;
         let count = positions.len() / 3;
-        let (data, reason) = read_prim_data(src, prim, at, positions, count)?;
+        let (data, reason) = read_prim_data(src, prim, at, positions, count, joints)?;
         let indices: Vec<u32> = match prim.indices() {
             Some(a) => {
                 let v = read_accessor(&a, &src.views, 1).map_err(|e| format!("{at}: indices {e}"))?;
@@ -605,6 +623,7 @@ fn read_prim_data(
     at: &str,
     positions: Vec<f64>,
     count: usize,
+    joints: JointLimit,
 ) -> Result<(PrimData, Option<String>), String> {
     let mut reason = None;
     let mut d = PrimData { positions, uv: None, normals: None, streams: Vec::new() };
@@ -657,6 +676,14 @@ fn read_prim_data(
             gltf::Semantic::Extras(_) | gltf::Semantic::Positions => None,
         };
         let v = read(&acc, &name, want.unwrap_or(dims))?;
+        if let (gltf::Semantic::Joints(_), Some((node, skin, n))) = (&s, joints) {
+            if let Some(&j) = v.iter().find(|&&j| j >= n as f64) {
+                return Err(format!(
+                    "{at}: {name} accessor {} refers to joint {j}, but skin {skin} of node {node} has {n} joints",
+                    acc.index()
+                ));
+            }
+        }
         match to_semantic(&s) {
             None if s == gltf::Semantic::Normals => d.normals = Some(v),
             None => d.uv = Some(v),
@@ -682,30 +709,6 @@ fn read_prim_data(
         }
     }
     Ok((d, reason))
-}
-
-/// JOINTS_n values of `m` index the joints of the skin of every node that instances it.
-fn check_joints(src: &Source, m: &SceneMesh) -> Result<(), String> {
-    for a in m.mesh.extra.iter().filter(|a| matches!(a.semantic, Semantic::Joints(_))) {
-        let Some(&max) = a.values.iter().max_by(|x, y| x.total_cmp(y)) else { continue };
-        for &n in &m.instances {
-            let Some(skin) = src.doc.nodes().nth(n).and_then(|node| node.skin()) else { continue };
-            let joints = skin.joints().len();
-            if max >= joints as f64 {
-                let name = match &a.semantic {
-                    Semantic::Joints(k) => format!("JOINTS_{k}"),
-                    s => format!("{s:?}"),
-                };
-                return Err(format!(
-                    "mesh {} '{}': {name} refers to joint {max}, but skin {} of node {n} has {joints} joints",
-                    m.index,
-                    m.name,
-                    skin.index()
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Triangle list of a primitive (glTF 2.0 §3.7.2.1): strips alternate their winding,

@@ -157,7 +157,9 @@ fn decode_views(
         let v = view.index();
         let json = &raw["bufferViews"][v];
         if let Some(ext) = meshopt_ext(json) {
-            out.push(crate::meshopt_decode::decode_view(v, json, ext, buffers)?);
+            let decoded = crate::meshopt_decode::decode_view(v, json, ext, buffers)
+                .map_err(|e| with_accessors(raw, v, e))?;
+            out.push(decoded);
             continue;
         }
         let b = view.buffer().index();
@@ -173,6 +175,24 @@ fn decode_views(
         out.push(bytes.to_vec());
     }
     Ok(out)
+}
+
+/// `e` (about bufferView `v`) naming the accessors stored in that view.
+fn with_accessors(raw: &Value, v: usize, e: String) -> String {
+    let users: Vec<String> = raw["accessors"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .enumerate()
+        .filter(|(_, a)| a["bufferView"].as_u64() == Some(v as u64))
+        .map(|(i, _)| i.to_string())
+        .collect();
+    let prefix = format!("bufferView {v}");
+    match (users.len(), e.strip_prefix(&prefix)) {
+        (0, _) | (_, None) => e,
+        (1, Some(rest)) => format!("{prefix} (accessor {}){rest}", users[0]),
+        (_, Some(rest)) => format!("{prefix} (accessors {}){rest}", users.join(", ")),
+    }
 }
 
 /// The first `limit` bytes of the regular file `file` (all of it when shorter), without

@@ -12,6 +12,9 @@
 //! stdout: the summary table (or --json); stderr: one line per failed file
 //! ```
 //!
+//! A glTF input with `--format gltf|glb` keeps its scene (`scene_lod.rs`, SPEC §5.9): a chain
+//! per mesh, each level file the whole scene, the `_lods` file MSFT_lod per node.
+//!
 //! A failed file writes nothing (the outputs written before a failed write are removed);
 //! the other files finish. Exit 0, or 1 if any file failed; a lone input keeps its own
 //! error's code (2 for bad input).
@@ -43,7 +46,7 @@ pub enum LodFormat {
 }
 
 impl LodFormat {
-    fn ext(self) -> &'static str {
+    pub(super) fn ext(self) -> &'static str {
         match self {
             LodFormat::Obj => "obj",
             LodFormat::Gltf => "gltf",
@@ -100,6 +103,10 @@ pub struct Args {
     pub bins: Option<usize>,
     #[command(flatten)]
     pub decimation: super::simplify::DecimationFlags,
+    /// gltf/glb of a glTF input: store the new meshes with EXT_meshopt_compression and
+    /// KHR_mesh_quantization
+    #[arg(long)]
+    pub compress: bool,
     /// No progress bar and no summary table
     #[arg(long)]
     pub quiet: bool,
@@ -109,26 +116,27 @@ pub struct Args {
 }
 
 /// What is shared by every job.
-struct Plan {
-    budgets: Vec<f64>,
-    floor: DecimateOptions,
-    opts: LodOptions,
-    out_dir: PathBuf,
-    format: LodFormat,
+pub(super) struct Plan {
+    pub(super) budgets: Vec<f64>,
+    pub(super) floor: DecimateOptions,
+    pub(super) opts: LodOptions,
+    pub(super) out_dir: PathBuf,
+    pub(super) format: LodFormat,
+    pub(super) compress: bool,
 }
 
 /// One input mesh.
-struct Job {
-    path: PathBuf,
-    stem: String,
+pub(super) struct Job {
+    pub(super) path: PathBuf,
+    pub(super) stem: String,
 }
 
 /// A finished job: its summary (the `_lod.json` object) and the table row.
-struct Done {
-    summary: Value,
-    faces: Vec<(usize, bool)>,
-    sidm: Vec<f64>,
-    ms: f64,
+pub(super) struct Done {
+    pub(super) summary: Value,
+    pub(super) faces: Vec<(usize, bool)>,
+    pub(super) sidm: Vec<f64>,
+    pub(super) ms: f64,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -194,7 +202,17 @@ fn plan(args: &Args) -> Result<Plan, CliError> {
     if args.out_dir.exists() && !args.out_dir.is_dir() {
         return Err(CliError::Usage(format!("--out-dir {}: not a directory", args.out_dir.display())));
     }
-    Ok(Plan { budgets, floor, opts, out_dir: args.out_dir.clone(), format: args.format })
+    if args.compress && args.format == LodFormat::Obj {
+        return Err(CliError::Usage("--compress writes glTF: add --format gltf or --format glb".into()));
+    }
+    Ok(Plan {
+        budgets,
+        floor,
+        opts,
+        out_dir: args.out_dir.clone(),
+        format: args.format,
+        compress: args.compress,
+    })
 }
 
 /// The inputs as jobs: `demo:`, files, and each directory's mesh files sorted by name.
@@ -265,17 +283,17 @@ fn check_outputs(jobs: &[Job], plan: &Plan) -> Result<(), CliError> {
 }
 
 /// The file of level `k` (0 = the source) of the input with stem `stem`.
-fn level_name(stem: &str, k: usize, format: LodFormat) -> String {
+pub(super) fn level_name(stem: &str, k: usize, format: LodFormat) -> String {
     format!("{stem}_lod{k}.{}", format.ext())
 }
 
 /// The file with every distinct level (MSFT_lod), for glTF and GLB.
-fn lods_name(stem: &str, format: LodFormat) -> Option<String> {
+pub(super) fn lods_name(stem: &str, format: LodFormat) -> Option<String> {
     (format != LodFormat::Obj).then(|| format!("{stem}_lods.{}", format.ext()))
 }
 
 /// The per-level summary.
-fn summary_name(stem: &str) -> String {
+pub(super) fn summary_name(stem: &str) -> String {
     format!("{stem}_lod.json")
 }
 
@@ -285,6 +303,13 @@ fn stem(p: &Path) -> String {
 
 /// Load, build the chain, write every output of one input.
 fn run_job(job: &Job, plan: &Plan, bar: Option<&ProgressBar>) -> Result<Done, CliError> {
+    if plan.format != LodFormat::Obj && super::scene::is_scene(&job.path, &job.path) {
+        // a glTF scene: a chain per mesh, the scene kept in every output
+        return super::scene_lod::run_job(job, plan);
+    }
+    if plan.compress {
+        return Err(CliError::Usage(format!("{}: --compress needs a glTF input", job.path.display())));
+    }
     let t0 = Instant::now();
     let loaded = load_mesh(&job.path).map_err(|e| names_file(e, &job.path))?;
     let load_ms = ms(t0);
@@ -362,7 +387,7 @@ fn write_lods_file(path: &Path, levels: &[&Mesh], coverage: &[f64]) -> Result<()
 }
 
 /// `c_k = 0.5 · sqrt(F_k / F_0)`, the last one at most 0.01 (see the module docs).
-fn screen_coverage(faces: &[usize]) -> Vec<f64> {
+pub(super) fn screen_coverage(faces: &[usize]) -> Vec<f64> {
     let f0 = faces[0].max(1) as f64;
     let mut c: Vec<f64> = faces.iter().map(|&f| 0.5 * (f as f64 / f0).sqrt()).collect();
     if let Some(last) = c.last_mut() {
@@ -488,7 +513,7 @@ fn report(
 }
 
 /// The chain's errors, naming the file (as `simplify --budget` maps them).
-fn chain_error(e: BudgetError, path: &Path) -> CliError {
+pub(super) fn chain_error(e: BudgetError, path: &Path) -> CliError {
     let file = path.display();
     match e {
         BudgetError::BadOption(m) => CliError::Usage(format!("{file}: {m}")),
@@ -501,7 +526,7 @@ fn chain_error(e: BudgetError, path: &Path) -> CliError {
 }
 
 /// Make sure the one error line names the file.
-fn names_file(e: CliError, path: &Path) -> CliError {
+pub(super) fn names_file(e: CliError, path: &Path) -> CliError {
     let file = path.display().to_string();
     match e {
         CliError::Usage(m) if !m.contains(&file) => CliError::Usage(format!("{file}: {m}")),

@@ -7,4 +7,6 @@ pub mod lod;
 pub mod plot;
 pub mod render;
 pub mod saliency;
+pub mod scene;
+pub mod scene_lod;
 pub mod simplify;

@@ -1,8 +1,9 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
 //! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg]
-//! [--quiet]` (SPEC §5, §6).
-//! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
+//! [--attribute-weight W] [--no-source-flip-guard] [--compress] [--report FILE.json]
+//! [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! Without a target or a budget it keeps 50 % of the faces, like MeshLab. A glTF input with
+//! a glTF OUT keeps its scene and decimates each mesh on its own (`scene.rs`, SPEC §5.9).
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
@@ -74,7 +75,12 @@ pub struct Args {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub decimation: DecimationFlags,
-    /// Write a JSON report (counts, time per phase, error reached, rejections)
+    /// glTF output: store the new meshes with EXT_meshopt_compression and
+    /// KHR_mesh_quantization (octahedral normals, 16-bit exponential positions and UVs)
+    #[arg(long)]
+    pub compress: bool,
+    /// Write a JSON report (counts, time per phase, error reached, rejections; for a glTF
+    /// scene, one entry per mesh)
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
     /// No summary line and no progress bar
@@ -92,6 +98,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     side.insert(0, ("OUT", args.output.as_path()));
     crate::paths::check_outputs(&[], &side)?;
     let opts = decimate_options(&args)?;
+    if super::scene::is_scene(&args.input, &args.output) {
+        return super::scene::run(&args, opts);
+    }
+    if args.compress {
+        return Err(CliError::Usage("--compress needs a glTF input and a .gltf or .glb OUT".into()));
+    }
     if args.budget.is_some() || args.image_budget.is_some() {
         return super::budget::run(&args, opts);
     }

@@ -336,7 +336,12 @@ pub fn all_streams() -> Vec<u8> {
 
 /// The shared assets (none when ../shared is absent) and the fixtures, written to `dir`.
 pub fn inputs(dir: &Path) -> Vec<PathBuf> {
-    let assets = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets"));
+    // from sidm-io's tests or from the workspace root's (which include this file too)
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let assets = [here.join("../../../shared/assets"), here.join("../shared/assets")]
+        .into_iter()
+        .find(|p| p.is_dir())
+        .unwrap_or_else(|| here.join("../../../shared/assets"));
     let mut files = Vec::new();
     match std::fs::read_dir(&assets) {
         Ok(list) => {

@@ -1,0 +1,152 @@
+//! `sidm lod IN.gltf|glb --format gltf|glb ...` (issue 20, SPEC §5.9): an LOD chain per mesh
+//! of the scene ([`sidm::lod_scene`]), every output the whole scene.
+//!
+//! ```text
+//! chains := lod_scene(read_gltf_scene(IN), floor, budgets)      (one chain per mesh)
+//! DIR/<stem>_lod0.<ext>      the scene as read
+//! DIR/<stem>_lod<k>.<ext>    each mesh replaced by its level k (a kept mesh: its source)
+//! DIR/<stem>_lods.<ext>      the source's node tree; every node of a mesh with levels gets
+//!                            them as MSFT_lod nodes, with MSFT_screencoverage (c_k of lod.rs
+//!                            over that mesh's distinct levels)
+//! DIR/<stem>_lod.json        per level the scene's faces and worst SIDM and Hausdorff, and
+//!                            per mesh its levels
+//! ```
+
+use super::lod::{chain_error, level_name, lods_name, screen_coverage, summary_name, Done, Job, Plan};
+use super::simplify::ms;
+use crate::error::CliError;
+use crate::load::write_text;
+use serde_json::{json, Value};
+use sidm::{lod_scene, MeshChain};
+use sidm_io::SceneWriteOptions;
+use sidm_mesh::Mesh;
+use std::path::PathBuf;
+use std::time::Instant;
+
+pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
+    let t0 = Instant::now();
+    let scene = sidm_io::read_gltf_scene(&job.path)?;
+    let load_ms = ms(t0);
+    let total: usize = scene.meshes.iter().map(|m| m.mesh.faces.len()).sum();
+    let mut floor = plan.floor.clone();
+    if let Some(n) = floor.target_faces.take() {
+        // --faces N is the scene's floor: shared out by face count
+        floor.ratio = (n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
+    }
+    let t = Instant::now();
+    let chains =
+        lod_scene(&scene, &floor, &plan.budgets, &plan.opts).map_err(|e| chain_error(e, &job.path))?;
+    let chain_ms = ms(t);
+    let n = plan.budgets.len();
+    let names: Vec<String> = (0..=n).map(|k| level_name(&job.stem, k, plan.format)).collect();
+    let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
+        chains.iter().map(|c| if k == 0 { None } else { c.levels[k - 1].mesh.as_ref() }).collect()
+    };
+    // the _lods file: per mesh its source and its distinct levels
+    let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();
+    let (lod_levels, coverage): (Vec<Vec<&Mesh>>, Vec<Vec<f64>>) = lods.into_iter().unzip();
+    let lods_name = lods_name(&job.stem, plan.format).expect("a glTF format");
+    let opts = SceneWriteOptions { compress: plan.compress };
+    let t = Instant::now();
+    let mut written: Vec<PathBuf> = Vec::new();
+    let mut write = || -> Result<(), CliError> {
+        std::fs::create_dir_all(&plan.out_dir)
+            .map_err(|e| CliError::Input(format!("{}: cannot create: {e}", plan.out_dir.display())))?;
+        for (k, name) in names.iter().enumerate() {
+            let p = plan.out_dir.join(name);
+            written.push(p.clone());
+            sidm_io::write_gltf_scene(&p, &scene, &level_meshes(k), &opts)?;
+        }
+        let p = plan.out_dir.join(&lods_name);
+        written.push(p.clone());
+        sidm_io::write_gltf_scene_lods(&p, &scene, &lod_levels, &coverage, &opts)?;
+        Ok(())
+    };
+    let result = write();
+    let write_ms = ms(t);
+    let mut summary = summary_json(job, plan, &chains, total, &names);
+    summary["lods_file"] = json!(lods_name);
+    summary["time_ms"] = json!({ "load": load_ms, "chain": chain_ms, "write": write_ms, "total": ms(t0) });
+    let result = result.and_then(|_| {
+        let p = plan.out_dir.join(summary_name(&job.stem));
+        written.push(p.clone());
+        write_text(&p, &(serde_json::to_string_pretty(&summary)? + "\n"))
+    });
+    if let Err(e) = result {
+        // never leave a partial set of outputs for a file that failed
+        for p in &written {
+            let _ = std::fs::remove_file(p);
+            let _ = std::fs::remove_file(p.with_extension("bin"));
+        }
+        return Err(super::lod::names_file(e, &job.path));
+    }
+    let mut faces = vec![(total, false)];
+    let mut sidm = Vec::with_capacity(n);
+    for k in 0..n {
+        let f: usize = chains.iter().map(|c| c.levels[k].faces).sum();
+        faces.push((f, chains.iter().all(|c| c.levels[k].reused)));
+        sidm.push(chains.iter().map(|c| c.levels[k].sidm).fold(0.0, f64::max));
+    }
+    Ok(Done { summary, faces, sidm, ms: ms(t0) })
+}
+
+/// A mesh's source and its levels that are not reused, with their screen coverage hints;
+/// nothing (the mesh as it is, no LODs) when no level differs from the source.
+fn distinct_levels(c: &MeshChain) -> (Vec<&Mesh>, Vec<f64>) {
+    let Some(source) = &c.source else { return (Vec::new(), Vec::new()) };
+    let mut meshes = vec![source];
+    meshes.extend(c.levels.iter().filter(|l| !l.reused).filter_map(|l| l.mesh.as_ref()));
+    if meshes.len() == 1 {
+        return (Vec::new(), Vec::new());
+    }
+    let faces: Vec<usize> = meshes.iter().map(|m| m.faces.len()).collect();
+    (meshes, screen_coverage(&faces))
+}
+
+fn summary_json(job: &Job, plan: &Plan, chains: &[MeshChain], total: usize, names: &[String]) -> Value {
+    let mut levels = vec![
+        json!({ "level": 0, "budget": null, "faces": total, "sidm": 0.0, "hausdorff_max": 0.0, "file": names[0] }),
+    ];
+    for (k, &budget) in plan.budgets.iter().enumerate() {
+        levels.push(json!({
+            "level": k + 1,
+            "budget": budget,
+            "faces": chains.iter().map(|c| c.levels[k].faces).sum::<usize>(),
+            "vertices": chains.iter().map(|c| c.levels[k].vertices).sum::<usize>(),
+            "sidm": chains.iter().map(|c| c.levels[k].sidm).fold(0.0, f64::max),
+            "hausdorff_max": chains.iter().map(|c| c.levels[k].hausdorff_max).fold(0.0, f64::max),
+            "file": names[k + 1],
+        }));
+    }
+    let meshes: Vec<Value> = chains
+        .iter()
+        .map(|c| {
+            json!({
+                "index": c.index,
+                "name": c.name,
+                "instances": c.instances,
+                "faces": c.faces,
+                "vertices": c.vertices,
+                "h_source": c.h_source,
+                "kept": c.source.is_none() || c.levels.iter().all(|l| l.reused),
+                "levels": c.levels.iter().map(|l| json!({
+                    "level": l.level, "budget": l.budget, "faces": l.faces, "vertices": l.vertices,
+                    "sidm": l.sidm, "hausdorff_max": l.hausdorff_max, "hausdorff_mean": l.hausdorff_mean,
+                    "hausdorff_rms": l.hausdorff_rms, "reused": l.reused,
+                })).collect::<Vec<_>>(),
+                "notes": c.notes,
+            })
+        })
+        .collect();
+    json!({
+        "file": job.path.display().to_string(),
+        "scene": true,
+        "curvature": plan.opts.curvature.name(),
+        "batch": plan.opts.batch,
+        "patience": plan.opts.patience,
+        "format": plan.format.ext(),
+        "compressed": plan.compress,
+        "levels": levels,
+        "meshes": meshes,
+    })
+}

@@ -1,0 +1,352 @@
+//! Scenes (SPEC §5.9, issue 20): every mesh of a glTF scene decimated on its own, in its own
+//! space, once however many nodes instance it; the errors reported against the scene.
+//!
+//! ```text
+//! D := the scene's world-space bounding-box diagonal
+//! par_iter(meshes) (each mesh's work is deterministic, so the result is too):
+//!     kept as it is (noted): a mesh the reader cannot rebuild, or that cleaning empties
+//!     mesh := clean(mesh)
+//!     ratio R        -> decimate(mesh, ratio R)
+//!     faces N        -> decimate(mesh, ratio N / F_scene)        (N shared by face count)
+//!     budget B [, E] -> simplify_to_budget(mesh, floor, B)       (SIDM against its source)
+//!                       source entropy 0 -> kept (noted), or the image budget alone
+//!     decimated: carried tangents dropped (the writer regenerates them, MikkTSpace)
+//!     a stream the source had and the result lacks -> kept as it is (noted)
+//!     hausdorff := two_sided_error(mesh, result) * diag(mesh) * stretch(instances) / D
+//! lod: lod_chain(mesh, floor, budgets) per mesh, the same way
+//! ```
+//!
+//! `stretch` is the largest singular value of the instances' world matrices, so the scene
+//! error of a mesh bounds the world-space error of each of its instances.
+
+use crate::{lod_chain, simplify_to_budget, BudgetError, BudgetOptions, Checkpoint, LodOptions};
+use rayon::prelude::*;
+use sidm_io::{GltfScene, SceneMesh};
+use sidm_mesh::{Mesh, Semantic};
+use sidm_qem::{DecimateOptions, DecimateStats};
+use sidm_spatial::{two_sided_error, ErrorOptions};
+
+/// How much of each mesh is kept.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SceneTarget {
+    /// The decimator's own target (`ratio` or `target_faces` of the options), per mesh.
+    PerMesh,
+    /// A face total for the whole scene, shared out in proportion to each mesh's faces.
+    SceneFaces(usize),
+    /// A perceptual budget per mesh (the decimator's target is the floor).
+    Budget(BudgetOptions),
+}
+
+/// Options of [`simplify_scene`].
+#[derive(Debug, Clone)]
+pub struct SceneOptions {
+    pub decimate: DecimateOptions,
+    pub target: SceneTarget,
+    /// Sampling of the two-sided Hausdorff error of each mesh.
+    pub geometric: ErrorOptions,
+}
+
+/// What happened to one mesh.
+#[derive(Debug, Clone)]
+pub struct MeshOutcome {
+    pub index: usize,
+    pub name: String,
+    /// Nodes instancing the mesh.
+    pub instances: usize,
+    pub faces_in: usize,
+    pub vertices_in: usize,
+    pub faces_out: usize,
+    pub vertices_out: usize,
+    /// The new mesh; `None`: the source is written back as it is.
+    pub mesh: Option<Mesh>,
+    /// SIDM against the source and the source's entropy (budget modes).
+    pub sidm: Option<f64>,
+    pub h_source: Option<f64>,
+    /// Two-sided Hausdorff distance to the source (max, mean, RMS) as fractions of the
+    /// scene's world-space diagonal, for the most stretched instance.
+    pub hausdorff_max: f64,
+    pub hausdorff_mean: f64,
+    pub hausdorff_rms: f64,
+    pub stats: Option<DecimateStats>,
+    /// Why the mesh was kept or what was left out, one sentence each.
+    pub notes: Vec<String>,
+    /// The budget run's checkpoints (budget modes).
+    pub checkpoints: Vec<Checkpoint>,
+}
+
+/// The result of [`simplify_scene`], one outcome per mesh of the scene, in file order.
+#[derive(Debug, Clone)]
+pub struct SceneResult {
+    pub diagonal: f64,
+    pub meshes: Vec<MeshOutcome>,
+}
+
+impl SceneResult {
+    /// `meshes[m]` for [`sidm_io::write_gltf_scene`].
+    pub fn outputs(&self) -> Vec<Option<&Mesh>> {
+        self.meshes.iter().map(|m| m.mesh.as_ref()).collect()
+    }
+}
+
+/// Decimate every mesh of `scene` (see the module docs).
+pub fn simplify_scene(scene: &GltfScene, opts: &SceneOptions) -> Result<SceneResult, BudgetError> {
+    let diagonal = scene.world_diagonal();
+    let total: usize = scene.meshes.iter().filter(|m| m.keep.is_none()).map(|m| m.mesh.faces.len()).sum();
+    let meshes = (0..scene.meshes.len())
+        .into_par_iter()
+        .map(|m| simplify_mesh(scene, m, opts, total, diagonal))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(SceneResult { diagonal, meshes })
+}
+
+/// The outcome of a mesh written back as it is.
+fn unchanged(sm: &SceneMesh, note: Option<String>) -> MeshOutcome {
+    MeshOutcome {
+        index: sm.index,
+        name: sm.name.clone(),
+        instances: sm.instances.len(),
+        faces_in: sm.mesh.faces.len(),
+        vertices_in: sm.mesh.positions.len(),
+        faces_out: sm.mesh.faces.len(),
+        vertices_out: sm.mesh.positions.len(),
+        mesh: None,
+        sidm: None,
+        h_source: None,
+        hausdorff_max: 0.0,
+        hausdorff_mean: 0.0,
+        hausdorff_rms: 0.0,
+        stats: None,
+        notes: note.into_iter().collect(),
+        checkpoints: Vec::new(),
+    }
+}
+
+/// The cleaned mesh of `sm`, or why it is kept as it is.
+fn cleaned(sm: &SceneMesh) -> Result<Mesh, String> {
+    if let Some(k) = &sm.keep {
+        return Err(format!("kept as it is: {k}"));
+    }
+    sidm_mesh::clean(sm.mesh.clone()).map(|(m, _)| m).map_err(|e| format!("kept as it is: {e}"))
+}
+
+fn simplify_mesh(
+    scene: &GltfScene,
+    m: usize,
+    opts: &SceneOptions,
+    total: usize,
+    diagonal: f64,
+) -> Result<MeshOutcome, BudgetError> {
+    let sm = &scene.meshes[m];
+    let mesh = match cleaned(sm) {
+        Ok(mesh) => mesh,
+        Err(note) => return Ok(unchanged(sm, Some(note))),
+    };
+    let mut out = unchanged(sm, None);
+    out.faces_in = mesh.faces.len();
+    out.vertices_in = mesh.positions.len();
+    let (result, stats) = match &opts.target {
+        SceneTarget::PerMesh => {
+            let d = sidm_qem::decimate(&mesh, &opts.decimate)?;
+            (d.mesh, d.stats)
+        }
+        SceneTarget::SceneFaces(n) => {
+            let ratio = (*n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
+            let o = DecimateOptions { ratio, target_faces: None, ..opts.decimate.clone() };
+            let d = sidm_qem::decimate(&mesh, &o)?;
+            (d.mesh, d.stats)
+        }
+        SceneTarget::Budget(b) => {
+            let r = match simplify_to_budget(&mesh, &opts.decimate, b, &mut |_| {}) {
+                Err(BudgetError::DegenerateSource) if b.image_budget.is_some() => {
+                    out.notes
+                        .push("salient entropy 0 (SIDM cannot measure it): the image budget alone".into());
+                    let image_only = BudgetOptions { budget: None, ..b.clone() };
+                    simplify_to_budget(&mesh, &opts.decimate, &image_only, &mut |_| {})?
+                }
+                Err(BudgetError::DegenerateSource) => {
+                    out.notes
+                        .push("kept as it is: its salient entropy is 0, so SIDM cannot measure it".into());
+                    return Ok(out);
+                }
+                r => r?,
+            };
+            out.sidm = r.sidm;
+            out.h_source = r.h_source;
+            out.checkpoints = r.checkpoints;
+            (r.mesh, r.stats)
+        }
+    };
+    out.stats = Some(stats);
+    if result.faces.len() >= mesh.faces.len() {
+        // nothing removed: the source, untouched
+        return Ok(out);
+    }
+    finish(scene, m, &mesh, result, &opts.geometric, diagonal, out)
+}
+
+/// A decimated mesh checked against what the writer needs, and measured.
+fn finish(
+    scene: &GltfScene,
+    m: usize,
+    source: &Mesh,
+    mut result: Mesh,
+    geometric: &ErrorOptions,
+    diagonal: f64,
+    mut out: MeshOutcome,
+) -> Result<MeshOutcome, BudgetError> {
+    let sm = &scene.meshes[m];
+    if sm.wants_tangents() {
+        // tangents interpolated through collapses are no longer a tangent frame
+        result.extra.retain(|a| a.semantic != Semantic::Tangent);
+    }
+    let missing = sm.missing_streams(&result);
+    if !missing.is_empty() {
+        out.notes.push(format!("kept as it is: the decimator did not carry {}", missing.join(", ")));
+        return Ok(out);
+    }
+    let g = two_sided_error(source, &result, geometric)?;
+    let scale = if diagonal > 0.0 { source.diagonal() * scene.instance_stretch(m) / diagonal } else { 0.0 };
+    out.hausdorff_max = g.hausdorff_max * scale;
+    out.hausdorff_mean = g.hausdorff_mean * scale;
+    out.hausdorff_rms = g.hausdorff_rms * scale;
+    out.faces_out = result.faces.len();
+    out.vertices_out = result.positions.len();
+    out.mesh = Some(result);
+    Ok(out)
+}
+
+/// One level of a mesh's chain in a scene.
+#[derive(Debug, Clone)]
+pub struct SceneLevel {
+    /// 1-based (0 is the source).
+    pub level: usize,
+    pub budget: f64,
+    pub faces: usize,
+    pub vertices: usize,
+    /// SIDM against the source (0 for a kept mesh).
+    pub sidm: f64,
+    /// Scene-diagonal fractions (see [`MeshOutcome::hausdorff_max`]).
+    pub hausdorff_max: f64,
+    pub hausdorff_mean: f64,
+    pub hausdorff_rms: f64,
+    /// No reduction below the previous level fits the budget (or the mesh is kept).
+    pub reused: bool,
+    /// `None`: the source (a kept mesh, or nothing passed).
+    pub mesh: Option<Mesh>,
+}
+
+/// The chain of one mesh.
+#[derive(Debug, Clone)]
+pub struct MeshChain {
+    pub index: usize,
+    pub name: String,
+    pub instances: usize,
+    pub faces: usize,
+    pub vertices: usize,
+    /// The cleaned source (`None`: written back as it is; no level can replace it).
+    pub source: Option<Mesh>,
+    pub h_source: Option<f64>,
+    pub levels: Vec<SceneLevel>,
+    pub notes: Vec<String>,
+}
+
+/// The LOD chain of every mesh of `scene` for `budgets` (see [`lod_chain`]): per mesh its
+/// own SIDM against its own source; a mesh whose salient entropy is 0 keeps its source at
+/// every level, noted.
+pub fn lod_scene(
+    scene: &GltfScene,
+    floor: &DecimateOptions,
+    budgets: &[f64],
+    opts: &LodOptions,
+) -> Result<Vec<MeshChain>, BudgetError> {
+    let budgets = crate::sorted_budgets(budgets)?;
+    let diagonal = scene.world_diagonal();
+    (0..scene.meshes.len())
+        .into_par_iter()
+        .map(|m| lod_mesh(scene, m, floor, &budgets, opts, diagonal))
+        .collect()
+}
+
+fn lod_mesh(
+    scene: &GltfScene,
+    m: usize,
+    floor: &DecimateOptions,
+    budgets: &[f64],
+    opts: &LodOptions,
+    diagonal: f64,
+) -> Result<MeshChain, BudgetError> {
+    let sm = &scene.meshes[m];
+    let kept = |source: Option<Mesh>, note: String| {
+        let levels = budgets
+            .iter()
+            .enumerate()
+            .map(|(i, &budget)| SceneLevel {
+                level: i + 1,
+                budget,
+                faces: source.as_ref().map_or(sm.mesh.faces.len(), |s| s.faces.len()),
+                vertices: source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len()),
+                sidm: 0.0,
+                hausdorff_max: 0.0,
+                hausdorff_mean: 0.0,
+                hausdorff_rms: 0.0,
+                reused: true,
+                mesh: None,
+            })
+            .collect();
+        MeshChain {
+            index: sm.index,
+            name: sm.name.clone(),
+            instances: sm.instances.len(),
+            faces: source.as_ref().map_or(sm.mesh.faces.len(), |s| s.faces.len()),
+            vertices: source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len()),
+            source,
+            h_source: None,
+            levels,
+            notes: vec![note],
+        }
+    };
+    let mesh = match cleaned(sm) {
+        Ok(mesh) => mesh,
+        Err(note) => return Ok(kept(None, note)),
+    };
+    let chain = match lod_chain(&mesh, floor, budgets, opts, &mut |_, _| {}) {
+        Err(BudgetError::DegenerateSource) => {
+            return Ok(kept(
+                Some(mesh),
+                "kept at every level: its salient entropy is 0, so SIDM cannot measure it".into(),
+            ))
+        }
+        r => r?,
+    };
+    let mut out = kept(Some(mesh.clone()), String::new());
+    out.notes.clear();
+    out.h_source = Some(chain.h_source);
+    for (level, l) in out.levels.iter_mut().zip(chain.levels) {
+        level.reused = l.reused;
+        level.sidm = l.sidm;
+        if l.reused || l.mesh.faces.len() >= mesh.faces.len() {
+            level.reused = true;
+            continue;
+        }
+        let o = finish(scene, m, &mesh, l.mesh, &opts.geometric, diagonal, unchanged(sm, None))?;
+        if o.mesh.is_none() {
+            out.notes.extend(o.notes.iter().map(|n| format!("level {}: {n}", level.level)));
+            level.reused = true;
+            continue;
+        }
+        level.faces = o.faces_out;
+        level.vertices = o.vertices_out;
+        level.hausdorff_max = o.hausdorff_max;
+        level.hausdorff_mean = o.hausdorff_mean;
+        level.hausdorff_rms = o.hausdorff_rms;
+        level.mesh = o.mesh;
+    }
+    // a level that is reused shows the previous level again
+    for k in 1..out.levels.len() {
+        if out.levels[k].reused {
+            let prev = out.levels[k - 1].clone();
+            out.levels[k] = SceneLevel { level: k + 1, budget: out.levels[k].budget, reused: true, ..prev };
+        }
+    }
+    Ok(out)
+}
