@@ -208,7 +208,7 @@ fn gltf_bad_inputs() {
     fails(
         &c.file("meshopt.gltf", g),
         None,
-        "bufferView 0: EXT_meshopt_compression has an unknown mode 'LINES'",
+        "bufferView 0 (accessor 0): EXT_meshopt_compression has an unknown mode 'LINES'",
     );
     let p = c.file("junk.gltf", b"{ not json");
     fails(&p, None, "invalid glTF");
