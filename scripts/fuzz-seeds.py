@@ -4,7 +4,9 @@ generated here (no binaries in the repository). Usage: fuzz-seeds.py CORPUS_DIR
 
 Writes CORPUS_DIR/<target>/<name> for read_obj, read_ply, read_gltf, read_glb, read_stl and
 decimate: a unit cube (8 vertices, 12 triangles) with UVs and normals where the format has
-them, plus a quad and a non-manifold fan.
+them, plus a quad and a non-manifold fan. read_scene (issue 20) gets the cube GLB and the
+GLBs of ../shared/assets when present; decode_meshopt gets every compressed bufferView of
+their meshopt files (pirate.glb, BoxMeshopt.glb), each behind its six parameter bytes.
 """
 import base64
 import json
@@ -129,8 +131,54 @@ def decimate_seeds():
     return seeds
 
 
+ASSETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "assets")
+
+
+def glb_parts(data):
+    """The JSON object and BIN chunk of a GLB."""
+    jlen = struct.unpack_from("<I", data, 12)[0]
+    doc = json.loads(data[20:20 + jlen])
+    at = 20 + jlen
+    blen = struct.unpack_from("<I", data, at)[0] if at + 8 <= len(data) else 0
+    return doc, data[at + 8:at + 8 + blen]
+
+
+def shared_glbs():
+    if not os.path.isdir(ASSETS):
+        return {}
+    out = {}
+    for name in sorted(os.listdir(ASSETS)):
+        p = os.path.join(ASSETS, name)
+        if name.endswith(".glb") and os.path.getsize(p) < 400_000:
+            with open(p, "rb") as f:
+                out[name] = f.read()
+    return out
+
+
+def meshopt_seeds(glbs):
+    """sidm_fuzz::decode_meshopt's layout: mode, filter, stride code, count (u16), component
+    type, then the compressed stream."""
+    modes = {"ATTRIBUTES": 0, "TRIANGLES": 1, "INDICES": 2}
+    filters = {"NONE": 0, "OCTAHEDRAL": 1, "QUATERNION": 2, "EXPONENTIAL": 3, "COLOR": 4}
+    seeds = {}
+    for name, data in glbs.items():
+        doc, bin_ = glb_parts(data)
+        for i, v in enumerate(doc.get("bufferViews", [])):
+            e = v.get("extensions", {}).get("EXT_meshopt_compression")
+            if not e or e.get("buffer") != 0:
+                continue
+            stride = e["byteStride"]
+            code = {2: 0, 3: 1}.get(stride, stride // 4 + 1 if stride <= 24 else 7)
+            off = e.get("byteOffset", 0)
+            head = bytes([modes.get(e["mode"], 3), filters.get(e.get("filter", "NONE"), 0), code])
+            head += struct.pack("<H", min(e["count"], 65535)) + bytes([1])
+            seeds["%s-view%d" % (name, i)] = head + bin_[off:off + e["byteLength"]]
+    return seeds
+
+
 def main():
     root = sys.argv[1]
+    glbs = shared_glbs()
     files = {
         "read_obj": {"cube.obj": obj()},
         "read_ply": {
@@ -143,6 +191,8 @@ def main():
         "read_glb": {"cube.glb": glb()},
         "read_stl": {"binary.stl": stl_binary(), "ascii.stl": stl_ascii()},
         "decimate": decimate_seeds(),
+        "read_scene": dict({"cube.glb": glb()}, **glbs),
+        "decode_meshopt": meshopt_seeds(glbs),
     }
     for target, seeds in files.items():
         d = os.path.join(root, target)

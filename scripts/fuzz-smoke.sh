@@ -16,7 +16,7 @@ CARGO_FUZZ_VERSION=0.13.1
 secs=${1:-45}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(read_obj read_ply read_gltf read_glb read_stl decimate)
+[ ${#targets[@]} -eq 0 ] && targets=(read_obj read_ply read_gltf read_glb read_stl decimate read_scene decode_meshopt)
 
 if ! cargo fuzz --version 2>/dev/null | grep -q "$CARGO_FUZZ_VERSION"; then
   cargo install cargo-fuzz --version "$CARGO_FUZZ_VERSION" --locked
@@ -25,7 +25,14 @@ fi
 python3 scripts/fuzz-seeds.py fuzz/corpus
 
 cd fuzz
+# fuzz/Cargo.lock is committed: the build must not change it (as `cargo ... --locked`)
+cargo metadata --locked --format-version 1 >/dev/null
+cp Cargo.lock "$(mktemp -d)/Cargo.lock.before" && lock_before=$(sha256sum Cargo.lock)
 cargo fuzz build --sanitizer none -O
+if [ "$(sha256sum Cargo.lock)" != "$lock_before" ]; then
+  echo "fuzz-smoke: cargo fuzz build changed fuzz/Cargo.lock (run cargo metadata in fuzz/ and commit it)" >&2
+  exit 1
+fi
 for t in "${targets[@]}"; do
   echo "--- fuzz $t for ${secs} s"
   # -rss_limit_mb / -malloc_limit_mb: a header that lies about counts must not allocate

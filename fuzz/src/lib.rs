@@ -8,6 +8,10 @@
 //!     bytes -> small mesh (<= 64 vertices, <= 128 faces) -> clean -> decimate(ratio)
 //!     => no panic, every output index < vertex count, no repeated index in a face,
 //!        no more non-manifold edges than the input
+//! read_scene(bytes):    GLB -> read_gltf_scene: Err one line naming the file; Ok => every
+//!                       stream parallel to the faces and in range (issue 20)
+//! decode_meshopt(bytes): 6 parameter bytes + a compressed stream -> one meshopt bufferView
+//!                       of a glTF -> read (the decoders, filters and quantized accessors)
 //! ```
 
 use sidm_io::Format;
@@ -87,4 +91,79 @@ pub fn decimate(data: &[u8]) {
     // the link condition: no non-manifold edge created
     let nm = |m: &Mesh| sidm_mesh::Topology::new(m).non_manifold_edge_count();
     assert!(nm(m) <= nm(&mesh), "non-manifold edges {} -> {}", nm(&mesh), nm(m));
+}
+
+/// Read a GLB as a scene ([`sidm_io::read_gltf_scene_bytes`]: every attribute stream, skins,
+/// morph targets, meshopt and quantization); panics when an error breaks the one-line,
+/// names-the-file contract or a mesh breaks its invariants.
+pub fn read_scene(data: &[u8]) {
+    let path = Path::new(NAME).with_extension("glb");
+    match sidm_io::read_gltf_scene_bytes(&path, data) {
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(!msg.contains('\n'), "error spans lines: {msg:?}");
+            assert!(msg.starts_with(path.to_str().unwrap()), "error does not name the file: {msg:?}");
+        }
+        Ok(scene) => {
+            for m in &scene.meshes {
+                let n = m.mesh.positions.len();
+                assert!(m.mesh.faces.iter().flatten().all(|&i| (i as usize) < n));
+                for a in &m.mesh.extra {
+                    assert_eq!(a.corners.len(), m.mesh.faces.len(), "{:?}", a.semantic);
+                    assert!(a.corners.iter().flatten().all(|&c| (c as usize) < a.len()), "{:?}", a.semantic);
+                }
+                let missing = m.missing_streams(&m.mesh);
+                assert!(m.keep.is_some() || missing.is_empty(), "{missing:?}");
+            }
+            let _ = scene.world_diagonal();
+        }
+    }
+}
+
+/// The EXT_meshopt_compression decoders and filters on fuzz bytes: byte 0 picks the mode,
+/// 1 the filter, 2 the byte stride, 3..5 the count, 5 the accessor's component type; the
+/// rest is the compressed stream, read as the POSITION of a one-primitive glTF.
+pub fn decode_meshopt(data: &[u8]) {
+    let Some((head, stream)) = data.split_at_checked(6) else { return };
+    let mode = ["ATTRIBUTES", "TRIANGLES", "INDICES", "POINTS"][head[0] as usize % 4];
+    let filter = ["NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR", "SPIRAL"][head[1] as usize % 6];
+    let stride = match head[2] % 8 {
+        0 => 2,
+        1 => 3,
+        k => 4 * (k as usize - 1) * (1 + (head[2] as usize >> 3) % 16),
+    };
+    let count = u16::from_le_bytes([head[3], head[4]]) as usize;
+    let (ct, normalized) = [(5126, false), (5123, false), (5122, true), (5121, true), (5120, false), (5125, false)]
+        [head[5] as usize % 6];
+    let b64 = base64(stream);
+    let doc = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["EXT_meshopt_compression", "KHR_mesh_quantization"],
+        "buffers": [
+            { "byteLength": stream.len(), "uri": format!("data:application/octet-stream;base64,{b64}") },
+            { "byteLength": count * stride, "extensions": { "EXT_meshopt_compression": { "fallback": true } } }
+        ],
+        "bufferViews": [{ "buffer": 1, "byteLength": count * stride, "byteStride": stride.max(4),
+            "extensions": { "EXT_meshopt_compression": { "buffer": 0, "byteLength": stream.len(),
+                "byteStride": stride, "count": count, "mode": mode, "filter": filter } } }],
+        "accessors": [{ "bufferView": 0, "componentType": ct, "normalized": normalized, "count": count / 3 * 3,
+            "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 1] }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "nodes": [{ "mesh": 0 }],
+        "scenes": [{ "nodes": [0] }]
+    });
+    read(Format::Gltf, &serde_json::to_vec(&doc).unwrap());
+}
+
+/// Standard base64 with padding.
+fn base64(data: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::with_capacity(data.len().div_ceil(3) * 4);
+    for c in data.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            s.push(if k <= c.len() { A[(n >> (18 - 6 * k)) as usize & 63] as char } else { '=' });
+        }
+    }
+    s
 }

@@ -7,6 +7,7 @@
 //!     info IN                         -> exit code, stderr, stdout as expected
 //!     simplify IN out/keep.obj        -> (keep.obj existed) byte-identical after a failure
 //!     simplify IN out/new.obj         -> not created after a failure; valid mesh on success
+//!     glTF: simplify IN out/new.glb   -> the scene path: the same verdict
 //!     out/ holds no temporary file afterwards
 //! huge-count cases run under an address-space limit (ulimit -v, 1 GiB)
 //! ```
@@ -14,6 +15,8 @@
 mod common;
 #[path = "corpus/gen.rs"]
 mod gen;
+#[path = "corpus/gen_ext.rs"]
+mod gen_ext;
 
 use common::*;
 use gen::{Case, Expect, Input};
@@ -83,6 +86,11 @@ fn run_case(case: &Case, input_dir: &Path, out_dir: &Path) {
     let info = run(&["info", inp], lim);
     let over_keep = run(&["simplify", inp, keep.to_str().unwrap(), "--quiet"], lim);
     let to_fresh = run(&["simplify", inp, fresh.to_str().unwrap(), "--quiet"], lim);
+    // a glTF input with a glTF OUT keeps its scene (issue 20): a reader of its own, the same verdict
+    let scene = (name.ends_with(".gltf") || name.ends_with(".glb")).then(|| {
+        let out = out_dir.join(format!("scene_{stem}.glb"));
+        (run(&["simplify", inp, out.to_str().unwrap(), "--quiet"], lim), out)
+    });
     match case.expect {
         Expect::Bad(needle) => {
             check_bad(&format!("info {name}"), &info, name, needle);
@@ -91,6 +99,10 @@ fn run_case(case: &Case, input_dir: &Path, out_dir: &Path) {
             assert_eq!(fs::read(&keep).unwrap(), PREVIOUS, "simplify {name}: the previous OUT changed");
             check_bad(&format!("simplify {name}"), &to_fresh, name, needle);
             assert!(!fresh.exists(), "simplify {name}: OUT created after a failure");
+            if let Some((o, out)) = &scene {
+                check_bad(&format!("simplify {name} to a scene"), o, name, needle);
+                assert!(!out.exists(), "simplify {name}: the scene OUT created after a failure");
+            }
         }
         Expect::Ok { faces } => {
             assert!(info.status.success(), "info {name}: {}", stderr(&info));
@@ -109,6 +121,12 @@ fn run_case(case: &Case, input_dir: &Path, out_dir: &Path) {
                 let n = m.positions.len() as u32;
                 assert!(m.faces.iter().flatten().all(|&i| i < n), "simplify {name}: index past the vertices");
             }
+            if let Some((o, out)) = &scene {
+                assert!(o.status.success(), "simplify {name} to a scene: {}", stderr(o));
+                let (m, _) =
+                    sidm_io::load_mesh(out).unwrap_or_else(|e| panic!("simplify {name} to a scene: {e}"));
+                assert!(!m.faces.is_empty() && m.faces.len() <= faces, "simplify {name} to a scene");
+            }
         }
     }
     no_temp_files(out_dir, name);
@@ -122,6 +140,9 @@ fn issue_7_corpus_every_case_through_info_and_simplify() {
     names.dedup();
     assert_eq!(names.len(), cases.len(), "case names are unique");
     assert!(cases.len() >= 40, "{} cases", cases.len());
+    let ext =
+        cases.iter().filter(|c| c.name.starts_with("ext_") && matches!(c.expect, Expect::Bad(_))).count();
+    assert!(ext >= 20, "issue 20: {ext} malformed-extension cases");
     let dir = tempfile::tempdir().unwrap();
     let (input_dir, out_dir) = (dir.path().join("in"), dir.path().join("out"));
     fs::create_dir(&input_dir).unwrap();

@@ -366,6 +366,13 @@ impl MeshBuilder {
         let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
             return Ok(Some(format!("{at} has no POSITION")));
         };
+        if !allowed(&gltf::Semantic::Positions, pos_acc.data_type(), pos_acc.normalized(), false) {
+            return Err(format!(
+                "{at}: POSITION accessor {} has componentType {:?} (not allowed for POSITION, even with KHR_mesh_quantization)",
+                pos_acc.index(),
+                pos_acc.data_type()
+            ));
+        }
         let positions = read_accessor(&pos_acc, &src.views, 3).map_err(|e| format!("{at}: POSITION {e}"))?;
         let count = positions.len() / 3;
         let (data, reason) = read_prim_data(src, prim, at, positions, count, joints)?;

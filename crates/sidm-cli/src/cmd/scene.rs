@@ -38,6 +38,12 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
     let scene = sidm_io::read_gltf_scene(&args.input)?;
     let load_ms = ms(t0);
     let total: usize = scene.meshes.iter().map(|m| m.mesh.faces.len()).sum();
+    if total == 0 {
+        return Err(CliError::Input(format!(
+            "{}: the scene has no triangles to simplify",
+            args.input.display()
+        )));
+    }
     let target = scene_target(args, total)?;
     let mut decimate = DecimateOptions { target_faces: None, ..opts };
     if let (SceneTarget::Budget(_), Some(n)) = (&target, args.faces) {

@@ -28,6 +28,9 @@ pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
     let scene = sidm_io::read_gltf_scene(&job.path)?;
     let load_ms = ms(t0);
     let total: usize = scene.meshes.iter().map(|m| m.mesh.faces.len()).sum();
+    if total == 0 {
+        return Err(CliError::Input(format!("{}: the scene has no triangles", job.path.display())));
+    }
     let mut floor = plan.floor.clone();
     if let Some(n) = floor.target_faces.take() {
         // --faces N is the scene's floor: shared out by face count

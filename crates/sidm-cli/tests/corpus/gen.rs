@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! cases() = obj() ++ ply_ascii() ++ ply_binary(LE) ++ ply_binary(BE) ++ gltf() ++ glb() ++ stl() ++ other()
+//!           ++ gltf_extensions()   (issue 20: meshopt, quantization, skins, streams, morph targets)
 //! ```
 //!
 //! Expected messages are substrings of the one-line stderr message (the *error kind*); the
@@ -43,7 +44,7 @@ pub struct Case {
 /// vertices would need 48 GiB, so a reader that trusts the header fails here.
 pub const MEMORY_LIMIT: u64 = 1 << 30;
 
-fn bad(name: &str, bytes: impl Into<Vec<u8>>, needle: &'static str) -> Case {
+pub fn bad(name: &str, bytes: impl Into<Vec<u8>>, needle: &'static str) -> Case {
     Case {
         name: name.into(),
         input: Input::Bytes(bytes.into()),
@@ -52,11 +53,11 @@ fn bad(name: &str, bytes: impl Into<Vec<u8>>, needle: &'static str) -> Case {
     }
 }
 
-fn huge(name: &str, bytes: impl Into<Vec<u8>>, needle: &'static str) -> Case {
+pub fn huge(name: &str, bytes: impl Into<Vec<u8>>, needle: &'static str) -> Case {
     Case { memory_limited: true, ..bad(name, bytes, needle) }
 }
 
-fn ok(name: &str, bytes: impl Into<Vec<u8>>, faces: usize) -> Case {
+pub fn ok(name: &str, bytes: impl Into<Vec<u8>>, faces: usize) -> Case {
     Case {
         name: name.into(),
         input: Input::Bytes(bytes.into()),
@@ -76,6 +77,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(glb());
     c.extend(stl());
     c.extend(other());
+    c.extend(crate::gen_ext::gltf_extensions());
     c
 }
 
@@ -384,13 +386,15 @@ fn gltf() -> Vec<Case> {
             }),
             "unsupported glTF extension KHR_draco_mesh_compression",
         ),
-        bad(
+        // issue 20: EXT_meshopt_compression is decoded; required by a file that compresses
+        // nothing, it reads
+        ok(
             "gltf_meshopt_required.gltf",
             g(&|d| {
                 d["extensionsUsed"] = serde_json::json!(["EXT_meshopt_compression"]);
                 d["extensionsRequired"] = serde_json::json!(["EXT_meshopt_compression"]);
             }),
-            "unsupported glTF extension EXT_meshopt_compression",
+            1,
         ),
         bad("gltf_no_meshes.gltf", br#"{"asset":{"version":"2.0"}}"#.to_vec(), "no triangles"),
         huge(
