@@ -10,13 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn asset(name: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets").join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found (../shared is absent)", p.display());
-        None
-    }
+    shared_asset(name)
 }
 
 fn s(p: &Path) -> &str {

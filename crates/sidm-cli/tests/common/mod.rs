@@ -20,7 +20,16 @@ pub fn sidm_env(args: &[&str], env: &[(&str, &str)]) -> Output {
 /// `../shared/meshes/NAME` relative to the workspace root, or None (with a message) when
 /// the shared folder is absent.
 pub fn shared_mesh(name: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes").join(name);
+    shared("meshes", name)
+}
+
+/// `../shared/assets/NAME` (the glTF and OBJ assets), or None with a message.
+pub fn shared_asset(name: &str) -> Option<PathBuf> {
+    shared("assets", name)
+}
+
+fn shared(folder: &str, name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(folder).join(name);
     if p.exists() {
         Some(p)
     } else {
