@@ -7,6 +7,7 @@
 //! bisection by replay, a from-scratch check of the output), with SIDM and/or the image
 //! error of `sidm-render` (issue 8) as its budgets. [`lod_chain`] runs the same loop once
 //! per budget of an increasing list, each level continuing from the previous one (issue 6).
+//! [`simplify_scene`] and [`lod_scene`] do either for every mesh of a glTF scene (issue 20).
 //!
 //! ```no_run
 //! use sidm::{simplify_to_budget, BudgetOptions, DecimateOptions};
@@ -26,6 +27,7 @@ mod lod;
 mod measures;
 mod options;
 mod pipeline;
+mod scene;
 mod search;
 
 pub use budget::{simplify_to_budget, BudgetResult};
@@ -34,6 +36,9 @@ pub use error::BudgetError;
 pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
 pub use options::{BudgetOptions, Estimates, DEFAULT_FLOOR_RATIO, DEFAULT_MAX_ERROR};
+pub use scene::{
+    lod_scene, simplify_scene, MeshChain, MeshOutcome, SceneLevel, SceneOptions, SceneResult, SceneTarget,
+};
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{
     decimate, decimate_owned, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly,

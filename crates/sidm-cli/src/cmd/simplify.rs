@@ -1,8 +1,11 @@
 //! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--image-budget E]
 //! [--max-error E] [--batch F] [--patience K] [--resolution C] [--estimates on|off|audit]
 //! [--curvature taubin|cotan] [--bins N] [--preserve-boundary] [--attribute-weight W]
-//! [--no-source-flip-guard] [--permissive] [--prune] [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! [--no-source-flip-guard] [--permissive] [--prune] [--compress] [--report FILE.json]
+//! [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
 //! Without a target, a budget or an error bound it keeps 50 % of the faces, like MeshLab.
+//! A glTF input with a glTF OUT keeps its scene and decimates each mesh on its own
+//! (`scene.rs`, SPEC §5.9).
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
@@ -99,7 +102,12 @@ pub struct Args {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub decimation: DecimationFlags,
-    /// Write a JSON report (counts, time per phase, error reached, rejections)
+    /// glTF output: store the new meshes with EXT_meshopt_compression and
+    /// KHR_mesh_quantization (octahedral normals, 16-bit exponential positions and UVs)
+    #[arg(long)]
+    pub compress: bool,
+    /// Write a JSON report (counts, time per phase, error reached, rejections; for a glTF
+    /// scene, one entry per mesh)
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
     /// No summary line and no progress bar
@@ -146,6 +154,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     crate::paths::check_outputs(&[], &side)?;
     check_max_error(args.max_error)?;
     let opts = decimate_options(&args)?;
+    if super::scene::is_scene(&args.input, &args.output) {
+        return super::scene::run(&args, opts);
+    }
+    if args.compress {
+        return Err(CliError::Usage("--compress needs a glTF input and a .gltf or .glb OUT".into()));
+    }
     if args.searched() {
         return super::budget::run(&args, opts);
     }
