@@ -1,6 +1,6 @@
 use thiserror::Error;
 
-/// Errors of the budget loop.
+/// Errors of the facade: the budget loop, LOD chains and the one-call [`crate::simplify`].
 #[derive(Debug, Error)]
 pub enum BudgetError {
     /// An option is out of range (a usage error).
@@ -11,6 +11,14 @@ pub enum BudgetError {
     /// `--ratio` instead.
     #[error("degenerate saliency: the source's salient entropy is 0, so a perceptual budget cannot be measured; use --faces or --ratio instead")]
     DegenerateSource,
+    /// The mesh given to [`crate::simplify`] fails SPEC §1 validation (a non-finite
+    /// coordinate, an index out of range, no triangle). Fix the arrays; a mesh read by
+    /// `sidm_io::load_mesh` is already valid.
+    #[error(transparent)]
+    Mesh(#[from] sidm_mesh::MeshError),
+    /// A mesh file could not be read or written (the message names the file).
+    #[error(transparent)]
+    Io(#[from] sidm_io::IoError),
     #[error(transparent)]
     Saliency(#[from] sidm_saliency::SaliencyError),
     #[error(transparent)]

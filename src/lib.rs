@@ -1,5 +1,18 @@
 //! sidm: perceptually budgeted mesh decimation (the facade).
 //!
+//! One call does what `sidm simplify` does between reading and writing: [`simplify`]
+//! cleans the mesh (SPEC §1), decimates it to a face count or ratio, or to the largest
+//! reduction within a SIDM and/or image budget, and returns the mesh, the vertex map and
+//! the `--report` JSON ([`report`]). The file formats are re-exported as [`io`].
+//!
+//! ```no_run
+//! let mesh = sidm::io::read_mesh(std::path::Path::new("bunny.obj")).unwrap();
+//! let opts = sidm::Options { budget: Some(0.05), ..Default::default() };
+//! let out = sidm::simplify(&mesh, &opts).unwrap();
+//! sidm::io::write_mesh(std::path::Path::new("bunny_lod.obj"), &out.mesh).unwrap();
+//! println!("{}", out.report["sidm"]);
+//! ```
+//!
 //! The crates underneath know nothing of each other's purpose: `sidm-qem` decimates and
 //! calls a [`sidm_qem::StopRule`] at checkpoints, `sidm-saliency` computes SIDM. This crate
 //! joins them: [`SidmEvaluator`] re-evaluates SIDM incrementally on the decimator's state,
@@ -21,6 +34,8 @@ mod budget;
 mod error;
 mod evaluator;
 mod lod;
+pub mod report;
+mod simplify;
 
 pub use budget::{
     simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
@@ -29,8 +44,10 @@ pub use budget::{
 pub use error::BudgetError;
 pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
+pub use sidm_io as io;
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{
     decimate, decimate_owned, Control, DecimateOptions, Decimator, StateView, StopRule, TargetOnly,
 };
 pub use sidm_saliency::CurvatureKind;
+pub use simplify::{simplify, simplify_owned, Options, Simplified};

@@ -4,11 +4,13 @@
 //! [--quiet]` (SPEC §5, §6).
 //! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
 
+use super::budget::{metrics_text, progress_bar, summary_line};
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
-use serde_json::{json, Value};
-use sidm_qem::{DecimateOptions, DecimateStats};
-use std::path::PathBuf;
+use serde_json::json;
+use sidm::{BudgetError, Checkpoint, CheckpointKind};
+use sidm_qem::DecimateOptions;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Decimator flags shared by `simplify` and `lod`.
@@ -91,71 +93,93 @@ pub fn run(args: Args) -> Result<(), CliError> {
     crate::paths::check_outputs(&[&args.input], &side)?;
     side.insert(0, ("OUT", args.output.as_path()));
     crate::paths::check_outputs(&[], &side)?;
-    let opts = decimate_options(&args)?;
-    if args.budget.is_some() || args.image_budget.is_some() {
-        return super::budget::run(&args, opts);
-    }
+    let opts = options(&args)?;
     let t0 = Instant::now();
     let loaded = load_mesh(&args.input)?;
     let load_ms = ms(t0);
     let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
 
-    let t = Instant::now();
-    let out = sidm_qem::decimate_owned(loaded.mesh, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
-    let decimate_ms = ms(t);
+    let batches = (1.0 / opts.batch).ceil() as u64;
+    let bar = opts.budgeted().then(|| progress_bar(args.quiet, batches, "checkpoints")).flatten();
+    let mut on_checkpoint = |c: &Checkpoint| {
+        if let Some(b) = &bar {
+            if c.kind != CheckpointKind::Source {
+                b.inc(1);
+            }
+            b.set_message(format!("{} faces{}", c.faces, metrics_text(c)));
+        }
+    };
+    let out = sidm::simplify_owned(loaded.mesh, &opts, &mut on_checkpoint)
+        .map_err(|e| facade_error(e, &args.input, opts.budgeted()))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
 
     let t = Instant::now();
     sidm_io::write_mesh(&args.output, &out.mesh)?;
     let write_ms = ms(t);
 
-    let notes = notes(&out.stats);
-    for n in &notes {
+    for n in &out.notes {
         eprintln!("sidm: note: {n}");
     }
+    if let (Some(path), Some(r)) = (&args.plot, &out.search) {
+        let svg = super::plot::render_svg(r, &super::plot::file_title(&args.input))
+            .map_err(|e| CliError::Other(anyhow::anyhow!("plot: {e}")))?;
+        write_text(path, &svg)?;
+    }
     if let Some(path) = &args.report {
-        let report = json!({
-            "input": { "file": args.input.display().to_string(), "vertices": input.0, "faces": input.1 },
-            "output": {
-                "file": args.output.display().to_string(),
-                "vertices": out.mesh.positions.len(),
-                "faces": out.mesh.faces.len(),
-            },
-            "time_ms": {
-                "load": load_ms,
-                "init": out.stats.init_ms,
-                "collapse": out.stats.collapse_ms,
-                "decimate": decimate_ms,
-                "write": write_ms,
-                "total": ms(t0),
-            },
-            "decimation": stats_json(&out.stats),
-            "notes": notes,
-        });
+        let mut report = out.report.clone();
+        report["input"]["file"] = json!(args.input.display().to_string());
+        report["output"]["file"] = json!(args.output.display().to_string());
+        report["time_ms"]["load"] = json!(load_ms);
+        report["time_ms"]["write"] = json!(write_ms);
+        report["time_ms"]["total"] = json!(ms(t0));
         write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
     }
     if !args.quiet {
-        print_stdout(&format!(
-            "{}: {} -> {} faces, {} -> {} vertices, max error {:.3e} of the diagonal, {:.0} ms\n",
-            args.output.display(),
-            input.1,
-            out.mesh.faces.len(),
-            input.0,
-            out.mesh.positions.len(),
-            out.stats.max_error,
-            ms(t0)
-        ))?;
+        print_stdout(&(summary_line(&args.output, input, &out) + &format!(", {:.0} ms\n", ms(t0))))?;
     }
     Ok(())
 }
 
-/// The decimator's options from the flags; range errors are usage errors (exit 2).
-pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
-    let base = if args.budget.is_some() || args.image_budget.is_some() {
-        sidm::DEFAULT_FLOOR_RATIO
-    } else {
-        DecimateOptions::default().ratio
+/// The facade's options from the flags, every range checked before any work (usage errors,
+/// exit 2, messages naming the `--flag`).
+pub fn options(args: &Args) -> Result<sidm::Options, CliError> {
+    let budgeted = args.budget.is_some() || args.image_budget.is_some();
+    let base = if budgeted { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
+    let checked = checked_options(args.faces, args.ratio, base, &args.decimation)?;
+    let opts = sidm::Options {
+        faces: args.faces,
+        ratio: args.ratio,
+        budget: args.budget,
+        image_budget: args.image_budget,
+        max_error: None,
+        batch: args.batch,
+        patience: args.patience,
+        resolution: args.resolution,
+        curvature: args.curvature,
+        bins: args.bins,
+        decimate: DecimateOptions { target_faces: None, ratio: DecimateOptions::default().ratio, ..checked },
     };
-    checked_options(args.faces, args.ratio, base, &args.decimation)
+    if let Some(b) = opts.budget_options() {
+        b.validate().map_err(|e| CliError::Usage(format!("--{e}")))?;
+    }
+    opts.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok(opts)
+}
+
+/// The facade's errors as the CLI's: option and decimator errors are usage errors, a
+/// source SIDM or the image rule cannot measure is bad input (naming the file).
+fn facade_error(e: BudgetError, input: &Path, budgeted: bool) -> CliError {
+    match e {
+        BudgetError::Qem(e) if !budgeted => CliError::Usage(e.to_string()),
+        BudgetError::BadOption(m) => CliError::Usage(m),
+        BudgetError::DegenerateSource
+        | BudgetError::Saliency(_)
+        | BudgetError::Render(_)
+        | BudgetError::Mesh(_) => CliError::Input(format!("{}: {e}", input.display())),
+        e => CliError::Other(e.into()),
+    }
 }
 
 /// Decimator options shared by `simplify` and `lod`: `--faces N` / `--ratio R` (a target or
@@ -192,45 +216,6 @@ pub fn checked_options(
     }
     opts.validate().map_err(|e| CliError::Usage(e.to_string()))?;
     Ok(opts)
-}
-
-/// Decimation statistics as the report's `decimation` object.
-pub fn stats_json(s: &DecimateStats) -> Value {
-    json!({
-        "target_faces": s.target_faces,
-        "collapses": s.collapses,
-        "reached_target": s.reached_target,
-        "stop_reason": format!("{:?}", s.reason),
-        "max_error": s.max_error,
-        "rejections": {
-            "link": s.rejections.link,
-            "normal_turn": s.rejections.normal_turn,
-            "fold": s.rejections.fold,
-            "source_flip": s.rejections.source_flip,
-            "quality": s.rejections.quality,
-            "seam": s.rejections.seam,
-            "uv_flip": s.rejections.uv_flip,
-        },
-        "frozen_vertices": s.frozen_vertices,
-        "non_manifold_vertices": s.non_manifold_vertices,
-    })
-}
-
-/// Human-readable notes on how the run ended, when it is not the plain case.
-pub fn notes(s: &DecimateStats) -> Vec<String> {
-    use sidm_qem::StopReason::*;
-    match s.reason {
-        TargetAboveInput => vec![format!(
-            "target {} faces is not below the input's {}: nothing to remove, output equals input",
-            s.target_faces, s.input_faces
-        )],
-        NoValidCollapse => vec![format!(
-            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee \
-             (link condition, normal turn, face quality) or touch a frozen vertex",
-            s.output_faces, s.target_faces
-        )],
-        _ => vec![],
-    }
 }
 
 pub fn ms(t: Instant) -> f64 {

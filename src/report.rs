@@ -1,0 +1,159 @@
+//! The JSON of `sidm simplify --report` (SPEC §6), built in one place for the CLI and the
+//! one-call facade ([`crate::simplify`]), so the two cannot drift. Key names are part of the
+//! contract (README "JSON keys"); serde_json keeps object keys sorted, so a caller that adds
+//! keys (the CLI: file names, load and write times) gets the same bytes as if they had
+//! been built here.
+//!
+//! ```text
+//! plain:  { input, output, time_ms: {init, collapse, decimate, total}, decimation, notes }
+//! budget: { input, output, budget, image_budget, h_source, h_output, sidm, image_error,
+//!           bins, curvature, batch, patience, floor_faces, stop, chosen, checkpoints,
+//!           bisection, time_ms: {init, collapse, saliency, image, bisection, verify, total},
+//!           decimation, notes }
+//! ```
+
+use crate::{BudgetOptions, BudgetResult, BudgetStop, Checkpoint};
+use serde_json::{json, Value};
+use sidm_qem::DecimateStats;
+
+/// Vertex and face counts of the input and the output (the report's `input` / `output`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Counts {
+    pub(crate) vertices: usize,
+    pub(crate) faces: usize,
+}
+
+impl Counts {
+    fn json(self) -> Value {
+        json!({ "vertices": self.vertices, "faces": self.faces })
+    }
+}
+
+/// Decimation statistics as the report's `decimation` object.
+pub fn decimation_json(s: &DecimateStats) -> Value {
+    json!({
+        "target_faces": s.target_faces,
+        "collapses": s.collapses,
+        "reached_target": s.reached_target,
+        "stop_reason": format!("{:?}", s.reason),
+        "max_error": s.max_error,
+        "rejections": {
+            "link": s.rejections.link,
+            "normal_turn": s.rejections.normal_turn,
+            "fold": s.rejections.fold,
+            "source_flip": s.rejections.source_flip,
+            "quality": s.rejections.quality,
+            "seam": s.rejections.seam,
+            "uv_flip": s.rejections.uv_flip,
+        },
+        "frozen_vertices": s.frozen_vertices,
+        "non_manifold_vertices": s.non_manifold_vertices,
+    })
+}
+
+/// Human-readable notes on how a decimation ended, when it is not the plain case.
+pub fn notes(s: &DecimateStats) -> Vec<String> {
+    use sidm_qem::StopReason::*;
+    match s.reason {
+        TargetAboveInput => vec![format!(
+            "target {} faces is not below the input's {}: nothing to remove, output equals input",
+            s.target_faces, s.input_faces
+        )],
+        NoValidCollapse => vec![format!(
+            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee \
+             (link condition, normal turn, face quality) or touch a frozen vertex",
+            s.output_faces, s.target_faces
+        )],
+        _ => vec![],
+    }
+}
+
+/// The notes of a budgeted run: the decimator's, and the floor when it was reached.
+pub fn budget_notes(r: &BudgetResult) -> Vec<String> {
+    let mut n = notes(&r.stats);
+    if r.stop == BudgetStop::FloorReached {
+        n.push(format!("the floor of {} faces was reached within the budget", r.floor_faces));
+    }
+    n
+}
+
+/// One evaluated state of a budgeted run (the report's `checkpoints`, `bisection`, `chosen`).
+pub fn checkpoint_json(c: &Checkpoint) -> Value {
+    json!({
+        "kind": format!("{:?}", c.kind).to_lowercase(),
+        "faces": c.faces,
+        "vertices": c.vertices,
+        "collapses": c.collapses,
+        "removed": c.removed,
+        // An infinite SIDM (degenerate saliency of a state) is written as null.
+        "sidm": c.sidm.filter(|s| s.is_finite()),
+        "h_q": c.h_q,
+        "image_error": c.image_error,
+        "passed": c.passed,
+        "changed_vertices": c.changed,
+        "full_recompute": c.full_recompute,
+    })
+}
+
+/// What every report has besides its mode's keys: the counts, the notes, the call's time.
+pub(crate) struct Frame<'a> {
+    pub(crate) input: Counts,
+    pub(crate) output: Counts,
+    pub(crate) total_ms: f64,
+    pub(crate) notes: &'a [String],
+}
+
+impl Frame<'_> {
+    /// `{input, output, time_ms (with total), decimation, notes}`.
+    fn json(&self, mut time_ms: Value, stats: &DecimateStats) -> Value {
+        time_ms["total"] = json!(self.total_ms);
+        json!({
+            "input": self.input.json(),
+            "output": self.output.json(),
+            "time_ms": time_ms,
+            "decimation": decimation_json(stats),
+            "notes": self.notes,
+        })
+    }
+}
+
+/// The report of a plain decimation (`decimate_ms`: the decimation call).
+pub(crate) fn plain_report(frame: &Frame<'_>, stats: &DecimateStats, decimate_ms: f64) -> Value {
+    let time_ms = json!({ "init": stats.init_ms, "collapse": stats.collapse_ms, "decimate": decimate_ms });
+    frame.json(time_ms, stats)
+}
+
+/// The report of a budgeted run (`r.mesh` may already have been moved out: the frame has
+/// the counts).
+pub(crate) fn budget_report(frame: &Frame<'_>, r: &BudgetResult, opts: &BudgetOptions) -> Value {
+    let time_ms = json!({
+        "init": r.times.init,
+        "collapse": r.times.collapse,
+        "saliency": r.times.saliency,
+        "image": r.times.image,
+        "bisection": r.times.bisection,
+        "verify": r.times.verify,
+    });
+    let mut v = frame.json(time_ms, &r.stats);
+    let keys = json!({
+        "budget": r.budget,
+        "image_budget": r.image_budget,
+        "h_source": r.h_source,
+        "h_output": r.h_output,
+        "sidm": r.sidm,
+        "image_error": r.image_error,
+        "bins": r.bins,
+        "curvature": opts.curvature.name(),
+        "batch": opts.batch,
+        "patience": opts.patience,
+        "floor_faces": r.floor_faces,
+        "stop": format!("{:?}", r.stop),
+        "chosen": checkpoint_json(&r.chosen),
+        "checkpoints": r.checkpoints.iter().map(checkpoint_json).collect::<Vec<_>>(),
+        "bisection": r.bisection.iter().map(checkpoint_json).collect::<Vec<_>>(),
+    });
+    if let (Some(o), Value::Object(k)) = (v.as_object_mut(), keys) {
+        o.extend(k);
+    }
+    v
+}
