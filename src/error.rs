@@ -1,3 +1,4 @@
+use std::path::PathBuf;
 use thiserror::Error;
 
 /// Errors of the facade: the budget loop, LOD chains and the one-call [`crate::simplify`].
@@ -19,6 +20,10 @@ pub enum BudgetError {
     /// A mesh file could not be read or written (the message names the file).
     #[error(transparent)]
     Io(#[from] sidm_io::IoError),
+    /// An error about one file of a batch (`sidm lod`), when its own message does not name
+    /// the file: `{path}: {inner}`.
+    #[error("{}: {inner}", .path.display())]
+    File { path: PathBuf, inner: Box<BudgetError> },
     #[error(transparent)]
     Saliency(#[from] sidm_saliency::SaliencyError),
     #[error(transparent)]

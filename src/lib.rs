@@ -34,6 +34,8 @@ mod budget;
 mod error;
 mod evaluator;
 mod lod;
+pub mod lod_files;
+mod output_paths;
 pub mod report;
 mod simplify;
 
@@ -44,6 +46,10 @@ pub use budget::{
 pub use error::BudgetError;
 pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
+pub use lod_files::{
+    lod_batch_json, lod_jobs, run_lod_job, run_lod_jobs, LodDone, LodFormat, LodJob, LodPlan,
+};
+pub use output_paths::check_outputs;
 pub use sidm_io as io;
 pub use sidm_mesh::{shapes, Mesh};
 pub use sidm_qem::{

@@ -12,7 +12,7 @@ pub struct Loaded {
 
 /// The pseudo-path that names the built-in procedural demo mesh
 /// ([`sidm_mesh::shapes::demo`]), so the main job runs without any file.
-pub const DEMO: &str = "demo:";
+pub use sidm::lod_files::DEMO;
 
 pub fn load_mesh(path: &Path) -> Result<Loaded, CliError> {
     if path.as_os_str() == DEMO {

@@ -3,34 +3,21 @@
 //! level k being the largest reduction whose SIDM against the source stays ≤ B_k.
 //!
 //! ```text
-//! jobs := inputs expanded (a directory: its mesh files, sorted by name, not recursive)
-//! par_iter(jobs) (rayon; each job's own work is deterministic):
-//!     load, clean; chain := lod_chain(mesh, floor, budgets)
-//!     write DIR/<stem>_lod0.<ext> (the source) .. <stem>_lod<n>.<ext>
-//!           DIR/<stem>_lods.gltf|glb (gltf/glb: every distinct level through MSFT_lod)
-//!           DIR/<stem>_lod.json      (the per-level summary)
-//! stdout: the summary table (or --json); stderr: one line per failed file
+//! jobs := inputs expanded (sidm::lod_jobs); no output may name an input
+//! sidm::run_lod_jobs(jobs) (rayon; each job: load, chain, write its files, its summary)
+//! stdout: the summary table (or --json, sidm::lod_batch_json); stderr: one line per failed file
 //! ```
 //!
-//! A failed file writes nothing (the outputs written before a failed write are removed);
-//! the other files finish. Exit 0, or 1 if any file failed; a lone input keeps its own
-//! error's code (2 for bad input).
-//!
-//! Screen coverage hints of the `_lods` file (`MSFT_screencoverage`, level k is drawn while
-//! the object covers at least `c_k` of the screen height): `c_k = 0.5 · sqrt(F_k / F_0)`,
-//! so every level is swapped for the next one where its triangles would be as dense on
-//! screen as the source's at half the screen height; the coarsest level is drawn down to
-//! `min(0.5 · sqrt(F_n / F_0), 0.01)`. Reused levels (no fewer faces than the previous one)
-//! are left out of that file, whose hints must strictly decrease.
+//! What a job writes, and the screen-coverage hints of the `_lods` file, are
+//! [`sidm::lod_files`]' (shared with the Python bindings). A failed file writes nothing; the
+//! other files finish. Exit 0, or 1 if any file failed; a lone input keeps its own error's
+//! code (2 for bad input).
 
 use super::budget::progress_bar;
 use super::simplify::ms;
 use crate::error::CliError;
-use crate::load::{load_mesh, print_stdout, write_text, DEMO};
-use indicatif::ProgressBar;
-use rayon::prelude::*;
-use serde_json::{json, Value};
-use sidm::{lod_chain, sorted_budgets, BudgetError, DecimateOptions, LodChain, LodOptions, Mesh};
+use crate::load::print_stdout;
+use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, BudgetError, LodDone, LodJob, LodOptions, LodPlan};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -42,18 +29,15 @@ pub enum LodFormat {
     Glb,
 }
 
-impl LodFormat {
-    fn ext(self) -> &'static str {
-        match self {
-            LodFormat::Obj => "obj",
-            LodFormat::Gltf => "gltf",
-            LodFormat::Glb => "glb",
+impl From<LodFormat> for sidm::LodFormat {
+    fn from(f: LodFormat) -> Self {
+        match f {
+            LodFormat::Obj => sidm::LodFormat::Obj,
+            LodFormat::Gltf => sidm::LodFormat::Gltf,
+            LodFormat::Glb => sidm::LodFormat::Glb,
         }
     }
 }
-
-/// Input extensions a directory is scanned for.
-const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "gltf", "glb", "stl"];
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -108,45 +92,25 @@ pub struct Args {
     pub json: bool,
 }
 
-/// What is shared by every job.
-struct Plan {
-    budgets: Vec<f64>,
-    floor: DecimateOptions,
-    opts: LodOptions,
-    out_dir: PathBuf,
-    format: LodFormat,
-}
-
-/// One input mesh.
-struct Job {
-    path: PathBuf,
-    stem: String,
-}
-
-/// A finished job: its summary (the `_lod.json` object) and the table row.
-struct Done {
-    summary: Value,
-    faces: Vec<(usize, bool)>,
-    sidm: Vec<f64>,
-    ms: f64,
-}
-
 pub fn run(args: Args) -> Result<(), CliError> {
     let plan = plan(&args)?;
-    let jobs = expand(&args.inputs)?;
+    let jobs = lod_jobs(&args.inputs).map_err(from_facade)?;
     check_outputs(&jobs, &plan)?;
     let t0 = Instant::now();
     let bar = progress_bar(args.quiet, jobs.len() as u64, "files");
-    let results: Vec<Result<Done, CliError>> = jobs
-        .par_iter()
-        .map(|job| {
-            let r = run_job(job, &plan, bar.as_ref());
-            if let Some(b) = &bar {
-                b.inc(1);
+    let n = plan.budgets.len();
+    let progress = |job: &LodJob, level: usize, c: Option<&sidm::Checkpoint>| {
+        let Some(b) = &bar else { return };
+        match c {
+            Some(c) => {
+                let s = c.sidm.map_or(String::new(), |s| format!(", SIDM {s:.4}"));
+                b.set_message(format!("{}: level {level}/{n}, {} faces{s}", job.stem, c.faces));
             }
-            r
-        })
-        .collect();
+            None => b.inc(1),
+        }
+    };
+    let results: Vec<Result<LodDone, CliError>> =
+        run_lod_jobs(&jobs, &plan, &progress).into_iter().map(|r| r.map_err(from_facade)).collect();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -163,10 +127,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Options from the flags; any range error is a usage error (exit 2), before any work.
-fn plan(args: &Args) -> Result<Plan, CliError> {
+/// Options from the flags (the decimator's flags first, then budgets, loop options and
+/// `--out-dir`); any range error is a usage error (exit 2), before any work.
+fn plan(args: &Args) -> Result<LodPlan, CliError> {
     let usage = |e: BudgetError| CliError::Usage(format!("--{e}"));
-    let budgets = sorted_budgets(&args.budgets).map_err(usage)?;
     let opts = LodOptions {
         batch: args.batch,
         patience: args.patience,
@@ -175,254 +139,34 @@ fn plan(args: &Args) -> Result<Plan, CliError> {
         bins: args.bins,
         ..Default::default()
     };
-    let check = sidm::BudgetOptions {
-        budget: Some(budgets[0]),
-        image_budget: None,
-        batch: opts.batch,
-        patience: opts.patience,
-        resolution: opts.resolution,
-        curvature: opts.curvature,
-        bins: opts.bins,
-    };
-    check.validate().map_err(usage)?;
     let floor = super::simplify::checked_options(
         args.faces,
         args.ratio,
         sidm::DEFAULT_FLOOR_RATIO,
         &args.decimation,
     )?;
-    if args.out_dir.exists() && !args.out_dir.is_dir() {
-        return Err(CliError::Usage(format!("--out-dir {}: not a directory", args.out_dir.display())));
-    }
-    Ok(Plan { budgets, floor, opts, out_dir: args.out_dir.clone(), format: args.format })
-}
-
-/// The inputs as jobs: `demo:`, files, and each directory's mesh files sorted by name.
-/// Two inputs with the same stem would write the same outputs: a usage error.
-fn expand(inputs: &[PathBuf]) -> Result<Vec<Job>, CliError> {
-    let mut jobs = Vec::new();
-    for input in inputs {
-        if input.as_os_str() == DEMO {
-            jobs.push(Job { path: input.clone(), stem: "demo".into() });
-        } else if input.is_dir() {
-            let entries = std::fs::read_dir(input).map_err(|e| {
-                CliError::Input(format!("{}: cannot list the directory: {e}", input.display()))
-            })?;
-            let mut files = Vec::new();
-            for entry in entries {
-                let p = entry
-                    .map_err(|e| {
-                        CliError::Input(format!("{}: cannot list the directory: {e}", input.display()))
-                    })?
-                    .path();
-                let ext = p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-                if p.is_file() && ext.is_some_and(|e| MESH_EXTENSIONS.contains(&e.as_str())) {
-                    files.push(p);
-                }
-            }
-            if files.is_empty() {
-                return Err(CliError::Input(format!(
-                    "{}: no .obj, .ply, .gltf, .glb or .stl file in the directory",
-                    input.display()
-                )));
-            }
-            files.sort_by(|a, b| a.file_name().cmp(&b.file_name()));
-            jobs.extend(files.into_iter().map(|p| Job { stem: stem(&p), path: p }));
-        } else {
-            jobs.push(Job { path: input.clone(), stem: stem(input) });
-        }
-    }
-    let mut seen = std::collections::BTreeMap::new();
-    for j in &jobs {
-        if let Some(other) = seen.insert(j.stem.clone(), &j.path) {
-            return Err(CliError::Usage(format!(
-                "{} and {} would write the same outputs ({}_lod*)",
-                other.display(),
-                j.path.display(),
-                j.stem
-            )));
-        }
-    }
-    Ok(jobs)
+    LodPlan::new(&args.budgets, floor, opts, &args.out_dir, args.format.into()).map_err(usage)
 }
 
 /// No output of any job may replace an input of the run (`sidm lod dir --out-dir dir` run
 /// a second time would read `m_lod0.obj` while `m.obj`'s chain replaces it): every name a
 /// job can write (`STEM_lod0..=N`, `STEM_lods`, `STEM_lod.json`) against every input.
-fn check_outputs(jobs: &[Job], plan: &Plan) -> Result<(), CliError> {
+fn check_outputs(jobs: &[LodJob], plan: &LodPlan) -> Result<(), CliError> {
     let mut names: Vec<(String, PathBuf)> = Vec::new();
     for j in jobs {
         let flag = format!("the output of {}:", j.path.display());
-        let files = (0..=plan.budgets.len())
-            .map(|k| level_name(&j.stem, k, plan.format))
-            .chain(lods_name(&j.stem, plan.format))
-            .chain([summary_name(&j.stem)]);
-        names.extend(files.map(|f| (flag.clone(), plan.out_dir.join(f))));
+        names.extend(plan.outputs(&j.stem).into_iter().map(|p| (flag.clone(), p)));
     }
     let inputs: Vec<&Path> = jobs.iter().map(|j| j.path.as_path()).collect();
     let outputs: Vec<(&str, &Path)> = names.iter().map(|(f, p)| (f.as_str(), p.as_path())).collect();
     crate::paths::check_outputs(&inputs, &outputs)
 }
 
-/// The file of level `k` (0 = the source) of the input with stem `stem`.
-fn level_name(stem: &str, k: usize, format: LodFormat) -> String {
-    format!("{stem}_lod{k}.{}", format.ext())
-}
-
-/// The file with every distinct level (MSFT_lod), for glTF and GLB.
-fn lods_name(stem: &str, format: LodFormat) -> Option<String> {
-    (format != LodFormat::Obj).then(|| format!("{stem}_lods.{}", format.ext()))
-}
-
-/// The per-level summary.
-fn summary_name(stem: &str) -> String {
-    format!("{stem}_lod.json")
-}
-
-fn stem(p: &Path) -> String {
-    p.file_stem().map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
-}
-
-/// Load, build the chain, write every output of one input.
-fn run_job(job: &Job, plan: &Plan, bar: Option<&ProgressBar>) -> Result<Done, CliError> {
-    let t0 = Instant::now();
-    let loaded = load_mesh(&job.path).map_err(|e| names_file(e, &job.path))?;
-    let load_ms = ms(t0);
-    let n = plan.budgets.len();
-    let mut on_checkpoint = |level: usize, c: &sidm::Checkpoint| {
-        if let Some(b) = bar {
-            let s = c.sidm.map_or(String::new(), |s| format!(", SIDM {s:.4}"));
-            b.set_message(format!("{}: level {level}/{n}, {} faces{s}", job.stem, c.faces));
-        }
-    };
-    let t = Instant::now();
-    let chain = lod_chain(&loaded.mesh, &plan.floor, &plan.budgets, &plan.opts, &mut on_checkpoint)
-        .map_err(|e| chain_error(e, &job.path))?;
-    let chain_ms = ms(t);
-
-    let t = Instant::now();
-    let mut meshes: Vec<&Mesh> = vec![&loaded.mesh];
-    meshes.extend(chain.levels.iter().map(|l| &l.mesh));
-    let names: Vec<String> = (0..meshes.len()).map(|k| level_name(&job.stem, k, plan.format)).collect();
-    // The levels drawn by the `_lods` file: level 0 and every level that is not reused.
-    let distinct: Vec<usize> =
-        std::iter::once(0).chain(chain.levels.iter().filter(|l| !l.reused).map(|l| l.level)).collect();
-    let coverage = screen_coverage(&distinct.iter().map(|&k| meshes[k].faces.len()).collect::<Vec<_>>());
-    let lods_name = lods_name(&job.stem, plan.format);
-    let mut summary = summary_json(job, plan, &chain, &loaded.mesh, &names);
-    if let Some(name) = &lods_name {
-        summary["lods_file"] = json!(name);
-        summary["lods_levels"] = json!(distinct);
-        summary["screen_coverage"] = json!(coverage);
-    }
-    let mut written: Vec<PathBuf> = Vec::new();
-    let write = |written: &mut Vec<PathBuf>, summary: &mut Value| -> Result<(), CliError> {
-        std::fs::create_dir_all(&plan.out_dir)
-            .map_err(|e| CliError::Input(format!("{}: cannot create: {e}", plan.out_dir.display())))?;
-        for (mesh, name) in meshes.iter().zip(&names) {
-            let p = plan.out_dir.join(name);
-            written.push(p.clone());
-            sidm_io::write_mesh(&p, mesh)?;
-        }
-        if let Some(name) = &lods_name {
-            let p = plan.out_dir.join(name);
-            written.push(p.clone());
-            let levels: Vec<&Mesh> = distinct.iter().map(|&k| meshes[k]).collect();
-            write_lods_file(&p, &levels, &coverage)?;
-        }
-        summary["time_ms"] = json!({
-            "load": load_ms,
-            "init": chain.init_ms,
-            "chain": chain_ms,
-            "write": ms(t),
-            "total": ms(t0),
-        });
-        let p = plan.out_dir.join(summary_name(&job.stem));
-        written.push(p.clone());
-        write_text(&p, &(serde_json::to_string_pretty(summary)? + "\n"))
-    };
-    if let Err(e) = write(&mut written, &mut summary) {
-        // Never leave a partial set of outputs for a file that failed.
-        for p in &written {
-            let _ = std::fs::remove_file(p);
-            if plan.format == LodFormat::Gltf {
-                let _ = std::fs::remove_file(p.with_extension("bin"));
-            }
-        }
-        return Err(names_file(e, &job.path));
-    }
-    let mut faces = vec![(loaded.mesh.faces.len(), false)];
-    faces.extend(chain.levels.iter().map(|l| (l.faces(), l.reused)));
-    Ok(Done { summary, faces, sidm: chain.levels.iter().map(|l| l.sidm).collect(), ms: ms(t0) })
-}
-
-/// All levels in one glTF/GLB through MSFT_lod (`sidm_io::write_gltf_lods`).
-fn write_lods_file(path: &Path, levels: &[&Mesh], coverage: &[f64]) -> Result<(), CliError> {
-    Ok(sidm_io::write_gltf_lods(path, levels, coverage)?)
-}
-
-/// `c_k = 0.5 · sqrt(F_k / F_0)`, the last one at most 0.01 (see the module docs).
-fn screen_coverage(faces: &[usize]) -> Vec<f64> {
-    let f0 = faces[0].max(1) as f64;
-    let mut c: Vec<f64> = faces.iter().map(|&f| 0.5 * (f as f64 / f0).sqrt()).collect();
-    if let Some(last) = c.last_mut() {
-        *last = last.min(0.01);
-    }
-    c
-}
-
-/// The `_lod.json` object (without `time_ms`): level 0 is the source.
-fn summary_json(job: &Job, plan: &Plan, chain: &LodChain, source: &Mesh, names: &[String]) -> Value {
-    let mut levels = vec![json!({
-        "level": 0,
-        "budget": null,
-        "faces": source.faces.len(),
-        "vertices": source.positions.len(),
-        "sidm": 0.0,
-        "h_other": chain.h_source,
-        "hausdorff_max": 0.0,
-        "hausdorff_mean": 0.0,
-        "hausdorff_rms": 0.0,
-        "reused": false,
-        "file": names[0],
-    })];
-    for l in &chain.levels {
-        levels.push(json!({
-            "level": l.level,
-            "budget": l.budget,
-            "faces": l.faces(),
-            "vertices": l.vertices(),
-            "sidm": l.sidm,
-            "h_other": l.h_q,
-            "hausdorff_max": l.hausdorff_max,
-            "hausdorff_mean": l.hausdorff_mean,
-            "hausdorff_rms": l.hausdorff_rms,
-            "reused": l.reused,
-            "file": names[l.level],
-            "collapses": l.collapses,
-            "stop": format!("{:?}", l.stop),
-            "checkpoints": l.checkpoints.len(),
-            "bisection_steps": l.bisection.len(),
-        }));
-    }
-    json!({
-        "file": job.path.display().to_string(),
-        "h_source": chain.h_source,
-        "bins": chain.bins,
-        "curvature": plan.opts.curvature.name(),
-        "batch": plan.opts.batch,
-        "patience": plan.opts.patience,
-        "floor_faces": chain.floor_faces,
-        "format": plan.format.ext(),
-        "levels": levels,
-    })
-}
-
 /// The table (or JSON) on stdout and one stderr line per failed file, in input order.
 fn report(
     args: &Args,
-    jobs: &[Job],
-    results: &[Result<Done, CliError>],
+    jobs: &[LodJob],
+    results: &[Result<LodDone, CliError>],
     t0: Instant,
 ) -> Result<(), CliError> {
     for r in results {
@@ -431,17 +175,7 @@ fn report(
         }
     }
     if args.json {
-        let files: Vec<&Value> = results.iter().filter_map(|r| r.as_ref().ok()).map(|d| &d.summary).collect();
-        let failed: Vec<Value> = jobs
-            .iter()
-            .zip(results)
-            .filter_map(|(j, r)| {
-                r.as_ref()
-                    .err()
-                    .map(|e| json!({ "file": j.path.display().to_string(), "error": e.to_string() }))
-            })
-            .collect();
-        let v = json!({ "files": files, "failed": failed, "total_ms": ms(t0) });
+        let v = lod_batch_json(jobs, results, ms(t0));
         return print_stdout(&(serde_json::to_string_pretty(&v)? + "\n"));
     }
     if args.quiet {
@@ -487,26 +221,25 @@ fn report(
     print_stdout(&text)
 }
 
-/// The chain's errors, naming the file (as `simplify --budget` maps them).
-fn chain_error(e: BudgetError, path: &Path) -> CliError {
-    let file = path.display();
-    match e {
-        BudgetError::BadOption(m) => CliError::Usage(format!("{file}: {m}")),
-        BudgetError::DegenerateSource
-        | BudgetError::Saliency(_)
-        | BudgetError::Render(_)
-        | BudgetError::Spatial(_) => CliError::Input(format!("{file}: {e}")),
-        e => CliError::Other(anyhow::Error::from(e).context(file.to_string())),
+/// The facade's errors as the CLI's: usage errors and bad input exit 2, the rest 1; the
+/// message is the facade's one line.
+fn from_facade(e: BudgetError) -> CliError {
+    fn usage_or_input(e: &BudgetError) -> Option<bool> {
+        match e {
+            BudgetError::File { inner, .. } => usage_or_input(inner),
+            BudgetError::BadOption(_) => Some(true),
+            BudgetError::Io(sidm_io::IoError::Write { .. }) | BudgetError::Qem(_) => None,
+            BudgetError::DegenerateSource
+            | BudgetError::Mesh(_)
+            | BudgetError::Io(_)
+            | BudgetError::Saliency(_)
+            | BudgetError::Render(_)
+            | BudgetError::Spatial(_) => Some(false),
+        }
     }
-}
-
-/// Make sure the one error line names the file.
-fn names_file(e: CliError, path: &Path) -> CliError {
-    let file = path.display().to_string();
-    match e {
-        CliError::Usage(m) if !m.contains(&file) => CliError::Usage(format!("{file}: {m}")),
-        CliError::Input(m) if !m.contains(&file) => CliError::Input(format!("{file}: {m}")),
-        CliError::Other(e) if !format!("{e:#}").contains(&file) => CliError::Other(e.context(file)),
-        e => e,
+    match usage_or_input(&e) {
+        Some(true) => CliError::Usage(e.to_string()),
+        Some(false) => CliError::Input(e.to_string()),
+        None => CliError::Other(anyhow::anyhow!("{e}")),
     }
 }
