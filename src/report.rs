@@ -157,3 +157,35 @@ pub(crate) fn budget_report(frame: &Frame<'_>, r: &BudgetResult, opts: &BudgetOp
     }
     v
 }
+
+/// `sidm compare --json`: the entropies, SIDM and what they were measured with.
+pub fn compare_json(c: &sidm_saliency::Comparison, curvature: sidm_saliency::CurvatureKind) -> Value {
+    json!({
+        "h_source": c.h_source,
+        "h_other": c.h_other,
+        "sidm": c.sidm,
+        "bins": c.bins,
+        "diagonal": c.diagonal,
+        "curvature": curvature.name(),
+    })
+}
+
+/// `compare --geometric`'s keys: two-sided Hausdorff max / mean / RMS (fractions of the
+/// source's diagonal) and the sample count.
+pub fn add_geometric(v: &mut Value, g: &sidm_spatial::GeometricError) {
+    v["hausdorff_max"] = json!(g.hausdorff_max);
+    v["hausdorff_mean"] = json!(g.hausdorff_mean);
+    v["hausdorff_rms"] = json!(g.hausdorff_rms);
+    v["geometric_samples"] = json!(g.samples);
+}
+
+/// `compare --image`'s keys: SSIM over the views, the image error and the worst view.
+pub fn add_image(v: &mut Value, e: &sidm_render::ImageError) {
+    v["image_ssim_mean"] = json!(e.ssim_mean);
+    v["image_ssim_min"] = json!(e.ssim_min);
+    v["image_error"] = json!(e.error());
+    v["image_worst_view"] = json!(e.worst_view);
+    v["image_worst_view_dir"] = json!(e.per_view[e.worst_view].dir);
+    v["image_normal_diff_mean"] = json!(e.normal_diff_mean);
+    v["image_views"] = json!(e.per_view.len());
+}

@@ -6,7 +6,6 @@
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout};
-use serde_json::json;
 use sidm_saliency::{compare, CompareOptions, Comparison, CurvatureKind, SaliencyMode};
 use std::path::PathBuf;
 
@@ -50,25 +49,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let c = compare((&source.positions, &source.faces), (&other.positions, &other.faces), &opts).map_err(
         |e| CliError::Input(format!("compare {} {}: {e}", args.source.display(), args.other.display())),
     )?;
-    let mut v = to_json(&c, args.curvature);
+    let mut v = sidm::report::compare_json(&c, args.curvature);
     if args.geometric {
         let g = sidm_spatial::two_sided_error(&source, &other, &sidm_spatial::ErrorOptions::default())
             .map_err(|e| CliError::Input(format!("compare --geometric {}: {e}", args.other.display())))?;
-        v["hausdorff_max"] = json!(g.hausdorff_max);
-        v["hausdorff_mean"] = json!(g.hausdorff_mean);
-        v["hausdorff_rms"] = json!(g.hausdorff_rms);
-        v["geometric_samples"] = json!(g.samples);
+        sidm::report::add_geometric(&mut v, &g);
     }
     if args.image {
         let e = sidm_render::image_error(&source, &other, &sidm_render::ImageOptions::default())
             .map_err(|e| CliError::Input(format!("compare --image {}: {e}", args.other.display())))?;
-        v["image_ssim_mean"] = json!(e.ssim_mean);
-        v["image_ssim_min"] = json!(e.ssim_min);
-        v["image_error"] = json!(e.error());
-        v["image_worst_view"] = json!(e.worst_view);
-        v["image_worst_view_dir"] = json!(e.per_view[e.worst_view].dir);
-        v["image_normal_diff_mean"] = json!(e.normal_diff_mean);
-        v["image_views"] = json!(e.per_view.len());
+        sidm::report::add_image(&mut v, &e);
     }
     if args.json {
         print_stdout(&(serde_json::to_string_pretty(&v)? + "\n"))
@@ -81,17 +71,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         print_stdout(&text)
     }
-}
-
-pub fn to_json(c: &Comparison, curvature: CurvatureKind) -> serde_json::Value {
-    json!({
-        "h_source": c.h_source,
-        "h_other": c.h_other,
-        "sidm": c.sidm,
-        "bins": c.bins,
-        "diagonal": c.diagonal,
-        "curvature": curvature.name(),
-    })
 }
 
 fn to_text(c: &Comparison, curvature: CurvatureKind) -> String {
