@@ -120,6 +120,21 @@ impl LodPlan {
         format!("{stem}_lod.json")
     }
 
+    /// No output of any job may replace an input of the run (`sidm lod dir --out-dir dir`
+    /// run a second time would read `m_lod0.obj` while `m.obj`'s chain replaces it): every
+    /// name a job can write (`STEM_lod0..=N`, `STEM_lods`, `STEM_lod.json`) against every
+    /// input ([`crate::check_outputs`]).
+    pub fn check_outputs(&self, jobs: &[LodJob]) -> Result<(), BudgetError> {
+        let mut names: Vec<(String, PathBuf)> = Vec::new();
+        for j in jobs {
+            let flag = format!("the output of {}:", j.path.display());
+            names.extend(self.outputs(&j.stem).into_iter().map(|p| (flag.clone(), p)));
+        }
+        let inputs: Vec<&Path> = jobs.iter().map(|j| j.path.as_path()).collect();
+        let outputs: Vec<(&str, &Path)> = names.iter().map(|(f, p)| (f.as_str(), p.as_path())).collect();
+        crate::check_outputs(&inputs, &outputs)
+    }
+
     /// Every file the job of `stem` can write.
     pub fn outputs(&self, stem: &str) -> Vec<PathBuf> {
         (0..=self.budgets.len())

@@ -18,7 +18,7 @@ use super::simplify::ms;
 use crate::error::CliError;
 use crate::load::print_stdout;
 use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, BudgetError, LodDone, LodJob, LodOptions, LodPlan};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Output mesh format of `sidm lod`.
@@ -95,7 +95,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), CliError> {
     let plan = plan(&args)?;
     let jobs = lod_jobs(&args.inputs).map_err(from_facade)?;
-    check_outputs(&jobs, &plan)?;
+    plan.check_outputs(&jobs).map_err(|e| CliError::Usage(e.to_string()))?;
     let t0 = Instant::now();
     let bar = progress_bar(args.quiet, jobs.len() as u64, "files");
     let n = plan.budgets.len();
@@ -146,20 +146,6 @@ fn plan(args: &Args) -> Result<LodPlan, CliError> {
         &args.decimation,
     )?;
     LodPlan::new(&args.budgets, floor, opts, &args.out_dir, args.format.into()).map_err(usage)
-}
-
-/// No output of any job may replace an input of the run (`sidm lod dir --out-dir dir` run
-/// a second time would read `m_lod0.obj` while `m.obj`'s chain replaces it): every name a
-/// job can write (`STEM_lod0..=N`, `STEM_lods`, `STEM_lod.json`) against every input.
-fn check_outputs(jobs: &[LodJob], plan: &LodPlan) -> Result<(), CliError> {
-    let mut names: Vec<(String, PathBuf)> = Vec::new();
-    for j in jobs {
-        let flag = format!("the output of {}:", j.path.display());
-        names.extend(plan.outputs(&j.stem).into_iter().map(|p| (flag.clone(), p)));
-    }
-    let inputs: Vec<&Path> = jobs.iter().map(|j| j.path.as_path()).collect();
-    let outputs: Vec<(&str, &Path)> = names.iter().map(|(f, p)| (f.as_str(), p.as_path())).collect();
-    crate::paths::check_outputs(&inputs, &outputs)
 }
 
 /// The table (or JSON) on stdout and one stderr line per failed file, in input order.
