@@ -90,18 +90,22 @@ class Result:
 
 
 def _array(x: Any) -> Any:
-    """A Mesh as it is, None as None, anything else through numpy.asarray (no copy for arrays)."""
+    """A Mesh as it is, None as None, anything else through numpy.asarray (no copy for
+    native-endian arrays; a byte-swapped one is converted)."""
     if x is None or isinstance(x, Mesh):
         return x
-    return np.asarray(x)
+    a = np.asarray(x)
+    if a.dtype.byteorder not in "=|" and a.dtype.kind in "fiu":
+        a = a.astype(a.dtype.newbyteorder("="))
+    return a
 
 
 def _attribute(x: Optional[Attribute]) -> Any:
     if x is None:
         return None
     if isinstance(x, tuple):
-        return tuple(np.asarray(a) for a in x)
-    return np.asarray(x)
+        return tuple(_array(a) for a in x)
+    return _array(x)
 
 
 def _decimation(preserve_boundary: bool, attribute_weight: float, source_flip_guard: bool) -> Dict[str, Any]:
@@ -109,6 +113,27 @@ def _decimation(preserve_boundary: bool, attribute_weight: float, source_flip_gu
         "preserve_boundary": bool(preserve_boundary),
         "attribute_weight": float(attribute_weight),
         "source_flip_guard": bool(source_flip_guard),
+    }
+
+
+def _loop(
+    target_faces: Optional[int],
+    ratio: Optional[float],
+    batch: float,
+    patience: int,
+    resolution: Optional[int],
+    curvature: str,
+    bins: Optional[int],
+) -> Dict[str, Any]:
+    """The face target (or floor) and the budget loop's options, as the native module takes them."""
+    return {
+        "target_faces": target_faces,
+        "ratio": ratio,
+        "batch": float(batch),
+        "patience": int(patience),
+        "resolution": resolution,
+        "curvature": curvature,
+        "bins": bins,
     }
 
 
@@ -163,18 +188,8 @@ def simplify(
         SidmError: bad arrays (shape, dtype, NaN, an index out of range or negative, empty)
             or options.
     """
-    options = {
-        "target_faces": target_faces,
-        "ratio": ratio,
-        "budget": budget,
-        "image_budget": image_budget,
-        "max_error": max_error,
-        "batch": float(batch),
-        "patience": int(patience),
-        "resolution": resolution,
-        "curvature": curvature,
-        "bins": bins,
-    }
+    options = _loop(target_faces, ratio, batch, patience, resolution, curvature, bins)
+    options.update(budget=budget, image_budget=image_budget, max_error=max_error)
     decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
     mesh, vertex_map, report = _sidm.simplify(
         _array(vertices), _array(faces), _attribute(uvs), _attribute(normals), options, decimation
@@ -284,6 +299,16 @@ def lod(
     [{"file", "error"}], "total_ms"}``. A lone input that fails raises :class:`SidmError`;
     with several inputs the failures are listed and the others finish.
     """
+    args = _lod_args(path, budgets, out_dir, format)
+    options = _loop(target_faces, ratio, batch, patience, resolution, curvature, bins)
+    decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
+    return json.loads(_sidm.lod(*args, options, decimation))
+
+
+def _lod_args(
+    path: Union[PathLike, Sequence[PathLike]], budgets: Union[str, Sequence[float]], out_dir: PathLike, format: str
+) -> Tuple[Any, ...]:
+    """(inputs, budgets, out_dir, format) as the native module takes them."""
     inputs = [os.fspath(p) for p in path] if isinstance(path, (list, tuple)) else [os.fspath(path)]
     if isinstance(budgets, str):
         try:
@@ -292,17 +317,7 @@ def lod(
             raise SidmError(f"budgets: {e}") from None
     else:
         levels = [float(b) for b in budgets]
-    options = {
-        "target_faces": target_faces,
-        "ratio": ratio,
-        "batch": float(batch),
-        "patience": int(patience),
-        "resolution": resolution,
-        "curvature": curvature,
-        "bins": bins,
-    }
-    decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
-    return json.loads(_sidm.lod(inputs, levels, os.fspath(out_dir), format, options, decimation))
+    return inputs, levels, os.fspath(out_dir), format
 
 
 def from_trimesh(mesh: "trimesh.Trimesh") -> Mesh:

@@ -31,7 +31,7 @@ fn _sidm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measure::saliency, m)?)?;
     m.add_function(wrap_pyfunction!(measure::compare, m)?)?;
     m.add_function(wrap_pyfunction!(lod::lod, m)?)?;
-    m.add_function(wrap_pyfunction!(lod::mesh_files, m)?)?;
+    m.add_function(wrap_pyfunction!(lod::lod_inputs, m)?)?;
     m.add_function(wrap_pyfunction!(lod::set_threads, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,5 +1,5 @@
 //! `sidm.lod` (what `sidm lod ... --json` does, through [`sidm::lod_files`], so the files
-//! and summaries are the CLI's), the mesh files of a directory as `sidm lod` lists them,
+//! and summaries are the CLI's), a batch's inputs as `sidm lod` lists and checks them,
 //! and the size of the thread pool (a Dask worker uses its own share of the cores).
 
 use crate::error::to_py;
@@ -73,10 +73,21 @@ pub fn lod(
     serde_json::to_string(&v).map_err(to_py)
 }
 
-/// The mesh files `sidm lod DIR` would run, in its order (sorted by name).
+/// The files `sidm lod INPUTS` would run, in its order, after the checks it makes before
+/// any work (options, inputs, no output naming an input): a batch's plan for `sidm.dask`.
 #[pyfunction]
-pub fn mesh_files(dir: PathBuf) -> PyResult<Vec<PathBuf>> {
-    Ok(lod_jobs(&[dir]).map_err(to_py)?.into_iter().map(|j| j.path).collect())
+pub fn lod_inputs(
+    inputs: Vec<PathBuf>,
+    budgets: Vec<f64>,
+    out_dir: PathBuf,
+    format: &str,
+    options: LodArgs,
+    decimation: DecimationArgs,
+) -> PyResult<Vec<PathBuf>> {
+    let plan = options.plan(&decimation, &budgets, &out_dir, format)?;
+    let jobs = lod_jobs(&inputs).map_err(to_py)?;
+    plan.check_outputs(&jobs).map_err(to_py)?;
+    Ok(jobs.into_iter().map(|j| j.path).collect())
 }
 
 /// Size the thread pool before any work: `threads` threads (≥ 1). False when the pool was
