@@ -302,7 +302,7 @@ def lod(
     args = _lod_args(path, budgets, out_dir, format)
     options = _loop(target_faces, ratio, batch, patience, resolution, curvature, bins)
     decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
-    return json.loads(_sidm.lod(*args, options, decimation))
+    return json.loads(_sidm.LodBatch(*args, options, decimation).run())
 
 
 def _lod_args(

@@ -102,7 +102,7 @@ def lod_batch(
     )
     if options:
         raise sidm.SidmError(f"unknown options: {', '.join(sorted(options))}")
-    files = [os.fspath(p) for p in _sidm.lod_inputs([directory], budgets, out_dir, format, loop, decimation)]
+    files = [os.fspath(p) for p in _sidm.LodBatch([directory], budgets, out_dir, format, loop, decimation).inputs]
     task_options = {**loop, **decimation}
     if scheduler is None:
         cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1, processes=True)

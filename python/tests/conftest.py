@@ -31,7 +31,10 @@ def cli() -> Path:
     for c in candidates:
         if c and Path(c).is_file() and os.access(c, os.X_OK):
             return Path(c)
-    pytest.skip("no sidm CLI to compare with: set SIDM_BIN or run `cargo build --release -p sidm-cli`")
+    message = "no sidm CLI to compare with: set SIDM_BIN or run `cargo build --release -p sidm-cli`"
+    if os.environ.get("SIDM_REQUIRE_CLI"):
+        pytest.fail(message)
+    pytest.skip(message)
 
 
 def run(cli: Path, args: List[str], check: bool = True) -> subprocess.CompletedProcess:

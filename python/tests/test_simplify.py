@@ -115,7 +115,7 @@ def test_saliency_and_compare_equal_the_cli(meshes, cli, tmp_path):
 
 
 def test_the_gil_is_released_while_rust_works(meshes):
-    m = sidm.load(meshes / "bunny.obj")
+    m = sidm.load(meshes / "spot.obj")
     state = {"started": False, "done": False}
     counted = []
 

@@ -30,8 +30,7 @@ fn _sidm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simplify::simplify, m)?)?;
     m.add_function(wrap_pyfunction!(measure::saliency, m)?)?;
     m.add_function(wrap_pyfunction!(measure::compare, m)?)?;
-    m.add_function(wrap_pyfunction!(lod::lod, m)?)?;
-    m.add_function(wrap_pyfunction!(lod::lod_inputs, m)?)?;
+    m.add_class::<lod::LodBatch>()?;
     m.add_function(wrap_pyfunction!(lod::set_threads, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

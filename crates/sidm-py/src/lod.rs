@@ -1,11 +1,11 @@
-//! `sidm.lod` (what `sidm lod ... --json` does, through [`sidm::lod_files`], so the files
-//! and summaries are the CLI's), a batch's inputs as `sidm lod` lists and checks them,
+//! `sidm.lod`'s batch (what `sidm lod ... --json` does, through [`sidm::lod_files`], so the
+//! files and summaries are the CLI's; its inputs as `sidm lod` lists and checks them),
 //! and the size of the thread pool (a Dask worker uses its own share of the cores).
 
 use crate::error::to_py;
 use crate::simplify::{check_target, curvature, DecimationArgs};
 use pyo3::prelude::*;
-use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, LodFormat, LodOptions, LodPlan};
+use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, LodFormat, LodJob, LodOptions, LodPlan};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -49,45 +49,48 @@ impl LodArgs {
     }
 }
 
-/// LOD chains of `inputs` (files, directories, `demo:`), the `sidm lod --json` object as
-/// JSON text. A lone input's failure is raised; with several, failures are listed.
-#[pyfunction]
-pub fn lod(
-    py: Python<'_>,
-    inputs: Vec<PathBuf>,
-    budgets: Vec<f64>,
-    out_dir: PathBuf,
-    format: &str,
-    options: LodArgs,
-    decimation: DecimationArgs,
-) -> PyResult<String> {
-    let plan = options.plan(&decimation, &budgets, &out_dir, format)?;
-    let jobs = lod_jobs(&inputs).map_err(to_py)?;
-    plan.check_outputs(&jobs).map_err(to_py)?;
-    let t0 = Instant::now();
-    let results = py.detach(|| run_lod_jobs(&jobs, &plan, &|_, _, _| {}));
-    if let [Err(e)] = results.as_slice() {
-        return Err(to_py(e));
-    }
-    let v = lod_batch_json(&jobs, &results, t0.elapsed().as_secs_f64() * 1e3);
-    serde_json::to_string(&v).map_err(to_py)
+/// A batch of LOD chains as `sidm lod INPUTS --json` runs it, checked before any work
+/// (options, inputs, no output naming an input).
+#[pyclass(name = "LodBatch", module = "sidm", frozen)]
+pub struct LodBatch {
+    plan: LodPlan,
+    jobs: Vec<LodJob>,
 }
 
-/// The files `sidm lod INPUTS` would run, in its order, after the checks it makes before
-/// any work (options, inputs, no output naming an input): a batch's plan for `sidm.dask`.
-#[pyfunction]
-pub fn lod_inputs(
-    inputs: Vec<PathBuf>,
-    budgets: Vec<f64>,
-    out_dir: PathBuf,
-    format: &str,
-    options: LodArgs,
-    decimation: DecimationArgs,
-) -> PyResult<Vec<PathBuf>> {
-    let plan = options.plan(&decimation, &budgets, &out_dir, format)?;
-    let jobs = lod_jobs(&inputs).map_err(to_py)?;
-    plan.check_outputs(&jobs).map_err(to_py)?;
-    Ok(jobs.into_iter().map(|j| j.path).collect())
+#[pymethods]
+impl LodBatch {
+    #[new]
+    fn new(
+        inputs: Vec<PathBuf>,
+        budgets: Vec<f64>,
+        out_dir: PathBuf,
+        format: &str,
+        options: LodArgs,
+        decimation: DecimationArgs,
+    ) -> PyResult<Self> {
+        let plan = options.plan(&decimation, &budgets, &out_dir, format)?;
+        let jobs = lod_jobs(&inputs).map_err(to_py)?;
+        plan.check_outputs(&jobs).map_err(to_py)?;
+        Ok(LodBatch { plan, jobs })
+    }
+
+    /// The input files in the order `sidm lod` runs them (a directory's sorted by name).
+    #[getter]
+    fn inputs(&self) -> Vec<PathBuf> {
+        self.jobs.iter().map(|j| j.path.clone()).collect()
+    }
+
+    /// Run every job (in parallel); the `sidm lod --json` object as JSON text. A lone
+    /// input's failure is raised; with several, failures are listed.
+    fn run(&self, py: Python<'_>) -> PyResult<String> {
+        let t0 = Instant::now();
+        let results = py.detach(|| run_lod_jobs(&self.jobs, &self.plan, &|_, _, _| {}));
+        if let [Err(e)] = results.as_slice() {
+            return Err(to_py(e));
+        }
+        let v = lod_batch_json(&self.jobs, &results, t0.elapsed().as_secs_f64() * 1e3);
+        serde_json::to_string(&v).map_err(to_py)
+    }
 }
 
 /// Size the thread pool before any work: `threads` threads (≥ 1). False when the pool was
