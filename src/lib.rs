@@ -31,24 +31,28 @@
 //! ```
 
 mod budget;
+mod checkpoint;
 mod error;
 mod evaluator;
 mod lod;
 pub mod lod_files;
+mod measures;
+mod options;
 mod output_paths;
+mod pipeline;
 pub mod report;
+mod search;
 mod simplify;
 
-pub use budget::{
-    simplify_to_budget, BudgetOptions, BudgetResult, BudgetStop, BudgetTimes, Checkpoint, CheckpointKind,
-    DEFAULT_FLOOR_RATIO,
-};
+pub use budget::{simplify_to_budget, BudgetResult};
+pub use checkpoint::{BudgetStop, BudgetTimes, Checkpoint, CheckpointKind, Values};
 pub use error::BudgetError;
-pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator};
+pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
 pub use lod_files::{
     lod_batch_json, lod_jobs, run_lod_job, run_lod_jobs, LodDone, LodFormat, LodJob, LodPlan,
 };
+pub use options::{BudgetOptions, Estimates, DEFAULT_FLOOR_RATIO, DEFAULT_MAX_ERROR};
 pub use output_paths::check_outputs;
 pub use sidm_io as io;
 pub use sidm_mesh::{shapes, Mesh};

@@ -22,8 +22,8 @@
 //! `min(0.5 · sqrt(F_n / F_0), 0.01)`. Reused levels (no fewer faces than the previous one)
 //! are left out of that file, whose hints must strictly decrease.
 
-use crate::budget::ms;
-use crate::{lod_chain, sorted_budgets, BudgetError, BudgetOptions, Checkpoint, LodChain, LodOptions};
+use crate::checkpoint::ms;
+use crate::{lod_chain, sorted_budgets, BudgetError, Checkpoint, LodChain, LodOptions};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use sidm_io::IoError;
@@ -88,16 +88,7 @@ impl LodPlan {
         format: LodFormat,
     ) -> Result<LodPlan, BudgetError> {
         let budgets = sorted_budgets(budgets)?;
-        let check = BudgetOptions {
-            budget: Some(budgets[0]),
-            image_budget: None,
-            batch: opts.batch,
-            patience: opts.patience,
-            resolution: opts.resolution,
-            curvature: opts.curvature,
-            bins: opts.bins,
-        };
-        check.validate()?;
+        opts.level(budgets[0]).validate()?;
         floor.validate()?;
         if out_dir.exists() && !out_dir.is_dir() {
             return Err(BudgetError::BadOption(format!("out-dir {}: not a directory", out_dir.display())));
@@ -380,6 +371,7 @@ fn summary_json(job: &LodJob, plan: &LodPlan, chain: &LodChain, source: &Mesh) -
             "hausdorff_max": l.hausdorff_max,
             "hausdorff_mean": l.hausdorff_mean,
             "hausdorff_rms": l.hausdorff_rms,
+            "max_error": chain.max_error,
             "reused": l.reused,
             "file": name(l.level),
             "collapses": l.collapses,
@@ -396,6 +388,8 @@ fn summary_json(job: &LodJob, plan: &LodPlan, chain: &LodChain, source: &Mesh) -
         "batch": plan.opts.batch,
         "patience": plan.opts.patience,
         "floor_faces": chain.floor_faces,
+        "max_error": chain.max_error,
+        "estimates": plan.opts.estimates.name(),
         "format": plan.format.ext(),
         "levels": levels,
     });

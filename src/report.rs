@@ -5,14 +5,15 @@
 //! been built here.
 //!
 //! ```text
-//! plain:  { input, output, time_ms: {init, collapse, decimate, total}, decimation, notes }
-//! budget: { input, output, budget, image_budget, h_source, h_output, sidm, image_error,
-//!           bins, curvature, batch, patience, floor_faces, stop, chosen, checkpoints,
-//!           bisection, time_ms: {init, collapse, saliency, image, bisection, verify, total},
-//!           decimation, notes }
+//! plain:  { input, output, time_ms: {init, collapse, decimate, total}, decimation, notes,
+//!           max_error }
+//! search: { input, output, budget, image_budget, max_error, h_source, h_output, sidm,
+//!           image_error, hausdorff_max, estimates, bins, curvature, batch, patience,
+//!           floor_faces, stop, chosen, checkpoints, bisection, time_ms: {init, collapse,
+//!           saliency, image, geometric, bisection, verify, total}, decimation, notes }
 //! ```
 
-use crate::{BudgetOptions, BudgetResult, BudgetStop, Checkpoint};
+use crate::{BudgetOptions, BudgetResult, BudgetStop, Checkpoint, Values};
 use serde_json::{json, Value};
 use sidm_qem::DecimateStats;
 
@@ -68,13 +69,49 @@ pub fn notes(s: &DecimateStats) -> Vec<String> {
     }
 }
 
-/// The notes of a budgeted run: the decimator's, and the floor when it was reached.
+/// The notes of a budgeted run: the decimator's, the floor when it was reached, and the
+/// error bound when it stopped the reduction.
 pub fn budget_notes(r: &BudgetResult) -> Vec<String> {
     let mut n = notes(&r.stats);
     if r.stop == BudgetStop::FloorReached {
         n.push(format!("the floor of {} faces was reached within the budget", r.floor_faces));
     }
+    n.extend(guard_note(r));
     n
+}
+
+/// When the error bound, not a budget, stopped the search: the state just past the
+/// output passed every budget but exceeded the bound.
+fn guard_note(r: &BudgetResult) -> Option<String> {
+    let e = r.max_error.filter(|&e| e < 1.0)?;
+    if r.budget.is_none() && r.image_budget.is_none() {
+        return None;
+    }
+    let past = r
+        .checkpoints
+        .iter()
+        .chain(&r.bisection)
+        .filter(|c| c.collapses > r.chosen.collapses && !c.estimated)
+        .min_by_key(|c| c.collapses)?;
+    let budgets_hold = r.budget.zip(past.sidm).is_none_or(|(b, s)| s <= b)
+        && r.image_budget.zip(past.image_error).is_none_or(|(b, x)| x <= b);
+    (budgets_hold && past.hausdorff_max.is_some_and(|h| h > e)).then(|| {
+        format!(
+            "the error bound stopped the reduction: {} faces are within the budget but their Hausdorff max {:.2e} exceeds --max-error {e}",
+            past.faces,
+            past.hausdorff_max.unwrap_or(f64::NAN)
+        )
+    })
+}
+
+/// A set of values beside the ones shown ([`Checkpoint::estimate`], [`Checkpoint::exact`]).
+fn values_json(v: &Values) -> Value {
+    json!({
+        "sidm": v.sidm.filter(|s| s.is_finite()),
+        "h_q": v.h_q,
+        "hausdorff_max": v.hausdorff_max,
+        "passed": v.passed,
+    })
 }
 
 /// One evaluated state of a budgeted run (the report's `checkpoints`, `bisection`, `chosen`).
@@ -89,7 +126,11 @@ pub fn checkpoint_json(c: &Checkpoint) -> Value {
         "sidm": c.sidm.filter(|s| s.is_finite()),
         "h_q": c.h_q,
         "image_error": c.image_error,
+        "hausdorff_max": c.hausdorff_max,
         "passed": c.passed,
+        "estimated": c.estimated,
+        "estimate": c.estimate.as_ref().map(values_json),
+        "exact": c.exact.as_ref().map(values_json),
         "changed_vertices": c.changed,
         "full_recompute": c.full_recompute,
     })
@@ -117,10 +158,18 @@ impl Frame<'_> {
     }
 }
 
-/// The report of a plain decimation (`decimate_ms`: the decimation call).
-pub(crate) fn plain_report(frame: &Frame<'_>, stats: &DecimateStats, decimate_ms: f64) -> Value {
+/// The report of a plain decimation (`decimate_ms`: the decimation call; `max_error`: the
+/// bound asked, 1 or more being none).
+pub(crate) fn plain_report(
+    frame: &Frame<'_>,
+    stats: &DecimateStats,
+    decimate_ms: f64,
+    max_error: Option<f64>,
+) -> Value {
     let time_ms = json!({ "init": stats.init_ms, "collapse": stats.collapse_ms, "decimate": decimate_ms });
-    frame.json(time_ms, stats)
+    let mut v = frame.json(time_ms, stats);
+    v["max_error"] = json!(max_error);
+    v
 }
 
 /// The report of a budgeted run (`r.mesh` may already have been moved out: the frame has
@@ -131,6 +180,7 @@ pub(crate) fn budget_report(frame: &Frame<'_>, r: &BudgetResult, opts: &BudgetOp
         "collapse": r.times.collapse,
         "saliency": r.times.saliency,
         "image": r.times.image,
+        "geometric": r.times.geometric,
         "bisection": r.times.bisection,
         "verify": r.times.verify,
     });
@@ -142,6 +192,9 @@ pub(crate) fn budget_report(frame: &Frame<'_>, r: &BudgetResult, opts: &BudgetOp
         "h_output": r.h_output,
         "sidm": r.sidm,
         "image_error": r.image_error,
+        "max_error": r.max_error,
+        "hausdorff_max": r.hausdorff_max,
+        "estimates": opts.estimates.name(),
         "bins": r.bins,
         "curvature": opts.curvature.name(),
         "batch": opts.batch,

@@ -3,9 +3,10 @@
 //!
 //! ```text
 //! mesh := clean(mesh)                                     (SPEC §1; errors are Err)
-//! a budget or an image budget given?
+//! a budget, an image budget or an error bound below 1 given?
 //!     floor := faces | ratio | DEFAULT_FLOOR_RATIO (1 %)
-//!     r := simplify_to_budget(mesh, floor, budgets)        (SPEC §5, budget.rs)
+//!     r := simplify_to_budget(mesh, floor, budgets, bound)  (SPEC §5; a budget holds the
+//!                                                            bound 0.01 unless told)
 //! else
 //!     target := faces | ratio | 50 %                       (MeshLab's default)
 //!     r := decimate(mesh, target)                          (sidm-qem)
@@ -18,9 +19,12 @@
 //! search at half the faces); [`Options::decimate`]'s own `target_faces` and `ratio` must be
 //! left at their defaults (an `Err` otherwise, so a setting there is never silently ignored).
 
-use crate::budget::ms;
+use crate::checkpoint::ms;
 use crate::report::{self, Counts, Frame};
-use crate::{simplify_to_budget, BudgetError, BudgetOptions, BudgetResult, Checkpoint, DEFAULT_FLOOR_RATIO};
+use crate::{
+    simplify_to_budget, BudgetError, BudgetOptions, BudgetResult, Checkpoint, Estimates, DEFAULT_FLOOR_RATIO,
+    DEFAULT_MAX_ERROR,
+};
 use serde_json::Value;
 use sidm_mesh::{CleanReport, Mesh};
 use sidm_qem::{DecimateOptions, DecimateStats};
@@ -41,8 +45,10 @@ pub struct Options {
     /// Image budget E: the largest reduction whose 1 − mean SSIM over 24 views stays ≤ E
     /// (with `budget`, both hold).
     pub image_budget: Option<f64>,
-    /// Error bound (SPEC §5.7): two-sided Hausdorff distance to the source ≤ E, a fraction
-    /// of the source's diagonal. Not in this build's budget loop yet: `Some` is an `Err`.
+    /// Error bound (SPEC §5.7), in [0, 1]: the output's two-sided Hausdorff max to the
+    /// source, a fraction of the source's diagonal. Alone: the stop rule (the largest
+    /// reduction within it, `faces` / `ratio` a floor); with a budget a guard, `None` there
+    /// meaning [`DEFAULT_MAX_ERROR`]; 1 turns it off.
     pub max_error: Option<f64>,
     /// With a budget: checkpoint spacing as a fraction of the source faces, in (0, 1).
     pub batch: f64,
@@ -50,6 +56,8 @@ pub struct Options {
     pub patience: usize,
     /// With a budget: bisection resolution in collapses; `None`: 1 % of the failing batch.
     pub resolution: Option<usize>,
+    /// With a budget: how checkpoints and probes are measured (SPEC §5.4).
+    pub estimates: Estimates,
     /// With a budget: the mean-curvature estimator of the saliency.
     pub curvature: CurvatureKind,
     /// With a budget: entropy bin count; `None`: from the source (SPEC §4).
@@ -71,6 +79,7 @@ impl Default for Options {
             batch: b.batch,
             patience: b.patience,
             resolution: b.resolution,
+            estimates: b.estimates,
             curvature: b.curvature,
             bins: b.bins,
             decimate: DecimateOptions::default(),
@@ -79,9 +88,12 @@ impl Default for Options {
 }
 
 impl Options {
-    /// True when a perceptual budget (SIDM or image) stops the run.
-    pub fn budgeted(&self) -> bool {
-        self.budget.is_some() || self.image_budget.is_some()
+    /// True when a budget (SIDM, image) or an error bound below 1 stops the run: the search
+    /// of SPEC §5 (an error bound of 1 or more alone is no bound: plain decimation).
+    pub fn searched(&self) -> bool {
+        self.budget.is_some()
+            || self.image_budget.is_some()
+            || self.max_error.is_some_and(|e| e < 1.0 || e.is_nan())
     }
 
     /// Check every option; messages name the option as in this struct (the CLI checks
@@ -103,12 +115,7 @@ impl Options {
         if self.decimate.target_faces.is_some() || self.decimate.ratio != d.ratio {
             return bad("set the face target with faces or ratio, not in the decimator's options".into());
         }
-        if let Some(e) = self.max_error {
-            if !(e.is_finite() && e >= 0.0) {
-                return bad(format!("max-error must be a finite number >= 0, got {e}"));
-            }
-            return bad("max-error (the SPEC §5.7 error bound) is not supported by this build yet".into());
-        }
+        crate::options::check_max_error(self.max_error)?;
         self.decimate_options().validate()?;
         if let Some(b) = self.budget_options() {
             b.validate()?;
@@ -119,7 +126,7 @@ impl Options {
     /// The decimator's options with the face target (or, with a budget, the floor).
     pub fn decimate_options(&self) -> DecimateOptions {
         let default_ratio =
-            if self.budgeted() { DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
+            if self.searched() { DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
         DecimateOptions {
             target_faces: self.faces,
             ratio: self.ratio.unwrap_or(default_ratio),
@@ -127,11 +134,15 @@ impl Options {
         }
     }
 
-    /// The budget loop's options, with a budget.
+    /// The budget loop's options, with a budget or an error bound.
     pub fn budget_options(&self) -> Option<BudgetOptions> {
-        self.budgeted().then_some(BudgetOptions {
+        let perceptual = self.budget.is_some() || self.image_budget.is_some();
+        self.searched().then_some(BudgetOptions {
             budget: self.budget,
             image_budget: self.image_budget,
+            // Every budget holds the default bound unless told otherwise (SPEC §5.7).
+            max_error: self.max_error.or(perceptual.then_some(DEFAULT_MAX_ERROR)),
+            estimates: self.estimates,
             batch: self.batch,
             patience: self.patience,
             resolution: self.resolution,
@@ -181,8 +192,8 @@ pub fn simplify_owned(
     let input = Counts { vertices: mesh.positions.len(), faces: mesh.faces.len() };
     let dec = opts.decimate_options();
     match opts.budget_options() {
-        Some(b) => budgeted(mesh, input, clean, &dec, &b, progress, t0),
-        None => plain(mesh, input, clean, &dec, t0),
+        Some(b) => searched(mesh, input, clean, &dec, &b, progress, t0),
+        None => plain(mesh, input, clean, &dec, opts.max_error, t0),
     }
 }
 
@@ -191,6 +202,7 @@ fn plain(
     input: Counts,
     clean: CleanReport,
     dec: &DecimateOptions,
+    max_error: Option<f64>,
     t0: Instant,
 ) -> Result<Simplified, BudgetError> {
     let t = Instant::now();
@@ -199,7 +211,7 @@ fn plain(
     let output = Counts { vertices: out.mesh.positions.len(), faces: out.mesh.faces.len() };
     let notes = report::notes(&out.stats);
     let frame = Frame { input, output, total_ms: ms(t0), notes: &notes };
-    let report = report::plain_report(&frame, &out.stats, decimate_ms);
+    let report = report::plain_report(&frame, &out.stats, decimate_ms, max_error);
     Ok(Simplified {
         mesh: out.mesh,
         vertex_map: out.vertex_birth,
@@ -211,7 +223,7 @@ fn plain(
     })
 }
 
-fn budgeted(
+fn searched(
     mesh: Mesh,
     input: Counts,
     clean: CleanReport,

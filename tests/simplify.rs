@@ -39,7 +39,7 @@ fn issue_21_plain_simplify_equals_decimate_of_the_cleaned_mesh() {
 #[test]
 fn issue_21_budget_floor_defaults_to_one_percent() {
     let mesh = asteroid();
-    let opts = Options { budget: Some(0.5), ..Default::default() };
+    let opts = Options { budget: Some(0.5), max_error: Some(1.0), ..Default::default() };
     let out = simplify(&mesh, &opts).unwrap();
     let search = out.search.as_ref().unwrap();
     let faces = sidm_mesh::clean(mesh).unwrap().0.faces.len();
@@ -50,6 +50,23 @@ fn issue_21_budget_floor_defaults_to_one_percent() {
     assert!(out.report["sidm"].as_f64().unwrap() <= 0.5);
     assert_eq!(out.report["floor_faces"], search.floor_faces);
     assert_eq!(out.report["checkpoints"].as_array().unwrap().len(), search.checkpoints.len());
+}
+
+/// An error bound alone is a stop rule (SPEC §5.7), its floor 1 %; with a budget the bound
+/// defaults to 0.01; 1 or more alone is plain decimation.
+#[test]
+fn issue_21_max_error_alone_and_as_the_default_guard() {
+    let mesh = asteroid();
+    let alone = simplify(&mesh, &Options { max_error: Some(0.005), ..Default::default() }).unwrap();
+    let search = alone.search.as_ref().unwrap();
+    assert_eq!(search.max_error, Some(0.005));
+    assert!(alone.report["hausdorff_max"].as_f64().unwrap() <= 0.005);
+    assert_eq!(alone.report["max_error"], 0.005);
+    let guarded = simplify(&mesh, &Options { budget: Some(0.5), ..Default::default() }).unwrap();
+    assert_eq!(guarded.report["max_error"], sidm::DEFAULT_MAX_ERROR);
+    let off = simplify(&mesh, &Options { max_error: Some(1.0), ..Default::default() }).unwrap();
+    assert!(off.search.is_none());
+    assert_eq!(off.report["max_error"], 1.0);
 }
 
 #[test]
@@ -79,7 +96,7 @@ fn issue_21_bad_options_and_meshes_are_errors() {
     let trap =
         Options { decimate: DecimateOptions { ratio: 0.1, ..Default::default() }, ..Default::default() };
     assert!(bad(trap).contains("faces or ratio"));
-    assert!(bad(Options { max_error: Some(0.01), ..Default::default() }).contains("max-error"));
+    assert!(bad(Options { max_error: Some(2.0), ..Default::default() }).contains("max-error"));
 
     let mut nan = mesh.clone();
     nan.positions[3][1] = f64::NAN;

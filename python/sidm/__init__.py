@@ -122,6 +122,7 @@ def _loop(
     batch: float,
     patience: int,
     resolution: Optional[int],
+    estimates: str,
     curvature: str,
     bins: Optional[int],
 ) -> Dict[str, Any]:
@@ -132,6 +133,7 @@ def _loop(
         "batch": float(batch),
         "patience": int(patience),
         "resolution": resolution,
+        "estimates": estimates,
         "curvature": curvature,
         "bins": bins,
     }
@@ -151,6 +153,7 @@ def simplify(
     batch: float = 0.05,
     patience: int = 1,
     resolution: Optional[int] = None,
+    estimates: str = "on",
     curvature: str = "taubin",
     bins: Optional[int] = None,
     preserve_boundary: bool = False,
@@ -160,9 +163,9 @@ def simplify(
     """Simplify a triangle mesh, as ``sidm simplify`` does.
 
     The mesh is cleaned first (repeated-index and duplicate faces dropped), then decimated
-    to ``target_faces`` or ``ratio`` (default 0.5), or -- with ``budget`` (SIDM) and/or
-    ``image_budget`` (1 - mean SSIM) -- to the largest reduction within the budget, where
-    ``target_faces`` / ``ratio`` become a floor (default 1 % of the faces).
+    to ``target_faces`` or ``ratio`` (default 0.5), or -- with ``budget`` (SIDM),
+    ``image_budget`` (1 - mean SSIM) and/or ``max_error`` (Hausdorff) -- to the largest
+    reduction within them, where ``target_faces`` / ``ratio`` become a floor (default 1 %).
 
     Args:
         vertices: float32/float64 array (n, 3), or a :class:`Mesh` (then no ``faces``,
@@ -172,12 +175,14 @@ def simplify(
         ratio: keep this fraction of the faces, in (0, 1]; a floor with a budget.
         budget: SIDM budget (SPEC section 5).
         image_budget: image-error budget over 24 rendered views.
-        max_error: two-sided Hausdorff bound (fraction of the diagonal); raises
-            :class:`SidmError` until the library's error bound lands.
+        max_error: error bound (SPEC section 5.7), in [0, 1]: the output's two-sided
+            Hausdorff max to the source as a fraction of its diagonal. Alone the stop rule
+            (the largest reduction within it); with a budget a guard (default 0.01); 1 = off.
         uvs: per-vertex (n, 2) or ``(values (k, 2), indices (m, 3))`` per corner.
         normals: per-vertex (n, 3) or ``(values (k, 3), indices (m, 3))`` per corner.
-        batch, patience, resolution, curvature, bins: the budget loop's options (as the
-            CLI's ``--batch``, ``--patience``, ``--resolution``, ``--curvature``, ``--bins``).
+        batch, patience, resolution, estimates, curvature, bins: the search's options (the
+            CLI's ``--batch``, ``--patience``, ``--resolution``, ``--estimates on|off|audit``,
+            ``--curvature``, ``--bins``).
         preserve_boundary, attribute_weight, source_flip_guard: the decimator's options
             (``--preserve-boundary``, ``--attribute-weight``, ``--no-source-flip-guard``).
 
@@ -188,7 +193,7 @@ def simplify(
         SidmError: bad arrays (shape, dtype, NaN, an index out of range or negative, empty)
             or options.
     """
-    options = _loop(target_faces, ratio, batch, patience, resolution, curvature, bins)
+    options = _loop(target_faces, ratio, batch, patience, resolution, estimates, curvature, bins)
     options.update(budget=budget, image_budget=image_budget, max_error=max_error)
     decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
     mesh, vertex_map, report = _sidm.simplify(
@@ -285,6 +290,8 @@ def lod(
     batch: float = 0.05,
     patience: int = 1,
     resolution: Optional[int] = None,
+    max_error: float = 0.01,
+    estimates: str = "on",
     curvature: str = "taubin",
     bins: Optional[int] = None,
     preserve_boundary: bool = False,
@@ -295,12 +302,14 @@ def lod(
 
     ``path`` is a mesh file, a directory (its mesh files, sorted by name) or a list of them.
     Writes ``OUT_DIR/<stem>_lod0..n.<format>``, for gltf/glb ``<stem>_lods.<format>``
-    (MSFT_lod) and ``<stem>_lod.json``, and returns ``{"files": [summaries], "failed":
+    (MSFT_lod) and ``<stem>_lod.json``; every level also holds ``max_error`` (the Hausdorff
+    bound, 1 = off). Returns ``{"files": [summaries], "failed":
     [{"file", "error"}], "total_ms"}``. A lone input that fails raises :class:`SidmError`;
     with several inputs the failures are listed and the others finish.
     """
     args = _lod_args(path, budgets, out_dir, format)
-    options = _loop(target_faces, ratio, batch, patience, resolution, curvature, bins)
+    options = _loop(target_faces, ratio, batch, patience, resolution, estimates, curvature, bins)
+    options["max_error"] = float(max_error)
     decimation = _decimation(preserve_boundary, attribute_weight, source_flip_guard)
     return json.loads(_sidm.LodBatch(*args, options, decimation).run())
 

@@ -92,6 +92,7 @@ def lod_batch(
         options.pop("batch", 0.05),
         options.pop("patience", 1),
         options.pop("resolution", None),
+        options.pop("estimates", "on"),
         options.pop("curvature", "taubin"),
         options.pop("bins", None),
     )
@@ -100,6 +101,7 @@ def lod_batch(
         options.pop("attribute_weight", 0.001),
         options.pop("source_flip_guard", True),
     )
+    loop["max_error"] = float(options.pop("max_error", 0.01))
     if options:
         raise sidm.SidmError(f"unknown options: {', '.join(sorted(options))}")
     files = [os.fspath(p) for p in _sidm.LodBatch([directory], budgets, out_dir, format, loop, decimation).inputs]
@@ -143,6 +145,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--ratio", type=float, metavar="R", help="floor: never below this fraction (default 0.01)")
     p.add_argument("--batch", type=float, default=0.05, metavar="F", help="checkpoint every F of the faces")
     p.add_argument("--patience", type=int, default=1, metavar="K", help="checkpoints past the first failure")
+    p.add_argument("--max-error", type=float, default=0.01, metavar="E", help="Hausdorff bound of every level (1 = off)")
+    p.add_argument("--estimates", default="on", choices=["on", "off", "audit"])
     p.add_argument("--curvature", default="taubin", choices=["taubin", "cotan"])
     p.add_argument("--bins", type=int, metavar="N", help="entropy bin count")
     p.add_argument("--preserve-boundary", action="store_true")
@@ -159,7 +163,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         merged = lod_batch(
             a.dir, a.out, budgets, format=a.format, scheduler=a.scheduler, workers=a.workers,
             target_faces=a.faces, ratio=a.ratio, batch=a.batch, patience=a.patience,
-            curvature=a.curvature, bins=a.bins, preserve_boundary=a.preserve_boundary,
+            max_error=a.max_error, estimates=a.estimates, curvature=a.curvature, bins=a.bins, preserve_boundary=a.preserve_boundary,
             attribute_weight=a.attribute_weight, source_flip_guard=not a.no_source_flip_guard,
         )
     except (sidm.SidmError, ValueError) as e:

@@ -64,16 +64,18 @@ def test_budget_mode_equals_the_cli(meshes, cli, tmp_path, name):
     assert (tmp_path / "py.obj").read_bytes() == (tmp_path / "cli.obj").read_bytes()
 
 
-def test_max_error(meshes, cli, tmp_path):
+@pytest.mark.parametrize("kwargs,flags", [
+    ({"max_error": 0.01}, ["--max-error", "0.01"]),
+    ({"budget": 0.05, "max_error": 0.002}, ["--budget", "0.05", "--max-error", "0.002"]),
+])
+def test_max_error_equals_the_cli(meshes, cli, tmp_path, kwargs, flags):
     src = meshes / "spot.obj"
-    try:
-        out = sidm.simplify(sidm.load(src), max_error=0.01)
-    except sidm.SidmError as e:
-        assert "max-error" in str(e)
-        pytest.xfail(f"the library's error bound (SPEC 5.7) has not landed: {e}")
-    want, _ = cli_simplify(cli, src, tmp_path / "cli.obj", "--max-error", "0.01")
+    out = sidm.simplify(sidm.load(src), **kwargs)
+    want, report = cli_simplify(cli, src, tmp_path / "cli.obj", *flags)
     np.testing.assert_array_equal(out.faces, want.faces)
-    assert out.report["hausdorff_max"] <= 0.01
+    np.testing.assert_array_equal(out.vertices, want.vertices)
+    assert out.report["hausdorff_max"] <= kwargs["max_error"]
+    assert without_times(out.report) == without_times(report)
 
 
 def test_layouts_and_dtypes_give_the_same_result():

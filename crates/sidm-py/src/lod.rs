@@ -3,7 +3,7 @@
 //! and the size of the thread pool (a Dask worker uses its own share of the cores).
 
 use crate::error::to_py;
-use crate::simplify::{check_target, curvature, DecimationArgs};
+use crate::simplify::{check_target, curvature, estimates, DecimationArgs};
 use pyo3::prelude::*;
 use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, LodFormat, LodJob, LodOptions, LodPlan};
 use std::path::PathBuf;
@@ -18,6 +18,8 @@ pub struct LodArgs {
     batch: f64,
     patience: usize,
     resolution: Option<usize>,
+    max_error: f64,
+    estimates: String,
     curvature: String,
     bins: Option<usize>,
 }
@@ -42,6 +44,8 @@ impl LodArgs {
             resolution: self.resolution,
             curvature: curvature(&self.curvature)?,
             bins: self.bins,
+            max_error: Some(self.max_error),
+            estimates: estimates(&self.estimates)?,
             ..Default::default()
         };
         let format = LodFormat::parse(format).map_err(to_py)?;

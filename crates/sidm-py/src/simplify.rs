@@ -19,6 +19,7 @@ pub struct SimplifyArgs {
     batch: f64,
     patience: usize,
     resolution: Option<usize>,
+    estimates: String,
     curvature: String,
     bins: Option<usize>,
 }
@@ -55,6 +56,16 @@ pub fn check_target(target_faces: Option<usize>, ratio: Option<f64>) -> PyResult
     Ok(())
 }
 
+/// How checkpoints are measured (SPEC §5.4) by name.
+pub fn estimates(name: &str) -> PyResult<sidm::Estimates> {
+    match name {
+        "on" => Ok(sidm::Estimates::On),
+        "off" => Ok(sidm::Estimates::Off),
+        "audit" => Ok(sidm::Estimates::Audit),
+        _ => Err(sidm_error(format!("estimates must be 'on', 'off' or 'audit', got {name:?}"))),
+    }
+}
+
 /// The curvature estimator by name.
 pub fn curvature(name: &str) -> PyResult<sidm::CurvatureKind> {
     name.parse().map_err(|_| sidm_error(format!("curvature must be 'taubin' or 'cotan', got {name:?}")))
@@ -72,6 +83,7 @@ impl SimplifyArgs {
             batch: self.batch,
             patience: self.patience,
             resolution: self.resolution,
+            estimates: estimates(&self.estimates)?,
             curvature: curvature(&self.curvature)?,
             bins: self.bins,
             decimate: decimation.options(),

@@ -1,6 +1,7 @@
-//! `sidm simplify --budget B` / `--image-budget E` (SPEC §5, issue 8's image rule): what the
-//! CLI shows of a run of the facade ([`sidm::simplify_owned`]) — the progress bar on
-//! stderr and the summary line on stdout. The run and its report are the facade's.
+//! `sidm simplify --budget B` / `--image-budget E` / `--max-error E` (SPEC §5 with issue 8's
+//! image rule and §5.7's error bound): what the CLI shows of a run of the facade
+//! ([`sidm::simplify_owned`]) — the progress bar on stderr and the summary line on stdout.
+//! The run, its notes and its report are the facade's.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sidm::{Checkpoint, Simplified};
@@ -38,11 +39,14 @@ pub fn summary_line(output: &Path, input: (usize, usize), out: &Simplified) -> S
     if let (Some(e), Some(b)) = (r.image_error, r.image_budget) {
         line += &format!(", image error {e:.4} <= {b}");
     }
+    if let (Some(h), Some(e)) = (r.hausdorff_max, r.max_error) {
+        line += &format!(", Hausdorff max {h:.2e} <= {e}");
+    }
     debug_assert_eq!(r.chosen.faces, faces);
     line
 }
 
-/// ", SIDM x, image y" for the metrics a checkpoint has.
+/// ", SIDM x, image y, Hausdorff z" for the metrics a checkpoint has.
 pub fn metrics_text(c: &Checkpoint) -> String {
     let mut t = String::new();
     if let Some(s) = c.sidm {
@@ -50,6 +54,9 @@ pub fn metrics_text(c: &Checkpoint) -> String {
     }
     if let Some(e) = c.image_error {
         t += &format!(", image {e:.4}");
+    }
+    if let Some(h) = c.hausdorff_max {
+        t += &format!(", Hausdorff {h:.2e}");
     }
     t
 }

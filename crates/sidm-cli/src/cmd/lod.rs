@@ -1,6 +1,7 @@
-//! `sidm lod IN... --budgets B1,B2,... --out-dir DIR [--format obj|gltf|glb]` (SPEC §5, §6;
-//! issue 6): an LOD chain per input mesh in one decimation pass ([`sidm::lod_chain`]),
-//! level k being the largest reduction whose SIDM against the source stays ≤ B_k.
+//! `sidm lod IN... --budgets B1,B2,... --out-dir DIR [--format obj|gltf|glb] [--max-error E]`
+//! (SPEC §5, §5.7, §6; issue 6): an LOD chain per input mesh in one decimation pass
+//! ([`sidm::lod_chain`]), level k being the largest reduction whose SIDM against the source
+//! stays ≤ B_k and whose Hausdorff max to it stays ≤ E (default 0.01).
 //!
 //! ```text
 //! jobs := inputs expanded (sidm::lod_jobs); no output may name an input
@@ -82,6 +83,14 @@ pub struct Args {
     /// Entropy bin count (default: 2 % of the input's used vertices)
     #[arg(long, value_name = "N")]
     pub bins: Option<usize>,
+    /// Error bound of every level: its two-sided Hausdorff max to the input, as a fraction
+    /// of the input's bounding-box diagonal, in [0, 1] (1 turns it off)
+    #[arg(long, value_name = "E", allow_negative_numbers = true, default_value_t = sidm::DEFAULT_MAX_ERROR)]
+    pub max_error: f64,
+    /// Estimate checkpoints and bisection probes (every level and the state just past it are
+    /// exact either way), measure everything exactly (off), or also audit the estimates
+    #[arg(long, value_enum, value_name = "on|off|audit", default_value = "on")]
+    pub estimates: super::simplify::EstimatesArg,
     #[command(flatten)]
     pub decimation: super::simplify::DecimationFlags,
     /// No progress bar and no summary table
@@ -131,12 +140,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// `--out-dir`); any range error is a usage error (exit 2), before any work.
 fn plan(args: &Args) -> Result<LodPlan, CliError> {
     let usage = |e: BudgetError| CliError::Usage(format!("--{e}"));
+    super::simplify::check_max_error(Some(args.max_error))?;
     let opts = LodOptions {
         batch: args.batch,
         patience: args.patience,
         resolution: args.resolution,
         curvature: args.curvature,
         bins: args.bins,
+        max_error: Some(args.max_error),
+        estimates: args.estimates.into(),
         ..Default::default()
     };
     let floor = super::simplify::checked_options(

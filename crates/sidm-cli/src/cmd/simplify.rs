@@ -1,8 +1,8 @@
-//! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--batch F] [--patience K]
-//! [--resolution C] [--curvature taubin|cotan] [--bins N] [--preserve-boundary]
-//! [--attribute-weight W] [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg]
-//! [--quiet]` (SPEC §5, §6).
-//! Without a target or a budget it keeps 50 % of the faces, like MeshLab.
+//! `sidm simplify IN OUT [--faces N | --ratio R] [--budget B] [--image-budget E]
+//! [--max-error E] [--batch F] [--patience K] [--resolution C] [--estimates on|off|audit]
+//! [--curvature taubin|cotan] [--bins N] [--preserve-boundary] [--attribute-weight W]
+//! [--no-source-flip-guard] [--report FILE.json] [--plot FILE.svg] [--quiet]` (SPEC §5, §6).
+//! Without a target, a budget or an error bound it keeps 50 % of the faces, like MeshLab.
 
 use super::budget::{metrics_text, progress_bar, summary_line};
 use crate::error::CliError;
@@ -56,6 +56,12 @@ pub struct Args {
     /// shaded renders from 24 views, framed on the input) stays <= E; with --budget both hold
     #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
     pub image_budget: Option<f64>,
+    /// Error bound: the output's two-sided Hausdorff max to the input (as `compare
+    /// --geometric` measures it), as a fraction of the input's bounding-box diagonal, in
+    /// [0, 1]. Alone: stop at the largest reduction within it (--faces/--ratio a floor).
+    /// Every budget holds one, default 0.01; 1 turns it off
+    #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
+    pub max_error: Option<f64>,
     /// With a budget: checkpoint every F of the input faces, in (0, 1)
     #[arg(long, value_name = "F", default_value_t = 0.05, requires = "perceptual")]
     pub batch: f64,
@@ -65,6 +71,11 @@ pub struct Args {
     /// With a budget: bisection resolution in collapses (default: 1 % of the failing batch)
     #[arg(long, value_name = "C", requires = "perceptual")]
     pub resolution: Option<usize>,
+    /// With a budget: estimate checkpoints and bisection probes (the output and the state
+    /// just past it are exact either way), measure everything exactly (off), or estimate
+    /// and also measure every estimated state exactly for the report (audit)
+    #[arg(long, value_enum, value_name = "on|off|audit", default_value = "on", requires = "perceptual")]
+    pub estimates: EstimatesArg,
     /// With a budget: mean-curvature estimator of the saliency
     #[arg(long, value_name = "taubin|cotan", default_value = "taubin", requires = "perceptual")]
     pub curvature: sidm::CurvatureKind,
@@ -84,6 +95,34 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// `--estimates` (SPEC §5.4).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EstimatesArg {
+    On,
+    Off,
+    Audit,
+}
+
+impl From<EstimatesArg> for sidm::Estimates {
+    fn from(e: EstimatesArg) -> Self {
+        match e {
+            EstimatesArg::On => sidm::Estimates::On,
+            EstimatesArg::Off => sidm::Estimates::Off,
+            EstimatesArg::Audit => sidm::Estimates::Audit,
+        }
+    }
+}
+
+impl Args {
+    /// A budget, an image budget or an error bound in force: the search of SPEC §5 (an
+    /// error bound of 1 or more alone is no bound: plain decimation).
+    pub fn searched(&self) -> bool {
+        self.budget.is_some()
+            || self.image_budget.is_some()
+            || self.max_error.is_some_and(|e| e < 1.0 || e.is_nan())
+    }
+}
+
 pub fn run(args: Args) -> Result<(), CliError> {
     // `simplify IN IN` replaces IN on success (asked for explicitly); a report or a plot
     // over the input, or over OUT or each other, is a mistake that would lose a file.
@@ -93,6 +132,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     crate::paths::check_outputs(&[&args.input], &side)?;
     side.insert(0, ("OUT", args.output.as_path()));
     crate::paths::check_outputs(&[], &side)?;
+    check_max_error(args.max_error)?;
     let opts = options(&args)?;
     let t0 = Instant::now();
     let loaded = load_mesh(&args.input)?;
@@ -100,7 +140,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
 
     let batches = (1.0 / opts.batch).ceil() as u64;
-    let bar = opts.budgeted().then(|| progress_bar(args.quiet, batches, "checkpoints")).flatten();
+    let bar = opts.searched().then(|| progress_bar(args.quiet, batches, "checkpoints")).flatten();
     let mut on_checkpoint = |c: &Checkpoint| {
         if let Some(b) = &bar {
             if c.kind != CheckpointKind::Source {
@@ -110,7 +150,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     };
     let out = sidm::simplify_owned(loaded.mesh, &opts, &mut on_checkpoint)
-        .map_err(|e| facade_error(e, &args.input, opts.budgeted()))?;
+        .map_err(|e| facade_error(e, &args.input, opts.searched()))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -145,18 +185,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// The facade's options from the flags, every range checked before any work (usage errors,
 /// exit 2, messages naming the `--flag`).
 pub fn options(args: &Args) -> Result<sidm::Options, CliError> {
-    let budgeted = args.budget.is_some() || args.image_budget.is_some();
-    let base = if budgeted { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
+    let base = if args.searched() { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
     let checked = checked_options(args.faces, args.ratio, base, &args.decimation)?;
     let opts = sidm::Options {
         faces: args.faces,
         ratio: args.ratio,
         budget: args.budget,
         image_budget: args.image_budget,
-        max_error: None,
+        max_error: args.max_error,
         batch: args.batch,
         patience: args.patience,
         resolution: args.resolution,
+        estimates: args.estimates.into(),
         curvature: args.curvature,
         bins: args.bins,
         decimate: DecimateOptions { target_faces: None, ratio: DecimateOptions::default().ratio, ..checked },
@@ -169,16 +209,28 @@ pub fn options(args: &Args) -> Result<sidm::Options, CliError> {
 }
 
 /// The facade's errors as the CLI's: option and decimator errors are usage errors, a
-/// source SIDM or the image rule cannot measure is bad input (naming the file).
-fn facade_error(e: BudgetError, input: &Path, budgeted: bool) -> CliError {
+/// source SIDM, the image rule or the error bound cannot measure is bad input (naming the
+/// file).
+fn facade_error(e: BudgetError, input: &Path, searched: bool) -> CliError {
     match e {
-        BudgetError::Qem(e) if !budgeted => CliError::Usage(e.to_string()),
+        BudgetError::Qem(e) if !searched => CliError::Usage(e.to_string()),
         BudgetError::BadOption(m) => CliError::Usage(m),
         BudgetError::DegenerateSource
         | BudgetError::Saliency(_)
         | BudgetError::Render(_)
+        | BudgetError::Spatial(_)
         | BudgetError::Mesh(_) => CliError::Input(format!("{}: {e}", input.display())),
         e => CliError::Other(e.into()),
+    }
+}
+
+/// `--max-error` in [0, 1] (1 = no bound), else a usage error before any work.
+pub fn check_max_error(max_error: Option<f64>) -> Result<(), CliError> {
+    match max_error {
+        Some(e) if !(0.0..=1.0).contains(&e) => Err(CliError::Usage(format!(
+            "--max-error must be a fraction of the diagonal in [0, 1] (1 = no bound), got {e}"
+        ))),
+        _ => Ok(()),
     }
 }
 
