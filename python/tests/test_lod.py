@@ -81,3 +81,23 @@ def test_dask_command_matches_sidm_lod(meshes, cli, tmp_path):
     assert "broken.obj:3:" in merged["failed"][0]["error"]
     names = same_outputs(tmp_path / "dask", tmp_path / "cli")
     assert len(names) == 5 * len(MESHES)
+
+
+def test_dask_on_an_existing_cluster(meshes, cli, tmp_path):
+    """`--scheduler ADDRESS`: a running cluster (here one started by the test) gets the tasks."""
+    distributed = pytest.importorskip("distributed")
+    d = tmp_path / "in"
+    d.mkdir()
+    (d / "spot.obj").symlink_to(meshes / "spot.obj")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True) as cluster:
+        p = subprocess.run(
+            [sys.executable, "-m", "sidm.dask", str(d), str(tmp_path / "dask"), "--budgets", "0.05",
+             "--format", "obj", "--scheduler", cluster.scheduler_address],
+            capture_output=True, text=True, timeout=600,
+        )
+    assert p.returncode == 0, p.stderr
+    merged = json.loads(p.stdout)
+    want = json.loads(run(cli, ["lod", str(d), "--budgets", "0.05", "--out-dir", str(tmp_path / "cli"),
+                                "--json", "--quiet"]).stdout)
+    assert timeless(merged) == timeless(want)
+    same_outputs(tmp_path / "dask", tmp_path / "cli")
