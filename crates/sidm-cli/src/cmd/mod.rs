@@ -8,5 +8,4 @@ pub mod plot;
 pub mod render;
 pub mod saliency;
 pub mod scene;
-pub mod scene_lod;
 pub mod simplify;

@@ -12,10 +12,11 @@
 //!         diagonal), notes (kept meshes and why)
 //! ```
 
-use super::simplify::{ms, stats_json, Args};
+use super::simplify::{ms, Args};
 use crate::error::CliError;
 use crate::load::{print_stdout, write_text};
 use serde_json::{json, Value};
+use sidm::report::decimation_json as stats_json;
 use sidm::{simplify_scene, BudgetError, BudgetOptions, MeshOutcome, SceneOptions, SceneTarget};
 use sidm_io::{Format, SceneWriteOptions};
 use sidm_qem::DecimateOptions;

@@ -7,11 +7,13 @@
 //! A glTF input with a glTF OUT keeps its scene and decimates each mesh on its own
 //! (`scene.rs`, SPEC §5.9).
 
+use super::budget::{metrics_text, progress_bar, summary_line};
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout, write_text};
-use serde_json::{json, Value};
-use sidm_qem::{DecimateOptions, DecimateStats};
-use std::path::PathBuf;
+use serde_json::json;
+use sidm::{BudgetError, Checkpoint, CheckpointKind};
+use sidm_qem::DecimateOptions;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Decimator flags shared by `simplify` and `lod`.
@@ -153,68 +155,103 @@ pub fn run(args: Args) -> Result<(), CliError> {
     side.insert(0, ("OUT", args.output.as_path()));
     crate::paths::check_outputs(&[], &side)?;
     check_max_error(args.max_error)?;
-    let opts = decimate_options(&args)?;
     if super::scene::is_scene(&args.input, &args.output) {
-        return super::scene::run(&args, opts);
+        let base = if args.searched() { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
+        let floor = checked_options(args.faces, args.ratio, base, &args.decimation)?;
+        return super::scene::run(&args, floor);
     }
     if args.compress {
         return Err(CliError::Usage("--compress needs a glTF input and a .gltf or .glb OUT".into()));
     }
-    if args.searched() {
-        return super::budget::run(&args, opts);
-    }
+    let opts = options(&args)?;
     let t0 = Instant::now();
     let loaded = load_mesh(&args.input)?;
     let load_ms = ms(t0);
     let input = (loaded.mesh.positions.len(), loaded.mesh.faces.len());
 
-    let t = Instant::now();
-    let out = sidm_qem::decimate_owned(loaded.mesh, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
-    let decimate_ms = ms(t);
+    let batches = (1.0 / opts.batch).ceil() as u64;
+    let bar = opts.searched().then(|| progress_bar(args.quiet, batches, "checkpoints")).flatten();
+    let mut on_checkpoint = |c: &Checkpoint| {
+        if let Some(b) = &bar {
+            if c.kind != CheckpointKind::Source {
+                b.inc(1);
+            }
+            b.set_message(format!("{} faces{}", c.faces, metrics_text(c)));
+        }
+    };
+    let out = sidm::simplify_owned(loaded.mesh, &opts, &mut on_checkpoint)
+        .map_err(|e| facade_error(e, &args.input, opts.searched()))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
 
     let t = Instant::now();
     sidm_io::write_mesh(&args.output, &out.mesh)?;
     let write_ms = ms(t);
 
-    let notes = notes(&out.stats);
-    for n in &notes {
+    for n in &out.notes {
         eprintln!("sidm: note: {n}");
     }
+    if let (Some(path), Some(r)) = (&args.plot, &out.search) {
+        let svg = super::plot::render_svg(r, &super::plot::file_title(&args.input))
+            .map_err(|e| CliError::Other(anyhow::anyhow!("plot: {e}")))?;
+        write_text(path, &svg)?;
+    }
     if let Some(path) = &args.report {
-        let report = json!({
-            "input": { "file": args.input.display().to_string(), "vertices": input.0, "faces": input.1 },
-            "output": {
-                "file": args.output.display().to_string(),
-                "vertices": out.mesh.positions.len(),
-                "faces": out.mesh.faces.len(),
-            },
-            "time_ms": {
-                "load": load_ms,
-                "init": out.stats.init_ms,
-                "collapse": out.stats.collapse_ms,
-                "decimate": decimate_ms,
-                "write": write_ms,
-                "total": ms(t0),
-            },
-            "decimation": stats_json(&out.stats),
-            "max_error": args.max_error,
-            "notes": notes,
-        });
+        let mut report = out.report.clone();
+        report["input"]["file"] = json!(args.input.display().to_string());
+        report["output"]["file"] = json!(args.output.display().to_string());
+        report["time_ms"]["load"] = json!(load_ms);
+        report["time_ms"]["write"] = json!(write_ms);
+        report["time_ms"]["total"] = json!(ms(t0));
         write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
     }
     if !args.quiet {
-        print_stdout(&format!(
-            "{}: {} -> {} faces, {} -> {} vertices, max error {:.3e} of the diagonal, {:.0} ms\n",
-            args.output.display(),
-            input.1,
-            out.mesh.faces.len(),
-            input.0,
-            out.mesh.positions.len(),
-            out.stats.max_error,
-            ms(t0)
-        ))?;
+        print_stdout(&(summary_line(&args.output, input, &out) + &format!(", {:.0} ms\n", ms(t0))))?;
     }
     Ok(())
+}
+
+/// The facade's options from the flags, every range checked before any work (usage errors,
+/// exit 2, messages naming the `--flag`).
+pub fn options(args: &Args) -> Result<sidm::Options, CliError> {
+    let base = if args.searched() { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
+    let checked = checked_options(args.faces, args.ratio, base, &args.decimation)?;
+    let opts = sidm::Options {
+        faces: args.faces,
+        ratio: args.ratio,
+        budget: args.budget,
+        image_budget: args.image_budget,
+        max_error: args.max_error,
+        batch: args.batch,
+        patience: args.patience,
+        resolution: args.resolution,
+        estimates: args.estimates.into(),
+        curvature: args.curvature,
+        bins: args.bins,
+        decimate: DecimateOptions { target_faces: None, ratio: DecimateOptions::default().ratio, ..checked },
+    };
+    if let Some(b) = opts.budget_options() {
+        b.validate().map_err(|e| CliError::Usage(format!("--{e}")))?;
+    }
+    opts.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok(opts)
+}
+
+/// The facade's errors as the CLI's: option and decimator errors are usage errors, a
+/// source SIDM, the image rule or the error bound cannot measure is bad input (naming the
+/// file).
+fn facade_error(e: BudgetError, input: &Path, searched: bool) -> CliError {
+    match e {
+        BudgetError::Qem(e) if !searched => CliError::Usage(e.to_string()),
+        BudgetError::BadOption(m) => CliError::Usage(m),
+        BudgetError::DegenerateSource
+        | BudgetError::Saliency(_)
+        | BudgetError::Render(_)
+        | BudgetError::Spatial(_)
+        | BudgetError::Mesh(_) => CliError::Input(format!("{}: {e}", input.display())),
+        e => CliError::Other(e.into()),
+    }
 }
 
 /// `--max-error` in [0, 1] (1 = no bound), else a usage error before any work.
@@ -225,12 +262,6 @@ pub fn check_max_error(max_error: Option<f64>) -> Result<(), CliError> {
         ))),
         _ => Ok(()),
     }
-}
-
-/// The decimator's options from the flags; range errors are usage errors (exit 2).
-pub fn decimate_options(args: &Args) -> Result<DecimateOptions, CliError> {
-    let base = if args.searched() { sidm::DEFAULT_FLOOR_RATIO } else { DecimateOptions::default().ratio };
-    checked_options(args.faces, args.ratio, base, &args.decimation)
 }
 
 /// Decimator options shared by `simplify` and `lod`: `--faces N` / `--ratio R` (a target or
@@ -270,102 +301,6 @@ pub fn checked_options(
     }
     opts.validate().map_err(|e| CliError::Usage(e.to_string()))?;
     Ok(opts)
-}
-
-/// Decimation statistics as the report's `decimation` object.
-pub fn stats_json(s: &DecimateStats) -> Value {
-    json!({
-        "target_faces": s.target_faces,
-        "collapses": s.collapses,
-        "reached_target": s.reached_target,
-        "stop_reason": format!("{:?}", s.reason),
-        "max_error": s.max_error,
-        "rejections": {
-            "link": s.rejections.link,
-            "normal_turn": s.rejections.normal_turn,
-            "fold": s.rejections.fold,
-            "source_flip": s.rejections.source_flip,
-            "quality": s.rejections.quality,
-            "seam": s.rejections.seam,
-            "uv_flip": s.rejections.uv_flip,
-            "skin": s.rejections.skin,
-            "small_part": s.rejections.small_part,
-        },
-        "blocked": {
-            "frozen": s.blocked_frozen,
-            "link": s.blocked.link,
-            "normal_turn": s.blocked.normal_turn,
-            "fold": s.blocked.fold,
-            "source_flip": s.blocked.source_flip,
-            "quality": s.blocked.quality,
-            "seam": s.blocked.seam,
-            "uv_flip": s.blocked.uv_flip,
-            "skin": s.blocked.skin,
-            "small_part": s.blocked.small_part,
-        },
-        "large_collapses": s.large_collapses,
-        "pruned_parts": s.pruned_parts,
-        "pruned_faces": s.pruned_faces,
-        "welded_vertices": s.welded_vertices,
-        "frozen_vertices": s.frozen_vertices,
-        "non_manifold_vertices": s.non_manifold_vertices,
-    })
-}
-
-/// Human-readable notes on how the run ended, when it is not the plain case.
-pub fn notes(s: &DecimateStats) -> Vec<String> {
-    use sidm_qem::StopReason::*;
-    let mut out = match s.reason {
-        TargetAboveInput => vec![format!(
-            "target {} faces is not below the input's {}: nothing to remove, output equals input",
-            s.target_faces, s.input_faces
-        )],
-        NoValidCollapse => vec![format!(
-            "stopped at {} faces, short of the target {}: every remaining collapse would break a guarantee; {}",
-            s.output_faces,
-            s.target_faces,
-            blocked_note(s)
-        )],
-        _ => vec![],
-    };
-    if s.large_collapses > 0 {
-        out.push(format!(
-            "{} collapses cost more than 1 % of the diagonal (the largest {:.1} %): the guarantees left only costly \
-             collapses; --max-error bounds the error instead",
-            s.large_collapses,
-            100.0 * s.max_error
-        ));
-    }
-    if s.pruned_parts > 0 {
-        out.push(format!("{} parts removed whole ({} faces)", s.pruned_parts, s.pruned_faces));
-    }
-    out
-}
-
-/// Which guarantees refuse the edges left (`DecimateStats::blocked`), largest first.
-fn blocked_note(s: &DecimateStats) -> String {
-    let b = &s.blocked;
-    let mut parts = vec![
-        (b.seam, "attribute seams (UV, material, group, crease)"),
-        (b.link, "the link condition (topology)"),
-        (b.normal_turn, "the normal-turn limit"),
-        (s.blocked_frozen, "a frozen or non-manifold vertex"),
-        (b.fold, "the fold test at borders"),
-        (b.source_flip, "the source-flip guard"),
-        (b.quality, "the face-quality floor"),
-        (b.uv_flip, "a UV flip"),
-        (b.skin, "different dominant skin joints"),
-        (b.small_part, "a small part's shape"),
-    ];
-    parts.retain(|p| p.0 > 0);
-    parts.sort_by_key(|p| std::cmp::Reverse(p.0));
-    let total: usize = parts.iter().map(|p| p.0).sum();
-    let list: Vec<String> = parts.iter().map(|(n, what)| format!("{n} by {what}")).collect();
-    let mut note = format!("of the {total} edges left, {}", list.join(", "));
-    if b.seam > 0 {
-        note.push_str(" (--permissive relaxes creases and near-continuous seams)");
-    }
-    note
 }
 
 pub fn ms(t: Instant) -> f64 {

@@ -1,35 +1,44 @@
 //! `sidm lod IN.gltf|glb --format gltf|glb ...` (issue 20, SPEC §5.9): an LOD chain per mesh
-//! of the scene ([`sidm::lod_scene`]), every output the whole scene.
+//! of the scene ([`crate::lod_scene`]), every output the whole scene. Called by
+//! [`crate::run_lod_job`] for a glTF input with a glTF format.
 //!
 //! ```text
 //! chains := lod_scene(read_gltf_scene(IN), floor, budgets)      (one chain per mesh)
 //! DIR/<stem>_lod0.<ext>      the scene as read
 //! DIR/<stem>_lod<k>.<ext>    each mesh replaced by its level k (a kept mesh: its source)
 //! DIR/<stem>_lods.<ext>      the source's node tree; every node of a mesh with levels gets
-//!                            them as MSFT_lod nodes, with MSFT_screencoverage (c_k of lod.rs
-//!                            over that mesh's distinct levels)
+//!                            them as MSFT_lod nodes, with MSFT_screencoverage (the hints of
+//!                            lod_files over that mesh's distinct levels)
 //! DIR/<stem>_lod.json        per level the scene's faces and worst SIDM and Hausdorff, and
 //!                            per mesh its levels
 //! ```
 
-use super::lod::{chain_error, level_name, lods_name, screen_coverage, summary_name, Done, Job, Plan};
-use super::simplify::ms;
-use crate::error::CliError;
-use crate::load::write_text;
+use crate::checkpoint::ms;
+use crate::lod_files::{screen_coverage, LodDone, LodJob, LodPlan};
+use crate::{lod_scene, BudgetError, MeshChain};
 use serde_json::{json, Value};
-use sidm::{lod_scene, MeshChain};
-use sidm_io::SceneWriteOptions;
+use sidm_io::{IoError, SceneWriteOptions};
 use sidm_mesh::Mesh;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
+/// A glTF input written as glTF: its scene is kept (SPEC §5.9).
+pub fn is_scene_job(path: &Path, plan: &LodPlan) -> bool {
+    plan.format != crate::LodFormat::Obj
+        && matches!(sidm_io::Format::from_path(path), Ok(sidm_io::Format::Gltf | sidm_io::Format::Glb))
+}
+
+pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, BudgetError> {
     let t0 = Instant::now();
     let scene = sidm_io::read_gltf_scene(&job.path)?;
     let load_ms = ms(t0);
     let total: usize = scene.meshes.iter().map(|m| m.mesh.faces.len()).sum();
     if total == 0 {
-        return Err(CliError::Input(format!("{}: the scene has no triangles", job.path.display())));
+        return Err(BudgetError::Io(IoError::Parse {
+            path: job.path.clone(),
+            line: None,
+            message: "the scene has no triangles".into(),
+        }));
     }
     let mut floor = plan.floor.clone();
     if let Some(n) = floor.target_faces.take() {
@@ -37,24 +46,25 @@ pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
         floor.ratio = (n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
     }
     let t = Instant::now();
-    let chains =
-        lod_scene(&scene, &floor, &plan.budgets, &plan.opts).map_err(|e| chain_error(e, &job.path))?;
+    let chains = lod_scene(&scene, &floor, &plan.budgets, &plan.opts)?;
     let chain_ms = ms(t);
     let n = plan.budgets.len();
-    let names: Vec<String> = (0..=n).map(|k| level_name(&job.stem, k, plan.format)).collect();
+    let names: Vec<String> = (0..=n).map(|k| plan.level_name(&job.stem, k)).collect();
     let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
         chains.iter().map(|c| if k == 0 { None } else { c.levels[k - 1].mesh.as_ref() }).collect()
     };
     // the _lods file: per mesh its source and its distinct levels
     let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();
     let (lod_levels, coverage): (Vec<Vec<&Mesh>>, Vec<Vec<f64>>) = lods.into_iter().unzip();
-    let lods_name = lods_name(&job.stem, plan.format).expect("a glTF format");
+    let lods_name = plan.lods_name(&job.stem).expect("a glTF format");
     let opts = SceneWriteOptions { compress: plan.compress };
     let t = Instant::now();
     let mut written: Vec<PathBuf> = Vec::new();
-    let mut write = || -> Result<(), CliError> {
-        std::fs::create_dir_all(&plan.out_dir)
-            .map_err(|e| CliError::Input(format!("{}: cannot create: {e}", plan.out_dir.display())))?;
+    let mut write = || -> Result<(), BudgetError> {
+        std::fs::create_dir_all(&plan.out_dir).map_err(|e| IoError::Unwritable {
+            path: plan.out_dir.clone(),
+            message: format!("cannot create: {e}"),
+        })?;
         for (k, name) in names.iter().enumerate() {
             let p = plan.out_dir.join(name);
             written.push(p.clone());
@@ -71,9 +81,10 @@ pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
     summary["lods_file"] = json!(lods_name);
     summary["time_ms"] = json!({ "load": load_ms, "chain": chain_ms, "write": write_ms, "total": ms(t0) });
     let result = result.and_then(|_| {
-        let p = plan.out_dir.join(summary_name(&job.stem));
+        let p = plan.out_dir.join(LodPlan::summary_name(&job.stem));
         written.push(p.clone());
-        write_text(&p, &(serde_json::to_string_pretty(&summary)? + "\n"))
+        let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+        Ok(sidm_io::write_atomic(&p, text.as_bytes())?)
     });
     if let Err(e) = result {
         // never leave a partial set of outputs for a file that failed
@@ -81,7 +92,7 @@ pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
             let _ = std::fs::remove_file(p);
             let _ = std::fs::remove_file(p.with_extension("bin"));
         }
-        return Err(super::lod::names_file(e, &job.path));
+        return Err(e);
     }
     let mut faces = vec![(total, false)];
     let mut sidm = Vec::with_capacity(n);
@@ -90,7 +101,7 @@ pub(super) fn run_job(job: &Job, plan: &Plan) -> Result<Done, CliError> {
         faces.push((f, chains.iter().all(|c| c.levels[k].reused)));
         sidm.push(chains.iter().map(|c| c.levels[k].sidm).fold(0.0, f64::max));
     }
-    Ok(Done { summary, faces, sidm, ms: ms(t0) })
+    Ok(LodDone { summary, faces, sidm, ms: ms(t0) })
 }
 
 /// A mesh's source and its levels that are not reused, with their screen coverage hints;
@@ -106,7 +117,7 @@ fn distinct_levels(c: &MeshChain) -> (Vec<&Mesh>, Vec<f64>) {
     (meshes, screen_coverage(&faces))
 }
 
-fn summary_json(job: &Job, plan: &Plan, chains: &[MeshChain], total: usize, names: &[String]) -> Value {
+fn summary_json(job: &LodJob, plan: &LodPlan, chains: &[MeshChain], total: usize, names: &[String]) -> Value {
     let mut levels = vec![
         json!({ "level": 0, "budget": null, "faces": total, "sidm": 0.0, "hausdorff_max": 0.0, "file": names[0] }),
     ];
@@ -147,6 +158,8 @@ fn summary_json(job: &Job, plan: &Plan, chains: &[MeshChain], total: usize, name
         "curvature": plan.opts.curvature.name(),
         "batch": plan.opts.batch,
         "patience": plan.opts.patience,
+        "max_error": plan.opts.max_error,
+        "estimates": plan.opts.estimates.name(),
         "format": plan.format.ext(),
         "compressed": plan.compress,
         "levels": levels,
