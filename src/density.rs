@@ -55,9 +55,15 @@ fn occupied_cells(points: &[[f64; 3]], h: f64) -> Option<usize> {
     if points.is_empty() {
         return Some(0);
     }
-    let dims: Vec<usize> = (0..3).map(|k| ((hi[k] - lo[k]) / h).floor() as usize + 1).collect();
-    let total =
-        dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)).filter(|&t| h > 0.0 && t <= 1 << 28)?;
+    // Cells per axis in f64 first: a degenerate `h` (0, NaN) or a grid too fine is refused
+    // before anything is converted or multiplied.
+    const MAX_CELLS: f64 = (1u64 << 28) as f64;
+    let spans: Vec<f64> = (0..3).map(|k| ((hi[k] - lo[k]) / h).floor() + 1.0).collect();
+    if !(h > 0.0) || spans.iter().any(|s| !s.is_finite()) || spans.iter().product::<f64>() > MAX_CELLS {
+        return None;
+    }
+    let dims: Vec<usize> = spans.iter().map(|&s| s as usize).collect();
+    let total: usize = dims.iter().product();
     let mut bits = vec![0u64; total.div_ceil(64)];
     for p in points {
         let c = |k: usize| (((p[k] - lo[k]) / h).floor() as usize).min(dims[k] - 1);
