@@ -8,16 +8,22 @@
 //!     mesh := clean(mesh)
 //!     ratio R        -> decimate(mesh, ratio R)
 //!     faces N        -> decimate(mesh, ratio N / F_scene)        (N shared by face count)
-//!     budget B [, E] -> simplify_to_budget(mesh, floor, B)       (SIDM against its source)
+//!     budget B, image budget, error bound E (any of them; --faces/--ratio the floor)
+//!                    -> simplify_to_budget(mesh, floor, B, E_mesh)  (SIDM against its source)
+//!                       E_mesh := E * D / (diag(mesh) * stretch(instances))
 //!                       source entropy 0 -> kept (noted), or the image budget alone
 //!     decimated: carried tangents dropped (the writer regenerates them, MikkTSpace)
 //!     a stream the source had and the result lacks -> kept as it is (noted)
 //!     hausdorff := two_sided_error(mesh, result) * diag(mesh) * stretch(instances) / D
-//! lod: lod_chain(mesh, floor, budgets) per mesh, the same way
+//! lod: lod_chain(mesh, floor, budgets, E_mesh) per mesh, the same way
 //! ```
 //!
 //! `stretch` is the largest singular value of the instances' world matrices, so the scene
-//! error of a mesh bounds the world-space error of each of its instances.
+//! error of a mesh bounds the world-space error of each of its instances. The error bound E
+//! (SPEC §5.7) is a fraction of the scene's world diagonal D (§5.9): a mesh's own bound,
+//! E_mesh, is a fraction of its own diagonal, so that its Hausdorff max in world space, over
+//! D, is at most E (a mesh far smaller than the scene gets a loose bound, capped below 1 so
+//! that it stays a bound).
 
 use crate::{lod_chain, simplify_to_budget, BudgetError, BudgetOptions, Checkpoint, LodOptions};
 use rayon::prelude::*;
@@ -33,7 +39,8 @@ pub enum SceneTarget {
     PerMesh,
     /// A face total for the whole scene, shared out in proportion to each mesh's faces.
     SceneFaces(usize),
-    /// A perceptual budget per mesh (the decimator's target is the floor).
+    /// A perceptual budget, an error bound, or both, per mesh (the decimator's target is the
+    /// floor). `max_error` is a fraction of the scene's world diagonal (see the module docs).
     Budget(BudgetOptions),
 }
 
@@ -62,6 +69,10 @@ pub struct MeshOutcome {
     /// SIDM against the source and the source's entropy (budget modes).
     pub sidm: Option<f64>,
     pub h_source: Option<f64>,
+    /// The error bound asked (a fraction of the scene's diagonal) and what it is in the
+    /// mesh's own terms (a fraction of its diagonal); `None`: no bound.
+    pub max_error: Option<f64>,
+    pub mesh_max_error: Option<f64>,
     /// Two-sided Hausdorff distance to the source (max, mean, RMS) as fractions of the
     /// scene's world-space diagonal, for the most stretched instance.
     pub hausdorff_max: f64,
@@ -112,6 +123,8 @@ fn unchanged(sm: &SceneMesh, note: Option<String>) -> MeshOutcome {
         mesh: None,
         sidm: None,
         h_source: None,
+        max_error: None,
+        mesh_max_error: None,
         hausdorff_max: 0.0,
         hausdorff_mean: 0.0,
         hausdorff_rms: 0.0,
@@ -156,6 +169,9 @@ fn simplify_mesh(
             (d.mesh, d.stats)
         }
         SceneTarget::Budget(b) => {
+            out.max_error = b.guard();
+            out.mesh_max_error = mesh_bound(b.max_error, scene, m, &mesh, diagonal);
+            let b = &BudgetOptions { max_error: out.mesh_max_error, ..b.clone() };
             let r = match simplify_to_budget(&mesh, &opts.decimate, b, &mut |_| {}) {
                 Err(BudgetError::DegenerateSource) if b.image_budget.is_some() => {
                     out.notes
@@ -205,7 +221,7 @@ fn finish(
         return Ok(out);
     }
     let g = two_sided_error(source, &result, geometric)?;
-    let scale = if diagonal > 0.0 { source.diagonal() * scene.instance_stretch(m) / diagonal } else { 0.0 };
+    let scale = scene_scale(scene, m, source, diagonal);
     out.hausdorff_max = g.hausdorff_max * scale;
     out.hausdorff_mean = g.hausdorff_mean * scale;
     out.hausdorff_rms = g.hausdorff_rms * scale;
@@ -213,6 +229,35 @@ fn finish(
     out.vertices_out = result.positions.len();
     out.mesh = Some(result);
     Ok(out)
+}
+
+/// What a fraction of `mesh`'s own diagonal is as a fraction of the scene's (`diagonal`), for
+/// the most stretched instance of mesh `m` (0 for an empty scene).
+fn scene_scale(scene: &GltfScene, m: usize, mesh: &Mesh, diagonal: f64) -> f64 {
+    if diagonal > 0.0 {
+        mesh.diagonal() * scene.instance_stretch(m) / diagonal
+    } else {
+        0.0
+    }
+}
+
+/// The bound of mesh `m` (a fraction of its own diagonal) for a scene bound `max_error` (a
+/// fraction of the scene's): `E · D / (diag · stretch)`, capped just below 1 so that it
+/// stays a bound; `None` without a bound (`None`, or 1 and more).
+fn mesh_bound(
+    max_error: Option<f64>,
+    scene: &GltfScene,
+    m: usize,
+    mesh: &Mesh,
+    diagonal: f64,
+) -> Option<f64> {
+    let e = max_error.filter(|&e| e < 1.0)?;
+    let scale = scene_scale(scene, m, mesh, diagonal);
+    if scale.is_nan() || scale <= 0.0 {
+        // a point, or a scene of no extent: nothing to scale by
+        return Some(e);
+    }
+    Some((e / scale).min(1.0 - f64::EPSILON))
 }
 
 /// One level of a mesh's chain in a scene.
@@ -246,12 +291,15 @@ pub struct MeshChain {
     /// The cleaned source (`None`: written back as it is; no level can replace it).
     pub source: Option<Mesh>,
     pub h_source: Option<f64>,
+    /// The bound of every level in the mesh's own terms (see [`MeshOutcome::mesh_max_error`]).
+    pub mesh_max_error: Option<f64>,
     pub levels: Vec<SceneLevel>,
     pub notes: Vec<String>,
 }
 
 /// The LOD chain of every mesh of `scene` for `budgets` (see [`lod_chain`]): per mesh its
-/// own SIDM against its own source; a mesh whose salient entropy is 0 keeps its source at
+/// own SIDM against its own source, and `opts.max_error` a fraction of the scene's world
+/// diagonal (see the module docs); a mesh whose salient entropy is 0 keeps its source at
 /// every level, noted.
 pub fn lod_scene(
     scene: &GltfScene,
@@ -301,6 +349,7 @@ fn lod_mesh(
             vertices: source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len()),
             source,
             h_source: None,
+            mesh_max_error: None,
             levels,
             notes: vec![note],
         }
@@ -309,7 +358,9 @@ fn lod_mesh(
         Ok(mesh) => mesh,
         Err(note) => return Ok(kept(None, note)),
     };
-    let chain = match lod_chain(&mesh, floor, budgets, opts, &mut |_, _| {}) {
+    let mesh_max_error = mesh_bound(opts.max_error, scene, m, &mesh, diagonal);
+    let own = LodOptions { max_error: mesh_max_error, ..opts.clone() };
+    let chain = match lod_chain(&mesh, floor, budgets, &own, &mut |_, _| {}) {
         Err(BudgetError::DegenerateSource) => {
             return Ok(kept(
                 Some(mesh),
@@ -321,6 +372,7 @@ fn lod_mesh(
     let mut out = kept(Some(mesh.clone()), String::new());
     out.notes.clear();
     out.h_source = Some(chain.h_source);
+    out.mesh_max_error = mesh_max_error;
     for (level, l) in out.levels.iter_mut().zip(chain.levels) {
         level.reused = l.reused;
         level.sidm = l.sidm;

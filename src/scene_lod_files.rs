@@ -10,7 +10,9 @@
 //!                            them as MSFT_lod nodes, with MSFT_screencoverage (the hints of
 //!                            lod_files over that mesh's distinct levels)
 //! DIR/<stem>_lod.json        per level the scene's faces and worst SIDM and Hausdorff, and
-//!                            per mesh its levels
+//!                            per mesh its levels (the error bound and every Hausdorff a
+//!                            fraction of the scene's world diagonal; `mesh_max_error` the
+//!                            bound in the mesh's own terms)
 //! ```
 
 use crate::checkpoint::ms;
@@ -142,6 +144,8 @@ fn summary_json(job: &LodJob, plan: &LodPlan, chains: &[MeshChain], total: usize
                 "faces": c.faces,
                 "vertices": c.vertices,
                 "h_source": c.h_source,
+                "max_error": plan.opts.guard(),
+                "mesh_max_error": c.mesh_max_error,
                 "kept": c.source.is_none() || c.levels.iter().all(|l| l.reused),
                 "levels": c.levels.iter().map(|l| json!({
                     "level": l.level, "budget": l.budget, "faces": l.faces, "vertices": l.vertices,

@@ -271,3 +271,115 @@ fn issue_20_lod_chain_per_mesh_and_per_node() {
         );
     }
 }
+
+/// The instanced fixture (one mesh instanced by three nodes, one of them scaled 2x by its
+/// matrix) and ShapeCollection.glb.
+fn bound_inputs(dir: &Path) -> Vec<PathBuf> {
+    let p = dir.join("inst.glb");
+    std::fs::write(&p, common::scenes::instanced_scenes()).unwrap();
+    std::iter::once(p).chain(asset("ShapeCollection.glb")).collect()
+}
+
+/// E · D / (diag · stretch), computed here from the scene (SPEC §5.9).
+fn own_bound(scene: &GltfScene, m: usize, e: f64) -> f64 {
+    let mesh = sidm_mesh::clean(scene.meshes[m].mesh.clone()).unwrap().0;
+    e * scene.world_diagonal() / (mesh.diagonal() * scene.instance_stretch(m))
+}
+
+/// `--max-error E` alone on a scene: the stop rule per mesh, E a fraction of the scene's world
+/// diagonal; each mesh's world-space Hausdorff max (its most stretched instance) is <= E, and
+/// the flattened written scene is within E of the source in world space.
+#[test]
+fn issue_20_max_error_is_a_fraction_of_the_scene_diagonal() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = 0.004;
+    for input in bound_inputs(dir.path()) {
+        let scene = read_gltf_scene(&input).unwrap();
+        let b = BudgetOptions { budget: None, max_error: Some(e), ..Default::default() };
+        let opts = SceneOptions { target: SceneTarget::Budget(b), ..ratio(sidm::DEFAULT_FLOOR_RATIO) };
+        let r = simplify_scene(&scene, &opts).unwrap();
+        let what = input.display().to_string();
+        let mut decimated = 0;
+        for m in &r.meshes {
+            assert_eq!(m.max_error, Some(e), "{what} {}", m.name);
+            let own = own_bound(&scene, m.index, e);
+            let asked = m.mesh_max_error.unwrap();
+            assert!(
+                (asked - own.min(1.0 - f64::EPSILON)).abs() <= 1e-12 * own,
+                "{what} {}: {asked} vs {own}",
+                m.name
+            );
+            assert!(m.hausdorff_max <= e * (1.0 + 1e-9), "{what} {}: {} > {e}", m.name, m.hausdorff_max);
+            if m.mesh.is_some() {
+                decimated += 1;
+                // the bound stops the run, not the 1 % floor
+                assert!(
+                    m.faces_out > m.faces_in / 100 + 2,
+                    "{what} {}: {} of {}",
+                    m.name,
+                    m.faces_out,
+                    m.faces_in
+                );
+            }
+        }
+        assert!(decimated > 0, "{what}: nothing decimated");
+        let out = dir.path().join("bounded.glb");
+        write_gltf_scene(&out, &scene, &r.outputs(), &SceneWriteOptions::default()).unwrap();
+        same_nodes(&scene, &read_gltf_scene(&out).unwrap(), &what);
+        let w = world_error(&input, &out) / r.diagonal;
+        assert!(w <= 1.25 * e, "{what}: world error {w} of the scene diagonal > {e}");
+    }
+    // the scaled instance makes the tile's bound tighter than its share of the scene
+    let scene = read_gltf_scene(&dir.path().join("inst.glb")).unwrap();
+    assert!(scene.instance_stretch(0) > 1.9, "the fixture scales an instance by 2");
+}
+
+/// A SIDM budget with the default guard: both hold per mesh, the guard against the scene.
+#[test]
+fn issue_20_budget_and_guard_per_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    for input in bound_inputs(dir.path()) {
+        let scene = read_gltf_scene(&input).unwrap();
+        let b = BudgetOptions { budget: Some(0.05), batch: 0.1, ..Default::default() };
+        let opts = SceneOptions { target: SceneTarget::Budget(b), ..ratio(sidm::DEFAULT_FLOOR_RATIO) };
+        let r = simplify_scene(&scene, &opts).unwrap();
+        for m in r.meshes.iter().filter(|m| m.mesh.is_some()) {
+            assert!(m.sidm.unwrap() <= 0.05, "{}: SIDM {:?}", m.name, m.sidm);
+            assert_eq!(m.max_error, Some(sidm::DEFAULT_MAX_ERROR));
+            assert!(
+                m.hausdorff_max <= sidm::DEFAULT_MAX_ERROR * (1.0 + 1e-9),
+                "{}: {}",
+                m.name,
+                m.hausdorff_max
+            );
+        }
+    }
+}
+
+/// `lod --max-error E` on a scene: every level of every mesh within E of the scene diagonal.
+#[test]
+fn issue_20_lod_levels_hold_the_scene_error_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = 0.003;
+    for input in bound_inputs(dir.path()) {
+        let scene = read_gltf_scene(&input).unwrap();
+        let floor = DecimateOptions { ratio: 0.02, ..Default::default() };
+        let opts = LodOptions { batch: 0.1, max_error: Some(e), ..Default::default() };
+        let chains = lod_scene(&scene, &floor, &[0.05, 0.2], &opts).unwrap();
+        for c in &chains {
+            if c.h_source.is_some() {
+                let own = own_bound(&scene, c.index, e).min(1.0 - f64::EPSILON);
+                assert!((c.mesh_max_error.unwrap() - own).abs() <= 1e-12 * own, "{}", c.name);
+            }
+            for l in &c.levels {
+                assert!(
+                    l.hausdorff_max <= e * (1.0 + 1e-9),
+                    "{} level {}: {} > {e}",
+                    c.name,
+                    l.level,
+                    l.hausdorff_max
+                );
+            }
+        }
+    }
+}

@@ -182,3 +182,63 @@ fn issue_20_degenerate_meshes_are_kept_in_budget_mode() {
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     assert_eq!(r["meshes"][0]["kept"], true);
 }
+
+/// `--max-error E` alone on a scene (SPEC §5.7, §5.9): the stop rule per mesh, E a fraction
+/// of the scene's world diagonal; the report gives the bound and each mesh's Hausdorff max;
+/// `lod --max-error` holds it at every level of every mesh.
+#[test]
+fn issue_20_max_error_on_a_scene_simplify_and_lod() {
+    let Some(input) = asset("ShapeCollection.glb") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("e.glb"), dir.path().join("e.json"));
+    let o =
+        sidm(&["simplify", s(&input), s(&out), "--max-error", "0.004", "--report", s(&report), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["max_error"], 0.004);
+    let mut decimated = 0;
+    for m in r["meshes"].as_array().unwrap() {
+        assert_eq!(m["max_error"], 0.004, "{m}");
+        assert!(m["mesh_max_error"].as_f64().is_some(), "{m}");
+        assert!(m["hausdorff_max"].as_f64().unwrap() <= 0.004 * (1.0 + 1e-9), "{m}");
+        let (fi, fo) = (m["faces_in"].as_u64().unwrap(), m["faces_out"].as_u64().unwrap());
+        if m["kept"] == false {
+            decimated += 1;
+            // stopped by the bound, not by the 1 % floor
+            assert!(fo > fi / 100 + 2, "{m}");
+        }
+    }
+    assert!(decimated > 0, "{r}");
+    assert!(r["hausdorff_max"].as_f64().unwrap() <= 0.004 * (1.0 + 1e-9));
+
+    let lod_dir = dir.path().join("lod");
+    let o = sidm(&[
+        "lod",
+        s(&input),
+        "--budgets",
+        "0.05,0.2",
+        "--format",
+        "glb",
+        "--out-dir",
+        s(&lod_dir),
+        "--batch",
+        "0.1",
+        "--max-error",
+        "0.003",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(lod_dir.join("ShapeCollection_lod.json")).unwrap()).unwrap();
+    assert_eq!(j["max_error"], 0.003);
+    for m in j["meshes"].as_array().unwrap() {
+        assert_eq!(m["max_error"], 0.003, "{m}");
+        for l in m["levels"].as_array().unwrap() {
+            assert!(l["hausdorff_max"].as_f64().unwrap() <= 0.003 * (1.0 + 1e-9), "{m}");
+        }
+    }
+    for l in j["levels"].as_array().unwrap() {
+        assert!(l["hausdorff_max"].as_f64().unwrap() <= 0.003 * (1.0 + 1e-9), "{l}");
+    }
+    validate(&[out, lod_dir.join("ShapeCollection_lods.glb")]);
+}

@@ -91,7 +91,8 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     pub bins: Option<usize>,
     /// Error bound of every level: its two-sided Hausdorff max to the input, as a fraction
-    /// of the input's bounding-box diagonal, in [0, 1] (1 turns it off)
+    /// of the input's bounding-box diagonal (a glTF scene: per mesh, of the scene's
+    /// world-space diagonal), in [0, 1] (1 turns it off)
     #[arg(long, value_name = "E", allow_negative_numbers = true, default_value_t = sidm::DEFAULT_MAX_ERROR)]
     pub max_error: f64,
     /// Estimate checkpoints and bisection probes (every level and the state just past it are

@@ -5,11 +5,13 @@
 //!
 //! ```text
 //! scene := read_gltf_scene(IN)
-//! target := --budget/--image-budget (per mesh; --faces/--ratio a floor) | --faces N (the
-//!           scene's total, shared by face count) | --ratio R (default 0.5) per mesh
+//! target := --budget/--image-budget/--max-error (per mesh; --faces/--ratio a floor; the
+//!           error bound a fraction of the scene's world diagonal, 0.01 beside a budget)
+//!           | --faces N (the scene's total, shared by face count) | --ratio R (default 0.5)
+//!           per mesh
 //! result := simplify_scene(scene, target); write_gltf_scene(OUT, scene, result)
-//! report: totals, time, and per mesh: name, faces in/out, SIDM, Hausdorff (of the scene
-//!         diagonal), notes (kept meshes and why)
+//! report: totals, time, and per mesh: name, faces in/out, SIDM, the bound asked and in the
+//!         mesh's own terms, Hausdorff (of the scene diagonal), notes (kept meshes and why)
 //! ```
 
 use super::simplify::{ms, Args};
@@ -76,6 +78,10 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
         eprintln!("sidm: note: {n}");
     }
     let faces_out: usize = r.meshes.iter().map(|m| m.faces_out).sum();
+    let max_error = match &so.target {
+        SceneTarget::Budget(b) => b.guard(),
+        _ => None,
+    };
     let worst = r.meshes.iter().map(|m| m.hausdorff_max).fold(0.0, f64::max);
     if let Some(path) = &args.report {
         let report = json!({
@@ -88,6 +94,7 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
             "diagonal": r.diagonal,
             "budget": args.budget,
             "image_budget": args.image_budget,
+            "max_error": max_error,
             "hausdorff_max": worst,
             "meshes": r.meshes.iter().map(mesh_json).collect::<Vec<_>>(),
             "time_ms": { "load": load_ms, "simplify": simplify_ms, "write": write_ms, "total": ms(t0) },
@@ -109,7 +116,7 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
 
 /// The target of the flags (SPEC §5.9).
 fn scene_target(args: &Args, total: usize) -> Result<SceneTarget, CliError> {
-    if args.budget.is_some() || args.image_budget.is_some() {
+    if args.searched() {
         let b = BudgetOptions {
             budget: args.budget,
             image_budget: args.image_budget,
@@ -143,6 +150,8 @@ pub fn mesh_json(m: &MeshOutcome) -> Value {
         "kept": m.mesh.is_none(),
         "sidm": m.sidm,
         "h_source": m.h_source,
+        "max_error": m.max_error,
+        "mesh_max_error": m.mesh_max_error,
         "hausdorff_max": m.hausdorff_max,
         "hausdorff_mean": m.hausdorff_mean,
         "hausdorff_rms": m.hausdorff_rms,

@@ -76,7 +76,8 @@ pub struct Args {
     /// Error bound: the output's two-sided Hausdorff max to the input (as `compare
     /// --geometric` measures it), as a fraction of the input's bounding-box diagonal, in
     /// [0, 1]. Alone: stop at the largest reduction within it (--faces/--ratio a floor).
-    /// Every budget holds one, default 0.01; 1 turns it off
+    /// Every budget holds one, default 0.01; 1 turns it off. A glTF scene: per mesh, as a
+    /// fraction of the scene's world-space diagonal
     #[arg(long, value_name = "E", allow_negative_numbers = true, group = "perceptual")]
     pub max_error: Option<f64>,
     /// With a budget: checkpoint every F of the input faces, in (0, 1)
