@@ -13,6 +13,8 @@
 //!                       E_mesh := E * D / (diag(mesh) * stretch(instances))
 //!                       source entropy 0 -> kept (noted), or the image budget alone
 //!     decimated: carried tangents dropped (the writer regenerates them, MikkTSpace)
+//!     nothing removed: the source untouched, unless a normal-mapped primitive lacks
+//!                      TANGENT (rebuilt as it is, so that the writer generates them)
 //!     a stream the source had and the result lacks -> kept as it is (noted)
 //!     hausdorff := two_sided_error(mesh, result) * diag(mesh) * stretch(instances) / D
 //! lod: lod_chain(mesh, floor, budgets, E_mesh) per mesh, the same way
@@ -194,8 +196,12 @@ fn simplify_mesh(
     };
     out.stats = Some(stats);
     if result.faces.len() >= mesh.faces.len() {
-        // nothing removed: the source, untouched
-        return Ok(out);
+        if !sm.lacks_tangents() {
+            // nothing removed: the source, untouched
+            return Ok(out);
+        }
+        out.notes.push("nothing removed; rebuilt to write the tangents its normal map needs".into());
+        return finish(scene, m, &mesh, mesh.clone(), &opts.geometric, diagonal, out);
     }
     finish(scene, m, &mesh, result, &opts.geometric, diagonal, out)
 }

@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! chains := lod_scene(read_gltf_scene(IN), floor, budgets)      (one chain per mesh)
-//! DIR/<stem>_lod0.<ext>      the scene as read
+//! DIR/<stem>_lod0.<ext>      the scene as read (a mesh whose normal map lacks TANGENT
+//!                            rebuilt, so that the writer generates them as for its levels)
 //! DIR/<stem>_lod<k>.<ext>    each mesh replaced by its level k (a kept mesh: its source)
 //! DIR/<stem>_lods.<ext>      the source's node tree; every node of a mesh with levels gets
 //!                            them as MSFT_lod nodes, with MSFT_screencoverage (the hints of
@@ -53,7 +54,16 @@ pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, Bud
     let n = plan.budgets.len();
     let names: Vec<String> = (0..=n).map(|k| plan.level_name(&job.stem, k)).collect();
     let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
-        chains.iter().map(|c| if k == 0 { None } else { c.levels[k - 1].mesh.as_ref() }).collect()
+        chains
+            .iter()
+            .zip(&scene.meshes)
+            .map(|(c, sm)| match k {
+                // the source as read, but with the MikkTSpace tangents of its levels
+                0 if sm.lacks_tangents() => c.source.as_ref(),
+                0 => None,
+                k => c.levels[k - 1].mesh.as_ref(),
+            })
+            .collect()
     };
     // the _lods file: per mesh its source and its distinct levels
     let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();

@@ -106,7 +106,16 @@ fn issue_20_ratio_one_keeps_every_position() {
     for input in common::scenes::inputs(dir.path()) {
         let scene = read_gltf_scene(&input).unwrap();
         let r = simplify_scene(&scene, &ratio(1.0)).unwrap();
-        assert!(r.meshes.iter().all(|m| m.mesh.is_none() && m.faces_out == m.faces_in));
+        // written back, or rebuilt as it is to write the tangents its normal map needs
+        assert!(r.meshes.iter().all(|m| m.faces_out == m.faces_in));
+        for m in r.meshes.iter().filter(|m| m.mesh.is_some()) {
+            assert!(
+                scene.meshes[m.index].lacks_tangents() && m.hausdorff_max <= 1e-9,
+                "{}: {}",
+                m.name,
+                m.hausdorff_max
+            );
+        }
         let out = dir.path().join("one.gltf");
         write_gltf_scene(&out, &scene, &r.outputs(), &SceneWriteOptions::default()).unwrap();
         let (a, b) = (read_mesh(&input).unwrap(), read_mesh(&out).unwrap());
@@ -382,4 +391,38 @@ fn issue_20_lod_levels_hold_the_scene_error_bound() {
             }
         }
     }
+}
+
+/// What `sidm simplify` and `sidm lod` write for every input (the shared assets and the
+/// fixtures): `--ratio 0.5` plain and `--compress`, and the LOD chain of
+/// [`sidm::lod_files::run_lod_job`] (every level file and the `_lods` file); the Khronos
+/// validator reports 0 errors and 0 warnings on each (when SIDM_GLTF_VALIDATOR is set).
+#[test]
+fn issue_20_pipeline_outputs_pass_the_validator() {
+    use sidm::lod_files::{run_lod_job, LodJob, LodPlan};
+    if common::validator::validator().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut files = Vec::new();
+    for input in common::scenes::inputs(dir.path()) {
+        let scene = read_gltf_scene(&input).unwrap();
+        let stem = input.file_stem().unwrap().to_string_lossy().into_owned();
+        let r = simplify_scene(&scene, &ratio(0.5)).unwrap();
+        std::fs::create_dir_all(&out).unwrap();
+        for (compress, ext) in [(false, "glb"), (true, "gltf")] {
+            let p = out.join(format!("{stem}-half-{compress}.{ext}"));
+            write_gltf_scene(&p, &scene, &r.outputs(), &SceneWriteOptions { compress }).unwrap();
+            files.push(p);
+        }
+        let floor = DecimateOptions { ratio: 0.05, ..Default::default() };
+        let opts = LodOptions { batch: 0.1, ..Default::default() };
+        let format = if stem.contains("many-cubes") { sidm::LodFormat::Gltf } else { sidm::LodFormat::Glb };
+        let plan = LodPlan::new(&[0.02, 0.1], floor, opts, &out.join("lod"), format).unwrap();
+        let job = LodJob { path: input.clone(), stem: stem.clone() };
+        run_lod_job(&job, &plan, &mut |_, _| {}).unwrap_or_else(|e| panic!("{}: {e}", input.display()));
+        files.extend(plan.outputs(&stem).into_iter().filter(|p| !p.to_string_lossy().ends_with(".json")));
+    }
+    common::validator::assert_valid(&files);
 }

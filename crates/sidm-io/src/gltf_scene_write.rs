@@ -148,6 +148,16 @@ impl SceneMesh {
             .any(|s| s.streams.contains(&Semantic::Tangent) || s.normal_map.is_some() && s.normal)
     }
 
+    /// True when a primitive's material has a normal map and the primitive has normals but
+    /// no TANGENT: written back as it is, a viewer generates tangents at run time (the
+    /// validator warns), and they may differ from the MikkTSpace ones of its decimated
+    /// levels; rebuilt, the writer generates them.
+    pub fn lacks_tangents(&self) -> bool {
+        self.slots
+            .iter()
+            .any(|s| s.normal_map.is_some() && s.normal && !s.streams.contains(&Semantic::Tangent))
+    }
+
     /// The UV set tangents are generated for: the normal map's (0 without one).
     pub fn tangent_uv_set(&self) -> u32 {
         self.slots.iter().find_map(|s| s.normal_map).unwrap_or(0)

@@ -8,27 +8,13 @@
 
 mod common;
 
+use common::validator::validator;
+
 use sidm_io::{load_mesh, write_gltf_lods, write_mesh};
 use sidm_mesh::Mesh;
 use sidm_qem::{decimate, DecimateOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn validator() -> Option<PathBuf> {
-    match std::env::var_os("SIDM_GLTF_VALIDATOR") {
-        Some(p) if !p.is_empty() => Some(PathBuf::from(p)),
-        _ if std::env::var_os("CI").is_some() => {
-            panic!("CI is set but SIDM_GLTF_VALIDATOR is not: .ci/run installs gltf-validator and sets it")
-        }
-        _ => {
-            eprintln!(
-                "skipping: SIDM_GLTF_VALIDATOR is not set (the node_modules folder holding the npm package \
-                 gltf-validator; .ci/run installs it)"
-            );
-            None
-        }
-    }
-}
 
 fn shared(name: &str) -> Option<PathBuf> {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes")).join(name);
@@ -109,7 +95,9 @@ fn khronos_validator_reports_no_errors() {
 #[test]
 fn issue_20_scene_outputs_have_no_errors_and_no_warnings() {
     use sidm_io::{read_gltf_scene, write_gltf_scene, write_gltf_scene_lods, SceneWriteOptions};
-    let Some(modules) = validator() else { return };
+    if validator().is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     std::fs::create_dir_all(&out).unwrap();
@@ -162,28 +150,5 @@ fn issue_20_scene_outputs_have_no_errors_and_no_warnings() {
             }
         }
     }
-    let report = run_validator(&modules, &files);
-    let summaries: Vec<&str> = report.lines().filter(|l| l.contains(": errors=")).collect();
-    assert_eq!(summaries.len(), files.len(), "one report per file expected:\n{report}");
-    assert!(summaries.iter().all(|s| s.contains(": errors=0 warnings=0 ")), "{report}");
-}
-
-/// The validator's stdout over `files` (it exits 1 on errors: that is for the caller to judge).
-fn run_validator(modules: &Path, files: &[PathBuf]) -> String {
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scripts/validate-gltf.mjs");
-    let run = Command::new("node")
-        .arg(script)
-        .arg(modules)
-        .args(files)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run node (Node.js is needed for the validator): {e}"));
-    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
-    eprint!("{stdout}");
-    assert!(
-        matches!(run.status.code(), Some(0 | 1)),
-        "validator failed ({}):\n{}",
-        run.status,
-        String::from_utf8_lossy(&run.stderr)
-    );
-    stdout
+    common::validator::assert_valid(&files);
 }

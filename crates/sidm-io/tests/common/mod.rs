@@ -60,3 +60,4 @@ fn base64(b: &[u8]) -> String {
     s
 }
 pub mod scenes;
+pub mod validator;
