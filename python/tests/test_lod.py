@@ -101,3 +101,21 @@ def test_dask_on_an_existing_cluster(meshes, cli, tmp_path):
                                 "--json", "--quiet"]).stdout)
     assert timeless(merged) == timeless(want)
     same_outputs(tmp_path / "dask", tmp_path / "cli")
+
+
+def test_lod_of_a_gltf_scene_writes_the_cli_files(cli, tmp_path):
+    """Issue 20: a glTF scene keeps its scene in sidm.lod as in `sidm lod` (a chain per mesh,
+    the _lods file with MSFT_lod per node): the same files, byte for byte."""
+    src = Path(__file__).resolve().parents[2].parent / "shared" / "assets" / "ShapeCollection.glb"
+    if not src.is_file():
+        pytest.skip(f"{src} is absent: the shared assets live beside the clone (../shared)")
+    got = sidm.lod(src, [0.05, 0.02], tmp_path / "py", format="glb", batch=0.1, max_error=0.004)
+    want = json.loads(run(cli, ["lod", str(src), "--budgets", BUDGETS, "--out-dir", str(tmp_path / "cli"),
+                                "--format", "glb", "--batch", "0.1", "--max-error", "0.004", "--json",
+                                "--quiet"]).stdout)
+    assert timeless(got) == timeless(want)
+    names = same_outputs(tmp_path / "py", tmp_path / "cli")
+    assert "ShapeCollection_lods.glb" in names and "ShapeCollection_lod2.glb" in names
+    summary = json.loads((tmp_path / "py" / "ShapeCollection_lod.json").read_text())
+    assert summary["scene"] is True and len(summary["meshes"]) == 6
+    assert all(m["max_error"] == 0.004 for m in summary["meshes"])
