@@ -4,13 +4,16 @@
 //!
 //! ```text
 //! chains := lod_scene(read_gltf_scene(IN), floor, budgets)      (one chain per mesh)
-//! DIR/<stem>_lod0.<ext>      the scene as read
+//! DIR/<stem>_lod0.<ext>      the scene as read (a mesh whose normal map lacks TANGENT
+//!                            rebuilt, so that the writer generates them as for its levels)
 //! DIR/<stem>_lod<k>.<ext>    each mesh replaced by its level k (a kept mesh: its source)
 //! DIR/<stem>_lods.<ext>      the source's node tree; every node of a mesh with levels gets
 //!                            them as MSFT_lod nodes, with MSFT_screencoverage (the hints of
 //!                            lod_files over that mesh's distinct levels)
 //! DIR/<stem>_lod.json        per level the scene's faces and worst SIDM and Hausdorff, and
-//!                            per mesh its levels
+//!                            per mesh its levels (the error bound and every Hausdorff a
+//!                            fraction of the scene's world diagonal; `mesh_max_error` the
+//!                            bound in the mesh's own terms)
 //! ```
 
 use crate::checkpoint::ms;
@@ -51,7 +54,16 @@ pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, Bud
     let n = plan.budgets.len();
     let names: Vec<String> = (0..=n).map(|k| plan.level_name(&job.stem, k)).collect();
     let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
-        chains.iter().map(|c| if k == 0 { None } else { c.levels[k - 1].mesh.as_ref() }).collect()
+        chains
+            .iter()
+            .zip(&scene.meshes)
+            .map(|(c, sm)| match k {
+                // the source as read, but with the MikkTSpace tangents of its levels
+                0 if sm.lacks_tangents() => c.source.as_ref(),
+                0 => None,
+                k => c.levels[k - 1].mesh.as_ref(),
+            })
+            .collect()
     };
     // the _lods file: per mesh its source and its distinct levels
     let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();
@@ -142,6 +154,8 @@ fn summary_json(job: &LodJob, plan: &LodPlan, chains: &[MeshChain], total: usize
                 "faces": c.faces,
                 "vertices": c.vertices,
                 "h_source": c.h_source,
+                "max_error": plan.opts.guard(),
+                "mesh_max_error": c.mesh_max_error,
                 "kept": c.source.is_none() || c.levels.iter().all(|l| l.reused),
                 "levels": c.levels.iter().map(|l| json!({
                     "level": l.level, "budget": l.budget, "faces": l.faces, "vertices": l.vertices,
