@@ -14,6 +14,8 @@
 //!         queue computed over the part; seam vertices marked non-manifold (untouched)
 //!     d's positions and faces dropped while the parts
 //!         collapse to  faces_p - PHASE1 · (faces - target) · faces_p / faces
+//!         (with attributes: PHASE1 · (faces - target) shared by the parts' initial keys
+//!         at or below a common cost level, `cost_level_shares`, 015-part-shares.md)
 //!         and shrink to their live data
 //!     the second phase's decimator over the live vertices and faces only, renumbered
 //!     in their original order (the parts' live data + the seam); its queue = the
@@ -183,6 +185,12 @@ impl Decimator {
         self.pos = Vec::new();
         self.faces = Vec::new();
         parts.par_iter_mut().for_each(|p| p.d.rebuild_queue());
+        if self.attr.is_some() {
+            let shares = cost_level_shares(&parts, (PHASE1 * removals as f64) as usize);
+            for (p, share) in parts.iter_mut().zip(shares) {
+                p.d.target = p.faces.len().saturating_sub(share).max(1);
+            }
+        }
         let t1 = Instant::now();
         self.stats.init_ms += t1.duration_since(t0).as_secs_f64() * 1e3;
 
@@ -468,6 +476,31 @@ fn bisect(ids: Vec<u32>, c: &[[f32; 3]], axes: &[usize; 3], depth: u32, out: &mu
     rayon::join(|| bisect(left, c, &next, depth - 1, &mut a), || bisect(right, c, &next, depth - 1, &mut b));
     out.extend(a);
     out.extend(b);
+}
+
+/// Phase-1 removals per part for a common cost level rather than a common fraction: the
+/// parts' initial queue keys are pooled, the level is the key at the quantile of the
+/// removals among the live faces, and each part gets the removals in proportion to its
+/// keys at or below that level (at most 90 % of its faces). Meshes whose detail is uneven
+/// (a body with dense hands and head, an asset with a few dense parts) otherwise make the
+/// sparse parts take costly collapses while the dense ones stop early.
+fn cost_level_shares(parts: &[Part], removals: usize) -> Vec<usize> {
+    let mut keys: Vec<f32> = parts.iter().flat_map(|p| p.d.heap.entries().map(|e| e.0)).collect();
+    let live: usize = parts.iter().map(|p| p.faces.len()).sum();
+    if keys.is_empty() || live == 0 {
+        return vec![0; parts.len()];
+    }
+    let k = ((removals as f64 / live as f64) * keys.len() as f64) as usize;
+    let k = k.min(keys.len() - 1);
+    let level = *keys.select_nth_unstable_by(k, f32::total_cmp).1;
+    let below: Vec<usize> =
+        parts.iter().map(|p| p.d.heap.entries().filter(|e| e.0.total_cmp(&level).is_le()).count()).collect();
+    let total = below.iter().sum::<usize>().max(1);
+    parts
+        .iter()
+        .zip(&below)
+        .map(|(p, &b)| ((removals as f64 * b as f64 / total as f64) as usize).min(p.faces.len() * 9 / 10))
+        .collect()
 }
 
 #[cfg(test)]

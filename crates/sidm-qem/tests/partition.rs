@@ -250,3 +250,39 @@ fn issue_19_attributes_run_in_parts_and_do_not_depend_on_threads() {
         single.stats.max_error
     );
 }
+
+/// A 100 × 200 height field whose rows are four times denser over the first half of its
+/// length (80 % of the faces there): 39,600 faces, four parts of very different detail.
+fn uneven_field() -> Mesh {
+    let mut m = shapes::height_field(100, 200, 1.0, |_, _| 0.0);
+    let (lo, hi) = m.positions.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+    for p in &mut m.positions {
+        let t = (p[1] - lo) / (hi - lo);
+        let y = if t < 0.8 { t / 0.8 } else { 1.0 + (t - 0.8) / 0.2 };
+        *p = [p[0], y, 0.1 * (5.0 * p[0]).sin() * (3.0 * y).cos() + 0.05 * (9.0 * y).sin()];
+    }
+    with_generated_attributes(&m)
+}
+
+#[test]
+fn issue_19_parts_of_uneven_detail_stop_at_a_common_cost() {
+    let m = uneven_field();
+    for ratio in [0.5, 0.2] {
+        let opts = DecimateOptions { ratio, ..Default::default() };
+        let parts = decimate(&m, &opts).unwrap();
+        let mut one = Decimator::new(&m, &opts).unwrap();
+        one.run(&mut TargetOnly);
+        let single = one.to_decimated();
+        assert!(single.mesh.faces.len().abs_diff(parts.mesh.faces.len()) <= 1);
+        eprintln!(
+            "{ratio}: max collapse error: parts {}, one queue {}",
+            parts.stats.max_error, single.stats.max_error
+        );
+        assert!(
+            parts.stats.max_error <= 1.1 * single.stats.max_error,
+            "{ratio}: {} vs {}",
+            parts.stats.max_error,
+            single.stats.max_error
+        );
+    }
+}
