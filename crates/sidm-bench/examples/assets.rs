@@ -32,6 +32,7 @@ fn options(target: usize) -> DecimateOptions {
         normal_weight: env("QEM_NORMAL_WEIGHT", b.normal_weight),
         attribute_weight: env("QEM_ATTRIBUTE_WEIGHT", b.attribute_weight),
         max_normal_turn_deg: env("QEM_MAX_TURN", b.max_normal_turn_deg),
+        attribute_max_normal_turn_deg: env("QEM_MAX_TURN", b.attribute_max_normal_turn_deg),
         ..b
     }
 }

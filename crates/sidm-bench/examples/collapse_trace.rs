@@ -29,6 +29,7 @@ fn run(mesh: &Mesh, ratio: f64) -> Result<(Vec<CollapseEvent>, sidm_qem::Decimat
     let opts = DecimateOptions {
         ratio,
         max_normal_turn_deg: env("QEM_MAX_TURN", base.max_normal_turn_deg),
+        attribute_max_normal_turn_deg: env("QEM_MAX_TURN", base.attribute_max_normal_turn_deg),
         attribute_weight: env("QEM_ATTRIBUTE_WEIGHT", base.attribute_weight),
         ..base
     };

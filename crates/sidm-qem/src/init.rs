@@ -150,6 +150,7 @@ impl Decimator {
             };
             let topo = Connectivity { faces: &d.faces, alive: &d.face_alive, lists: &d.lists };
             d.attr = CornerAttributes::build(m, topo, weights, |v| d.lp(v))?.map(Box::new);
+            d.cos_max_turn = opts.cos_max_turn(d.attr.is_some());
         }
         if init == Init::Lean {
             return Ok(d);
@@ -190,7 +191,7 @@ impl Decimator {
     ) -> Self {
         let (nv, nf) = (pos.len(), faces.len());
         Decimator {
-            cos_max_turn: opts.max_normal_turn_deg.to_radians().cos(),
+            cos_max_turn: opts.cos_max_turn(false),
             opts,
             target,
             pos,

@@ -28,6 +28,12 @@ pub struct DecimateOptions {
     /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°. Default 45°: tuned on
     /// bunny, fandisk and igea at 10 % (60° gave a 15 % larger Hausdorff max on bunny).
     pub max_normal_turn_deg: f64,
+    /// The same limit for a mesh with attributes (its seams, creases and UV-flip test
+    /// already refuse many collapses). Default 75° (meshoptimizer's flip test allows
+    /// ~75.5°): with 45° the cheap collapses of seam-heavy assets ran out and costly ones
+    /// were taken (pirate.obj at 10 %: RMS 1.19e-2 and stuck at 520 faces, 4.99e-3 at 501
+    /// with 75°); `docs/decisions/016-attribute-turn-limit.md`.
+    pub attribute_max_normal_turn_deg: f64,
     /// Soft quality penalty (MeshLab's `qualitythr`): a collapse whose worst new face has
     /// quality `q < quality_threshold` gets its priority divided by `q / quality_threshold`.
     /// Quality is `4√3·area / Σ edge²` (1 for equilateral). In `[0, 1]`; 0 disables it.
@@ -123,6 +129,7 @@ impl Default for DecimateOptions {
             preserve_boundary: false,
             boundary_weight: 10.0,
             max_normal_turn_deg: 45.0,
+            attribute_max_normal_turn_deg: 75.0,
             quality_threshold: 0.1,
             min_quality: 0.003,
             record_collapses: false,
@@ -138,6 +145,12 @@ impl Default for DecimateOptions {
 }
 
 impl DecimateOptions {
+    /// Cosine of the normal-turn limit for a mesh with or without attributes.
+    pub(crate) fn cos_max_turn(&self, attributes: bool) -> f64 {
+        let deg = if attributes { self.attribute_max_normal_turn_deg } else { self.max_normal_turn_deg };
+        deg.to_radians().cos()
+    }
+
     /// Check the ranges and return the face target for a mesh of `faces` faces.
     pub fn target_for(&self, faces: usize) -> Result<usize, QemError> {
         self.validate()?;
@@ -173,6 +186,9 @@ impl DecimateOptions {
         }
         if !(self.max_normal_turn_deg > 0.0 && self.max_normal_turn_deg <= 180.0) {
             return bad("max_normal_turn_deg", self.max_normal_turn_deg, "(0, 180]");
+        }
+        if !(self.attribute_max_normal_turn_deg > 0.0 && self.attribute_max_normal_turn_deg <= 180.0) {
+            return bad("attribute_max_normal_turn_deg", self.attribute_max_normal_turn_deg, "(0, 180]");
         }
         if !(0.0..=1.0).contains(&self.quality_threshold) {
             return bad("quality_threshold", self.quality_threshold, "[0, 1]");

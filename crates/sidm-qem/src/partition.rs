@@ -278,6 +278,7 @@ impl Decimator {
         c.source_flips = self.source_flips.clone();
         c.live_vertices = n;
         c.attr = attr;
+        c.cos_max_turn = c.opts.cos_max_turn(c.attr.is_some());
         c.init_kinds();
         c.collapses = collapses;
         c.stats = DecimateStats {
@@ -379,6 +380,7 @@ impl Decimator {
         if let Some(a) = &self.attr {
             let (pa, wid) = a.split(&faces);
             d.attr = Some(Box::new(pa));
+            d.cos_max_turn = d.opts.cos_max_turn(true);
             d.init_kinds();
             ids = wid;
         }

@@ -233,6 +233,10 @@ fn bad_options_are_errors_and_a_high_target_is_a_no_op() {
         err(DecimateOptions { max_normal_turn_deg: 0.0, ..Default::default() }),
         QemError::BadOption { .. }
     ));
+    assert!(matches!(
+        err(DecimateOptions { attribute_max_normal_turn_deg: f64::NAN, ..Default::default() }),
+        QemError::BadOption { .. }
+    ));
     let bad = Mesh::new(vec![[0.0; 3]; 2], vec![[0, 1, 2]]);
     assert!(matches!(decimate(&bad, &opts(0.5)), Err(QemError::IndexOutOfRange { .. })));
     let out = decimate(&m, &DecimateOptions { target_faces: Some(1000), ..Default::default() }).unwrap();
