@@ -59,7 +59,11 @@ fn occupied_cells(points: &[[f64; 3]], h: f64) -> Option<usize> {
     // before anything is converted or multiplied.
     const MAX_CELLS: f64 = (1u64 << 28) as f64;
     let spans: Vec<f64> = (0..3).map(|k| ((hi[k] - lo[k]) / h).floor() + 1.0).collect();
-    if !(h > 0.0) || spans.iter().any(|s| !s.is_finite()) || spans.iter().product::<f64>() > MAX_CELLS {
+    if h.is_nan()
+        || h <= 0.0
+        || spans.iter().any(|s| !s.is_finite())
+        || spans.iter().product::<f64>() > MAX_CELLS
+    {
         return None;
     }
     let dims: Vec<usize> = spans.iter().map(|&s| s as usize).collect();
