@@ -211,8 +211,7 @@ impl SidmEvaluator {
     /// SIDM of the decimator's state from scratch on its compacted mesh, leaving this
     /// evaluator's state alone. For small states: an incremental evaluation passes over the
     /// source's whole vertex numbering several times, which there costs more than the sums
-    /// (nefertiti's bisection probes near a 95 % reduction took 6–20 ms each incrementally;
-    /// the bisection went 112 → 62 ms this way).
+    /// (docs/decisions/139-compact-evaluation.md).
     pub fn evaluate_compact(&self, d: &Decimator) -> Result<Evaluation, BudgetError> {
         self.evaluate_mesh(&d.to_mesh())
     }

@@ -1,4 +1,4 @@
-//! Issue 7, determinism (ARCHITECTURE "Determinism"): `simplify` with a ratio, with
+//! Issue 7, determinism (ARCHITECTURE.md, "Invariants"): `simplify` with a ratio, with
 //! `--budget`, and `lod`, each run with RAYON_NUM_THREADS=1 and 2, give byte-identical
 //! outputs and identical JSON (times aside).
 //!

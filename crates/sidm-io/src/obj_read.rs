@@ -49,7 +49,7 @@
 //! same "every face so far" rule; a part's faces before its first `o` / `g` take the group
 //! current at the end of the parts before it). The result is the one pass's. A file with
 //! `usemtl` or `mtllib`, or a part that fails, takes the one pass, which reports the first error with
-//! its line (dragon.obj: `read_mesh` 130 -> ~95 ms on the 2-core machine).
+//! its line (what the parts save: docs/decisions/144-own-obj-parser.md).
 
 use crate::error::Failure;
 use rayon::prelude::*;

@@ -37,28 +37,11 @@
 //! ```
 //!
 //! Prefetches are hints: they change no result (the output is byte-identical with and
-//! without them). Measured on this machine (RAYON_NUM_THREADS=1, collapse CPU seconds,
-//! 10 %): igea 0.62 -> 0.37, dragon 2.85 -> 2.0. Tried and dropped: a Morton vertex order
-//! (dragon -10 %, igea 0 %), lazy re-keying (keys kept as lower bounds, re-keyed when
-//! popped: 4x the pops, each a cold visit; dragon +17 %; tried again with a stale flag per
-//! corner and exact re-costing at the pop, eager re-keying only near the queue's frontier:
-//! bunny instructions -2.5 % at best, a stale pop costs a full sift-down), an 8-ary heap
-//! (within noise).
-//!
-//! Per-collapse cost (callgrind, bunny at 10 %, instructions per collapse in `run`,
-//! inclusive): 14.8k -> 13.5k from the sort-free grouping of the ring's half-edges, the
-//! root-free face checks and box test, and the packed `u64` queue entries (`heap.rs`);
-//! outputs unchanged (igea, fandisk, nefertiti, spot byte-identical; meshes with borders
-//! by round-off of the border-plane sums). A ridge-regularised placement `(A + 1e-5 tr A
-//! I)^-1` instead of the truncated pseudo-inverse would save another 2k per collapse at a
-//! lower RMS on all five gated meshes, but the issue fixes the truncated pseudo-inverse, so
-//! it was not kept. On meshes with zero-area faces (dragon) the re-keying's degenerate-face
-//! test reads the local positions in the vertex records, which the quadric sums pull into
-//! cache anyway, instead of the separate source-unit array: dragon at 10 %, collapse
-//! 2.12 -> 1.93 s (1 thread, medians of 4 interleaved runs), outputs byte-identical at 2, 10
-//! and 50 % on bunny, nefertiti and dragon and at 10 % on every shared mesh. The hot per-vertex data (local position + quadric)
-//! is one 128-byte [`Vert`], so a ring vertex costs two adjacent lines instead of three
-//! scattered ones (the source-unit positions stay in `pos`, for the API and the output).
+//! without them). The hot per-vertex data (local position + quadric) is one 128-byte
+//! [`Vert`], so a ring vertex costs two adjacent lines instead of three scattered ones (the
+//! source-unit positions stay in `pos`, for the API and the output). What the prefetch
+//! saves, and what was tried and dropped (a Morton vertex order, lazy re-keying, an 8-ary
+//! heap, a ridge-regularised placement), is in docs/decisions/130-collapse-loop.md.
 //!
 //! Connectivity is a corner table with vertex→corner lists in one arena
 //! (`corner_lists.rs`): corner `c = 3f + k` is slot `k` of face `f`. Face ids are stable, so a corner id names a half-edge

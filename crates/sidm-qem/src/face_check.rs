@@ -22,12 +22,8 @@
 //! test: it costs a BVH query per face, so the loop asks it only of a collapse that
 //! passed everything else and is about to be made.
 //!
-//! Measured (harness, sidm alone, dragon at 50 / 10 / 2 %): faces flagged as flipped
-//! 81 / 136 / 121 → 83 / 123 / 119; of those, faces the source around which mostly faces
-//! the other way (`examples/flip_context.rs` in sidm-bench: below 0.4 within half the
-//! face's longest edge) 6 / 11 / 17 → 5 / 4 / 13; RMS at 2 % +1.6 % (2.42e-4, MeshLab
-//! 2.51e-4), the other ratios and meshes within 0.1 %. Applied to every face instead of
-//! the border ones it cost nefertiti's Hausdorff max at 2 % a third.
+//! Testing two border corners, not one and not every face, is measured in
+//! docs/decisions/135-fold-test-at-borders.md (every face cost nefertiti's Hausdorff max).
 
 use crate::decimator::{Decimator, Reject, BORDER, NEAR};
 

@@ -10,7 +10,7 @@
 //! `pos[key]` is the key's slot in the heap array (or `NONE`), which makes `remove` and
 //! `set` (insert or re-key) O(log n) without a hash map. `benches/heap.rs` compares it
 //! with the `priority-queue` crate on a decimation-like workload; this one won (see the
-//! numbers in ARCHITECTURE.md).
+//! numbers in docs/decisions/145-no-priority-queue.md).
 
 use crate::decimator::prefetch_ptr;
 

@@ -38,13 +38,8 @@ const CHUNK: usize = 4096;
 /// quadric. The border plane (through the edge, orthogonal to the face) holds the border
 /// across the surface; the face plane holds its curve out of the surface, which the face
 /// quadrics alone weigh with half an interior vertex's support: a height-field's border
-/// lost its dips. Measured with the comparison harness (2026-12-14, sidm alone; 0 → 0.5):
-/// Hausdorff max on mountain 3.78e-4 → 2.43e-4 at 50 % (MeshLab 2.55e-4), 1.43e-3 →
-/// 1.36e-3 at 10 %, 5.08e-3 → 4.67e-3 at 2 % (MeshLab 4.97e-3); dragon (407 holes)
-/// 7.21e-4 → 4.72e-4 at 10 %, 3.46e-3 → 2.63e-3 at 2 %, flipped faces 93/164/158 →
-/// 81/136/121; RMS within 1 % on every mesh and ratio (bunny +0.9 % at 2 %); fandisk,
-/// nefertiti and igea (closed) unchanged. 0.1–1 all helped; 1 gave dragon back its
-/// 3.5e-3 at 2 %.
+/// lost its dips. Half the weight gives them back without moving closed meshes; the
+/// weights tried are in docs/decisions/134-border-quadrics.md.
 const BORDER_FACE_PLANE: f64 = 0.5;
 
 /// Unit normal, offset and area of a face in the local frame.

@@ -20,29 +20,26 @@ pub struct DecimateOptions {
     /// `boundary_weight · |e|² · ((m·x + d)² + ½ (n·x + d_f)²)` to both endpoints, `m·x + d`
     /// its border plane and `n·x + d_f` its face's plane, which holds the border's curve out
     /// of the surface (`|e|²` makes it scale like the area-weighted face quadrics; the ½ is
-    /// measured in `init.rs`). `≥ 0`; 0 disables both. Default 10: on dragon
-    /// (407 holes) at 10 %, weight 1 put the Hausdorff max on a border, 46 % above MeshLab's
-    /// best setting; 10 gives 5.5e-4 vs MeshLab's 5.8e-4 at a lower RMS.
+    /// measured in `init.rs`). `≥ 0`; 0 disables both. Default 10: with 1, the Hausdorff max
+    /// of a mesh with holes sits on a border (docs/decisions/134-border-quadrics.md).
     pub boundary_weight: f64,
     /// Reject a collapse that turns any surviving face normal by more than this angle
-    /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°. Default 45°: tuned on
-    /// bunny, fandisk and igea at 10 % (60° gave a 15 % larger Hausdorff max on bunny).
+    /// (degrees, in `(0, 180]`). A flip is a turn of more than 90°. Default 45°, tuned on
+    /// bunny, fandisk and igea (docs/decisions/133-quality-floor.md).
     pub max_normal_turn_deg: f64,
     /// Soft quality penalty (MeshLab's `qualitythr`): a collapse whose worst new face has
     /// quality `q < quality_threshold` gets its priority divided by `q / quality_threshold`.
     /// Quality is `4√3·area / Σ edge²` (1 for equilateral). In `[0, 1]`; 0 disables it.
-    /// Default 0.1, not MeshLab's 0.3: measured at 10 %, 0.3 costs 7 % RMS and 45 % Hausdorff
-    /// max on fandisk (long thin triangles are what a crease needs); `min_quality` still
+    /// Default 0.1, not MeshLab's 0.3: long thin triangles are what a crease needs, and 0.3
+    /// costs fandisk's creases (docs/decisions/133-quality-floor.md); `min_quality` still
     /// forbids slivers.
     pub quality_threshold: f64,
     /// Hard floor: reject a collapse that creates a face of quality below this (unless that
     /// face was already worse before the collapse, so degenerate regions can still be
     /// cleaned up). In `[0, 1)`. Default 0.003 (a sliver whose height is ~1/750 of its
-    /// base): measured with the comparison harness's error (2026-12-14), 0.01 rejected
-    /// 45k–59k collapses on the raw dragon scan and left its RMS at 2 % at 4.46e-4
-    /// (MeshLab 2.51e-4); 0.003 gives 2.41e-4 there, 4.72e-5 instead of 5.02e-5 at 10 %,
-    /// fandisk within 1.2 % RMS, and the other shared meshes unchanged to 4 digits. 0.002
-    /// and 0.001 cost fandisk up to 13 % Hausdorff max.
+    /// base): a higher floor rejects so many collapses on a raw scan full of slivers that
+    /// the queue is pushed to worse ones, a lower one costs fandisk's Hausdorff max
+    /// (docs/decisions/133-quality-floor.md).
     pub min_quality: f64,
     /// Keep a [`crate::CollapseRecord`] per collapse (for replay and rollback). Costs 40
     /// bytes per collapse; off by default.
@@ -51,10 +48,9 @@ pub struct DecimateOptions {
     /// relative to the geometric quadric: a UV deviation of 1 texture unit from the faces'
     /// linear interpolation costs as much as a distance of 1 bounding-box diagonal (both
     /// area-weighted, diagonal-1 units). `≥ 0`; 0 = geometry only (seams are kept either
-    /// way). Ignored without UVs; normals are not in the cost. Default 1e-3: at 10 % it cut
-    /// human_neutral's 95th-percentile UV stretch by 9 % for +0.6 % mean collapse error
-    /// (spot: +4 % stretch, +0.7 % error, −10 % UV drift); 1e-2 gave −10 % / +2 % and
-    /// +15 % stretch on spot.
+    /// way). Ignored without UVs; normals are not in the cost. Default 1e-3: less UV stretch
+    /// for a small geometric cost, where 1e-2 stretched spot's UVs more
+    /// (docs/decisions/137-attribute-cost.md).
     pub attribute_weight: f64,
     /// Weight of the normal attribute quadrics in the priority (Hoppe 1999), relative to
     /// the geometric quadric: a deviation of 1 in a unit normal's component from the faces'
@@ -71,11 +67,10 @@ pub struct DecimateOptions {
     /// Refuse a collapse that leaves a face near a border (a corner within one vertex ring
     /// of it) facing away from every source face nearest to its centroid: the comparison
     /// harness's flip test, asked of each collapse about to be made (`source_flips.rs`; a
-    /// triangle BVH over the source near its borders). On by default. Measured on dragon
-    /// (407 holes) at 50 / 10 / 2 %: flagged faces 83 / 123 / 119 → 1 / 0 / 2; decimation
-    /// time +8–20 % on dragon, +5–13 % on bunny, +14–26 % on mountain (in process,
-    /// interleaved medians; bunny and mountain have no flagged face either way). Closed
-    /// meshes are unaffected (no border, no locator).
+    /// triangle BVH over the source near its borders). On by default: it removes nearly
+    /// every flipped face of a scan with holes, at a cost in decimation time on meshes with
+    /// borders (both measured in docs/decisions/136-source-flip-guard.md). Closed meshes
+    /// are unaffected (no border, no locator).
     pub source_flip_guard: bool,
     /// Which meshes have their used vertices at exactly equal positions welded into one
     /// for topology (`sidm_mesh::weld_coincident`): faces the weld leaves degenerate or

@@ -43,16 +43,14 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Fewest faces per part: meshes below twice this run in one queue, below four times it
-/// in two parts. fandisk (12,946 faces, two parts): decimation 12.4 / 20.1 / 22.6 ms →
-/// 9.2 / 12.3 / ~12 ms at 50 / 10 / 2 % (medians, two threads), RMS +2.7 / +1.2 / +3.6 %;
-/// in four parts its RMS at 50 % doubled (3.4e-7 → 6.5e-7).
+/// in two parts: smaller parts cost a small mesh's accuracy more than they save time
+/// (docs/decisions/131-parallel-first-phase.md).
 pub(crate) const MIN_PART_FACES: usize = 5_000;
-/// Most levels of bisection: at most `2^MAX_DEPTH` parts. Measured at 2 %, 10 % and 50 %
-/// on bunny, nefertiti, igea, mountain and dragon: 4 parts kept every RMS within 3 % of
-/// one queue's (most within 1 %); 8 raised mountain's RMS at 2 % by a third.
+/// Most levels of bisection: at most `2^MAX_DEPTH` parts (four kept every RMS close to one
+/// queue's, eight did not: docs/decisions/131-parallel-first-phase.md).
 const MAX_DEPTH: u32 = 2;
-/// Share of the removals done in the parallel phase (0.95 was ~5 % faster on dragon and
-/// igea, with a few % more RMS on nefertiti and bunny at 2 %).
+/// Share of the removals done in the parallel phase (more is a little faster and a little
+/// less accurate: docs/decisions/131-parallel-first-phase.md).
 const PHASE1: f64 = 0.9;
 
 /// Should [`crate::decimate`] split a mesh of `faces` faces decimated to `target`? (With

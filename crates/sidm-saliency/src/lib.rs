@@ -38,20 +38,10 @@
 //! numerators only), regathers the vertices that moved, and zeroes the removed ones. It
 //! matches a from-scratch computation to ~1e-15 relative after 40 successive random
 //! updates (tests/sums.rs). It falls back to a full computation when its work (full
-//! sources + 0.7 num-only sources + regathers) exceeds half the used vertices; the
-//! measured break-even is ~0.6.
-//!
-//! Measured (`cargo bench -p sidm --bench budget -- reevaluate`, 2 threads, medians of 5,
-//! 2026-12-13 17:31, nothing else running): one SIDM re-evaluation after a 1 % batch at
-//! 30 % reduction, incremental against full: nefertiti 38 ms vs 58 ms (0.66), igea 118 ms
-//! vs 216 ms (0.55). Single-thread profile of the incremental one on nefertiti: 30 % the
-//! delta kernel, ~7 % suppression, ~4 % regathers, the rest curvature, the changed-set
-//! scan and entropy. A 1 % batch makes ~9 % of the vertices sources (500 collapses on
-//! nefertiti: 500 removed, 500 moved, 3,311 re-curved), each a one-sided pass over its
-//! 24 eps ball, against n/2 symmetric ones for a full pass; so about 2 x 9 % of the pair
-//! work is a floor for this exact scheme, and curvature and suppression (O(n), the same
-//! in both) come on top: the 15 % is below that floor. The FMA kernel made the
-//! full pass 36 % cheaper and the delta pass less, so the ratios rose from 0.48 / 0.63.
+//! sources + 0.7 num-only sources + regathers) exceeds half the used vertices, a little
+//! below the measured break-even. An exact delta cannot cost much less than a full pass:
+//! each source sweeps its whole neighbourhood and the O(n) steps stay, which is why the
+//! budget loop estimates instead (docs/decisions/142-incremental-floor.md).
 //!
 //! # Modes and kernels
 //!
@@ -90,37 +80,11 @@
 //! every 10 % copy here) is computed exactly: there fast mode is exact mode, to the bit
 //! (tests/fast.rs, tests/sidm.rs).
 //!
-//! Measured with `examples/saliency_time.rs MESH [exact|fast] reps=5` (Taubin,
-//! RAYON_NUM_THREADS=2, medians of 5, dragon exact of 3; `saliency()` = curvature + sums +
-//! suppression) on the shared 2-vCPU machine on 2026-12-13 17:13–17:15 with nothing else
-//! running. The errors are fast against exact (`saliency_time MESH cache`): saliency
-//! relative L2 over the used vertices, the source entropy, and SIDM(MESH, MESH-10%) with
-//! both meshes in each mode, MESH-10% = `sidm_qem::decimate` to 10 % of the faces
-//! (defaults; exact in both modes).
-//!
-//! | mesh | vertices | aggregated σ | exact wall / user | fast wall / user | rel. L2 | \|ΔH_source\| | \|ΔSIDM\| |
-//! |---|---|---|---|---|---|---|---|
-//! | spot | 2,930 | none | < 0.01 s | = exact | 0 | 0 | 0 |
-//! | bunny | 35,947 | none | 0.067 s / 0.10 s | = exact | 0 | 0 | 0 |
-//! | nefertiti | 49,971 | 10–12 ε | 0.116 s / 0.16 s | 0.129 s / 0.17 s | 1.8 % | 7.6e-4 | 1.2e-4 |
-//! | igea | 134,345 | 8–12 ε | 0.387 s / 0.64 s | 0.247 s / 0.35 s | 1.6 % | 1.2e-3 | 1.7e-4 |
-//! | dragon | 437,645 | 2–12 ε (all) | 4.82 s / 8.27 s | 0.690 s / 0.98 s | 5.7 % | 3.4e-3 | 2.5e-4 |
-//!
-//! Fast mode is for large meshes: on nefertiti it aggregates two scales and is no faster
-//! than the exact pass. The same table at load 3.8–4.1 (other builds running): nefertiti
-//! exact 0.34 / fast 0.30 s, igea 1.02 / 0.49 s, dragon 14.3 / 1.04 s wall.
-//! Dragon on one thread at that load: 1.09 s wall / 0.92 s user (the loaded machine gives
-//! two threads nothing here). Against intermediate QEM copies of dragon (`sidm simplify
-//! --ratio R`, dense enough to be aggregated too): |ΔSIDM(dragon, dragon-30 %)| 3.2e-5
-//! (the copy aggregates 8–12 ε), |ΔSIDM(dragon, dragon-60 %)| 6.1e-4 (5–12 ε). Aggregating the mid
-//! scales of such irregular copies down to 1.5 vertices per cell gave 2.3e-3 on the 30 %
-//! copy, hence the separate mid-scale threshold. The previous fast mode (cells of
-//! `sigma / 4`, f64 cell sums, aggregating while the cells held >= 4 vertices: nefertiti
-//! 12 ε, igea 8–12 ε, dragon 5–12 ε), same command, idle machine: dragon fast 1.78–1.94 s
-//! wall / 2.45–2.68 s user (2.33 s user at load 1 today), |ΔSIDM| nefertiti 6.0e-4, igea
-//! 5.5e-4, dragon 1.9e-4, against dragon-30 % / 60 % 4.8e-4 / 2.8e-4. About 30 % of dragon
-//! fast mode is now the cell sums (`fast::cell_sums_avx512`), the rest curvature,
-//! suppression, sorting and aggregating.
+//! Fast mode is for large meshes: on a mesh that aggregates only its coarsest scales it is
+//! no faster than the exact pass. Its times and its error against exact mode on the shared
+//! meshes (and on dragon's QEM copies, which set the separate mid-scale threshold) are in
+//! docs/decisions/143-fast-mode.md; `examples/saliency_time.rs MESH [exact|fast|cache]`
+//! measures them.
 
 mod compare;
 mod cotan;
