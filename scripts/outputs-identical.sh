@@ -9,7 +9,9 @@
 # source against the 10 % output, `lod --budgets 0.02,0.05 --format glb` (every level, the
 # MSFT_lod file and the summary JSON). Reports and summaries are compared with their
 # `time_ms` objects removed (wall-clock times differ between any two runs) and the output
-# folder's name replaced. Prints one line
+# folder's name replaced; IGNORE_KEYS="k1 k2" drops those keys too (a key one side adds on
+# purpose, e.g. IGNORE_KEYS=frozen between 1441d47 and issue 23's report); REUSE_A=1 keeps
+# side a's outputs from an earlier run into the same OUT_DIR. Prints one line
 # per output (same / DIFFERENT) and exits 1 if any differs. Two threads, as the CLI's
 # determinism tests show the thread count does not matter.
 set -euo pipefail
@@ -27,13 +29,13 @@ untimed() {
 import json, sys
 def strip(v):
     if isinstance(v, dict):
-        return {k: strip(x) for k, x in v.items() if k not in ("time_ms", "total_ms")}
+        return {k: strip(x) for k, x in v.items() if k not in ["time_ms", "total_ms"] + sys.argv[3:]}
     if isinstance(v, list):
         return [strip(x) for x in v]
     if isinstance(v, str):
         return v.replace(sys.argv[2], "OUT")
     return v
-print(json.dumps(strip(json.load(open(sys.argv[1]))), sort_keys=True))' "$1" "$2"
+print(json.dumps(strip(json.load(open(sys.argv[1]))), sort_keys=True))' "$1" "$2" ${IGNORE_KEYS:-}
 }
 
 same() {
@@ -53,6 +55,8 @@ for m in $only; do
     bin=$a
     [ $side = b ] && bin=$b
     d=$out/$side
+    # REUSE_A=1: keep side a's outputs of an earlier run into the same OUT_DIR
+    [ $side = a ] && [ "${REUSE_A:-0}" = 1 ] && [ -f "$d/${m}_lod/${m}_lod.json" ] && continue
     mkdir -p "$d/${m}_lod"
     "$bin" simplify "$src" "$d/${m}_0.5.obj" --ratio 0.5 --quiet
     "$bin" simplify "$src" "$d/${m}_0.5.ply" --ratio 0.5 --quiet

@@ -99,7 +99,7 @@ pub struct BudgetTimes {
     pub verify: f64,
 }
 
-/// Milliseconds since `t`.
-pub(crate) fn ms(t: Instant) -> f64 {
+/// Milliseconds since `t`: the unit of every `time_ms` key of the reports.
+pub fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }

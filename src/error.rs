@@ -4,13 +4,22 @@ use thiserror::Error;
 /// Errors of the facade: the budget loop, LOD chains and the one-call [`crate::simplify`].
 #[derive(Debug, Error)]
 pub enum BudgetError {
-    /// An option is out of range (a usage error).
+    /// Options that do not go together, or an output path that would replace an input (a
+    /// usage error); the message says what to change.
     #[error("{0}")]
     BadOption(String),
+    /// One option is out of its range (a usage error). `option` names it as the options
+    /// structs do (`budget`, `image_budget`, `max_error`, `batch`, `resolution`, `bins`,
+    /// `faces`, `ratio`, `budgets`, `format`, `out_dir`, `compress`); `why` says what it
+    /// must be, with the value given. The message is `{option} {why}`.
+    #[error("{option} {why}")]
+    OutOfRange { option: &'static str, why: String },
     /// The source's saliency is constant (or its entropy is 0), so SIDM is undefined.
-    /// Occurs on perfectly regular shapes (a sphere); simplify with `--faces` or
-    /// `--ratio` instead.
-    #[error("degenerate saliency: the source's salient entropy is 0, so a perceptual budget cannot be measured; use --faces or --ratio instead")]
+    /// Occurs on perfectly regular shapes (a sphere); simplify to a face count or a ratio
+    /// instead.
+    #[error(
+        "degenerate saliency: the source's salient entropy is 0, so a perceptual budget cannot be measured"
+    )]
     DegenerateSource,
     /// The mesh given to [`crate::simplify`] fails SPEC §1 validation (a non-finite
     /// coordinate, an index out of range, no triangle). Fix the arrays; a mesh read by

@@ -36,8 +36,10 @@ mod checkpoint;
 pub mod density;
 mod error;
 mod evaluator;
+mod inputs;
 mod lod;
 pub mod lod_files;
+mod lod_plan;
 mod measures;
 mod options;
 mod output_paths;
@@ -49,13 +51,13 @@ mod search;
 mod simplify;
 
 pub use budget::{simplify_to_budget, BudgetResult};
+pub use checkpoint::ms;
 pub use checkpoint::{BudgetStop, BudgetTimes, Checkpoint, CheckpointKind, Values};
 pub use error::BudgetError;
 pub use evaluator::{CurvatureState, Evaluation, Link, SidmEvaluator, ESTIMATE_MODE};
 pub use lod::{lod_chain, sorted_budgets, LodChain, LodLevel, LodOptions};
-pub use lod_files::{
-    lod_batch_json, lod_jobs, run_lod_job, run_lod_jobs, LodDone, LodFormat, LodJob, LodPlan,
-};
+pub use lod_files::{lod_batch_json, lod_jobs, run_lod_job, run_lod_jobs};
+pub use lod_plan::{LodDone, LodFormat, LodJob, LodPlan};
 pub use options::{BudgetOptions, Estimates, DEFAULT_FLOOR_RATIO, DEFAULT_MAX_ERROR};
 pub use output_paths::check_outputs;
 pub use scene::{

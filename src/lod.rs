@@ -25,7 +25,7 @@ use crate::budget::beside_decimator;
 use crate::checkpoint::{ms, BudgetStop, BudgetTimes, Checkpoint};
 use crate::evaluator::SidmEvaluator;
 use crate::measures::Measures;
-use crate::options::{check_max_error, Estimates, DEFAULT_MAX_ERROR};
+use crate::options::{check_max_error, out_of_range, Estimates, DEFAULT_MAX_ERROR};
 use crate::pipeline::Snapshot;
 use crate::search::{Found, Search};
 use crate::{BudgetError, BudgetOptions};
@@ -102,12 +102,12 @@ pub fn sorted_budgets(budgets: &[f64]) -> Result<Vec<f64>, BudgetError> {
         return Err(BudgetError::BadOption("give at least one budget".into()));
     }
     if let Some(b) = budgets.iter().find(|b| !(b.is_finite() && **b >= 0.0)) {
-        return Err(BudgetError::BadOption(format!("budgets must be finite numbers >= 0, got {b}")));
+        return Err(out_of_range("budgets", format!("must be finite numbers >= 0, got {b}")));
     }
     let mut sorted = budgets.to_vec();
     sorted.sort_by(f64::total_cmp);
     if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
-        return Err(BudgetError::BadOption(format!("budgets contain {} twice", w[0])));
+        return Err(out_of_range("budgets", format!("contain {} twice", w[0])));
     }
     Ok(sorted)
 }
@@ -334,7 +334,7 @@ mod tests {
         assert!(!l2.reused && l2.faces() <= chain.floor_faces + 1 && l2.stop == BudgetStop::FloorReached);
         assert!(matches!(
             lod_chain(&m, &floor, &[0.1, 0.1], &opts, &mut |_, _| {}),
-            Err(BudgetError::BadOption(_))
+            Err(BudgetError::OutOfRange { option: "budgets", .. })
         ));
     }
 
@@ -342,7 +342,13 @@ mod tests {
     fn budgets_are_sorted_and_checked() {
         assert_eq!(sorted_budgets(&[0.1, 0.01, 0.03]).unwrap(), vec![0.01, 0.03, 0.1]);
         for bad in [&[0.1, 0.1][..], &[-0.01], &[f64::NAN], &[f64::INFINITY], &[]] {
-            assert!(matches!(sorted_budgets(bad), Err(BudgetError::BadOption(_))), "{bad:?}");
+            assert!(
+                matches!(
+                    sorted_budgets(bad),
+                    Err(BudgetError::BadOption(_) | BudgetError::OutOfRange { .. })
+                ),
+                "{bad:?}"
+            );
         }
     }
 }

@@ -94,29 +94,27 @@ impl Default for BudgetOptions {
 
 impl BudgetOptions {
     pub fn validate(&self) -> Result<(), BudgetError> {
+        check_max_error(self.max_error)?;
         if self.budget.is_none() && self.image_budget.is_none() && self.guard().is_none() {
             return Err(BudgetError::BadOption(
                 "give a budget, an image budget or an error bound below 1 (or several)".into(),
             ));
         }
-        for (name, b) in [("budget", self.budget), ("image-budget", self.image_budget)] {
+        for (option, b) in [("budget", self.budget), ("image_budget", self.image_budget)] {
             if let Some(b) = b {
                 if !(b.is_finite() && b >= 0.0) {
-                    return Err(BudgetError::BadOption(format!(
-                        "{name} must be a finite number >= 0, got {b}"
-                    )));
+                    return Err(out_of_range(option, format!("must be a finite number >= 0, got {b}")));
                 }
             }
         }
-        check_max_error(self.max_error)?;
         if !(self.batch > 0.0 && self.batch < 1.0) {
-            return Err(BudgetError::BadOption(format!("batch must be in (0, 1), got {}", self.batch)));
+            return Err(out_of_range("batch", format!("must be in (0, 1), got {}", self.batch)));
         }
         if self.resolution == Some(0) {
-            return Err(BudgetError::BadOption("resolution must be at least 1 collapse".into()));
+            return Err(out_of_range("resolution", "must be at least 1 collapse".into()));
         }
         if self.bins == Some(0) {
-            return Err(BudgetError::BadOption("bins must be at least 1".into()));
+            return Err(out_of_range("bins", "must be at least 1".into()));
         }
         Ok(())
     }
@@ -130,9 +128,15 @@ impl BudgetOptions {
 /// `max_error` must lie in [0, 1] (1 = no bound).
 pub(crate) fn check_max_error(max_error: Option<f64>) -> Result<(), BudgetError> {
     match max_error {
-        Some(e) if !(0.0..=1.0).contains(&e) => Err(BudgetError::BadOption(format!(
-            "max-error must be a fraction of the diagonal in [0, 1] (1 = no bound), got {e}"
-        ))),
+        Some(e) if !(0.0..=1.0).contains(&e) => Err(out_of_range(
+            "max_error",
+            format!("must be a fraction of the diagonal in [0, 1] (1 = no bound), got {e}"),
+        )),
         _ => Ok(()),
     }
+}
+
+/// [`BudgetError::OutOfRange`] of `option`.
+pub(crate) fn out_of_range(option: &'static str, why: String) -> BudgetError {
+    BudgetError::OutOfRange { option, why }
 }

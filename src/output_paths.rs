@@ -9,7 +9,7 @@
 //! file), and a clash is an error (the CLI's usage error, exit 2) that names both. `simplify IN IN` stays
 //! allowed: OUT is the one output that replaces an input on purpose.
 
-use crate::lod_files::DEMO;
+use crate::inputs::DEMO;
 use crate::BudgetError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -39,6 +39,7 @@ pub fn decimation_json(s: &DecimateStats) -> Value {
         "stop_reason": format!("{:?}", s.reason),
         "max_error": s.max_error,
         "rejections": {
+            "frozen": s.rejections.frozen,
             "link": s.rejections.link,
             "normal_turn": s.rejections.normal_turn,
             "fold": s.rejections.fold,
@@ -50,7 +51,7 @@ pub fn decimation_json(s: &DecimateStats) -> Value {
             "small_part": s.rejections.small_part,
         },
         "blocked": {
-            "frozen": s.blocked_frozen,
+            "frozen": s.blocked.frozen,
             "link": s.blocked.link,
             "normal_turn": s.blocked.normal_turn,
             "fold": s.blocked.fold,
@@ -107,7 +108,7 @@ fn blocked_note(s: &DecimateStats) -> String {
         (b.seam, "attribute seams (UV, material, group, crease)"),
         (b.link, "the link condition (topology)"),
         (b.normal_turn, "the normal-turn limit"),
-        (s.blocked_frozen, "a frozen or non-manifold vertex"),
+        (b.frozen, "a frozen or non-manifold vertex"),
         (b.fold, "the fold test at borders"),
         (b.source_flip, "the source-flip guard"),
         (b.quality, "the face-quality floor"),

@@ -14,7 +14,7 @@
 //! ```
 
 use crate::checkpoint::ms;
-use crate::lod_files::{screen_coverage, LodDone, LodJob, LodPlan};
+use crate::lod_plan::{screen_coverage, LodDone, LodJob, LodPlan};
 use crate::{lod_scene, BudgetError, MeshChain};
 use serde_json::{json, Value};
 use sidm_io::{IoError, SceneWriteOptions};

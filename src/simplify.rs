@@ -20,6 +20,7 @@
 //! left at their defaults (an `Err` otherwise, so a setting there is never silently ignored).
 
 use crate::checkpoint::ms;
+use crate::options::out_of_range;
 use crate::report::{self, Counts, Frame};
 use crate::{
     simplify_to_budget, BudgetError, BudgetOptions, BudgetResult, Checkpoint, Estimates, DEFAULT_FLOOR_RATIO,
@@ -104,11 +105,11 @@ impl Options {
             return bad("give faces or ratio, not both".into());
         }
         if self.faces == Some(0) {
-            return bad("faces must be at least 1".into());
+            return Err(out_of_range("faces", "must be at least 1".into()));
         }
         if let Some(r) = self.ratio {
             if !(r > 0.0 && r <= 1.0) {
-                return bad(format!("ratio must be in (0, 1], got {r}"));
+                return Err(out_of_range("ratio", format!("must be in (0, 1], got {r}")));
             }
         }
         let d = DecimateOptions::default();

@@ -218,13 +218,13 @@ fn issue_5_bad_budget_options_are_errors() {
         let opts = BudgetOptions { budget: Some(budget), ..Default::default() };
         assert!(matches!(
             simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
-            Err(BudgetError::BadOption(_))
+            Err(BudgetError::OutOfRange { .. })
         ));
     }
     let opts = BudgetOptions { batch: 0.0, ..Default::default() };
     assert!(matches!(
         simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {}),
-        Err(BudgetError::BadOption(_))
+        Err(BudgetError::OutOfRange { .. })
     ));
     let opts = BudgetOptions { budget: None, image_budget: None, max_error: None, ..Default::default() };
     assert!(matches!(
@@ -311,12 +311,12 @@ fn issue_19_bad_max_error_is_an_error() {
         for budget in [None, Some(0.05)] {
             let opts = BudgetOptions { budget, max_error: Some(e), ..Default::default() };
             let r = simplify_to_budget(&m, &floor(0.5), &opts, &mut |_| {});
-            assert!(matches!(r, Err(BudgetError::BadOption(_))), "{e} {budget:?}");
+            assert!(matches!(r, Err(BudgetError::OutOfRange { option: "max_error", .. })), "{e} {budget:?}");
         }
         let lod = sidm::LodOptions { max_error: Some(e), ..Default::default() };
         assert!(matches!(
             sidm::lod_chain(&m, &floor(0.5), &[0.05], &lod, &mut |_, _| {}),
-            Err(BudgetError::BadOption(_))
+            Err(BudgetError::OutOfRange { option: "max_error", .. })
         ));
     }
     // An error bound of 1 alone bounds nothing: not a stop rule.

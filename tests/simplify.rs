@@ -85,7 +85,7 @@ fn issue_21_owned_and_borrowed_calls_agree() {
 fn issue_21_bad_options_and_meshes_are_errors() {
     let mesh = asteroid();
     let bad = |opts: Options| match simplify(&mesh, &opts) {
-        Err(BudgetError::BadOption(m)) => m,
+        Err(e @ (BudgetError::BadOption(_) | BudgetError::OutOfRange { .. })) => e.to_string(),
         Err(e) => panic!("expected a bad option, got {e}"),
         Ok(_) => panic!("expected an error"),
     };

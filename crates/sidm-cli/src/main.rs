@@ -28,7 +28,7 @@ enum Command {
     /// Counts, bounding box, borders, non-manifold elements, components
     Info(cmd::info::Args),
     /// Quadric edge-collapse decimation to a face count, a ratio, a perceptual budget or an error bound
-    Simplify(cmd::simplify::Args),
+    Simplify(cmd::flags::Args),
     /// Per-vertex Lee mesh saliency (text, one value per input vertex; or a heat-map PLY)
     Saliency(cmd::saliency::Args),
     /// SIDM between a source and a simplified mesh (salient information entropy)

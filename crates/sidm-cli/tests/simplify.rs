@@ -29,7 +29,7 @@ fn issue_3_simplify_bunny_to_10_percent_with_report() {
         assert!(r["time_ms"][k].as_f64().unwrap() >= 0.0, "time_ms.{k}");
     }
     assert!(r["decimation"]["max_error"].as_f64().unwrap() > 0.0);
-    for k in ["link", "normal_turn", "fold", "quality", "seam", "uv_flip"] {
+    for k in ["frozen", "link", "normal_turn", "fold", "quality", "seam", "uv_flip"] {
         assert!(r["decimation"]["rejections"][k].as_u64().is_some(), "rejections.{k}");
     }
     let v = json(&sidm(&["info", out.to_str().unwrap(), "--json"]));

@@ -16,6 +16,7 @@ mod error;
 mod mesh;
 pub mod shapes;
 mod topology;
+pub mod vec3;
 mod weld;
 
 pub use clean::{clean, is_zero_area, CleanReport};

@@ -19,6 +19,8 @@
 //! vector components), area in local units; the same units as the geometric quadric when
 //! one attribute unit is read as one diagonal.
 
+use sidm_mesh::vec3::dot;
+
 /// Doubles per channel: symmetric 4×4 (10, upper triangle row by row), `b` (4), `c`.
 const STRIDE: usize = 15;
 
@@ -156,11 +158,6 @@ impl FaceFrame {
         let d = s[0] - dot(g, p0);
         (g, d, 0.5 * det.sqrt())
     }
-}
-
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// The linear function `s(x) = g·x + d` (g in the face plane) interpolating `s` at the

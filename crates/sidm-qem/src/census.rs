@@ -4,8 +4,8 @@
 //!
 //! ```text
 //! edges = the live half-edges, one per undirected edge (sorted by (min, max) end)
-//! per edge: a frozen or non-manifold end      -> blocked_frozen
-//!           evaluate(edge) = Err(r)            -> blocked.r
+//! per edge: evaluate(edge) = Err(r)            -> blocked.r (a frozen or non-manifold end:
+//!                                                 blocked.frozen)
 //!           a small part's shape, source flip  -> blocked.small_part / .source_flip
 //! ```
 
@@ -13,7 +13,7 @@ use crate::decimator::Decimator;
 use crate::Rejections;
 
 impl Decimator {
-    /// Fill `stats.blocked` and `stats.blocked_frozen` from the edges left.
+    /// Fill `stats.blocked` from the edges left.
     pub(crate) fn census(&mut self) {
         let mut edges: Vec<(u32, u32, u32)> = Vec::new();
         for (f, t) in self.faces.iter().enumerate() {
@@ -26,12 +26,8 @@ impl Decimator {
         }
         edges.sort_unstable();
         edges.dedup_by_key(|e| (e.0, e.1));
-        let (mut blocked, mut frozen) = (Rejections::default(), 0);
-        for &(u, v, corner) in &edges {
-            if !self.eligible(u, v) {
-                frozen += 1;
-                continue;
-            }
+        let mut blocked = Rejections::default();
+        for &(_, _, corner) in &edges {
             match self.evaluate(corner, None) {
                 Err(r) => blocked.count(r),
                 Ok(c) => {
@@ -44,6 +40,5 @@ impl Decimator {
             }
         }
         self.stats.blocked = blocked;
-        self.stats.blocked_frozen = frozen;
     }
 }

@@ -72,7 +72,7 @@ impl CornerLists {
     /// Hint the cache to fetch the list header of `v` (no-op off x86-64).
     #[inline(always)]
     pub fn prefetch_slot(&self, v: u32) {
-        crate::decimator::prefetch_ptr(self.slots.as_ptr().wrapping_add(v as usize) as *const u8);
+        crate::prefetch::prefetch_ptr(self.slots.as_ptr().wrapping_add(v as usize) as *const u8);
     }
 
     #[inline]

@@ -63,6 +63,7 @@
 use crate::corner_lists::CornerLists;
 use crate::heap::IndexedHeap;
 use crate::placement::{place, Pinned};
+use crate::prefetch::{prefetch, prefetch_ptr};
 use crate::quadric::Quadric;
 use crate::stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule};
 use crate::wedges::CornerAttributes;
@@ -159,6 +160,8 @@ pub(crate) struct Candidate {
 /// Why a popped collapse was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Reject {
+    /// An endpoint is non-manifold, or both are frozen: the edge is never collapsed.
+    Frozen,
     Link,
     NormalTurn,
     Fold,
@@ -172,6 +175,7 @@ impl crate::Rejections {
     /// Count one refusal.
     pub(crate) fn count(&mut self, r: Reject) {
         match r {
+            Reject::Frozen => self.frozen += 1,
             Reject::Link => self.link += 1,
             Reject::NormalTurn => self.normal_turn += 1,
             Reject::Fold => self.fold += 1,
@@ -640,7 +644,7 @@ impl Decimator {
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
         if !self.eligible(u, v) {
-            return Err(Reject::Link);
+            return Err(Reject::Frozen);
         }
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             prefetch(&self.faces[(c / 3) as usize]);
@@ -860,27 +864,6 @@ impl Decimator {
 #[inline]
 pub(crate) fn queue_key(priority: f64) -> f32 {
     priority as f32
-}
-
-/// Hint the cache to fetch the line at `p` (no-op off x86-64).
-#[inline(always)]
-pub(crate) fn prefetch_ptr(p: *const u8) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint; it never faults, even on an invalid or dangling
-    // address, and reads nothing the program can observe.
-    #[allow(unused_unsafe)]
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
-
-/// Hint the cache to fetch the line holding `x` (no-op off x86-64).
-#[inline(always)]
-fn prefetch<T>(x: &T) {
-    prefetch_ptr(x as *const T as *const u8);
 }
 
 /// The first checkpoint of the schedule `next, next - every, ...` below `faces` (0 at most).

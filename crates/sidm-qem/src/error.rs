@@ -3,11 +3,11 @@ use thiserror::Error;
 /// Errors of the decimator.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum QemError {
-    /// `target_faces` is `Some(0)`. Occurs on `--faces 0`; ask for at least one face.
+    /// `target_faces` is `Some(0)`; ask for at least one face.
     #[error("the face target must be at least 1")]
     ZeroTarget,
-    /// `ratio` is outside `(0, 1]` or not finite. Occurs on `--ratio 0`, `--ratio 1.5`;
-    /// pass the fraction of faces to keep, e.g. 0.1 for 10 %.
+    /// `ratio` is outside `(0, 1]` or not finite (0, 1.5, NaN); pass the fraction of faces
+    /// to keep, e.g. 0.1 for 10 %.
     #[error("the ratio must be in (0, 1], got {0}")]
     BadRatio(f64),
     /// A numeric option is out of its documented range (the message names it).
@@ -20,7 +20,8 @@ pub enum QemError {
     /// A position is NaN or infinite. Clean the mesh first.
     #[error("vertex {0} has a non-finite coordinate")]
     NonFinite(usize),
-    /// The mesh is too large for 32-bit corner ids (more than 1.4 billion faces).
+    /// The mesh is too large for 32-bit corner ids (more than 1.4 billion faces): a resource
+    /// limit, not bad input (the CLI exits 1).
     #[error("the mesh has too many faces ({0}) for 32-bit corner ids")]
     TooLarge(usize),
     /// A replayed record does not apply to the current state (wrong snapshot, or records

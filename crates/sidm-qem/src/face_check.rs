@@ -30,18 +30,7 @@ use crate::decimator::{Decimator, Reject, BORDER, NEAR};
 /// The fold test applies to new faces with at least this many border corners.
 const FOLD_BORDER_CORNERS: usize = 2;
 
-#[inline]
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-#[inline]
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
+pub(crate) use sidm_mesh::vec3::{cross, dot, sub};
 
 /// Squared quality `(4√3·area / Σ edge²)²` of the triangle with edge vectors `ea = a - m`,
 /// `eb = b - m` and squared cross product length `n2` (squares: no root per face).

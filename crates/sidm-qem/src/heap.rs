@@ -12,7 +12,7 @@
 //! with the `priority-queue` crate on a decimation-like workload; this one won (see the
 //! numbers in docs/decisions/145-no-priority-queue.md).
 
-use crate::decimator::prefetch_ptr;
+use crate::prefetch::prefetch_ptr;
 
 const NONE: u32 = u32::MAX;
 const ARITY: usize = 4;

@@ -54,6 +54,7 @@ mod corner_lists;
 mod decimator;
 mod error;
 mod face_check;
+/// Public for `benches/heap.rs` only (the queue against `priority-queue`).
 #[doc(hidden)]
 pub mod heap;
 mod init;
@@ -61,11 +62,10 @@ mod link_condition;
 mod normal_wedges;
 mod options;
 mod partition;
-#[doc(hidden)]
-pub mod placement;
+mod placement;
+mod prefetch;
 mod prune;
-#[doc(hidden)]
-pub mod quadric;
+mod quadric;
 mod seams;
 mod skin;
 mod source_flips;

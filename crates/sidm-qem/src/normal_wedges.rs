@@ -26,6 +26,7 @@
 use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
 use crate::decimator::NONE;
 use crate::wedges::Connectivity;
+use sidm_mesh::vec3::dot;
 use sidm_mesh::Mesh;
 
 /// Soft normal wedges of the decimator.
@@ -40,11 +41,6 @@ pub(crate) struct NormalWedges {
     /// Per vertex: more than one normal wedge (a soft split), kept current by the
     /// collapses (`refresh_split`).
     pub split: Vec<bool>,
-}
-
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Are two normals within the crease angle (`cos_crease` its cosine)? Equal values and

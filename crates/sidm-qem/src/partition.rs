@@ -307,6 +307,7 @@ impl Decimator {
         s.rekeys += t.rekeys;
         s.rescans += t.rescans;
         let (r, q) = (&mut s.rejections, &t.rejections);
+        r.frozen += q.frozen;
         r.link += q.link;
         r.normal_turn += q.normal_turn;
         r.fold += q.fold;

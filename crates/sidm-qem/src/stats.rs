@@ -4,6 +4,9 @@
 /// when it is re-evaluated after its neighbourhood changed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Rejections {
+    /// A non-manifold endpoint, or two frozen ones (`preserve_boundary`): the edge is never
+    /// collapsed. Counted apart from the link condition, which it is not.
+    pub frozen: usize,
     /// Link condition: would create a non-manifold edge or vertex, change the genus,
     /// close a border loop of 3, merge two borders, or fold a tetrahedron.
     pub link: usize,
@@ -83,8 +86,6 @@ pub struct DecimateStats {
     /// When the run stopped with [`StopReason::NoValidCollapse`]: every edge left, counted
     /// once by the first guarantee that refuses it (`census.rs`). Zero otherwise.
     pub blocked: Rejections,
-    /// Of those edges, the ones with a frozen or non-manifold end.
-    pub blocked_frozen: usize,
     pub non_manifold_vertices: usize,
     pub reached_target: bool,
     pub reason: StopReason,

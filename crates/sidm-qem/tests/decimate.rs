@@ -265,3 +265,17 @@ fn single_triangle_and_open_strip_are_not_destroyed() {
     assert_eq!(topo(&out.mesh).border_loops, 1);
     assert!(!out.mesh.faces.is_empty());
 }
+
+#[test]
+fn issue_23_frozen_endpoints_are_not_counted_as_link_rejections() {
+    // With the border frozen, edges between two border vertices are never eligible: they
+    // are counted as `frozen`, and the census of the edges left says so too.
+    let m = shapes::height_field(16, 16, 1.0, |x, y| 0.1 * (3.0 * x).sin() * (2.0 * y).cos());
+    let o = DecimateOptions { target_faces: Some(1), preserve_boundary: true, ..Default::default() };
+    let out = decimate(&m, &o).unwrap();
+    assert_eq!(out.stats.reason, StopReason::NoValidCollapse);
+    assert!(out.stats.blocked.frozen > 0, "{:?}", out.stats.blocked);
+    let free = decimate(&m, &DecimateOptions { target_faces: Some(1), ..Default::default() }).unwrap();
+    assert_eq!(free.stats.rejections.frozen, 0);
+    assert_eq!(free.stats.blocked.frozen, 0);
+}

@@ -19,6 +19,7 @@
 
 use glam::{vec3a, Vec3A};
 use rayon::prelude::*;
+use sidm_mesh::vec3::sub;
 use sidm_mesh::Mesh;
 
 /// Which normal the normal image and the shading use.
@@ -30,10 +31,6 @@ pub enum NormalMode {
     Face,
     /// Barycentric interpolation of per-corner normals (smooth shading).
     Interpolated,
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// `a / |a|` as f32, or zero when `a` is zero or not finite.

@@ -26,6 +26,7 @@ use crate::views::View;
 use crate::RenderError;
 use glam::{vec3a, Vec3A};
 use rayon::prelude::*;
+use sidm_mesh::vec3::dot;
 
 /// Side of the square pixel tiles traced together (rows of tiles are the parallel work
 /// units); only the order of the work, never a pixel value, depends on it.
@@ -34,10 +35,6 @@ const TILE: usize = 16;
 /// Padding (framing units) of a chunk box's shadow on the image plane: far above the f32
 /// rounding of ray origins, so culling by shadows never drops a chunk a ray enters.
 const SHADOW_PAD: f64 = 1e-4;
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// What all rays of one view share.
 struct Cam {

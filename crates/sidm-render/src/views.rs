@@ -48,9 +48,7 @@ pub fn view_from_dir(index: usize, dir: [f64; 3]) -> View {
     View { index, dir, right, up }
 }
 
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
+pub(crate) use sidm_mesh::vec3::cross;
 
 pub(crate) fn normalize(a: [f64; 3]) -> [f64; 3] {
     let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
@@ -65,9 +63,7 @@ pub(crate) fn normalize(a: [f64; 3]) -> [f64; 3] {
 mod tests {
     use super::*;
 
-    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-    }
+    use sidm_mesh::vec3::dot;
 
     #[test]
     fn bases_are_orthonormal_and_right_handed() {

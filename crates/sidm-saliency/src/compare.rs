@@ -9,7 +9,8 @@
 //! ```
 
 use crate::entropy::{bin_count, salient_entropy, sidm};
-use crate::saliency::{saliency, SaliencyMode, SaliencyOptions};
+use crate::mode::SaliencyMode;
+use crate::saliency::{saliency, SaliencyOptions};
 use crate::{CurvatureKind, SaliencyError};
 
 /// Options of [`compare`].

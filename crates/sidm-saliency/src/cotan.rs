@@ -12,7 +12,8 @@
 //!
 //! Boundary vertices use the same formula, unmodified.
 
-use crate::curvature::{cross, dot, norm, rotate_to, sub};
+use crate::face_ring::rotate_to;
+use sidm_mesh::vec3::{cross, dot, norm, sub};
 
 pub(crate) fn mean_curvature_at(
     positions: &[[f64; 3]],

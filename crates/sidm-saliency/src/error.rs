@@ -14,7 +14,7 @@ pub enum SaliencyError {
     DegenerateSaliency { min: f64, max: f64, std: f64 },
     /// The source entropy `H_p` is 0, so SIDM (eq. 10) divides by zero. Occurs when all the
     /// salient mass of the source falls into one bin (very few bins or vertices).
-    #[error("the source salient entropy is 0: SIDM is undefined (try more --bins)")]
+    #[error("the source salient entropy is 0: SIDM is undefined (try more entropy bins)")]
     ZeroSourceEntropy,
     /// The scale `eps` (from the diagonal) is not a positive finite number. Occurs with a
     /// zero-size mesh or a bad `--diag`.

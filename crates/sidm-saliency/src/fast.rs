@@ -78,11 +78,9 @@ pub const FAST_FINEST_OCCUPANCY: f64 = 1.5;
 /// Cell side of the aggregation (the neighbour side), as a fraction of sigma.
 pub const FAST_CELL: f64 = 1.0 / 3.0;
 
-/// Evaluation cells (the vertex side) are `2^EVAL_LEVELS` source cells wide.
+/// Evaluation cells (the vertex side) are `2^EVAL_LEVELS` source cells wide
+/// (`FAST_CELL · 2^EVAL_LEVELS` of sigma).
 const EVAL_LEVELS: u32 = 1;
-
-/// Cell side of the evaluation points (the vertex side), as a fraction of sigma.
-pub const FAST_EVAL_CELL: f64 = FAST_CELL * (1 << EVAL_LEVELS) as f64;
 
 /// Whether [`fast_sums`] aggregates any scale of this state: its cells of 4 eps hold on
 /// average at least [`FAST_MIN_OCCUPANCY`] used vertices (the same cells as its chain's).

@@ -8,9 +8,13 @@
 //! run of consecutive `c2` cells is one contiguous range of sorted vertices and a layer
 //! (fixed `c0`) is one contiguous range too.
 
-use crate::kernel::LANES;
 use rayon::prelude::*;
 use std::ops::Range;
+
+/// Lanes processed together by the saliency kernels: 8 f64, one `__m512d` of the AVX-512
+/// kernel, and the chunk of sorted vertices (and the sum block) the symmetric pass works on;
+/// the grid aligns its chunks to it.
+pub(crate) const LANES: usize = 8;
 
 /// Cells per search radius along one axis.
 pub(crate) const REACH: usize = 2;

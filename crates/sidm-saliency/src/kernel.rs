@@ -34,9 +34,7 @@ use crate::grid::Grid;
 use crate::real::{fma, series, Real};
 use std::ops::Range;
 
-/// Lanes processed together by the saliency kernels: 8 f64, one `__m512d` of the AVX-512
-/// kernel, and the chunk of sorted vertices (and the sum block) the symmetric pass works on.
-pub(crate) const LANES: usize = 8;
+pub(crate) use crate::grid::LANES;
 
 /// The eight distinct Gaussian scales, as multiples of eps.
 pub const SIGMA_MULTIPLES: [f64; 8] = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0];

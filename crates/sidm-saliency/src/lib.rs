@@ -92,6 +92,7 @@ mod curvature;
 mod delta;
 mod entropy;
 mod error;
+mod face_ring;
 mod fast;
 mod full_pass;
 mod gather;
@@ -100,6 +101,7 @@ mod grid;
 mod kernel;
 mod kernel256;
 mod kernel512;
+mod mode;
 mod neighbourhood;
 mod real;
 mod saliency;
@@ -114,12 +116,12 @@ pub use curvature::{
 };
 pub use entropy::{bin_count, entropy_of, salient_distribution, salient_entropy, sidm, SaliencyStats, JND_K};
 pub use error::SaliencyError;
-pub use fast::{FAST_CELL, FAST_EVAL_CELL, FAST_FINEST_OCCUPANCY, FAST_FINE_OCCUPANCY, FAST_MIN_OCCUPANCY};
+pub use fast::{FAST_CELL, FAST_FINEST_OCCUPANCY, FAST_FINE_OCCUPANCY, FAST_MIN_OCCUPANCY};
 pub use gaussian_sums::{changed_vertices, exact_pair_count, GaussianSums, SumsUpdate, UpdateKind};
 pub use kernel::SIGMA_MULTIPLES;
+pub use mode::SaliencyMode;
 pub use neighbourhood::Neighbourhood;
 pub use saliency::{
-    saliency, suppression_step, suppression_step_in, used_diagonal, Saliency, SaliencyMode, SaliencyOptions,
+    saliency, suppression_step, suppression_step_in, used_diagonal, Saliency, SaliencyOptions,
     EPS_PER_DIAGONAL,
 };
-pub use suppression::TIE;

@@ -11,7 +11,7 @@
 //! it to [`crate::mean_curvature_in`] / [`crate::mean_curvature_update_in`] and
 //! [`crate::suppression_step_in`].
 
-use crate::curvature::FaceRing;
+use crate::face_ring::FaceRing;
 
 /// The faces per vertex of one mesh state.
 pub struct Neighbourhood {

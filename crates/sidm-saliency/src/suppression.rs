@@ -16,11 +16,11 @@
 //! vertex's face list (curvature.rs) without a table of its own: a neighbour met twice
 //! changes neither test.
 
-use crate::curvature::FaceRing;
+use crate::face_ring::FaceRing;
 use rayon::prelude::*;
 
 /// The tie tolerance of SPEC §3.
-pub const TIE: f64 = 1e-9;
+pub(crate) const TIE: f64 = 1e-9;
 
 /// `(sigma, 2 sigma)` as indices into `SIGMA_MULTIPLES`.
 const PAIRS: [(usize, usize); 5] = [(0, 2), (1, 4), (2, 5), (3, 6), (4, 7)];

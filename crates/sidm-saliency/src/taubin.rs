@@ -14,7 +14,8 @@
 //! so `m1 + m2 = trace(M) = sum_j w_ij k_ij |T_ij|^2 = sum_j w_ij k_ij`: no eigen-solver is
 //! needed and the sum is exact to rounding.
 
-use crate::curvature::{cross, dot, norm, rotate_to, sub};
+use crate::face_ring::rotate_to;
+use sidm_mesh::vec3::{cross, dot, norm, sub};
 
 pub(crate) fn mean_curvature_at(
     positions: &[[f64; 3]],

@@ -6,7 +6,7 @@
 
 use crate::error::CliError;
 use crate::load::{load_mesh, print_stdout};
-use sidm_saliency::{compare, CompareOptions, Comparison, CurvatureKind, SaliencyMode};
+use sidm_saliency::{compare, CompareOptions, Comparison, CurvatureKind, SaliencyError, SaliencyMode};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -47,7 +47,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
         mode: if args.fast { SaliencyMode::Fast } else { SaliencyMode::Exact },
     };
     let c = compare((&source.positions, &source.faces), (&other.positions, &other.faces), &opts).map_err(
-        |e| CliError::Input(format!("compare {} {}: {e}", args.source.display(), args.other.display())),
+        |e| {
+            let why = match e {
+                SaliencyError::ZeroSourceEntropy => {
+                    "the source salient entropy is 0: SIDM is undefined (try more bins: --bins N)".into()
+                }
+                e => e.to_string(),
+            };
+            CliError::Input(format!("compare {} {}: {why}", args.source.display(), args.other.display()))
+        },
     )?;
     let mut v = sidm::report::compare_json(&c, args.curvature);
     if args.geometric {

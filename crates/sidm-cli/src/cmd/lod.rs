@@ -17,8 +17,7 @@
 //! other files finish. Exit 0, or 1 if any file failed; a lone input keeps its own error's
 //! code (2 for bad input).
 
-use super::budget::progress_bar;
-use super::simplify::ms;
+use super::report::{ms, progress_bar};
 use crate::error::CliError;
 use crate::load::print_stdout;
 use sidm::{lod_batch_json, lod_jobs, run_lod_jobs, BudgetError, LodDone, LodJob, LodOptions, LodPlan};
@@ -97,9 +96,9 @@ pub struct Args {
     /// Estimate checkpoints and bisection probes (every level and the state just past it are
     /// exact either way), measure everything exactly (off), or also audit the estimates
     #[arg(long, value_enum, value_name = "on|off|audit", default_value = "on")]
-    pub estimates: super::simplify::EstimatesArg,
+    pub estimates: super::flags::EstimatesArg,
     #[command(flatten)]
-    pub decimation: super::simplify::DecimationFlags,
+    pub decimation: super::flags::DecimationFlags,
     /// No progress bar and no summary table
     #[arg(long)]
     pub quiet: bool,
@@ -110,7 +109,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let plan = plan(&args)?;
-    let jobs = lod_jobs(&args.inputs).map_err(from_facade)?;
+    let jobs = lod_jobs(&args.inputs).map_err(|e| CliError::from_facade(e, None))?;
     plan.check_outputs(&jobs).map_err(|e| CliError::Usage(e.to_string()))?;
     let t0 = Instant::now();
     let bar = progress_bar(args.quiet, jobs.len() as u64, "files");
@@ -125,8 +124,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
             None => b.inc(1),
         }
     };
-    let results: Vec<Result<LodDone, CliError>> =
-        run_lod_jobs(&jobs, &plan, &progress).into_iter().map(|r| r.map_err(from_facade)).collect();
+    let results: Vec<Result<LodDone, CliError>> = run_lod_jobs(&jobs, &plan, &progress)
+        .into_iter()
+        .map(|r| r.map_err(|e| CliError::from_facade(e, None)))
+        .collect();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -146,8 +147,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// Options from the flags (the decimator's flags first, then budgets, loop options and
 /// `--out-dir`); any range error is a usage error (exit 2), before any work.
 fn plan(args: &Args) -> Result<LodPlan, CliError> {
-    let usage = |e: BudgetError| CliError::Usage(format!("--{e}"));
-    super::simplify::check_max_error(Some(args.max_error))?;
+    let usage = |e: BudgetError| CliError::from_facade(e, None);
+    super::flags::check_max_error(Some(args.max_error))?;
     let opts = LodOptions {
         batch: args.batch,
         patience: args.patience,
@@ -158,12 +159,8 @@ fn plan(args: &Args) -> Result<LodPlan, CliError> {
         estimates: args.estimates.into(),
         ..Default::default()
     };
-    let floor = super::simplify::checked_options(
-        args.faces,
-        args.ratio,
-        sidm::DEFAULT_FLOOR_RATIO,
-        &args.decimation,
-    )?;
+    let floor =
+        super::flags::checked_options(args.faces, args.ratio, sidm::DEFAULT_FLOOR_RATIO, &args.decimation)?;
     if args.compress && args.format == LodFormat::Obj {
         return Err(CliError::Usage("--compress writes glTF: add --format gltf or --format glb".into()));
     }
@@ -230,27 +227,4 @@ fn report(
     }
     text += &format!("{} file(s) -> {}, {:.1} s\n", jobs.len(), args.out_dir.display(), ms(t0) / 1e3);
     print_stdout(&text)
-}
-
-/// The facade's errors as the CLI's: usage errors and bad input exit 2, the rest 1; the
-/// message is the facade's one line.
-fn from_facade(e: BudgetError) -> CliError {
-    fn usage_or_input(e: &BudgetError) -> Option<bool> {
-        match e {
-            BudgetError::File { inner, .. } => usage_or_input(inner),
-            BudgetError::BadOption(_) => Some(true),
-            BudgetError::Io(sidm_io::IoError::Write { .. }) | BudgetError::Qem(_) => None,
-            BudgetError::DegenerateSource
-            | BudgetError::Mesh(_)
-            | BudgetError::Io(_)
-            | BudgetError::Saliency(_)
-            | BudgetError::Render(_)
-            | BudgetError::Spatial(_) => Some(false),
-        }
-    }
-    match usage_or_input(&e) {
-        Some(true) => CliError::Usage(e.to_string()),
-        Some(false) => CliError::Input(e.to_string()),
-        None => CliError::Other(anyhow::anyhow!("{e}")),
-    }
 }

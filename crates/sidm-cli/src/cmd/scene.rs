@@ -12,7 +12,8 @@
 //!         diagonal), notes (kept meshes and why)
 //! ```
 
-use super::simplify::{ms, Args};
+use super::flags::Args;
+use super::report::ms;
 use crate::error::CliError;
 use crate::load::{print_stdout, write_text};
 use serde_json::{json, Value};
@@ -121,7 +122,7 @@ fn scene_target(args: &Args, total: usize) -> Result<SceneTarget, CliError> {
             max_error: args.max_error.or(Some(sidm::DEFAULT_MAX_ERROR)),
             estimates: args.estimates.into(),
         };
-        b.validate().map_err(|e| CliError::Usage(format!("--{e}")))?;
+        b.validate().map_err(|e| CliError::from_facade(e, None))?;
         return Ok(SceneTarget::Budget(b));
     }
     match args.faces {
@@ -156,11 +157,15 @@ pub fn mesh_json(m: &MeshOutcome) -> Value {
 pub fn budget_error(e: BudgetError, path: &Path) -> CliError {
     let file = path.display();
     match e {
-        BudgetError::BadOption(m) => CliError::Usage(format!("{file}: {m}")),
+        BudgetError::BadOption(_) | BudgetError::OutOfRange { .. } => {
+            CliError::Usage(format!("{file}: {}", crate::error::facade_message(&e)))
+        }
         BudgetError::Saliency(_)
         | BudgetError::Render(_)
         | BudgetError::Spatial(_)
-        | BudgetError::DegenerateSource => CliError::Input(format!("{file}: {e}")),
+        | BudgetError::DegenerateSource => {
+            CliError::Input(format!("{file}: {}", crate::error::facade_message(&e)))
+        }
         e => CliError::Other(anyhow::Error::from(e).context(file.to_string())),
     }
 }

@@ -1,12 +1,14 @@
-//! `sidm simplify --budget B` / `--image-budget E` / `--max-error E` (SPEC §5 with issue 8's
-//! image rule and §5.7's error bound): what the CLI shows of a run of the facade
-//! ([`sidm::simplify_owned`]) — the progress bar on stderr and the summary line on stdout.
-//! The run, its notes and its report are the facade's.
+//! What the CLI shows of a run (`simplify`, with or without a budget, and `lod`): the
+//! progress bar on stderr, the summary line and the metrics reached on stdout, and the
+//! milliseconds of the `time_ms` keys. The run, its notes and its `--report` JSON are the
+//! facade's ([`sidm::simplify_owned`], [`sidm::report`]).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sidm::{Checkpoint, Simplified};
 use std::io::IsTerminal;
 use std::path::Path;
+
+pub use sidm::ms;
 
 /// The stdout line of `simplify` without the time: counts, and with a budget the metrics
 /// reached (`input`: vertices and faces of the cleaned input).
