@@ -96,7 +96,7 @@ fn issue_21_bad_options_and_meshes_are_errors() {
     let trap =
         Options { decimate: DecimateOptions { ratio: 0.1, ..Default::default() }, ..Default::default() };
     assert!(bad(trap).contains("faces or ratio"));
-    assert!(bad(Options { max_error: Some(2.0), ..Default::default() }).contains("max-error"));
+    assert!(bad(Options { max_error: Some(2.0), ..Default::default() }).contains("max_error"));
 
     let mut nan = mesh.clone();
     nan.positions[3][1] = f64::NAN;
