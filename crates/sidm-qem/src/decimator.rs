@@ -37,28 +37,11 @@
 //! ```
 //!
 //! Prefetches are hints: they change no result (the output is byte-identical with and
-//! without them). Measured on this machine (RAYON_NUM_THREADS=1, collapse CPU seconds,
-//! 10 %): igea 0.62 -> 0.37, dragon 2.85 -> 2.0. Tried and dropped: a Morton vertex order
-//! (dragon -10 %, igea 0 %), lazy re-keying (keys kept as lower bounds, re-keyed when
-//! popped: 4x the pops, each a cold visit; dragon +17 %; tried again with a stale flag per
-//! corner and exact re-costing at the pop, eager re-keying only near the queue's frontier:
-//! bunny instructions -2.5 % at best, a stale pop costs a full sift-down), an 8-ary heap
-//! (within noise).
-//!
-//! Per-collapse cost (callgrind, bunny at 10 %, instructions per collapse in `run`,
-//! inclusive): 14.8k -> 13.5k from the sort-free grouping of the ring's half-edges, the
-//! root-free face checks and box test, and the packed `u64` queue entries (`heap.rs`);
-//! outputs unchanged (igea, fandisk, nefertiti, spot byte-identical; meshes with borders
-//! by round-off of the border-plane sums). A ridge-regularised placement `(A + 1e-5 tr A
-//! I)^-1` instead of the truncated pseudo-inverse would save another 2k per collapse at a
-//! lower RMS on all five gated meshes, but the issue fixes the truncated pseudo-inverse, so
-//! it was not kept. On meshes with zero-area faces (dragon) the re-keying's degenerate-face
-//! test reads the local positions in the vertex records, which the quadric sums pull into
-//! cache anyway, instead of the separate source-unit array: dragon at 10 %, collapse
-//! 2.12 -> 1.93 s (1 thread, medians of 4 interleaved runs), outputs byte-identical at 2, 10
-//! and 50 % on bunny, nefertiti and dragon and at 10 % on every shared mesh. The hot per-vertex data (local position + quadric)
-//! is one 128-byte [`Vert`], so a ring vertex costs two adjacent lines instead of three
-//! scattered ones (the source-unit positions stay in `pos`, for the API and the output).
+//! without them). The hot per-vertex data (local position + quadric) is one 128-byte
+//! [`Vert`], so a ring vertex costs two adjacent lines instead of three scattered ones (the
+//! source-unit positions stay in `pos`, for the API and the output). What the prefetch
+//! saves, and what was tried and dropped (a Morton vertex order, lazy re-keying, an 8-ary
+//! heap, a ridge-regularised placement), is in docs/decisions/130-collapse-loop.md.
 //!
 //! Connectivity is a corner table with vertex→corner lists in one arena
 //! (`corner_lists.rs`): corner `c = 3f + k` is slot `k` of face `f`. Face ids are stable, so a corner id names a half-edge
@@ -80,6 +63,7 @@
 use crate::corner_lists::CornerLists;
 use crate::heap::IndexedHeap;
 use crate::placement::{place, Pinned};
+use crate::prefetch::{prefetch, prefetch_ptr};
 use crate::quadric::Quadric;
 use crate::stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule};
 use crate::wedges::CornerAttributes;
@@ -176,6 +160,8 @@ pub(crate) struct Candidate {
 /// Why a popped collapse was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Reject {
+    /// An endpoint is non-manifold, or both are frozen: the edge is never collapsed.
+    Frozen,
     Link,
     NormalTurn,
     Fold,
@@ -189,6 +175,7 @@ impl crate::Rejections {
     /// Count one refusal.
     pub(crate) fn count(&mut self, r: Reject) {
         match r {
+            Reject::Frozen => self.frozen += 1,
             Reject::Link => self.link += 1,
             Reject::NormalTurn => self.normal_turn += 1,
             Reject::Fold => self.fold += 1,
@@ -657,7 +644,7 @@ impl Decimator {
         let k = (corner % 3) as usize;
         let (u, v) = (f[k], f[(k + 1) % 3]);
         if !self.eligible(u, v) {
-            return Err(Reject::Link);
+            return Err(Reject::Frozen);
         }
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             prefetch(&self.faces[(c / 3) as usize]);
@@ -877,27 +864,6 @@ impl Decimator {
 #[inline]
 pub(crate) fn queue_key(priority: f64) -> f32 {
     priority as f32
-}
-
-/// Hint the cache to fetch the line at `p` (no-op off x86-64).
-#[inline(always)]
-pub(crate) fn prefetch_ptr(p: *const u8) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching is a hint; it never faults, even on an invalid or dangling
-    // address, and reads nothing the program can observe.
-    #[allow(unused_unsafe)]
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
-
-/// Hint the cache to fetch the line holding `x` (no-op off x86-64).
-#[inline(always)]
-fn prefetch<T>(x: &T) {
-    prefetch_ptr(x as *const T as *const u8);
 }
 
 /// The first checkpoint of the schedule `next, next - every, ...` below `faces` (0 at most).

@@ -22,30 +22,15 @@
 //! test: it costs a BVH query per face, so the loop asks it only of a collapse that
 //! passed everything else and is about to be made.
 //!
-//! Measured (harness, sidm alone, dragon at 50 / 10 / 2 %): faces flagged as flipped
-//! 81 / 136 / 121 → 83 / 123 / 119; of those, faces the source around which mostly faces
-//! the other way (`examples/flip_context.rs` in sidm-bench: below 0.4 within half the
-//! face's longest edge) 6 / 11 / 17 → 5 / 4 / 13; RMS at 2 % +1.6 % (2.42e-4, MeshLab
-//! 2.51e-4), the other ratios and meshes within 0.1 %. Applied to every face instead of
-//! the border ones it cost nefertiti's Hausdorff max at 2 % a third.
+//! Testing two border corners, not one and not every face, is measured in
+//! docs/decisions/135-fold-test-at-borders.md (every face cost nefertiti's Hausdorff max).
 
 use crate::decimator::{Decimator, Reject, BORDER, NEAR};
 
 /// The fold test applies to new faces with at least this many border corners.
 const FOLD_BORDER_CORNERS: usize = 2;
 
-#[inline]
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-#[inline]
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
+pub(crate) use sidm_mesh::vec3::{cross, dot, sub};
 
 /// Squared quality `(4√3·area / Σ edge²)²` of the triangle with edge vectors `ea = a - m`,
 /// `eb = b - m` and squared cross product length `n2` (squares: no root per face).
