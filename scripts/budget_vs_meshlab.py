@@ -128,9 +128,10 @@ def fmt(xs):
 
 def budget_rows(a, meshes, tmp):
     """The budget table's rows: sidm and MeshLab alternated, `a.reps` times per mesh."""
-    # One untimed warm-up of each tool (page cache, pymeshlab's plugins).
-    run_sidm(a.sidm, meshes[0], a.budget, tmp)
-    run_meshlab(meshes[0], 1000)
+    # One untimed warm-up of each tool (pymeshlab's plugins, the binary's pages) on a small mesh.
+    warm = os.path.join(SHARED, "spot.obj")
+    run_sidm(a.sidm, warm, a.budget, tmp)
+    run_meshlab(warm, 1000)
     rows = []
     for mesh in meshes:
         walls, mls, whole, phases, cpu_s, cpu_m = [], [], [], {k: [] for k in PHASES}, [], []
@@ -163,9 +164,10 @@ def budget_rows(a, meshes, tmp):
 
 
 def image_rows(a, tmp):
-    """`--image-budget 0.01` against `--budget B` on nefertiti and DamagedHelmet, alternated."""
+    """`--image-budget 0.01` against `--budget B` on nefertiti and DamagedHelmet (or the meshes
+    given), alternated."""
     rows = []
-    for mesh in (os.path.join(SHARED, "nefertiti.obj"), os.path.join(ASSETS, "DamagedHelmet.glb")):
+    for mesh in a.meshes or (os.path.join(SHARED, "nefertiti.obj"), os.path.join(ASSETS, "DamagedHelmet.glb")):
         if not os.path.exists(mesh):
             print(f"skipping {mesh}: absent", file=sys.stderr)
             continue
@@ -181,7 +183,7 @@ def image_rows(a, tmp):
             faces["image"], err = r["output"]["faces"], r.get("image_error")
         ratio = statistics.median(img) / statistics.median(sid)
         rows.append(f"| {os.path.basename(mesh)} | {fmt(sid)} ({faces['sidm']} faces) | {fmt(img)} "
-                    f"({faces['image']} faces, image error {err:.4f}) | **{ratio:.2f}×** | {fmt(cpu_s)} | {fmt(cpu_i)} "
+                    f"({faces['image']} faces, image error {err if err is None else round(err, 4)}) | **{ratio:.2f}×** | {fmt(cpu_s)} | {fmt(cpu_i)} "
                     f"| {statistics.median(cpu_i) / statistics.median(cpu_s):.2f}× |")
         print(rows[-1], file=sys.stderr)
     return [f"`sidm simplify X OUT --image-budget 0.01` against `--budget {a.budget}`, whole processes, "
@@ -236,6 +238,7 @@ def check_rows(a, meshes, tmp):
             env = dict(os.environ, RAYON_NUM_THREADS=str(n))
             _, r = run_sidm(a.sidm, mesh, a.budget, tmp, env=env, tag=f"-t{n}")
             r.pop("time_ms", None)
+            r["output"].pop("file", None)  # the two runs write to different paths
             out, _ = out_path(mesh, tmp, f"-t{n}")
             res[n] = (open(out, "rb").read(), r)
         exact = sidm_from_scratch(a.sidm, mesh, out_path(mesh, tmp, "-t2")[0])
@@ -245,7 +248,7 @@ def check_rows(a, meshes, tmp):
                     f"| {'yes' if same_report else '**no**'} |")
         print(rows[-1], file=sys.stderr)
     return ["Outputs: the report's SIDM, `sidm compare SRC OUT --json` from scratch, and RAYON_NUM_THREADS=1 "
-            "against 2 (output bytes; report without `time_ms`).", "",
+            "against 2 (output bytes; report without `time_ms` and the output's path).", "",
             "| mesh | faces | report SIDM | compare SIDM | <= B | same output 1/2 threads | same report |",
             "|---|---:|---:|---:|---|---|---|"] + rows
 
