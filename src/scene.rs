@@ -11,7 +11,8 @@
 //!     budget B, image budget, error bound E (any of them; --faces/--ratio the floor)
 //!                    -> simplify_to_budget(mesh, floor, B, E_mesh)  (SIDM against its source)
 //!                       E_mesh := E * D / (diag(mesh) * stretch(instances))
-//!                       source entropy 0 -> kept (noted), or the image budget alone
+//!                       source entropy 0 -> kept (noted), or the image budget alone,
+//!                       or the error bound alone when one was asked for
 //!     decimated: carried tangents dropped (the writer regenerates them, MikkTSpace)
 //!     nothing removed: the source untouched, unless a normal-mapped primitive lacks
 //!                      TANGENT (rebuilt as it is, so that the writer generates them)
@@ -53,6 +54,10 @@ pub struct SceneOptions {
     pub target: SceneTarget,
     /// Sampling of the two-sided Hausdorff error of each mesh.
     pub geometric: ErrorOptions,
+    /// The budget's `max_error` was asked for (not the default guard): a mesh SIDM cannot
+    /// measure (salient entropy 0) is then decimated by the error bound alone instead of
+    /// kept (SPEC §5.9).
+    pub max_error_given: bool,
 }
 
 /// What happened to one mesh.
@@ -180,6 +185,12 @@ fn simplify_mesh(
                         .push("salient entropy 0 (SIDM cannot measure it): the image budget alone".into());
                     let image_only = BudgetOptions { budget: None, ..b.clone() };
                     simplify_to_budget(&mesh, &opts.decimate, &image_only, &mut |_| {})?
+                }
+                Err(BudgetError::DegenerateSource) if opts.max_error_given && b.max_error.is_some() => {
+                    out.notes
+                        .push("salient entropy 0 (SIDM cannot measure it): the error bound alone".into());
+                    let bound_only = BudgetOptions { budget: None, ..b.clone() };
+                    simplify_to_budget(&mesh, &opts.decimate, &bound_only, &mut |_| {})?
                 }
                 Err(BudgetError::DegenerateSource) => {
                     out.notes

@@ -20,6 +20,7 @@ fn ratio(r: f64) -> SceneOptions {
         decimate: DecimateOptions { ratio: r, ..Default::default() },
         target: SceneTarget::PerMesh,
         geometric: ErrorOptions::default(),
+        max_error_given: false,
     }
 }
 
@@ -196,6 +197,33 @@ fn issue_20_budget_per_mesh_keeps_a_degenerate_mesh_with_a_note() {
     let r = simplify_scene(&scene, &opts).unwrap();
     assert!(r.meshes[0].mesh.is_none());
     assert!(r.meshes[0].notes.iter().any(|n| n.contains("salient entropy is 0")), "{:?}", r.meshes[0].notes);
+}
+
+/// SPEC §5.9: a mesh of salient entropy 0 (a flat 16 x 16 grid) under a budget is kept,
+/// unless an error bound was asked for: then the bound alone decimates it, and holds.
+#[test]
+fn issue_20_an_asked_error_bound_applies_to_a_mesh_sidm_cannot_measure() {
+    let mut d = common::scenes::Doc::new();
+    let (p, _, _, idx) = common::scenes::grid(16, 16, 1.0, 1.0, |_, _| 0.0);
+    let pos = d.floats(&p, "VEC3", true, Some(34962));
+    let ind = d.ints(&idx, "SCALAR", common::scenes::U16, false, false);
+    let m = d.mesh(serde_json::json!({ "name": "flat", "primitives": [{ "attributes": { "POSITION": pos }, "indices": ind }] }));
+    d.node(serde_json::json!({ "name": "floor", "mesh": m }));
+    d.json["scenes"] = serde_json::json!([{ "nodes": [0] }]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("flat.glb");
+    std::fs::write(&path, d.glb()).unwrap();
+    let scene = read_gltf_scene(&path).unwrap();
+    let b = BudgetOptions { budget: Some(0.05), max_error: Some(0.01), ..Default::default() };
+    let mut opts = SceneOptions { target: SceneTarget::Budget(b), ..ratio(sidm::DEFAULT_FLOOR_RATIO) };
+    let kept = simplify_scene(&scene, &opts).unwrap();
+    assert!(kept.meshes[0].mesh.is_none(), "the default guard alone keeps it");
+    opts.max_error_given = true;
+    let r = simplify_scene(&scene, &opts).unwrap();
+    let o = &r.meshes[0];
+    assert!(o.notes.iter().any(|n| n.contains("the error bound alone")), "{:?}", o.notes);
+    assert!(o.faces_out < o.faces_in / 4, "{} -> {}", o.faces_in, o.faces_out);
+    assert!(o.hausdorff_max <= 0.01, "{}", o.hausdorff_max);
 }
 
 /// The same scene gives byte-identical files on one thread and on two.

@@ -54,7 +54,12 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
         // the floor of --faces N is the scene's total too
         decimate.ratio = (n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
     }
-    let so = SceneOptions { decimate, target, geometric: Default::default() };
+    let so = SceneOptions {
+        decimate,
+        target,
+        geometric: Default::default(),
+        max_error_given: args.max_error.is_some(),
+    };
     let t = Instant::now();
     let r = simplify_scene(&scene, &so).map_err(|e| budget_error(e, &args.input))?;
     let simplify_ms = ms(t);
