@@ -13,7 +13,7 @@
 //! ```
 
 use crate::attribute_quadric::AttributeQuadrics;
-use crate::decimator::NONE;
+use crate::flags::NONE;
 use crate::normal_wedges::NormalWedges;
 use crate::wedges::CornerAttributes;
 use sidm_mesh::{Groups, Materials};

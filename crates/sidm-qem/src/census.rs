@@ -9,7 +9,7 @@
 //!           a small part's shape, source flip  -> blocked.small_part / .source_flip
 //! ```
 
-use crate::decimator::Decimator;
+use crate::state::Decimator;
 use crate::Rejections;
 
 impl Decimator {

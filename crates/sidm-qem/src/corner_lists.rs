@@ -22,6 +22,15 @@ struct Slot {
     cap: u32,
 }
 
+/// The decimator's connectivity the attributes are built on: its faces (welded:
+/// `sidm_mesh::weld_coincident`), which of them are live, and the vertex corner lists.
+#[derive(Clone, Copy)]
+pub(crate) struct Connectivity<'a> {
+    pub faces: &'a [[u32; 3]],
+    pub alive: &'a [bool],
+    pub lists: &'a CornerLists,
+}
+
 #[derive(Debug, Clone, Default)]
 pub(crate) struct CornerLists {
     slots: Vec<Slot>,

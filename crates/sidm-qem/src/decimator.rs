@@ -60,157 +60,22 @@
 //!          vr
 //! ```
 
-use crate::corner_lists::CornerLists;
-use crate::heap::IndexedHeap;
+use crate::candidate::{Candidate, Reject};
+use crate::cost::{dist2, queue_key, rms_error, LARGE_COLLAPSE, LENGTH_TERM};
+use crate::flags::{pinned, ALIVE, BORDER, NEAR, NONE};
 use crate::placement::{place, Pinned};
 use crate::prefetch::{prefetch, prefetch_ptr};
-use crate::quadric::Quadric;
-use crate::stop_rule::{CollapseEvent, CollapseRecord, Control, StateView, StopRule};
-use crate::wedges::CornerAttributes;
-use crate::{DecimateOptions, DecimateStats, QemError, StopReason};
-use sidm_mesh::Mesh;
+use crate::prunable::Prune;
+use crate::record::CollapseRecord;
+use crate::state::Decimator;
+use crate::stop_rule::{CollapseEvent, Control, StateView, StopRule};
+use crate::{DecimateStats, QemError, StopReason};
 use std::time::Instant;
 
-pub(crate) const NONE: u32 = u32::MAX;
-/// Vertex flags.
-pub(crate) const ALIVE: u8 = 1;
-pub(crate) const BORDER: u8 = 2;
-pub(crate) const FROZEN: u8 = 4;
-pub(crate) const NON_MANIFOLD: u8 = 8;
-/// Within `source_flips::GUARDED_RINGS` rings of a border of the source, or merged with
-/// such a vertex (only with the source-flip guard).
-pub(crate) const NEAR: u8 = 16;
 /// Rescans of a dry queue before giving up (each one must have been preceded by progress).
 const MAX_RESCANS: usize = 16;
 
-/// The decimator's whole state. `Clone` is a snapshot: a clone plus
-/// [`Decimator::replay`] of the records taken after it reproduces the state exactly.
-#[derive(Debug, Clone)]
-pub struct Decimator {
-    pub(crate) opts: DecimateOptions,
-    pub(crate) target: usize,
-    /// Positions in source units, by original index.
-    pub(crate) pos: Vec<[f64; 3]>,
-    /// Local frame of the quadrics: `(p - center) * inv_scale` (diagonal 1).
-    pub(crate) center: [f64; 3],
-    pub(crate) scale: f64,
-    pub(crate) inv_scale: f64,
-    /// Per vertex, by original index: the quadric and the local position (hot data).
-    pub(crate) vert: Vec<Vert>,
-    pub(crate) vflags: Vec<u8>,
-    pub(crate) faces: Vec<[u32; 3]>,
-    pub(crate) face_alive: Vec<bool>,
-    pub(crate) lists: CornerLists,
-    pub(crate) live_faces: usize,
-    /// False when the input has no zero-area face (SPEC §1) and `min_quality > 0` keeps
-    /// collapses from making new ones: the degenerate-first checks are then skipped.
-    pub(crate) zero_area_faces: bool,
-    pub(crate) live_vertices: usize,
-    pub(crate) heap: IndexedHeap,
-    pub(crate) cos_max_turn: f64,
-    // Scratch (reused, never reallocated in steady state).
-    pub(crate) ring: Vec<u32>,
-    pub(crate) pairs: Vec<(u32, u32, bool)>,
-    // Dirty tracking for checkpoints.
-    pub(crate) track_dirty: bool,
-    pub(crate) dirty_flag: Vec<bool>,
-    pub(crate) dirty: Vec<u32>,
-    pub(crate) records: Vec<CollapseRecord>,
-    pub(crate) collapses: usize,
-    pub(crate) collapses_at_build: usize,
-    pub(crate) stats: DecimateStats,
-    /// Wedges, attribute quadrics and materials (`wedges.rs`); None for a mesh without
-    /// attributes, which then runs exactly the geometry-only path.
-    pub(crate) attr: Option<Box<CornerAttributes>>,
-    /// The source near its borders (`DecimateOptions::source_flip_guard`), shared by the
-    /// parts and the snapshots.
-    pub(crate) source_flips: Option<std::sync::Arc<crate::source_flips::SourceFlips>>,
-    /// The parts that `DecimateOptions::prune_error` lets go whole (`prune.rs`).
-    pub(crate) prune: Option<Box<crate::prune::Prune>>,
-}
-
-/// The hot per-vertex data of the collapse loop, two whole cache lines (124 of 128 bytes:
-/// 14 f64 and 3 f32; one more f64 would make it three): the local position
-/// (`Decimator::local` of the source one: what the placement and the face checks read),
-/// the quadric (what the placement and the re-keying read) and the region normal (the
-/// face checks' fold test at borders).
-#[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(64))]
-pub(crate) struct Vert {
-    pub lp: [f64; 3],
-    pub q: Quadric,
-    /// Σ area · unit normal (local frame) of the source faces around the source vertices
-    /// merged into this one: which way the source this vertex stands for faces. Summed
-    /// through the collapses like the quadric. f32: only its sign against a face normal is
-    /// used, and it keeps the record in two cache lines.
-    pub n: [f32; 3],
-}
-const _: () = assert!(std::mem::size_of::<Vert>() == 128, "Vert must stay two cache lines");
-
-/// A validated collapse, ready to apply.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Candidate {
-    pub kept: u32,
-    pub removed: u32,
-    pub position: [f64; 3],
-    pub priority: f64,
-    pub error: f64,
-}
-
-/// Why a popped collapse was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Reject {
-    /// An endpoint is non-manifold, or both are frozen: the edge is never collapsed.
-    Frozen,
-    Link,
-    NormalTurn,
-    Fold,
-    Quality,
-    Seam,
-    UvFlip,
-    Skin,
-}
-
-impl crate::Rejections {
-    /// Count one refusal.
-    pub(crate) fn count(&mut self, r: Reject) {
-        match r {
-            Reject::Frozen => self.frozen += 1,
-            Reject::Link => self.link += 1,
-            Reject::NormalTurn => self.normal_turn += 1,
-            Reject::Fold => self.fold += 1,
-            Reject::Quality => self.quality += 1,
-            Reject::Seam => self.seam += 1,
-            Reject::UvFlip => self.uv_flip += 1,
-            Reject::Skin => self.skin += 1,
-        }
-    }
-}
-
-/// The compacted result of a decimation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Decimated {
-    /// Live vertices in increasing original index, live faces in original order.
-    pub mesh: Mesh,
-    /// `vertex_birth[i]`: the input vertex output vertex `i` is (it may have moved).
-    pub vertex_birth: Vec<u32>,
-    /// `face_birth[j]`: the input face output face `j` is (relabelled, never re-created).
-    pub face_birth: Vec<u32>,
-    pub stats: DecimateStats,
-}
-
 impl Decimator {
-    /// Build quadrics, flags, wedges and the queue for `mesh` (positions, faces, and the
-    /// UV / normal wedges and materials when present). Fails on bad options or an unclean
-    /// mesh.
-    pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
-        let t0 = Instant::now();
-        let target = opts.target_for(mesh.faces.len())?;
-        let mut d = Self::build(mesh, opts, target)?;
-        d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
-        Ok(d)
-    }
-
     /// Run collapses until the face target, the stop rule or the guarantees stop it.
     /// Can be called again (e.g. after lowering the target) and continues from where it
     /// stopped. Checkpoints fall every `checkpoint_every` faces from the face count at the
@@ -277,12 +142,7 @@ impl Decimator {
                     continue;
                 }
             }
-            if self
-                .prune
-                .as_deref()
-                .and_then(crate::prune::Prune::next_error)
-                .is_some_and(|e| e <= cand.error)
-            {
+            if self.prune.as_deref().and_then(Prune::next_error).is_some_and(|e| e <= cand.error) {
                 self.prune_next();
                 if self.face_alive[(corner / 3) as usize] {
                     self.heap.set(corner, key);
@@ -333,25 +193,6 @@ impl Decimator {
         &self.stats
     }
 
-    /// Change the face target (e.g. to continue a run further). Same rules as
-    /// `DecimateOptions::target_faces`.
-    pub fn set_target(&mut self, target_faces: usize) -> Result<(), QemError> {
-        if target_faces == 0 {
-            return Err(QemError::ZeroTarget);
-        }
-        self.target = target_faces;
-        self.stats.target_faces = target_faces;
-        Ok(())
-    }
-
-    /// NEAR when source vertex `v` is near a border of the source (ids of the input).
-    pub(crate) fn near_flag(&self, v: u32) -> u8 {
-        match &self.source_flips {
-            Some(sf) if sf.guarded(v) => NEAR,
-            _ => 0,
-        }
-    }
-
     /// Apply recorded collapses exactly (positions, faces, quadrics, flags, dirty set).
     /// Meant for a snapshot (a clone) taken when the records started. The queue is kept
     /// consistent, but pops that a run rejected or re-keyed in between are not replayed, so
@@ -386,136 +227,6 @@ impl Decimator {
         self.stats.output_vertices = self.live_vertices;
         self.stats.collapses = self.collapses;
         Ok(())
-    }
-
-    /// Collapses recorded so far (empty unless `record_collapses`).
-    pub fn records(&self) -> &[CollapseRecord] {
-        &self.records
-    }
-    pub fn stats(&self) -> &DecimateStats {
-        &self.stats
-    }
-    pub fn options(&self) -> &DecimateOptions {
-        &self.opts
-    }
-    pub fn target(&self) -> usize {
-        self.target
-    }
-    /// Positions by original vertex index, source units.
-    pub fn positions(&self) -> &[[f64; 3]] {
-        &self.pos
-    }
-    pub fn is_alive(&self, v: u32) -> bool {
-        self.vflags[v as usize] & ALIVE != 0
-    }
-    /// Faces by original index (check [`Self::face_alive`]).
-    pub fn faces(&self) -> &[[u32; 3]] {
-        &self.faces
-    }
-    pub fn face_alive(&self, f: u32) -> bool {
-        self.face_alive[f as usize]
-    }
-    pub fn live_faces(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
-        self.faces.iter().zip(&self.face_alive).filter(|(_, &a)| a).map(|(f, _)| *f)
-    }
-    pub fn face_count(&self) -> usize {
-        self.live_faces
-    }
-    pub fn vertex_count(&self) -> usize {
-        self.live_vertices
-    }
-    /// Live faces around `v` (its 1-ring), in list order.
-    pub fn vertex_faces(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        self.lists.get(v).iter().map(|&c| c / 3)
-    }
-    /// Vertices changed since the last checkpoint (sorted at checkpoints).
-    pub fn dirty(&self) -> &[u32] {
-        &self.dirty
-    }
-    /// Start (or keep) tracking dirty vertices and forget the current set.
-    pub fn reset_dirty(&mut self) {
-        self.track_dirty = true;
-        self.clear_dirty();
-    }
-    pub fn collapses(&self) -> usize {
-        self.collapses
-    }
-
-    /// Bytes held by the decimator's arrays (capacity, not counting the input mesh).
-    pub fn memory_bytes(&self) -> usize {
-        use std::mem::size_of;
-        let nv = self.pos.capacity();
-        nv * (size_of::<[f64; 3]>() + size_of::<Vert>() + 1 + 1)
-            + self.faces.capacity() * (size_of::<[u32; 3]>() + 1)
-            + self.lists.bytes()
-            + self.heap.heap_bytes()
-            + self.dirty.capacity() * 4
-            + self.records.capacity() * size_of::<CollapseRecord>()
-            + self.attr.as_ref().map_or(0, |a| a.bytes())
-    }
-
-    /// The compacted mesh with its birth maps, and its UV / normal wedges (only the used
-    /// values, in first-use order, normals renormalised) and materials when the input had
-    /// them.
-    pub fn to_decimated(&self) -> Decimated {
-        let mut remap = vec![NONE; self.pos.len()];
-        let mut positions = Vec::with_capacity(self.live_vertices);
-        let mut vertex_birth = Vec::with_capacity(self.live_vertices);
-        for (v, p) in self.pos.iter().enumerate() {
-            if self.vflags[v] & ALIVE != 0 {
-                remap[v] = positions.len() as u32;
-                positions.push(*p);
-                vertex_birth.push(v as u32);
-            }
-        }
-        let mut faces = Vec::with_capacity(self.live_faces);
-        let mut face_birth = Vec::with_capacity(self.live_faces);
-        for (f, t) in self.faces.iter().enumerate() {
-            if self.face_alive[f] {
-                faces.push(t.map(|v| remap[v as usize]));
-                face_birth.push(f as u32);
-            }
-        }
-        let mut stats = self.stats.clone();
-        stats.output_faces = faces.len();
-        stats.output_vertices = positions.len();
-        let mut mesh = Mesh::new(positions, faces);
-        if let Some(a) = &self.attr {
-            a.write_to(&mut mesh, &face_birth);
-        }
-        Decimated { mesh, vertex_birth, face_birth, stats }
-    }
-
-    /// The compacted mesh (see [`Self::to_decimated`] for the birth maps).
-    pub fn to_mesh(&self) -> Mesh {
-        self.to_decimated().mesh
-    }
-
-    fn clear_dirty(&mut self) {
-        for &v in &self.dirty {
-            self.dirty_flag[v as usize] = false;
-        }
-        self.dirty.clear();
-    }
-
-    #[inline]
-    pub(crate) fn touch(&mut self, v: u32) {
-        if self.track_dirty && !self.dirty_flag[v as usize] {
-            self.dirty_flag[v as usize] = true;
-            self.dirty.push(v);
-        }
-    }
-
-    #[inline]
-    pub(crate) fn local(&self, p: [f64; 3]) -> [f64; 3] {
-        let s = self.inv_scale;
-        [(p[0] - self.center[0]) * s, (p[1] - self.center[1]) * s, (p[2] - self.center[2]) * s]
-    }
-
-    #[inline]
-    pub(crate) fn to_source(&self, x: [f64; 3]) -> [f64; 3] {
-        let s = self.scale;
-        [x[0] * s + self.center[0], x[1] * s + self.center[1], x[2] * s + self.center[2]]
     }
 
     /// Hint the cache to fetch both lines of `w`'s hot data.
@@ -605,36 +316,6 @@ impl Decimator {
         let (pu, pv) = (a.lp, b.lp);
         let p = place(&q, pu, pv, pinned);
         p.error + LENGTH_TERM * dist2(pu, pv)
-    }
-
-    /// Is the face of half-edge `corner` zero-area (SPEC §1's test, on the local positions
-    /// the quadrics already pulled into cache)? Such edges go first (priority 0), so
-    /// degenerate faces are removed by collapses early.
-    #[inline]
-    pub(crate) fn corner_face_is_zero_area(&self, corner: u32) -> bool {
-        if !self.zero_area_faces {
-            return false;
-        }
-        let t = self.faces[(corner / 3) as usize];
-        let p = |k: usize| self.vert[t[k] as usize].lp;
-        sidm_mesh::is_zero_area(p(0), p(1), p(2))
-    }
-
-    /// Does a face on the edge `u`–`v` have zero area?
-    pub(crate) fn edge_on_zero_area_face(&self, u: u32, v: u32) -> bool {
-        self.zero_area_faces
-            && self
-                .lists
-                .get(u)
-                .iter()
-                .any(|&c| self.faces[(c / 3) as usize].contains(&v) && self.corner_face_is_zero_area(c))
-    }
-
-    /// May `u`–`v` ever be collapsed? (No non-manifold endpoint, not both frozen.)
-    #[inline]
-    pub(crate) fn eligible(&self, u: u32, v: u32) -> bool {
-        let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
-        (fu | fv) & NON_MANIFOLD == 0 && (fu & fv) & FROZEN == 0
     }
 
     /// Full evaluation of the popped edge `corner`: link condition, placement, face
@@ -858,49 +539,10 @@ impl Decimator {
     }
 }
 
-/// The queue key of a priority (f32: monotone, so comparisons in the key domain agree).
-/// Dropping more mantissa bits, so that near-equal costs tie and pop in corner order,
-/// was measured: no speed-up.
-#[inline]
-pub(crate) fn queue_key(priority: f64) -> f32 {
-    priority as f32
-}
-
 /// The first checkpoint of the schedule `next, next - every, ...` below `faces` (0 at most).
 fn below(mut next: usize, every: usize, faces: usize) -> usize {
     while next >= faces && next > 0 {
         next = next.saturating_sub(every);
     }
     next
-}
-
-/// A collapse error above this (fraction of the diagonal) is counted in
-/// `DecimateStats::large_collapses`: the default error bound of the budget modes.
-pub(crate) const LARGE_COLLAPSE: f64 = 0.01;
-
-/// Weight of the edge-length tie-breaker in the priority (local units, diagonal 1).
-pub(crate) const LENGTH_TERM: f64 = 1e-15;
-
-#[inline]
-pub(crate) fn pinned(fu: u8, fv: u8) -> Pinned {
-    match (fu & FROZEN != 0, fv & FROZEN != 0) {
-        (true, false) => Pinned::U,
-        (false, true) => Pinned::V,
-        _ => Pinned::None,
-    }
-}
-
-#[inline]
-pub(crate) fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-}
-
-/// `sqrt(E(x) / weight)`: RMS plane distance in local units (fraction of the diagonal).
-#[inline]
-pub(crate) fn rms_error(q: &Quadric, x: [f64; 3]) -> f64 {
-    if q.weight > 0.0 {
-        (q.eval(x) / q.weight).sqrt()
-    } else {
-        0.0
-    }
 }

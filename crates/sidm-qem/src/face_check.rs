@@ -25,12 +25,14 @@
 //! Testing two border corners, not one and not every face, is measured in
 //! docs/decisions/135-fold-test-at-borders.md (every face cost nefertiti's Hausdorff max).
 
-use crate::decimator::{Decimator, Reject, BORDER, NEAR};
+use crate::candidate::Reject;
+use crate::flags::{BORDER, NEAR};
+use crate::state::Decimator;
 
 /// The fold test applies to new faces with at least this many border corners.
 const FOLD_BORDER_CORNERS: usize = 2;
 
-pub(crate) use sidm_mesh::vec3::{cross, dot, sub};
+use sidm_mesh::vec3::{cross, dot, sub};
 
 /// Squared quality `(4√3·area / Σ edge²)²` of the triangle with edge vectors `ea = a - m`,
 /// `eb = b - m` and squared cross product length `n2` (squares: no root per face).

@@ -20,16 +20,21 @@
 //! Every per-vertex result depends only on the input and is gathered in vertex order, so
 //! the state is identical for any number of threads.
 
+use crate::corner_lists::Connectivity;
 use crate::corner_lists::CornerLists;
-use crate::decimator::{queue_key, Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
+use crate::cost::queue_key;
+use crate::flags::{ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
+use crate::prunable::Prune;
 use crate::quadric::Quadric;
 use crate::source_flips::SourceFlips;
-use crate::wedges::{AttributeWeights, Connectivity, CornerAttributes};
+use crate::state::{Decimator, Vert};
+use crate::wedges::{AttributeWeights, CornerAttributes};
 use crate::Weld;
 use crate::{DecimateOptions, DecimateStats, QemError};
 use rayon::prelude::*;
 use sidm_mesh::Mesh;
+use std::time::Instant;
 
 /// Vertices per parallel job (fixed, so the work split never depends on the pool).
 const CHUNK: usize = 4096;
@@ -72,6 +77,17 @@ fn single_fan(half: &[(u32, u32, u32)], start: usize) -> bool {
 }
 
 impl Decimator {
+    /// Build quadrics, flags, wedges and the queue for `mesh` (positions, faces, and the
+    /// UV / normal wedges and materials when present). Fails on bad options or an unclean
+    /// mesh.
+    pub fn new(mesh: &Mesh, opts: &DecimateOptions) -> Result<Self, QemError> {
+        let t0 = Instant::now();
+        let target = opts.target_for(mesh.faces.len())?;
+        let mut d = Self::build(mesh, opts, target)?;
+        d.stats.init_ms = t0.elapsed().as_secs_f64() * 1e3;
+        Ok(d)
+    }
+
     /// Quadrics, flags, wedges and the queue of `mesh` (copied).
     pub(crate) fn build(mesh: &Mesh, opts: &DecimateOptions, target: usize) -> Result<Self, QemError> {
         let geometry = Mesh::new(mesh.positions.clone(), mesh.faces.clone());
@@ -153,7 +169,7 @@ impl Decimator {
         d.classify_and_accumulate();
         d.init_kinds();
         if let Some(bound) = opts.prune_error {
-            d.prune = crate::prune::Prune::build(&d, bound).map(Box::new);
+            d.prune = Prune::build(&d.faces, &d.face_alive, &d.pos, d.scale, bound).map(Box::new);
         }
         if let Some(sf) = d.source_flips.clone() {
             for (v, f) in d.vflags.iter_mut().enumerate() {

@@ -49,11 +49,14 @@
 mod attribute_layout;
 mod attribute_parts;
 mod attribute_quadric;
+mod candidate;
 mod census;
 mod corner_lists;
+mod cost;
 mod decimator;
 mod error;
 mod face_check;
+mod flags;
 /// Public for `benches/heap.rs` only (the queue against `priority-queue`).
 #[doc(hidden)]
 pub mod heap;
@@ -64,22 +67,25 @@ mod options;
 mod partition;
 mod placement;
 mod prefetch;
+mod prunable;
 mod prune;
 mod quadric;
+mod record;
+mod seam_kind;
 mod seams;
 mod skin;
 mod source_flips;
+mod state;
 mod stats;
 mod stop_rule;
 mod wedges;
 
-pub use decimator::{Decimated, Decimator};
 pub use error::QemError;
 pub use options::{DecimateOptions, Weld};
+pub use record::CollapseRecord;
+pub use state::{Decimated, Decimator};
 pub use stats::{DecimateStats, Rejections, StopReason};
-pub use stop_rule::{
-    CollapseEvent, CollapseRecord, Control, FirstCheckpoint, StateView, StopRule, TargetOnly,
-};
+pub use stop_rule::{CollapseEvent, Control, FirstCheckpoint, StateView, StopRule, TargetOnly};
 
 use init::Init;
 use sidm_mesh::Mesh;

@@ -13,7 +13,9 @@
 //!                                          # an isolated triangle or an ear
 //! ```
 
-use crate::decimator::{Decimator, Reject, BORDER, NONE};
+use crate::candidate::Reject;
+use crate::flags::{BORDER, NONE};
+use crate::state::Decimator;
 
 impl Decimator {
     /// Both 1-rings are gathered into small scratch arrays and intersected there (no

@@ -24,8 +24,8 @@
 //! ```
 
 use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
-use crate::decimator::NONE;
-use crate::wedges::Connectivity;
+use crate::corner_lists::Connectivity;
+use crate::flags::NONE;
 use sidm_mesh::vec3::dot;
 use sidm_mesh::Mesh;
 

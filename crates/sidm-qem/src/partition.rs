@@ -36,9 +36,10 @@
 
 use crate::attribute_parts::WedgeIds;
 use crate::corner_lists::CornerLists;
-use crate::decimator::{Decimator, Vert, ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
+use crate::flags::{ALIVE, BORDER, FROZEN, NEAR, NON_MANIFOLD};
 use crate::heap::IndexedHeap;
 use crate::quadric::Quadric;
+use crate::state::{Decimator, Vert};
 use crate::wedges::CornerAttributes;
 use crate::{DecimateStats, TargetOnly};
 use rayon::prelude::*;

@@ -27,11 +27,16 @@
 //! Kinds are recomputed from the current corners when a collapse is evaluated (a few
 //! dozen half-edges), so they follow the mesh as it changes.
 
-use crate::decimator::{dist2, pinned, Candidate, Decimator, Reject, BORDER, LENGTH_TERM, NONE};
+use crate::candidate::{Candidate, Reject};
+use crate::cost::{dist2, rms_error, LENGTH_TERM};
+use crate::flags::{pinned, BORDER, NONE};
 use crate::normal_wedges::NormalWedges;
 use crate::placement::{place, place_on_segment, Pinned, Placement};
 use crate::quadric::Quadric;
+use crate::seam_kind::Kind;
+use crate::state::Decimator;
 use crate::wedges::CornerAttributes;
+use sidm_mesh::vec3::{cross, sub};
 
 /// Corners beyond which a vertex is treated as locked (keeps the scratch on the stack).
 const MAX_CORNERS: usize = 32;
@@ -66,13 +71,6 @@ impl EdgeWedges {
 
 /// A collapse's soft normal pairs (and their count) and the corner relabels (and theirs).
 type NormalRelabels = ([(u32, u32); 2], usize, [(u32, u32); MAX_CORNERS], usize);
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
-    Plain,
-    Seam,
-    Locked,
-}
 
 /// How a collapse of `u`–`v` may be placed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -375,7 +373,7 @@ impl Decimator {
             + LENGTH_TERM * dist2(pu, pv)
             + self.seam_attribute_cost(a, kept, removed, position, &ew);
         let priority = self.penalised(u, v, cost, q_min);
-        Ok(Candidate { kept, removed, position, priority, error: crate::decimator::rms_error(&q, placed.x) })
+        Ok(Candidate { kept, removed, position, priority, error: rms_error(&q, placed.x) })
     }
 
     /// Would the collapse turn a surviving face's UV triangle over (or flatten it)? Only
@@ -476,10 +474,7 @@ impl Decimator {
             let w = nw.corner[c as usize];
             let tri = self.faces[(c / 3) as usize];
             let p = tri.map(|x| self.vert[x as usize].lp);
-            let face_n = crate::face_check::cross(
-                crate::face_check::sub(p[1], p[0]),
-                crate::face_check::sub(p[2], p[0]),
-            );
+            let face_n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
             if let Some(k) = nw.pair_for(&pairs[..n], w, face_n) {
                 relabel[m] = (c, k);
                 m += 1;

@@ -24,8 +24,8 @@
 //! miss a nearest face there; the harness stays the judge.
 
 use crate::corner_lists::CornerLists;
-use crate::face_check::{cross, sub};
 use rayon::prelude::*;
+use sidm_mesh::vec3::{cross, sub};
 use sidm_spatial::{faces_away_from_nearest, TriangleBvh};
 
 /// Vertex rings around the border whose faces the guard searches (dragon: 35,110 of its

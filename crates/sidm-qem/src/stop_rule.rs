@@ -15,27 +15,14 @@
 //! The face target is enforced by the decimator itself; [`TargetOnly`] adds nothing.
 //! Dirty-vertex tracking is only switched on when `checkpoint_every` is `Some`.
 
-use crate::decimator::Decimator;
+use crate::record::CollapseRecord;
+use crate::state::Decimator;
 
 /// Continue or stop the collapse loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Control {
     Continue,
     Stop,
-}
-
-/// One performed collapse: enough to replay it exactly ([`Decimator::replay`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CollapseRecord {
-    /// The surviving vertex (original index), moved to `position`.
-    pub kept: u32,
-    /// The removed vertex (original index); its faces now use `kept`.
-    pub removed: u32,
-    /// New position of `kept`, in source units.
-    pub position: [f64; 3],
-    /// The faces (original index) deleted by the collapse: two for an interior edge, one
-    /// (and `u32::MAX`) for a border edge.
-    pub faces_removed: [u32; 2],
 }
 
 /// What [`StopRule::after_collapse`] sees.

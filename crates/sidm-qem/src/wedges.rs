@@ -23,9 +23,9 @@
 
 use crate::attribute_layout::{check_wedges, Layout};
 use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
-use crate::corner_lists::CornerLists;
+use crate::corner_lists::{Connectivity, CornerLists};
 use crate::normal_wedges::{crease_classes, NormalWedges};
-use crate::seams::Kind;
+use crate::seam_kind::Kind;
 use crate::QemError;
 use sidm_mesh::{Attribute, Groups, Materials, Mesh, Wedges};
 use std::collections::HashMap;
@@ -49,15 +49,6 @@ pub(crate) struct AttributeWeights {
 /// With `DecimateOptions::permissive`, key values closer than this fraction of their
 /// channel's range (over the mesh) are one key.
 pub const PERMISSIVE_TOLERANCE: f64 = 1e-3;
-
-/// The decimator's connectivity the attributes are built on: its faces (welded:
-/// `sidm_mesh::weld_coincident`), which of them are live, and the vertex corner lists.
-#[derive(Clone, Copy)]
-pub(crate) struct Connectivity<'a> {
-    pub faces: &'a [[u32; 3]],
-    pub alive: &'a [bool],
-    pub lists: &'a CornerLists,
-}
 
 /// Attribute state of the decimator (present when the mesh has any attribute).
 #[derive(Debug, Clone)]
