@@ -96,91 +96,142 @@ impl Decimator {
         let mut next_checkpoint = every.map(|n| below(origin.saturating_sub(n), n, self.live_faces));
         let reason = loop {
             if self.live_faces <= self.target {
-                break if self.collapses == 0 && self.target >= self.stats.input_faces {
-                    StopReason::TargetAboveInput
-                } else {
-                    StopReason::TargetReached
-                };
+                break self.target_reason();
             }
             let Some((key, corner)) = self.heap.pop() else {
-                // Out of collapses above the target: the next prunable part, if any.
-                if self.prune_next().is_some() {
-                    continue;
-                }
-                if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
-                    self.stats.rescans += 1;
-                    self.rebuild_queue();
+                if self.refill_queue() {
                     continue;
                 }
                 break StopReason::NoValidCollapse;
             };
             self.stats.pops += 1;
-            // Software pipeline: the next pop is usually today's second-best entry, now the
-            // top; its neighbourhood is cold, so fetching starts here (stage 1: its face).
-            let next = self.heap.peek().map(|(_, c)| c);
-            if let Some(n) = next {
-                prefetch(&self.faces[(n / 3) as usize]);
-            }
-            let cand = match self.evaluate(corner, next) {
-                Ok(c) => c,
-                Err(r) => {
-                    self.stats.rejections.count(r);
-                    continue;
-                }
+            let next = self.prefetch_next_pop();
+            let Some(cand) = self.accept_pop(key, corner, next) else {
+                continue;
             };
-            // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
-            if queue_key(cand.priority) > key {
-                self.stats.rekeys += 1;
-                self.heap.set(corner, queue_key(cand.priority));
-                continue;
-            }
-            // A part whose removal costs no more than this collapse goes first, and a small
-            // part keeps its shape until it can go whole (`prune.rs`).
-            if let Some(pr) = self.prune.as_deref() {
-                if pr.breaks_shape(cand.kept, cand.error) {
-                    self.stats.rejections.small_part += 1;
-                    continue;
-                }
-            }
-            if self.prune.as_deref().and_then(Prune::next_error).is_some_and(|e| e <= cand.error) {
-                self.prune_next();
-                if self.face_alive[(corner / 3) as usize] {
-                    self.heap.set(corner, key);
-                }
-                continue;
-            }
-            // The source-flip guard last: a BVH query per face, asked only of a collapse
-            // that would be made now.
-            if self.source_flipped(cand.kept, cand.removed, cand.position) {
-                self.stats.rejections.source_flip += 1;
-                continue;
-            }
-            let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
-            self.stats.max_error = self.stats.max_error.max(cand.error);
-            if cand.error > LARGE_COLLAPSE {
-                self.stats.large_collapses += 1;
-            }
-            let event = CollapseEvent {
-                record,
-                index: self.collapses - 1,
-                faces: self.live_faces,
-                error: cand.error,
-            };
+            let event = self.apply(cand, next);
             if rule.after_collapse(&event) == Control::Stop {
                 break StopReason::RuleStopped;
             }
-            if let (Some(n), Some(next)) = (every, next_checkpoint.as_mut()) {
-                if self.live_faces <= *next {
-                    *next = below(*next, n, self.live_faces);
-                    self.dirty.sort_unstable();
-                    let control = rule.at_checkpoint(&StateView { d: self });
-                    self.clear_dirty();
-                    if control == Control::Stop {
-                        break StopReason::RuleStopped;
-                    }
+            if let (Some(n), Some(at)) = (every, next_checkpoint.as_mut()) {
+                if self.live_faces <= *at && self.checkpoint(rule, at, n) == Control::Stop {
+                    break StopReason::RuleStopped;
                 }
             }
         };
+        self.finish_run(reason, t0)
+    }
+
+    /// Why a run that reached its target stopped (the target may have been above the input).
+    fn target_reason(&self) -> StopReason {
+        if self.collapses == 0 && self.target >= self.stats.input_faces {
+            StopReason::TargetAboveInput
+        } else {
+            StopReason::TargetReached
+        }
+    }
+
+    /// Out of collapses above the target: prune the next part, if any, else rebuild the
+    /// queue if anything collapsed since the last build (at most `MAX_RESCANS` times).
+    /// False when neither is left.
+    fn refill_queue(&mut self) -> bool {
+        if self.prune_next().is_some() {
+            return true;
+        }
+        if self.collapses > self.collapses_at_build && self.stats.rescans < MAX_RESCANS {
+            self.stats.rescans += 1;
+            self.rebuild_queue();
+            return true;
+        }
+        false
+    }
+
+    /// Software pipeline: the next pop is usually today's second-best entry, now the top;
+    /// its neighbourhood is cold, so fetching starts here (stage 1: its face).
+    #[inline(always)]
+    fn prefetch_next_pop(&self) -> Option<u32> {
+        let next = self.heap.peek().map(|(_, c)| c);
+        if let Some(n) = next {
+            prefetch(&self.faces[(n / 3) as usize]);
+        }
+        next
+    }
+
+    /// The popped entry (`key`, `corner`) as the collapse to make now, or None: rejected
+    /// (counted), re-keyed (its key was a lower bound of a higher priority), held back or
+    /// deferred by the pruning, or refused by the source-flip guard.
+    #[inline(always)]
+    fn accept_pop(&mut self, key: f32, corner: u32, next: Option<u32>) -> Option<Candidate> {
+        let cand = match self.evaluate(corner, next) {
+            Ok(c) => c,
+            Err(r) => {
+                self.stats.rejections.count(r);
+                return None;
+            }
+        };
+        // Compare in the queue's f32 domain, so a re-keyed entry pops as equal next time.
+        if queue_key(cand.priority) > key {
+            self.stats.rekeys += 1;
+            self.heap.set(corner, queue_key(cand.priority));
+            return None;
+        }
+        if self.prune.is_some() && self.prune_defers(key, corner, &cand) {
+            return None;
+        }
+        // The source-flip guard last: a BVH query per face, asked only of a collapse
+        // that would be made now.
+        if self.source_flipped(cand.kept, cand.removed, cand.position) {
+            self.stats.rejections.source_flip += 1;
+            return None;
+        }
+        Some(cand)
+    }
+
+    /// A part whose removal costs no more than `cand` goes first (and `corner` back into
+    /// the queue at `key` if its face survived), and a small part keeps its shape until it
+    /// can go whole (`prune.rs`): true when `cand` must wait.
+    fn prune_defers(&mut self, key: f32, corner: u32, cand: &Candidate) -> bool {
+        if let Some(pr) = self.prune.as_deref() {
+            if pr.breaks_shape(cand.kept, cand.error) {
+                self.stats.rejections.small_part += 1;
+                return true;
+            }
+        }
+        if self.prune.as_deref().and_then(Prune::next_error).is_some_and(|e| e <= cand.error) {
+            self.prune_next();
+            if self.face_alive[(corner / 3) as usize] {
+                self.heap.set(corner, key);
+            }
+            return true;
+        }
+        false
+    }
+
+    /// Make the collapse `cand` (fetching the neighbourhood of `next` on the way) and count
+    /// its error; the event the stop rule sees.
+    #[inline(always)]
+    fn apply(&mut self, cand: Candidate, next: Option<u32>) -> CollapseEvent {
+        let record = self.collapse_prefetching(cand.kept, cand.removed, cand.position, next);
+        self.stats.max_error = self.stats.max_error.max(cand.error);
+        if cand.error > LARGE_COLLAPSE {
+            self.stats.large_collapses += 1;
+        }
+        CollapseEvent { record, index: self.collapses - 1, faces: self.live_faces, error: cand.error }
+    }
+
+    /// The checkpoint at `*at` faces was crossed: move `*at` to the next one of the
+    /// schedule every `every` faces, show `rule` the state (dirty set sorted), forget the
+    /// dirty set.
+    fn checkpoint(&mut self, rule: &mut dyn StopRule, at: &mut usize, every: usize) -> Control {
+        *at = below(*at, every, self.live_faces);
+        self.dirty.sort_unstable();
+        let control = rule.at_checkpoint(&StateView { d: self });
+        self.clear_dirty();
+        control
+    }
+
+    /// Record why the run stopped and the output counts; add the run's time.
+    fn finish_run(&mut self, reason: StopReason, t0: Instant) -> &DecimateStats {
         if reason == StopReason::NoValidCollapse {
             self.census();
         }
@@ -398,7 +449,34 @@ impl Decimator {
         if let Some(n) = next {
             self.prefetch_lists(n);
         }
-        // 1. Relabel v's faces, find the dead ones (those that also hold u).
+        let (dead, ndead) = self.relabel_faces(u, v);
+        self.drop_faces(dead, ndead);
+        if self.attr.is_some() {
+            // Wedges: relabel v's surviving corners, merge the pairs (before u moves).
+            self.seam_collapse(u, v, dead, position);
+        }
+        if let Some(n) = next {
+            self.prefetch_ring_faces(n);
+        }
+        // Append v's remaining corners to u's list.
+        self.lists.merge(u, v);
+        self.merge_vertices(u, v, position);
+        if let Some(n) = next {
+            self.prefetch_ring_positions(n);
+        }
+        self.rekey_collapsed(u, v, dead);
+        self.collapses += 1;
+        let record = CollapseRecord { kept, removed, position, faces_removed: dead };
+        if self.opts.record_collapses {
+            self.records.push(record);
+        }
+        record
+    }
+
+    /// Relabel `v`'s faces to `u`, except the dead ones (those that also hold `u`): those,
+    /// the second NONE for a border edge, and how many there were.
+    #[inline(always)]
+    fn relabel_faces(&mut self, u: u32, v: u32) -> ([u32; 2], usize) {
         let mut dead = [NONE; 2];
         let mut ndead = 0;
         for i in 0..self.lists.get(v).len() {
@@ -414,6 +492,12 @@ impl Decimator {
             }
         }
         debug_assert!((1..=2).contains(&ndead), "collapse of a non-edge or non-manifold edge");
+        (dead, ndead)
+    }
+
+    /// Kill the dead faces: out of the queue and the corner lists, their vertices dirty.
+    #[inline(always)]
+    fn drop_faces(&mut self, dead: [u32; 2], ndead: usize) {
         for &f in dead.iter().take(ndead.min(2)) {
             self.face_alive[f as usize] = false;
             let t = self.faces[f as usize];
@@ -425,16 +509,12 @@ impl Decimator {
             }
         }
         self.live_faces -= ndead.min(2);
-        if self.attr.is_some() {
-            // 1b. Wedges: relabel v's surviving corners, merge the pairs (before u moves).
-            self.seam_collapse(u, v, [dead[0], if ndead >= 2 { dead[1] } else { NONE }], position);
-        }
-        if let Some(n) = next {
-            self.prefetch_ring_faces(n);
-        }
-        // 2. Append v's remaining corners to u's list.
-        self.lists.merge(u, v);
-        // 3. Merge vertex data.
+    }
+
+    /// Merge `v`'s vertex data into `u` (quadric, region normal, border and near flags),
+    /// move `u` to `position`, and retire `v`.
+    #[inline(always)]
+    fn merge_vertices(&mut self, u: u32, v: u32, position: [f64; 3]) {
         let qv = self.vert[v as usize].q;
         let nv = self.vert[v as usize].n;
         let lp = self.local(position);
@@ -450,10 +530,12 @@ impl Decimator {
         self.live_vertices -= 1;
         self.touch(u);
         self.touch(v);
-        if let Some(n) = next {
-            self.prefetch_ring_positions(n);
-        }
-        // 4. Re-key every edge around u (one queue entry per edge, at its smallest corner).
+    }
+
+    /// Re-key every edge around `u` after the collapse of `v` into it (one queue entry per
+    /// edge, at its smallest corner); with attributes, refresh the seam kinds first.
+    #[inline(always)]
+    fn rekey_collapsed(&mut self, u: u32, v: u32, dead: [u32; 2]) {
         if self.attr.is_some() {
             // The dead faces' third vertices (their faces changed; seams.rs refreshes kinds).
             let opposite = dead.map(|f| match f {
@@ -464,17 +546,6 @@ impl Decimator {
         } else {
             self.rekey_around(u);
         }
-        self.collapses += 1;
-        let record = CollapseRecord {
-            kept,
-            removed,
-            position,
-            faces_removed: [dead[0], if ndead >= 2 { dead[1] } else { NONE }],
-        };
-        if self.opts.record_collapses {
-            self.records.push(record);
-        }
-        record
     }
 
     fn rekey_around(&mut self, u: u32) {
