@@ -76,6 +76,25 @@ fn single_fan(half: &[(u32, u32, u32)], start: usize) -> bool {
     false
 }
 
+/// Refuse a mesh the decimator cannot index (too many faces or vertices for `u32`
+/// corners), a face index past the vertices, or a coordinate that is not finite.
+fn check_input(mesh: &Mesh) -> Result<(), QemError> {
+    let nv = mesh.positions.len();
+    let nf = mesh.faces.len();
+    if nf >= (u32::MAX / 3) as usize || nv >= u32::MAX as usize {
+        return Err(QemError::TooLarge(nf));
+    }
+    for (face, f) in mesh.faces.iter().enumerate() {
+        if let Some(&index) = f.iter().find(|&&i| i as usize >= nv) {
+            return Err(QemError::IndexOutOfRange { face, index, vertices: nv });
+        }
+    }
+    if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+        return Err(QemError::NonFinite(v));
+    }
+    Ok(())
+}
+
 impl Decimator {
     /// Build quadrics, flags, wedges and the queue for `mesh` (positions, faces, and the
     /// UV / normal wedges and materials when present). Fails on bad options or an unclean
@@ -104,27 +123,43 @@ impl Decimator {
         target: usize,
         init: Init,
     ) -> Result<Self, QemError> {
-        let mesh = geometry;
+        check_input(&geometry)?;
+        let mut d = Self::assemble_welded(geometry, attributes, opts, target);
+        if opts.source_flip_guard {
+            d.source_flips = SourceFlips::build(&d.pos, &d.faces, &d.lists, d.scale).map(std::sync::Arc::new);
+        }
+        if opts.min_quality > 0.0 {
+            d.zero_area_faces = d.has_zero_area_face();
+        }
+        if let Some(m) = attributes {
+            d.attach_attributes(m, opts)?;
+        }
+        if init == Init::Lean {
+            return Ok(d);
+        }
+        d.classify_and_accumulate();
+        d.init_kinds();
+        if let Some(bound) = opts.prune_error {
+            d.prune = Prune::build(&d.faces, &d.face_alive, &d.pos, d.scale, bound).map(Box::new);
+        }
+        d.mark_near_borders();
+        d.count_vertices();
+        if init == Init::Full {
+            d.rebuild_queue();
+        }
+        Ok(d)
+    }
+
+    /// [`Self::assemble`] on `mesh` in its bounding-box frame, with coincident positions
+    /// welded for topology when the options ask (`sidm_mesh::weld_coincident`): faces that
+    /// the weld makes degenerate or duplicate are dead from the start.
+    fn assemble_welded(mesh: Mesh, attributes: Option<&Mesh>, opts: &DecimateOptions, target: usize) -> Self {
         let nv = mesh.positions.len();
-        let nf = mesh.faces.len();
-        if nf >= (u32::MAX / 3) as usize || nv >= u32::MAX as usize {
-            return Err(QemError::TooLarge(nf));
-        }
-        for (face, f) in mesh.faces.iter().enumerate() {
-            if let Some(&index) = f.iter().find(|&&i| i as usize >= nv) {
-                return Err(QemError::IndexOutOfRange { face, index, vertices: nv });
-            }
-        }
-        if let Some(v) = mesh.positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
-            return Err(QemError::NonFinite(v));
-        }
         let (center, scale) = match mesh.bbox() {
             Some(b) if b.diagonal() > 0.0 => (b.center(), b.diagonal()),
             Some(b) => (b.center(), 1.0),
             None => ([0.0; 3], 1.0),
         };
-        // Coincident positions are one vertex for topology (`sidm_mesh::weld_coincident`);
-        // faces that the weld makes degenerate or duplicate are dead from the start.
         let mut faces = mesh.faces;
         let weld = match opts.weld {
             Weld::Never => false,
@@ -141,52 +176,52 @@ impl Decimator {
         d.live_faces -= welded.dead_faces.len();
         d.stats.welded_vertices = welded.merged_vertices;
         d.stats.welded_faces = welded.dead_faces.len();
-        if opts.source_flip_guard {
-            d.source_flips = SourceFlips::build(&d.pos, &d.faces, &d.lists, scale).map(std::sync::Arc::new);
-        }
-        if opts.min_quality > 0.0 {
-            // In source units, as SPEC §1 defines it (the loop's checks use the local frame).
-            d.zero_area_faces = d.faces.par_iter().any(|t| {
-                let p = |k: usize| d.pos[t[k] as usize];
-                sidm_mesh::is_zero_area(p(0), p(1), p(2))
-            });
-        }
-        if let Some(m) = attributes {
-            let crease = if opts.permissive { 180.0 } else { opts.crease_angle_deg };
-            let weights = AttributeWeights {
-                uv: opts.attribute_weight,
-                normal: opts.normal_weight,
-                cos_crease: crease.to_radians().cos(),
-                permissive: opts.permissive,
-            };
-            let topo = Connectivity { faces: &d.faces, alive: &d.face_alive, lists: &d.lists };
-            d.attr = CornerAttributes::build(m, topo, weights, |v| d.lp(v))?.map(Box::new);
-            d.cos_max_turn = opts.cos_max_turn(d.attr.is_some());
-        }
-        if init == Init::Lean {
-            return Ok(d);
-        }
-        d.classify_and_accumulate();
-        d.init_kinds();
-        if let Some(bound) = opts.prune_error {
-            d.prune = Prune::build(&d.faces, &d.face_alive, &d.pos, d.scale, bound).map(Box::new);
-        }
-        if let Some(sf) = d.source_flips.clone() {
-            for (v, f) in d.vflags.iter_mut().enumerate() {
+        d
+    }
+
+    /// Does any face have zero area? In source units, as SPEC §1 defines it (the loop's
+    /// checks use the local frame).
+    fn has_zero_area_face(&self) -> bool {
+        self.faces.par_iter().any(|t| {
+            let p = |k: usize| self.pos[t[k] as usize];
+            sidm_mesh::is_zero_area(p(0), p(1), p(2))
+        })
+    }
+
+    /// The wedges, attribute quadrics and materials of `m` on the current connectivity,
+    /// and the normal-turn limit of a mesh with attributes.
+    fn attach_attributes(&mut self, m: &Mesh, opts: &DecimateOptions) -> Result<(), QemError> {
+        let crease = if opts.permissive { 180.0 } else { opts.crease_angle_deg };
+        let weights = AttributeWeights {
+            uv: opts.attribute_weight,
+            normal: opts.normal_weight,
+            cos_crease: crease.to_radians().cos(),
+            permissive: opts.permissive,
+        };
+        let topo = Connectivity { faces: &self.faces, alive: &self.face_alive, lists: &self.lists };
+        self.attr = CornerAttributes::build(m, topo, weights, |v| self.lp(v))?.map(Box::new);
+        self.cos_max_turn = opts.cos_max_turn(self.attr.is_some());
+        Ok(())
+    }
+
+    /// Flag NEAR the vertices the source-flip guard watches.
+    fn mark_near_borders(&mut self) {
+        if let Some(sf) = self.source_flips.clone() {
+            for (v, f) in self.vflags.iter_mut().enumerate() {
                 if sf.guarded(v as u32) {
                     *f |= NEAR;
                 }
             }
         }
-        d.live_vertices = d.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
-        d.stats.frozen_vertices = d.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
-        d.stats.non_manifold_vertices = d.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
-        d.stats.output_vertices = d.live_vertices;
-        d.stats.output_faces = d.live_faces;
-        if init == Init::Full {
-            d.rebuild_queue();
-        }
-        Ok(d)
+    }
+
+    /// Live, frozen and non-manifold vertex counts into the state and the statistics.
+    fn count_vertices(&mut self) {
+        self.live_vertices = self.vflags.iter().filter(|&&f| f & ALIVE != 0).count();
+        self.stats.frozen_vertices = self.vflags.iter().filter(|&&f| f & FROZEN != 0).count();
+        self.stats.non_manifold_vertices = self.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count();
+        self.stats.output_vertices = self.live_vertices;
+        self.stats.output_faces = self.live_faces;
     }
 
     /// A decimator over `pos` and `faces` in the frame (`center`, `scale`), before any
