@@ -99,6 +99,72 @@ struct Outcome {
     attr: Option<(Box<CornerAttributes>, WedgeIds)>,
 }
 
+/// The vertices whose faces lie in more than one part: a flag per input vertex, their
+/// ids (ascending), their whole-mesh records (quadric, region normal, flags) and positions.
+struct Seam {
+    on: Vec<bool>,
+    vertices: Vec<u32>,
+    records: Vec<(Quadric, [f32; 3], u8)>,
+    pos: Vec<[f64; 3]>,
+}
+
+/// The second phase's ids: a live id's new id is its rank among the live ids (a prefix
+/// count over a mark per id; u32::MAX: not live).
+struct Renumbering {
+    vertex: Vec<u32>,
+    face: Vec<u32>,
+    vertices: usize,
+    faces: usize,
+}
+
+impl Renumbering {
+    fn new(seam_vertices: &[u32], outcomes: &[Outcome], nv: usize, nf: usize) -> Self {
+        let mut vertex = vec![u32::MAX; nv];
+        let mut face = vec![u32::MAX; nf];
+        for &v in seam_vertices {
+            vertex[v as usize] = 0;
+        }
+        for o in outcomes {
+            for x in &o.verts {
+                vertex[x.0 as usize] = 0;
+            }
+            for x in &o.faces {
+                face[x.0 as usize] = 0;
+            }
+        }
+        let (vertices, faces) = (rank(&mut vertex), rank(&mut face));
+        Renumbering { vertex, face, vertices, faces }
+    }
+}
+
+/// Number the marked ids (not u32::MAX) in order; their count.
+fn rank(ids: &mut [u32]) -> usize {
+    let mut n = 0u32;
+    for id in ids.iter_mut().filter(|id| **id != u32::MAX) {
+        *id = n;
+        n += 1;
+    }
+    n as usize
+}
+
+/// The second phase's vertex arrays, by new id.
+struct Vertices {
+    vertex_of: Vec<u32>,
+    vert: Vec<Vert>,
+    pos: Vec<[f64; 3]>,
+    vflags: Vec<u8>,
+}
+
+/// The second phase's faces by new id, the parts' queue entries and collapse count, and,
+/// with attributes, per live face (part, part face, whole face) for the wedge gather.
+struct Faces {
+    face_of: Vec<u32>,
+    tris: Vec<[u32; 3]>,
+    items: Vec<(f32, u32)>,
+    collapses: usize,
+    face_src: Vec<(u32, u32, u32)>,
+}
+
 /// The decimator of the second phase, over the live vertices and faces renumbered in
 /// their original order, with the maps back.
 pub(crate) struct Compact {
@@ -134,17 +200,41 @@ impl Decimator {
     /// only before the parts.
     pub(crate) fn decimate_parts(mut self) -> Compact {
         let t0 = Instant::now();
-        let nf = self.faces.len();
-        let nv = self.pos.len();
+        let (nv, nf) = (self.pos.len(), self.faces.len());
         let removals = self.live_faces.saturating_sub(self.target);
         let groups = split_faces(&self, depth_for(nf));
-        let mut part_of = vec![0u8; nf];
+        let seam = self.find_seam(&groups);
+        self.lists = CornerLists::default();
+        let mut parts = self.build_parts(groups, &seam, removals);
+        // While the parts run, they hold the positions and faces (the seam keeps its own).
+        self.pos = Vec::new();
+        self.faces = Vec::new();
+        self.queue_parts(&mut parts, removals);
+        let t1 = Instant::now();
+        self.stats.init_ms += t1.duration_since(t0).as_secs_f64() * 1e3;
+        let outcomes: Vec<Outcome> = parts
+            .into_par_iter()
+            .map(|mut p| {
+                p.d.run(&mut TargetOnly);
+                p.outcome(&seam.on)
+            })
+            .collect();
+        let mut c = self.second_phase(outcomes, &seam, nv, nf);
+        c.d.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
+        c
+    }
+
+    /// The seam of the split `groups`: the vertices whose faces lie in more than one
+    /// part, with their records and flags from the whole mesh, and their positions.
+    fn find_seam(&self, groups: &[Vec<u32>]) -> Seam {
+        let nv = self.pos.len();
+        let mut part_of = vec![0u8; self.faces.len()];
         for (p, g) in groups.iter().enumerate() {
             for &f in g {
                 part_of[f as usize] = p as u8;
             }
         }
-        let seam: Vec<bool> = (0..nv as u32)
+        let on: Vec<bool> = (0..nv as u32)
             .into_par_iter()
             .with_min_len(4096)
             .map(|v| {
@@ -153,9 +243,8 @@ impl Decimator {
             })
             .collect();
         drop(part_of);
-        // The seam's records and flags, from the whole mesh.
-        let seam_vertices: Vec<u32> = (0..nv as u32).filter(|&v| seam[v as usize]).collect();
-        let seam_init: Vec<(Quadric, [f32; 3], u8)> = seam_vertices
+        let vertices: Vec<u32> = (0..nv as u32).filter(|&v| on[v as usize]).collect();
+        let records: Vec<(Quadric, [f32; 3], u8)> = vertices
             .par_chunks(1024)
             .flat_map_iter(|vs| {
                 let mut half = Vec::new();
@@ -168,92 +257,118 @@ impl Decimator {
                     .collect::<Vec<_>>()
             })
             .collect();
-        self.lists = CornerLists::default();
+        let pos = vertices.iter().map(|&v| self.pos[v as usize]).collect();
+        Seam { on, vertices, records, pos }
+    }
+
+    /// A decimator per face group, in parallel, each targeting its share of `PHASE1` of
+    /// the `removals` (by face count).
+    fn build_parts(&self, groups: Vec<Vec<u32>>, seam: &Seam, removals: usize) -> Vec<Part> {
         let live = self.live_faces;
-        let this = &self;
-        let mut parts: Vec<Part> = groups
+        groups
             .into_par_iter()
             .map(|faces| {
                 let share = (PHASE1 * removals as f64 * faces.len() as f64 / live as f64) as usize;
                 let target = faces.len().saturating_sub(share).max(1);
-                this.part(faces, &seam, (&seam_vertices, &seam_init), target)
+                self.part(faces, &seam.on, (&seam.vertices, &seam.records), target)
             })
-            .collect();
-        // While the parts run, they hold the positions and faces; keep the seam's positions.
-        let seam_pos: Vec<[f64; 3]> = seam_vertices.iter().map(|&v| self.pos[v as usize]).collect();
-        self.pos = Vec::new();
-        self.faces = Vec::new();
+            .collect()
+    }
+
+    /// The parts' queues; with attributes, their targets from the shares of a common cost
+    /// level (`cost_level_shares`) instead of the face counts.
+    fn queue_parts(&self, parts: &mut [Part], removals: usize) {
         parts.par_iter_mut().for_each(|p| p.d.rebuild_queue());
         if self.attr.is_some() {
-            let shares = cost_level_shares(&parts, (PHASE1 * removals as f64) as usize);
+            let shares = cost_level_shares(parts, (PHASE1 * removals as f64) as usize);
             for (p, share) in parts.iter_mut().zip(shares) {
                 p.d.target = p.faces.len().saturating_sub(share).max(1);
             }
         }
-        let t1 = Instant::now();
-        self.stats.init_ms += t1.duration_since(t0).as_secs_f64() * 1e3;
+    }
 
-        let mut outcomes: Vec<Outcome> = parts
-            .into_par_iter()
-            .map(|mut p| {
-                p.d.run(&mut TargetOnly);
-                p.outcome(&seam)
-            })
-            .collect();
-        // The second phase runs on the live data alone, renumbered in the original order
-        // (so every comparison of ids, and the queue's tie-break by corner, is unchanged):
-        // five times fewer vertex records than the whole mesh's, in cache-friendlier arrays.
-        // A live id's new id is its rank among the live ids (a prefix count over a mark per
-        // id), and every record is written straight to its place: no sort.
-        let mut new_id = vec![u32::MAX; nv];
-        let mut new_face = vec![u32::MAX; nf];
-        for &v in &seam_vertices {
-            new_id[v as usize] = 0;
-        }
-        for o in &outcomes {
-            for x in &o.verts {
-                new_id[x.0 as usize] = 0;
-            }
-            for x in &o.faces {
-                new_face[x.0 as usize] = 0;
-            }
-        }
-        let rank = |ids: &mut [u32]| {
-            let mut n = 0u32;
-            for id in ids.iter_mut().filter(|id| **id != u32::MAX) {
-                *id = n;
-                n += 1;
-            }
-            n as usize
+    /// The second phase runs on the live data alone, renumbered in the original order (so
+    /// every comparison of ids, and the queue's tie-break by corner, is unchanged): five
+    /// times fewer vertex records than the whole mesh's, in cache-friendlier arrays. Its
+    /// queue: the parts' entries and the seam's edges.
+    fn second_phase(&mut self, mut outcomes: Vec<Outcome>, seam: &Seam, nv: usize, nf: usize) -> Compact {
+        let ids = Renumbering::new(&seam.vertices, &outcomes, nv, nf);
+        let verts = self.gather_vertices(&ids, seam, &outcomes);
+        let mut faces = self.gather_faces(&ids, &mut outcomes);
+        let attr = self.attr.take().map(|whole| {
+            let parts: Vec<(&CornerAttributes, &WedgeIds)> =
+                outcomes.iter().filter_map(|o| o.attr.as_ref().map(|(a, ids)| (&**a, ids))).collect();
+            Box::new(CornerAttributes::gather(&whole, &parts, &faces.face_src))
+        });
+        drop(outcomes);
+        let n = ids.vertices;
+        let lists = CornerLists::build(&faces.tris, n);
+        let mut c = Decimator::assemble(
+            self.opts.clone(),
+            self.target,
+            verts.pos,
+            faces.tris,
+            lists,
+            self.center,
+            self.scale,
+        );
+        c.vert = verts.vert;
+        c.vflags = verts.vflags;
+        c.zero_area_faces = self.zero_area_faces;
+        c.source_flips = self.source_flips.clone();
+        c.live_vertices = n;
+        c.attr = attr;
+        c.cos_max_turn = c.opts.cos_max_turn(c.attr.is_some());
+        c.init_kinds();
+        c.collapses = faces.collapses;
+        c.stats = DecimateStats {
+            frozen_vertices: c.vflags.iter().filter(|&&f| f & FROZEN != 0).count(),
+            non_manifold_vertices: c.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count(),
+            ..self.stats.clone()
         };
-        let (n, live_faces) = (rank(&mut new_id), rank(&mut new_face));
+        c.queue_second_phase(&mut faces.items, &ids, seam, &verts.vertex_of);
+        c.heap = IndexedHeap::from_items(3 * c.faces.len(), faces.items);
+        c.collapses_at_build = c.collapses;
+        Compact { d: c, vertex_of: verts.vertex_of, face_of: faces.face_of }
+    }
+
+    /// The second phase's vertex arrays: the seam's and the parts' live vertices, each
+    /// written straight to its new id (no sort).
+    fn gather_vertices(&self, ids: &Renumbering, seam: &Seam, outcomes: &[Outcome]) -> Vertices {
+        let n = ids.vertices;
         let mut vertex_of = vec![0u32; n];
         let mut vert = vec![Vert::default(); n];
         let mut pos = vec![[0.0f64; 3]; n];
         let mut vflags = vec![0u8; n];
         let mut put = |v: u32, r: Vert, p: [f64; 3], flags: u8| {
-            let i = new_id[v as usize] as usize;
+            let i = ids.vertex[v as usize] as usize;
             (vertex_of[i], vert[i], pos[i], vflags[i]) = (v, r, p, flags);
         };
-        for ((&v, (q, n, flags)), p) in seam_vertices.iter().zip(seam_init).zip(seam_pos) {
+        for ((&v, &(q, n, flags)), &p) in seam.vertices.iter().zip(&seam.records).zip(&seam.pos) {
             put(v, Vert { lp: self.local(p), q, n }, p, flags);
         }
-        for o in &outcomes {
+        for o in outcomes {
             for &(v, r, p, flags) in &o.verts {
                 put(v, r, p, flags);
             }
         }
+        Vertices { vertex_of, vert, pos, vflags }
+    }
+
+    /// The second phase's faces in their new ids, the parts' queue entries (taken from
+    /// `outcomes`) and collapse counts; the parts' statistics merged into this one's.
+    fn gather_faces(&mut self, ids: &Renumbering, outcomes: &mut [Outcome]) -> Faces {
+        let live_faces = ids.faces;
         let mut face_of = vec![0u32; live_faces];
         let mut tris = vec![[0u32; 3]; live_faces];
         let mut items = Vec::with_capacity(outcomes.iter().map(|o| o.items.len()).sum());
         let mut collapses = 0;
-        // With attributes: per live face, (part, part face, whole face), for the gather.
         let mut face_src = vec![(0u32, 0u32, 0u32); if self.attr.is_some() { live_faces } else { 0 }];
         for (p, o) in outcomes.iter_mut().enumerate() {
             for (i, &(f, t)) in o.faces.iter().enumerate() {
-                let j = new_face[f as usize] as usize;
+                let j = ids.face[f as usize] as usize;
                 face_of[j] = f;
-                tris[j] = t.map(|v| new_id[v as usize]);
+                tris[j] = t.map(|v| ids.vertex[v as usize]);
                 if let Some(&lf) = o.local_faces.get(i) {
                     face_src[j] = (p as u32, lf, f);
                 }
@@ -262,50 +377,34 @@ impl Decimator {
             self.merge_stats(&o.stats);
             collapses += o.collapses;
         }
-        let attr = self.attr.take().map(|whole| {
-            let parts: Vec<(&CornerAttributes, &WedgeIds)> =
-                outcomes.iter().filter_map(|o| o.attr.as_ref().map(|(a, ids)| (&**a, ids))).collect();
-            Box::new(CornerAttributes::gather(&whole, &parts, &face_src))
-        });
-        drop(outcomes);
-        let lists = CornerLists::build(&tris, n);
-        let mut c =
-            Decimator::assemble(self.opts.clone(), self.target, pos, tris, lists, self.center, self.scale);
-        c.vert = vert;
-        c.vflags = vflags;
-        c.zero_area_faces = self.zero_area_faces;
-        c.source_flips = self.source_flips.clone();
-        c.live_vertices = n;
-        c.attr = attr;
-        c.cos_max_turn = c.opts.cos_max_turn(c.attr.is_some());
-        c.init_kinds();
-        c.collapses = collapses;
-        c.stats = DecimateStats {
-            frozen_vertices: c.vflags.iter().filter(|&&f| f & FROZEN != 0).count(),
-            non_manifold_vertices: c.vflags.iter().filter(|&&f| f & NON_MANIFOLD != 0).count(),
-            ..self.stats.clone()
-        };
-        // The parts' queue entries in the new corners, and the edges at the seam.
-        for it in &mut items {
-            it.1 = 3 * new_face[(it.1 / 3) as usize] + it.1 % 3;
+        Faces { face_of, tris, items, collapses, face_src }
+    }
+
+    /// The parts' queue entries `items` moved to the new corners, and the edges at the
+    /// seam added (an edge between two seam vertices once).
+    fn queue_second_phase(
+        &self,
+        items: &mut Vec<(f32, u32)>,
+        ids: &Renumbering,
+        seam: &Seam,
+        vertex_of: &[u32],
+    ) {
+        for it in items.iter_mut() {
+            it.1 = 3 * ids.face[(it.1 / 3) as usize] + it.1 % 3;
         }
-        let seam_new: Vec<u32> = seam_vertices.iter().map(|&v| new_id[v as usize]).collect();
-        let on_seam = |w: u32| seam[vertex_of[w as usize] as usize];
+        let seam_new: Vec<u32> = seam.vertices.iter().map(|&v| ids.vertex[v as usize]).collect();
+        let on_seam = |w: u32| seam.on[vertex_of[w as usize] as usize];
         let chunks: Vec<Vec<(f32, u32)>> = seam_new
             .par_chunks(1024)
             .map(|vs| {
                 let (mut half, mut out) = (Vec::new(), Vec::new());
                 for &v in vs {
-                    c.vertex_edges(v, &mut half, &mut out, |w| !on_seam(w) || w > v);
+                    self.vertex_edges(v, &mut half, &mut out, |w| !on_seam(w) || w > v);
                 }
                 out
             })
             .collect();
         items.extend(chunks.into_iter().flatten());
-        c.heap = IndexedHeap::from_items(3 * c.faces.len(), items);
-        c.collapses_at_build = c.collapses;
-        c.stats.collapse_ms += t1.elapsed().as_secs_f64() * 1e3;
-        Compact { d: c, vertex_of, face_of }
     }
 
     /// Add a part's counts to this decimator's statistics.
