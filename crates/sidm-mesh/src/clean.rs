@@ -42,89 +42,13 @@ pub fn is_zero_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
 /// Validate and clean a freshly read mesh (SPEC §1). Attribute streams stay parallel to
 /// the faces that survive.
 pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
-    for (vertex, p) in mesh.positions.iter().enumerate() {
-        if let Some(&value) = p.iter().find(|x| !x.is_finite()) {
-            return Err(MeshError::NonFinite { vertex, value });
-        }
-    }
-    let n = mesh.positions.len();
-    for (face, f) in mesh.faces.iter().enumerate() {
-        if let Some(&index) = f.iter().find(|&&i| i as usize >= n) {
-            return Err(MeshError::IndexOutOfRange { face, index: index as u64, vertices: n });
-        }
-    }
-    check_stream("uv", mesh.uv.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
-    check_stream("normal", mesh.normals.as_ref().map(|w| (&w.corners, w.values.len())), mesh.faces.len())?;
-    if let Some(m) = &mesh.materials {
-        if m.face.len() != mesh.faces.len() {
-            return Err(MeshError::AttributeLength {
-                stream: "material",
-                corners: m.face.len(),
-                faces: mesh.faces.len(),
-            });
-        }
-        if let Some((face, &index)) = m.face.iter().enumerate().find(|(_, &i)| i as usize >= m.names.len()) {
-            return Err(MeshError::AttributeOutOfRange {
-                face,
-                stream: "material",
-                index: index as u64,
-                count: m.names.len(),
-            });
-        }
-    }
-
-    if let Some(g) = &mesh.groups {
-        if g.face.len() != mesh.faces.len() {
-            return Err(MeshError::AttributeLength {
-                stream: "group",
-                corners: g.face.len(),
-                faces: mesh.faces.len(),
-            });
-        }
-        if let Some((face, &index)) = g.face.iter().enumerate().find(|(_, &i)| i as usize >= g.names.len()) {
-            return Err(MeshError::AttributeOutOfRange {
-                face,
-                stream: "group",
-                index: index as u64,
-                count: g.names.len(),
-            });
-        }
-    }
-    for a in &mesh.extra {
-        if a.dim == 0 || a.dim > 16 || a.values.len() % a.dim != 0 {
-            return Err(MeshError::AttributeShape {
-                semantic: format!("{:?}", a.semantic),
-                dim: a.dim,
-                values: a.values.len(),
-            });
-        }
-        check_stream("attribute", Some((&a.corners, a.len())), mesh.faces.len())?;
-        if let Some(&value) = a.values.iter().find(|x| !x.is_finite()) {
-            return Err(MeshError::AttributeNonFinite { semantic: format!("{:?}", a.semantic), value });
-        }
-    }
-
-    let mut report = CleanReport::default();
-    let (keep, repeated, duplicates) = unique_faces(&mesh.faces, n);
-    report.repeated_index_faces = repeated;
-    report.duplicate_faces = duplicates;
+    check_geometry(&mesh)?;
+    check_attributes(&mesh)?;
+    let (keep, repeated, duplicates) = unique_faces(&mesh.faces, mesh.positions.len());
+    let mut report =
+        CleanReport { repeated_index_faces: repeated, duplicate_faces: duplicates, ..Default::default() };
     if report.repeated_index_faces + report.duplicate_faces > 0 {
-        retain(&mut mesh.faces, &keep);
-        if let Some(w) = mesh.uv.as_mut() {
-            retain(&mut w.corners, &keep);
-        }
-        if let Some(w) = mesh.normals.as_mut() {
-            retain(&mut w.corners, &keep);
-        }
-        if let Some(m) = mesh.materials.as_mut() {
-            retain(&mut m.face, &keep);
-        }
-        if let Some(g) = mesh.groups.as_mut() {
-            retain(&mut g.face, &keep);
-        }
-        for a in &mut mesh.extra {
-            retain(&mut a.corners, &keep);
-        }
+        retain_faces(&mut mesh, &keep);
     }
     if mesh.faces.is_empty() {
         return Err(MeshError::Empty);
@@ -138,6 +62,80 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
         .count();
     report.unreferenced_vertices = mesh.used_vertices().iter().filter(|&&u| !u).count();
     Ok((mesh, report))
+}
+
+/// Every coordinate finite, every face index in range.
+fn check_geometry(mesh: &Mesh) -> Result<(), MeshError> {
+    for (vertex, p) in mesh.positions.iter().enumerate() {
+        if let Some(&value) = p.iter().find(|x| !x.is_finite()) {
+            return Err(MeshError::NonFinite { vertex, value });
+        }
+    }
+    let n = mesh.positions.len();
+    for (face, f) in mesh.faces.iter().enumerate() {
+        if let Some(&index) = f.iter().find(|&&i| i as usize >= n) {
+            return Err(MeshError::IndexOutOfRange { face, index: index as u64, vertices: n });
+        }
+    }
+    Ok(())
+}
+
+/// Every attribute stream parallel to the faces, its indices in range, its values finite.
+fn check_attributes(mesh: &Mesh) -> Result<(), MeshError> {
+    let faces = mesh.faces.len();
+    check_stream("uv", mesh.uv.as_ref().map(|w| (&w.corners, w.values.len())), faces)?;
+    check_stream("normal", mesh.normals.as_ref().map(|w| (&w.corners, w.values.len())), faces)?;
+    if let Some(m) = &mesh.materials {
+        check_labels("material", &m.face, m.names.len(), faces)?;
+    }
+    if let Some(g) = &mesh.groups {
+        check_labels("group", &g.face, g.names.len(), faces)?;
+    }
+    for a in &mesh.extra {
+        if a.dim == 0 || a.dim > 16 || a.values.len() % a.dim != 0 {
+            return Err(MeshError::AttributeShape {
+                semantic: format!("{:?}", a.semantic),
+                dim: a.dim,
+                values: a.values.len(),
+            });
+        }
+        check_stream("attribute", Some((&a.corners, a.len())), faces)?;
+        if let Some(&value) = a.values.iter().find(|x| !x.is_finite()) {
+            return Err(MeshError::AttributeNonFinite { semantic: format!("{:?}", a.semantic), value });
+        }
+    }
+    Ok(())
+}
+
+/// A per-face label stream (materials, groups): one label per face, each below `count`.
+fn check_labels(stream: &'static str, face: &[u32], count: usize, faces: usize) -> Result<(), MeshError> {
+    if face.len() != faces {
+        return Err(MeshError::AttributeLength { stream, corners: face.len(), faces });
+    }
+    if let Some((face, &index)) = face.iter().enumerate().find(|(_, &i)| i as usize >= count) {
+        return Err(MeshError::AttributeOutOfRange { face, stream, index: index as u64, count });
+    }
+    Ok(())
+}
+
+/// Keep the faces `keep` marks, and their corners or labels in every attribute stream.
+fn retain_faces(mesh: &mut Mesh, keep: &[bool]) {
+    retain(&mut mesh.faces, keep);
+    if let Some(w) = mesh.uv.as_mut() {
+        retain(&mut w.corners, keep);
+    }
+    if let Some(w) = mesh.normals.as_mut() {
+        retain(&mut w.corners, keep);
+    }
+    if let Some(m) = mesh.materials.as_mut() {
+        retain(&mut m.face, keep);
+    }
+    if let Some(g) = mesh.groups.as_mut() {
+        retain(&mut g.face, keep);
+    }
+    for a in &mut mesh.extra {
+        retain(&mut a.corners, keep);
+    }
 }
 
 /// Which faces survive (SPEC §1): `(keep, repeated-index faces, duplicate faces)`. Faces
