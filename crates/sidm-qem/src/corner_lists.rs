@@ -108,6 +108,7 @@ impl CornerLists {
     }
 
     /// Append `v`'s corners to `u`'s list and empty `v`'s.
+    #[inline]
     pub fn merge(&mut self, u: u32, v: u32) {
         let su = self.slots[u as usize];
         let sv = self.slots[v as usize];

@@ -127,6 +127,7 @@ impl SourceFlips {
 
     /// Does the face `a, b, c` (source units, counter-clockwise) face away from every
     /// source face nearest to its centroid? False for a zero-area face.
+    #[inline]
     pub(crate) fn flipped(&self, a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
         if sidm_mesh::is_zero_area(a, b, c) {
             return false;
