@@ -107,8 +107,9 @@ impl CornerLists {
         }
     }
 
-    /// Append `v`'s corners to `u`'s list and empty `v`'s.
-    #[inline]
+    /// Append `v`'s corners to `u`'s list and empty `v`'s (inlined into its one caller,
+    /// the collapse loop's hot path).
+    #[inline(always)]
     pub fn merge(&mut self, u: u32, v: u32) {
         let su = self.slots[u as usize];
         let sv = self.slots[v as usize];
