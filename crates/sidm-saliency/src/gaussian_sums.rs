@@ -154,35 +154,7 @@ impl GaussianSums {
         curvature: &[f64],
         dirty: &[u32],
     ) -> Result<SumsUpdate, SaliencyError> {
-        check(positions, curvature, eps)?;
-        if positions.len() != last_positions.len() || last_curvature.len() != last_positions.len() {
-            return Err(SaliencyError::LengthMismatch {
-                what: "positions",
-                got: positions.len(),
-                expected: last_positions.len(),
-            });
-        }
-        if let Some(&v) = dirty.iter().find(|&&v| v as usize >= positions.len()) {
-            return Err(SaliencyError::LengthMismatch {
-                what: "dirty vertex index",
-                got: v as usize,
-                expected: positions.len(),
-            });
-        }
-        #[cfg(debug_assertions)]
-        {
-            let mut is_dirty = vec![false; positions.len()];
-            dirty.iter().for_each(|&v| is_dirty[v as usize] = true);
-            for v in 0..positions.len() {
-                if !is_dirty[v] {
-                    debug_assert_eq!(positions[v], last_positions[v], "vertex {v} moved but is not dirty");
-                    debug_assert!(
-                        curvature[v].to_bits() == last_curvature[v].to_bits(),
-                        "vertex {v} changed curvature but is not dirty"
-                    );
-                }
-            }
-        }
+        check_update(last_positions, last_curvature, eps, positions, curvature, dirty)?;
         let fresh =
             |work: Work| SumsUpdate { positions: positions.to_vec(), curvature: curvature.to_vec(), work };
         let full = || sums_in(mode, positions, curvature, eps);
@@ -196,75 +168,20 @@ impl GaussianSums {
             }
             SaliencyMode::Estimate => true,
         };
-        let kern = Kernel::new(eps);
         let used = curvature.iter().filter(|c| c.is_finite()).count();
-        // Classify the dirty vertices (SPEC §3 sums, delta form; see delta.rs).
-        let bits = |p: [f64; 3]| p.map(f64::to_bits);
-        let mut seen = vec![false; positions.len()];
-        let mut sources = Sources::default();
-        let mut regather: Vec<u32> = Vec::new();
-        let mut cleared: Vec<u32> = Vec::new();
-        for &d in dirty {
-            let v = d as usize;
-            if std::mem::replace(&mut seen[v], true) {
-                continue;
-            }
-            let (po, co, pn, cn) = (last_positions[v], last_curvature[v], positions[v], curvature[v]);
-            let (was, is) = (co.is_finite(), cn.is_finite());
-            let moved = bits(po) != bits(pn);
-            if was && is && !moved {
-                if co.to_bits() != cn.to_bits() {
-                    sources.num.push((pn, cn - co));
-                }
-            } else {
-                if was {
-                    sources.full.push((po, -co, -1.0));
-                }
-                if is {
-                    sources.full.push((pn, cn, 1.0));
-                }
-            }
-            if !is {
-                cleared.push(d);
-            } else if !was || moved {
-                regather.push(d);
-            }
-        }
-        // Cost model in units of one full source's pair evaluations (see DELTA_LIMIT). A
-        // listed vertex counts at least as a num-only source (the contract is by the size
-        // of the dirty list).
-        let listed = seen.iter().filter(|&&s| s).count() as f64;
-        let work =
-            (sources.full.len() as f64 + NUM_ONLY_COST * sources.num.len() as f64 + regather.len() as f64)
-                .max(NUM_ONLY_COST * listed);
-        if work > DELTA_LIMIT * used as f64 {
+        let dirt = classify_dirty(last_positions, last_curvature, positions, curvature, dirty);
+        if dirt.work() > DELTA_LIMIT * used as f64 {
             return Ok(fresh(Work::Full(full())));
         }
-        if used == 0 || (sources.is_empty() && regather.is_empty()) {
+        if used == 0 || (dirt.sources.is_empty() && dirt.regather.is_empty()) {
             return Ok(fresh(Work::Partial {
-                cleared,
+                cleared: dirt.cleared,
                 delta: Vec::new(),
                 regathered: Vec::new(),
                 sources: 0,
             }));
         }
-        let grid = Grid::new(positions, curvature, kern.reach());
-        let delta = match (sources.is_empty(), single) {
-            (true, _) => Vec::new(),
-            (false, false) => deltas(&grid, &kern, &sources),
-            (false, true) => deltas_single(&grid, &kern, &sources, eps),
-        };
-        let lanes = single.then(|| (Lanes32::new(&grid, eps), Kernel32::of(&kern, eps)));
-        let fresh_rows: Vec<[f64; 16]> = regather
-            .par_iter()
-            .with_min_len(16)
-            .map(|&v| match &lanes {
-                None => gather_sums(&grid, &kern, positions[v as usize]),
-                Some((l, k32)) => gather_sums32(&grid, l, k32, kern.reach(), positions[v as usize]),
-            })
-            .collect();
-        let regathered = regather.into_iter().zip(fresh_rows).collect();
-        Ok(fresh(Work::Partial { cleared, delta, regathered, sources: sources.len() }))
+        Ok(fresh(partial_work(dirt, positions, curvature, eps, single)))
     }
 
     /// Finishes a [`GaussianSums::prepare`]d update on the state it was prepared from
@@ -371,6 +288,138 @@ impl GaussianSums {
 }
 
 /// The sums of every vertex computed from scratch in `mode`.
+/// The dirty vertices of an update sorted into what the delta form needs (SPEC §3 sums,
+/// see delta.rs): signed point sources, rows to regather, rows to zero.
+struct Dirt {
+    sources: Sources,
+    regather: Vec<u32>,
+    cleared: Vec<u32>,
+    /// Distinct listed vertices.
+    listed: usize,
+}
+
+impl Dirt {
+    /// Cost model in units of one full source's pair evaluations (see DELTA_LIMIT). A
+    /// listed vertex counts at least as a num-only source (the contract is by the size of
+    /// the dirty list).
+    fn work(&self) -> f64 {
+        (self.sources.full.len() as f64
+            + NUM_ONLY_COST * self.sources.num.len() as f64
+            + self.regather.len() as f64)
+            .max(NUM_ONLY_COST * self.listed as f64)
+    }
+}
+
+/// The argument checks of [`GaussianSums::prepare`] (and, in debug builds, that the
+/// vertices not listed as dirty did not change).
+fn check_update(
+    last_positions: &[[f64; 3]],
+    last_curvature: &[f64],
+    eps: f64,
+    positions: &[[f64; 3]],
+    curvature: &[f64],
+    dirty: &[u32],
+) -> Result<(), SaliencyError> {
+    check(positions, curvature, eps)?;
+    if positions.len() != last_positions.len() || last_curvature.len() != last_positions.len() {
+        return Err(SaliencyError::LengthMismatch {
+            what: "positions",
+            got: positions.len(),
+            expected: last_positions.len(),
+        });
+    }
+    if let Some(&v) = dirty.iter().find(|&&v| v as usize >= positions.len()) {
+        return Err(SaliencyError::LengthMismatch {
+            what: "dirty vertex index",
+            got: v as usize,
+            expected: positions.len(),
+        });
+    }
+    #[cfg(debug_assertions)]
+    {
+        let mut is_dirty = vec![false; positions.len()];
+        dirty.iter().for_each(|&v| is_dirty[v as usize] = true);
+        for v in 0..positions.len() {
+            if !is_dirty[v] {
+                debug_assert_eq!(positions[v], last_positions[v], "vertex {v} moved but is not dirty");
+                debug_assert!(
+                    curvature[v].to_bits() == last_curvature[v].to_bits(),
+                    "vertex {v} changed curvature but is not dirty"
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Sorts the dirty vertices (each once, in list order): a kept position used before and
+/// after is a num-only source (if its curvature changed), anything else a removed and/or
+/// an added full source; moved or newly used vertices are regathered, unused ones cleared.
+fn classify_dirty(
+    last_positions: &[[f64; 3]],
+    last_curvature: &[f64],
+    positions: &[[f64; 3]],
+    curvature: &[f64],
+    dirty: &[u32],
+) -> Dirt {
+    let bits = |p: [f64; 3]| p.map(f64::to_bits);
+    let mut seen = vec![false; positions.len()];
+    let mut dirt = Dirt { sources: Sources::default(), regather: Vec::new(), cleared: Vec::new(), listed: 0 };
+    for &d in dirty {
+        let v = d as usize;
+        if std::mem::replace(&mut seen[v], true) {
+            continue;
+        }
+        dirt.listed += 1;
+        let (po, co, pn, cn) = (last_positions[v], last_curvature[v], positions[v], curvature[v]);
+        let (was, is) = (co.is_finite(), cn.is_finite());
+        let moved = bits(po) != bits(pn);
+        if was && is && !moved {
+            if co.to_bits() != cn.to_bits() {
+                dirt.sources.num.push((pn, cn - co));
+            }
+        } else {
+            if was {
+                dirt.sources.full.push((po, -co, -1.0));
+            }
+            if is {
+                dirt.sources.full.push((pn, cn, 1.0));
+            }
+        }
+        if !is {
+            dirt.cleared.push(d);
+        } else if !was || moved {
+            dirt.regather.push(d);
+        }
+    }
+    dirt
+}
+
+/// The deltas of `dirt`'s sources on every used vertex and the regathered rows, in f64
+/// or (`single`) f32.
+fn partial_work(dirt: Dirt, positions: &[[f64; 3]], curvature: &[f64], eps: f64, single: bool) -> Work {
+    let kern = Kernel::new(eps);
+    let grid = Grid::new(positions, curvature, kern.reach());
+    let sources = dirt.sources;
+    let delta = match (sources.is_empty(), single) {
+        (true, _) => Vec::new(),
+        (false, false) => deltas(&grid, &kern, &sources),
+        (false, true) => deltas_single(&grid, &kern, &sources, eps),
+    };
+    let lanes = single.then(|| (Lanes32::new(&grid, eps), Kernel32::of(&kern, eps)));
+    let fresh_rows: Vec<[f64; 16]> = dirt
+        .regather
+        .par_iter()
+        .with_min_len(16)
+        .map(|&v| match &lanes {
+            None => gather_sums(&grid, &kern, positions[v as usize]),
+            Some((l, k32)) => gather_sums32(&grid, l, k32, kern.reach(), positions[v as usize]),
+        })
+        .collect();
+    let regathered = dirt.regather.into_iter().zip(fresh_rows).collect();
+    Work::Partial { cleared: dirt.cleared, delta, regathered, sources: sources.len() }
+}
+
 fn sums_in(mode: SaliencyMode, positions: &[[f64; 3]], curvature: &[f64], eps: f64) -> Vec<[f64; 16]> {
     match mode {
         SaliencyMode::Exact => full_sums(positions, curvature, &Kernel::new(eps)),

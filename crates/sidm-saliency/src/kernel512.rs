@@ -22,7 +22,7 @@
 
 use crate::grid::Grid;
 use crate::kernel::LANES;
-use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, FINE_SCALES};
+use crate::kernel::{Kernel, Slab, BLOCK, EXPM1_Q, FINE_SCALES, POW4_OF};
 use std::arch::x86_64::*;
 use std::ops::Range;
 
@@ -98,93 +98,123 @@ fn expm1_small(x: __m512d, short: bool) -> __m512d {
 pub(crate) fn weights<const N: usize>(kern: &Kernel, d2: [__m512d; N]) -> Option<([[__m512d; N]; 8], usize)> {
     // Lanes within radius s, and whether any is (the radii grow with s, so the tests go
     // from the coarsest scale down and stop at the first empty one).
-    let within = |s: usize| -> [__mmask8; N] {
-        std::array::from_fn(|r| _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2[r], _mm512_set1_pd(kern.r2[s])))
-    };
-    let any = |k: &[__mmask8; N]| k.iter().fold(0u8, |a, &b| a | b) != 0;
-    let k7 = within(7);
+    let k7 = within(kern, &d2, 7);
     if !any(&k7) {
         return None;
     }
-    let one = _mm512_set1_pd(1.0);
-    // w_s = 1 + m inside radius s, else 0.
-    let open = |k: [__mmask8; N], m: [__m512d; N]| -> [__m512d; N] {
-        std::array::from_fn(|r| _mm512_maskz_add_pd(k[r], one, m[r]))
-    };
-    // w_s = (w_t^2)^2 inside radius s (< radius t, so w_t's zeros stay zeros), else 0.
-    let pow4 = |k: [__mmask8; N], w: [__m512d; N]| -> [__m512d; N] {
-        std::array::from_fn(|r| {
-            let h = _mm512_mul_pd(w[r], w[r]);
-            _mm512_maskz_mul_pd(k[r], h, h)
-        })
-    };
-    let sq = |a: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| sq(a[r])) };
-    let mul = |a: [__m512d; N], b: [__m512d; N]| -> [__m512d; N] { std::array::from_fn(|r| mul(a[r], b[r])) };
     let short = kern.scales <= FINE_SCALES;
     // -(d2 c) as d2 (-c): the same value (negation is exact).
     let m: [__m512d; N] =
         std::array::from_fn(|r| expm1_small(_mm512_mul_pd(d2[r], _mm512_set1_pd(-kern.c_base)), short));
-    let z = [_mm512_setzero_pd(); N];
-    let mut w = [z; 8];
-    let m4 = sq(sq(m));
-    if short {
-        // The short chain of Kernel::weights (radii 3..8 equal radius 2).
-        let m32 = sq(sq(sq(m4)));
-        let (k2, k1, k0) = (within(2), within(1), within(0));
-        w[2] = open(k2, mul(m32, m4));
-        w[1] = open(k1, sq(m32));
-        w[0] = pow4(k0, w[2]);
-        let first = if any(&k0) {
-            0
-        } else if any(&k1) {
-            1
-        } else {
-            2
-        };
-        return Some((w, first));
-    }
-    let m8 = sq(m4);
-    let m16 = sq(m8);
-    let m25 = mul(mul(m16, m8), m);
-    let m100 = sq(sq(m25));
+    let m4 = sq_n(sq_n(m));
+    Some(if short { short_chain(kern, &d2, m4) } else { long_chain(kern, &d2, k7, m, m4) })
+}
+
+/// The short chain of `Kernel::weights` (radii 3..8 equal radius 2), from `m4 = B^4 - 1`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn short_chain<const N: usize>(
+    kern: &Kernel,
+    d2: &[__m512d; N],
+    m4: [__m512d; N],
+) -> ([[__m512d; N]; 8], usize) {
+    let mut w = [[_mm512_setzero_pd(); N]; 8];
+    let m32 = sq_n(sq_n(sq_n(m4)));
+    let (k2, k1, k0) = (within(kern, d2, 2), within(kern, d2, 1), within(kern, d2, 0));
+    w[2] = open(k2, mul_n(m32, m4));
+    w[1] = open(k1, sq_n(m32));
+    w[0] = pow4(k0, w[2]);
+    let first = if any(&k0) {
+        0
+    } else if any(&k1) {
+        1
+    } else {
+        2
+    };
+    (w, first)
+}
+
+/// The long chain of `Kernel::weights`: scales 7, 6, 5 from powers of `m = B - 1`, scales
+/// 4 ..= 0 as fourth powers of 7, 6, 5, 4, 2 (`POW4_OF`), down to the first scale with a
+/// lane in reach.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn long_chain<const N: usize>(
+    kern: &Kernel,
+    d2: &[__m512d; N],
+    k7: [__mmask8; N],
+    m: [__m512d; N],
+    m4: [__m512d; N],
+) -> ([[__m512d; N]; 8], usize) {
+    let mut w = [[_mm512_setzero_pd(); N]; 8];
+    let m8 = sq_n(m4);
+    let m16 = sq_n(m8);
+    let m25 = mul_n(mul_n(m16, m8), m);
+    let m100 = sq_n(sq_n(m25));
     w[7] = open(k7, m100);
-    let mut first = 7;
-    let k6 = within(6);
-    if any(&k6) {
-        first = 6;
-        w[6] = open(k6, sq(sq(mul(sq(m16), m4))));
-        let k5 = within(5);
-        if any(&k5) {
-            first = 5;
-            w[5] = open(k5, mul(sq(m100), m25));
-            let k4 = within(4);
-            if any(&k4) {
-                first = 4;
-                w[4] = pow4(k4, w[7]);
-                let k3 = within(3);
-                if any(&k3) {
-                    first = 3;
-                    w[3] = pow4(k3, w[6]);
-                    let k2 = within(2);
-                    if any(&k2) {
-                        first = 2;
-                        w[2] = pow4(k2, w[5]);
-                        let k1 = within(1);
-                        if any(&k1) {
-                            first = 1;
-                            w[1] = pow4(k1, w[4]);
-                            let k0 = within(0);
-                            if any(&k0) {
-                                first = 0;
-                                w[0] = pow4(k0, w[2]);
-                            }
-                        }
-                    }
-                }
-            }
-        }
+    let k6 = within(kern, d2, 6);
+    if !any(&k6) {
+        return (w, 7);
     }
-    Some((w, first))
+    w[6] = open(k6, sq_n(sq_n(mul_n(sq_n(m16), m4))));
+    let k5 = within(kern, d2, 5);
+    if !any(&k5) {
+        return (w, 6);
+    }
+    w[5] = open(k5, mul_n(sq_n(m100), m25));
+    for s in (0..5).rev() {
+        let k = within(kern, d2, s);
+        if !any(&k) {
+            return (w, s + 1);
+        }
+        w[s] = pow4(k, w[POW4_OF[s]]);
+    }
+    (w, 0)
+}
+
+/// Lanes with `d2 < r2_s`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn within<const N: usize>(kern: &Kernel, d2: &[__m512d; N], s: usize) -> [__mmask8; N] {
+    std::array::from_fn(|r| _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2[r], _mm512_set1_pd(kern.r2[s])))
+}
+
+/// True when some lane of some register is set.
+#[inline]
+fn any<const N: usize>(k: &[__mmask8; N]) -> bool {
+    k.iter().fold(0u8, |a, &b| a | b) != 0
+}
+
+/// `w_s = 1 + m` inside radius s, else 0.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn open<const N: usize>(k: [__mmask8; N], m: [__m512d; N]) -> [__m512d; N] {
+    let one = _mm512_set1_pd(1.0);
+    std::array::from_fn(|r| _mm512_maskz_add_pd(k[r], one, m[r]))
+}
+
+/// `w_s = (w_t^2)^2` inside radius s (< radius t, so w_t's zeros stay zeros), else 0.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn pow4<const N: usize>(k: [__mmask8; N], w: [__m512d; N]) -> [__m512d; N] {
+    std::array::from_fn(|r| {
+        let h = _mm512_mul_pd(w[r], w[r]);
+        _mm512_maskz_mul_pd(k[r], h, h)
+    })
+}
+
+/// [`sq`] on each register.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn sq_n<const N: usize>(a: [__m512d; N]) -> [__m512d; N] {
+    std::array::from_fn(|r| sq(a[r]))
+}
+
+/// [`mul`] on each pair of registers.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn mul_n<const N: usize>(a: [__m512d; N], b: [__m512d; N]) -> [__m512d; N] {
+    std::array::from_fn(|r| mul(a[r], b[r]))
 }
 
 /// Squared distances from `p` to sorted vertices `t..t + 8` of `g`; `inf` for lanes
