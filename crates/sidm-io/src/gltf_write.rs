@@ -97,39 +97,21 @@ impl<'a> DocBuilder<'a> {
         if mesh.faces.is_empty() {
             return Err("the mesh has no triangles; glTF needs at least one".into());
         }
-        let uv = mesh.uv.as_ref();
-        let nrm = mesh.normals.as_ref();
-        // un-weld: one glTF vertex per distinct (position, uv, normal) corner
-        let mut map: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
-        let mut verts: Vec<[u32; 3]> = Vec::with_capacity(mesh.positions.len());
-        let mut indices: Vec<[u32; 3]> = Vec::with_capacity(mesh.faces.len());
-        for (f, face) in mesh.faces.iter().enumerate() {
-            let mut tri = [0; 3];
-            for (k, &v) in face.iter().enumerate() {
-                let key = [v, uv.map_or(0, |w| w.corners[f][k]), nrm.map_or(0, |w| w.corners[f][k])];
-                let next = verts.len() as u32;
-                tri[k] = *map.entry(key).or_insert_with(|| {
-                    verts.push(key);
-                    next
-                });
-            }
-            indices.push(tri);
-        }
+        let (verts, indices) = unweld_corners(mesh);
+        let attributes = self.write_attributes(mesh, &verts);
+        let groups = self.group_by_material(mesh, indices)?;
+        let primitives = self.write_primitives(&attributes, groups);
+        self.meshes.push(serde_json::json!({ "primitives": primitives }));
+        Ok(self.meshes.len() - 1)
+    }
+
+    /// BIN += POSITION (with min/max), NORMAL (re-normalized), TEXCOORD_0 of `verts`; the
+    /// `attributes` object the mesh's primitives share.
+    fn write_attributes(&mut self, mesh: &Mesh, verts: &[[u32; 3]]) -> serde_json::Map<String, Json> {
         let n = verts.len();
         let mut attributes = serde_json::Map::new();
-
-        // POSITION with min/max
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
         let start = self.bin.len();
-        for v in &verts {
-            let p = mesh.positions[v[0] as usize].map(|x| x as f32);
-            for c in 0..3 {
-                lo[c] = lo[c].min(p[c]);
-                hi[c] = hi[c].max(p[c]);
-                self.bin.extend_from_slice(&p[c].to_le_bytes());
-            }
-        }
+        let (lo, hi) = self.write_positions(mesh, verts);
         let view = self.view(start, Some(ARRAY_BUFFER));
         attributes.insert(
             "POSITION".into(),
@@ -139,9 +121,9 @@ impl<'a> DocBuilder<'a> {
             }))
             .into(),
         );
-        if let Some(w) = nrm {
+        if let Some(w) = mesh.normals.as_ref() {
             let start = self.bin.len();
-            for v in &verts {
+            for v in verts {
                 let x = w.values[v[2] as usize];
                 let len = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
                 let x = if len > 0.0 { x.map(|c| c / len) } else { x };
@@ -149,53 +131,82 @@ impl<'a> DocBuilder<'a> {
                     self.bin.extend_from_slice(&(c as f32).to_le_bytes());
                 }
             }
-            let view = self.view(start, Some(ARRAY_BUFFER));
-            let a = self.accessor(serde_json::json!({
-                "bufferView": view, "componentType": FLOAT, "count": n, "type": "VEC3",
-            }));
-            attributes.insert("NORMAL".into(), a.into());
+            attributes.insert("NORMAL".into(), self.float_accessor(start, n, "VEC3").into());
         }
-        if let Some(w) = uv {
+        if let Some(w) = mesh.uv.as_ref() {
             let start = self.bin.len();
-            for v in &verts {
+            for v in verts {
                 for c in w.values[v[1] as usize] {
                     self.bin.extend_from_slice(&(c as f32).to_le_bytes());
                 }
             }
-            let view = self.view(start, Some(ARRAY_BUFFER));
-            let a = self.accessor(serde_json::json!({
-                "bufferView": view, "componentType": FLOAT, "count": n, "type": "VEC2",
-            }));
-            attributes.insert("TEXCOORD_0".into(), a.into());
+            attributes.insert("TEXCOORD_0".into(), self.float_accessor(start, n, "VEC2").into());
         }
+        attributes
+    }
 
-        // one primitive per used slot, faces in mesh order
-        let groups: Vec<(Option<usize>, Vec<[u32; 3]>)> = match &mesh.materials {
-            None => vec![(None, indices)],
-            Some(m) => {
-                if m.face.len() != mesh.faces.len() {
-                    return Err(format!(
-                        "the material stream has {} entries for {} faces",
-                        m.face.len(),
-                        mesh.faces.len()
-                    ));
-                }
-                if let Some(&s) = m.face.iter().find(|&&s| s as usize >= m.names.len()) {
-                    return Err(format!("a face uses material slot {s} of {}", m.names.len()));
-                }
-                let base = self.add_materials(m, uv.is_some())?;
-                let mut per_slot = vec![Vec::new(); m.names.len()];
-                for (tri, &s) in indices.iter().zip(&m.face) {
-                    per_slot[s as usize].push(*tri);
-                }
-                per_slot
-                    .into_iter()
-                    .enumerate()
-                    .filter(|(_, t)| !t.is_empty())
-                    .map(|(s, t)| (Some(base + s), t))
-                    .collect()
+    /// BIN += the f32 positions of `verts`; their bounding box.
+    fn write_positions(&mut self, mesh: &Mesh, verts: &[[u32; 3]]) -> ([f32; 3], [f32; 3]) {
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        for v in verts {
+            let p = mesh.positions[v[0] as usize].map(|x| x as f32);
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+                self.bin.extend_from_slice(&p[c].to_le_bytes());
             }
+        }
+        (lo, hi)
+    }
+
+    /// A vertex-attribute view over BIN from `start` and its FLOAT accessor of `n` `ty`s.
+    fn float_accessor(&mut self, start: usize, n: usize, ty: &str) -> usize {
+        let view = self.view(start, Some(ARRAY_BUFFER));
+        self.accessor(serde_json::json!({
+            "bufferView": view, "componentType": FLOAT, "count": n, "type": ty,
+        }))
+    }
+
+    /// The faces split by material slot, in mesh order (one group without materials); each
+    /// group's output material index. Emits the material table.
+    fn group_by_material(
+        &mut self,
+        mesh: &'a Mesh,
+        indices: Vec<[u32; 3]>,
+    ) -> Result<MaterialGroups, String> {
+        let Some(m) = &mesh.materials else {
+            return Ok(vec![(None, indices)]);
         };
+        if m.face.len() != mesh.faces.len() {
+            return Err(format!(
+                "the material stream has {} entries for {} faces",
+                m.face.len(),
+                mesh.faces.len()
+            ));
+        }
+        if let Some(&s) = m.face.iter().find(|&&s| s as usize >= m.names.len()) {
+            return Err(format!("a face uses material slot {s} of {}", m.names.len()));
+        }
+        let base = self.add_materials(m, mesh.uv.is_some())?;
+        let mut per_slot = vec![Vec::new(); m.names.len()];
+        for (tri, &s) in indices.iter().zip(&m.face) {
+            per_slot[s as usize].push(*tri);
+        }
+        Ok(per_slot
+            .into_iter()
+            .enumerate()
+            .filter(|(_, t)| !t.is_empty())
+            .map(|(s, t)| (Some(base + s), t))
+            .collect())
+    }
+
+    /// BIN += the u32 indices of each group; one TRIANGLES primitive per group.
+    fn write_primitives(
+        &mut self,
+        attributes: &serde_json::Map<String, Json>,
+        groups: MaterialGroups,
+    ) -> Vec<Json> {
         let mut primitives = Vec::with_capacity(groups.len());
         for (material, tris) in groups {
             let start = self.bin.len();
@@ -212,8 +223,7 @@ impl<'a> DocBuilder<'a> {
             }
             primitives.push(p);
         }
-        self.meshes.push(serde_json::json!({ "primitives": primitives }));
-        Ok(self.meshes.len() - 1)
+        primitives
     }
 
     /// Emit the materials of `m` (or find them already emitted); the index of slot 0.
@@ -373,6 +383,32 @@ impl<'a> DocBuilder<'a> {
         self.accessors.push(a);
         self.accessors.len() - 1
     }
+}
+
+/// Faces of one output material (`None`: the mesh has no materials), as glTF vertex indices.
+type MaterialGroups = Vec<(Option<usize>, Vec<[u32; 3]>)>;
+
+/// Un-weld: one glTF vertex per distinct (position, uv, normal) corner, numbered on first
+/// sight in face order; the vertices' keys and the faces as glTF vertex indices.
+fn unweld_corners(mesh: &Mesh) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
+    let uv = mesh.uv.as_ref();
+    let nrm = mesh.normals.as_ref();
+    let mut map: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut verts: Vec<[u32; 3]> = Vec::with_capacity(mesh.positions.len());
+    let mut indices: Vec<[u32; 3]> = Vec::with_capacity(mesh.faces.len());
+    for (f, face) in mesh.faces.iter().enumerate() {
+        let mut tri = [0; 3];
+        for (k, &v) in face.iter().enumerate() {
+            let key = [v, uv.map_or(0, |w| w.corners[f][k]), nrm.map_or(0, |w| w.corners[f][k])];
+            let next = verts.len() as u32;
+            tri[k] = *map.entry(key).or_insert_with(|| {
+                verts.push(key);
+                next
+            });
+        }
+        indices.push(tri);
+    }
+    (verts, indices)
 }
 
 /// GLB container (glTF 2.0 §4.4): header, JSON chunk (space padded), BIN chunk (zero padded).
