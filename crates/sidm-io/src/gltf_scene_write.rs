@@ -205,85 +205,14 @@ fn encode_scene(
     out_dir: &Path,
     opts: &SceneWriteOptions,
 ) -> Result<(Json, Vec<u8>), String> {
+    check_rebuildable(scene, levels)?;
     let mut doc = scene.json.clone();
     let rebuilt: Vec<bool> =
         levels.iter().zip(&scene.meshes).map(|(l, m)| !l.is_empty() && m.keep.is_none()).collect();
-    for (m, sm) in scene.meshes.iter().enumerate() {
-        if !levels[m].is_empty() && sm.keep.is_some() {
-            return Err(format!(
-                "mesh {m} '{}' cannot be rebuilt: {}",
-                sm.name,
-                sm.keep.as_deref().unwrap_or("")
-            ));
-        }
-        for (k, out) in levels[m].iter().enumerate() {
-            let missing = sm.missing_streams(out);
-            if !missing.is_empty() {
-                return Err(format!(
-                    "mesh {m} '{}' level {k}: the new mesh has no {} (the source has): it would be dropped",
-                    sm.name,
-                    missing.join(", ")
-                ));
-            }
-        }
-    }
-    // the rebuilt meshes' source primitives, taken out of the document (points and lines
-    // stay, to be remapped with everything else)
-    let mut source_prims: Vec<Vec<Json>> = vec![Vec::new(); scene.meshes.len()];
-    for (m, sm) in scene.meshes.iter().enumerate().filter(|(m, _)| rebuilt[*m]) {
-        let prims = doc["meshes"][m]["primitives"].as_array().cloned().unwrap_or_default();
-        let kept: Vec<Json> = sm.skipped.iter().map(|&(p, _)| prims[p].clone()).collect();
-        source_prims[m] = prims;
-        doc["meshes"][m]["primitives"] = Json::Array(kept);
-    }
-    let conservative = doc["extensionsUsed"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(Json::as_str)
-        .any(|e| !known_extension(e));
-    let n_acc = doc["accessors"].as_array().map_or(0, Vec::len);
-    let keep_acc: Vec<usize> = if conservative {
-        (0..n_acc).collect()
-    } else {
-        let mut used = BTreeSet::new();
-        accessor_refs(&mut doc, &mut |r| {
-            if let Some(i) = r.as_u64() {
-                used.insert(i as usize);
-            }
-        });
-        used.into_iter().filter(|&i| i < n_acc).collect()
-    };
-    let acc_map = remap_table(&keep_acc, n_acc);
-    accessor_refs(&mut doc, &mut |r| remap(r, &acc_map));
-
-    // bufferViews: of the kept accessors, and every other reference
-    let n_views = scene.views.len();
-    let accessors_json = doc["accessors"].as_array().cloned().unwrap_or_default();
-    let mut kept_accessors: Vec<Json> = keep_acc.iter().map(|&i| accessors_json[i].clone()).collect();
-    let keep_views: Vec<usize> = if conservative {
-        (0..n_views).collect()
-    } else {
-        let mut used = BTreeSet::new();
-        for a in &mut kept_accessors {
-            view_refs(a, &mut |r| {
-                if let Some(i) = r.as_u64() {
-                    used.insert(i as usize);
-                }
-            });
-        }
-        other_view_refs(&mut doc, &mut |r| {
-            if let Some(i) = r.as_u64() {
-                used.insert(i as usize);
-            }
-        });
-        used.into_iter().filter(|&i| i < n_views).collect()
-    };
-    let view_map = remap_table(&keep_views, n_views);
-    for a in &mut kept_accessors {
-        view_refs(a, &mut |r| remap(r, &view_map));
-    }
-    other_view_refs(&mut doc, &mut |r| remap(r, &view_map));
+    let source_prims = take_source_primitives(scene, &rebuilt, &mut doc);
+    let conservative = uses_unknown_extension(&doc);
+    let mut kept_accessors = prune_accessors(&mut doc, conservative);
+    let keep_views = prune_views(&mut doc, &mut kept_accessors, scene.views.len(), conservative);
 
     let mut bin = Bin::default();
     let views_json = doc["bufferViews"].as_array().cloned().unwrap_or_default();
@@ -308,6 +237,110 @@ fn encode_scene(
     }
     finish_document(scene, &mut doc, bin.views, bin.accessors, bin.data.len(), out_dir, opts);
     Ok((doc, bin.data))
+}
+
+/// Every mesh given new levels can be rebuilt, and each new level carries every attribute
+/// stream its source has.
+fn check_rebuildable(scene: &GltfScene, levels: &[Vec<&Mesh>]) -> Result<(), String> {
+    for (m, sm) in scene.meshes.iter().enumerate() {
+        if !levels[m].is_empty() && sm.keep.is_some() {
+            return Err(format!(
+                "mesh {m} '{}' cannot be rebuilt: {}",
+                sm.name,
+                sm.keep.as_deref().unwrap_or("")
+            ));
+        }
+        for (k, out) in levels[m].iter().enumerate() {
+            let missing = sm.missing_streams(out);
+            if !missing.is_empty() {
+                return Err(format!(
+                    "mesh {m} '{}' level {k}: the new mesh has no {} (the source has): it would be dropped",
+                    sm.name,
+                    missing.join(", ")
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The rebuilt meshes' source primitives, taken out of the document (points and lines
+/// stay, to be remapped with everything else); empty for the other meshes.
+fn take_source_primitives(scene: &GltfScene, rebuilt: &[bool], doc: &mut Json) -> Vec<Vec<Json>> {
+    let mut source_prims: Vec<Vec<Json>> = vec![Vec::new(); scene.meshes.len()];
+    for (m, sm) in scene.meshes.iter().enumerate().filter(|(m, _)| rebuilt[*m]) {
+        let prims = doc["meshes"][m]["primitives"].as_array().cloned().unwrap_or_default();
+        let kept: Vec<Json> = sm.skipped.iter().map(|&(p, _)| prims[p].clone()).collect();
+        source_prims[m] = prims;
+        doc["meshes"][m]["primitives"] = Json::Array(kept);
+    }
+    source_prims
+}
+
+/// Does the document use an extension outside [`known_extension`] (then every accessor and
+/// buffer view is kept)?
+fn uses_unknown_extension(doc: &Json) -> bool {
+    doc["extensionsUsed"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(Json::as_str)
+        .any(|e| !known_extension(e))
+}
+
+/// Drop the accessors nothing references any more (none when `conservative`), renumber the
+/// references; the kept accessor objects, in order.
+fn prune_accessors(doc: &mut Json, conservative: bool) -> Vec<Json> {
+    let n_acc = doc["accessors"].as_array().map_or(0, Vec::len);
+    let keep_acc: Vec<usize> = if conservative {
+        (0..n_acc).collect()
+    } else {
+        let mut used = BTreeSet::new();
+        accessor_refs(doc, &mut |r| {
+            if let Some(i) = r.as_u64() {
+                used.insert(i as usize);
+            }
+        });
+        used.into_iter().filter(|&i| i < n_acc).collect()
+    };
+    let acc_map = remap_table(&keep_acc, n_acc);
+    accessor_refs(doc, &mut |r| remap(r, &acc_map));
+    let accessors_json = doc["accessors"].as_array().cloned().unwrap_or_default();
+    keep_acc.iter().map(|&i| accessors_json[i].clone()).collect()
+}
+
+/// The buffer views of the kept accessors and of every other reference (all `n_views` when
+/// `conservative`), references renumbered; the kept source view indices, in order.
+fn prune_views(
+    doc: &mut Json,
+    kept_accessors: &mut [Json],
+    n_views: usize,
+    conservative: bool,
+) -> Vec<usize> {
+    let keep_views: Vec<usize> = if conservative {
+        (0..n_views).collect()
+    } else {
+        let mut used = BTreeSet::new();
+        for a in kept_accessors.iter_mut() {
+            view_refs(a, &mut |r| {
+                if let Some(i) = r.as_u64() {
+                    used.insert(i as usize);
+                }
+            });
+        }
+        other_view_refs(doc, &mut |r| {
+            if let Some(i) = r.as_u64() {
+                used.insert(i as usize);
+            }
+        });
+        used.into_iter().filter(|&i| i < n_views).collect()
+    };
+    let view_map = remap_table(&keep_views, n_views);
+    for a in kept_accessors.iter_mut() {
+        view_refs(a, &mut |r| remap(r, &view_map));
+    }
+    other_view_refs(doc, &mut |r| remap(r, &view_map));
+    keep_views
 }
 
 /// The items of the array `v[key]` (none when missing: indexing would insert a null).
@@ -505,6 +538,34 @@ fn add_lods(
     doc: &mut Json,
     bin: &mut Bin,
 ) -> Result<(), String> {
+    let lod_meshes = add_lod_meshes(scene, levels, source_prims, rebuilt, doc, bin)?;
+    if lod_meshes.iter().all(Vec::is_empty) {
+        return Ok(());
+    }
+    add_lod_nodes(doc, &lod_meshes, coverage)?;
+    let used = doc
+        .as_object_mut()
+        .ok_or("the document is not a JSON object")?
+        .entry("extensionsUsed")
+        .or_insert_with(|| serde_json::json!([]));
+    if let Some(a) = used.as_array_mut() {
+        if !a.iter().any(|e| e == "MSFT_lod") {
+            a.push("MSFT_lod".into());
+        }
+    }
+    Ok(())
+}
+
+/// Append a mesh `<name>_LOD<k>` per coarser level of each rebuilt mesh (its points and
+/// lines kept); per source mesh, the new meshes' indices.
+fn add_lod_meshes(
+    scene: &GltfScene,
+    levels: &[Vec<&Mesh>],
+    source_prims: &[Vec<Json>],
+    rebuilt: &[bool],
+    doc: &mut Json,
+    bin: &mut Bin,
+) -> Result<Vec<Vec<usize>>, String> {
     let mut lod_meshes: Vec<Vec<usize>> = vec![Vec::new(); scene.meshes.len()];
     for (m, sm) in scene.meshes.iter().enumerate().filter(|(m, _)| rebuilt[*m]) {
         let base = doc["meshes"][m].clone();
@@ -526,13 +587,16 @@ fn add_lods(
             lod_meshes[m].push(meshes.len() - 1);
         }
     }
-    if lod_meshes.iter().all(Vec::is_empty) {
-        return Ok(());
-    }
-    let nodes = doc["nodes"].as_array().cloned().unwrap_or_default();
+    Ok(lod_meshes)
+}
+
+/// For every node of a mesh with levels: a sibling node per level (same transform and
+/// skin, appended after the existing nodes), its `MSFT_lod` ids and
+/// `extras.MSFT_screencoverage`.
+fn add_lod_nodes(doc: &mut Json, lod_meshes: &[Vec<usize>], coverage: &[Vec<f64>]) -> Result<(), String> {
+    let mut nodes = doc["nodes"].as_array().cloned().unwrap_or_default();
     let mut new_nodes = Vec::new();
     let mut next = nodes.len();
-    let mut nodes = nodes;
     for (n, node) in nodes.iter_mut().enumerate() {
         let Some(m) = node.get("mesh").and_then(Json::as_u64).map(|m| m as usize) else { continue };
         if lod_meshes.get(m).is_none_or(Vec::is_empty) {
@@ -567,16 +631,6 @@ fn add_lods(
     }
     nodes.extend(new_nodes);
     doc["nodes"] = Json::Array(nodes);
-    let used = doc
-        .as_object_mut()
-        .ok_or("the document is not a JSON object")?
-        .entry("extensionsUsed")
-        .or_insert_with(|| serde_json::json!([]));
-    if let Some(a) = used.as_array_mut() {
-        if !a.iter().any(|e| e == "MSFT_lod") {
-            a.push("MSFT_lod".into());
-        }
-    }
     Ok(())
 }
 
