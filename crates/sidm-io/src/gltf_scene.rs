@@ -634,55 +634,18 @@ fn read_prim_data(
 ) -> Result<(PrimData, Option<String>), String> {
     let mut reason = None;
     let mut d = PrimData { positions, uv: None, normals: None, streams: Vec::new() };
-    let read = |acc: &gltf::Accessor<'_>, name: &str, dims: usize| -> Result<Vec<f64>, String> {
-        let v = read_accessor(acc, &src.views, dims).map_err(|e| format!("{at}: {name} {e}"))?;
-        if v.len() / dims != count {
-            return Err(format!(
-                "{at}: {name} accessor {} has {} values for {count} vertices",
-                acc.index(),
-                v.len() / dims
-            ));
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(format!("{at}: {name} accessor {} has a non-finite value ({x})", acc.index()));
-        }
-        Ok(v)
-    };
-    let check = |s: &gltf::Semantic,
-                 acc: &gltf::Accessor<'_>,
-                 name: &str,
-                 morph: bool|
-     -> Result<(), String> {
-        if allowed(s, acc.data_type(), acc.normalized(), morph) {
-            return Ok(());
-        }
-        Err(format!(
-            "{at}: {name} accessor {} has componentType {:?}{} (not allowed for {name}, even with KHR_mesh_quantization)",
-            acc.index(),
-            acc.data_type(),
-            if acc.normalized() { " normalized" } else { "" }
-        ))
-    };
     for (s, acc) in prim.attributes() {
         let name = s.to_string();
+        check_component_type(&s, &acc, at, &name, false)?;
         if s == gltf::Semantic::Positions {
-            check(&s, &acc, &name, false)?;
             continue;
         }
-        check(&s, &acc, &name, false)?;
         let Some(dims) = dims_of(&acc) else {
             reason.get_or_insert_with(|| format!("{at}: {name} has the matrix type {:?}", acc.dimensions()));
             continue;
         };
-        let want = match s {
-            gltf::Semantic::Normals => Some(3),
-            gltf::Semantic::Tangents | gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => Some(4),
-            gltf::Semantic::TexCoords(_) => Some(2),
-            gltf::Semantic::Colors(_) if dims == 3 || dims == 4 => None,
-            gltf::Semantic::Colors(_) => Some(4),
-            gltf::Semantic::Extras(_) | gltf::Semantic::Positions => None,
-        };
-        let v = read(&acc, &name, want.unwrap_or(dims))?;
+        let dims = stream_dims(&s, dims);
+        let v = read_vertex_values(src, &acc, at, &name, dims, count)?;
         if let (gltf::Semantic::Joints(_), Some((node, skin, n))) = (&s, joints) {
             if let Some(&j) = v.iter().find(|&&j| j >= n as f64) {
                 return Err(format!(
@@ -696,10 +659,22 @@ fn read_prim_data(
             None => d.uv = Some(v),
             Some(sem) => {
                 let enc = encoding(&sem, acc.data_type(), acc.normalized());
-                d.streams.push((sem, enc, want.unwrap_or(dims), v));
+                d.streams.push((sem, enc, dims, v));
             }
         }
     }
+    read_morph_targets(src, prim, at, count, &mut d.streams)?;
+    Ok((d, reason))
+}
+
+/// The morph targets' POSITION, NORMAL and TANGENT displacements as f32 streams.
+fn read_morph_targets(
+    src: &Source,
+    prim: &gltf::Primitive<'_>,
+    at: &str,
+    count: usize,
+    streams: &mut Vec<(Semantic, Encoding, usize, Vec<f64>)>,
+) -> Result<(), String> {
     for (t, target) in prim.morph_targets().enumerate() {
         let t = t as u32;
         let parts = [
@@ -710,12 +685,68 @@ fn read_prim_data(
         for (acc, s, sem) in parts {
             let Some(acc) = acc else { continue };
             let name = format!("target {t} {}", s.to_string());
-            check(&s, &acc, &name, true)?;
-            let v = read(&acc, &name, 3)?;
-            d.streams.push((sem, Encoding::F32, 3, v));
+            check_component_type(&s, &acc, at, &name, true)?;
+            let v = read_vertex_values(src, &acc, at, &name, 3, count)?;
+            streams.push((sem, Encoding::F32, 3, v));
         }
     }
-    Ok((d, reason))
+    Ok(())
+}
+
+/// The components per vertex a stream of semantic `s` is read with, from an accessor of
+/// `dims` components (colors keep 3 or 4, custom attributes their own).
+fn stream_dims(s: &gltf::Semantic, dims: usize) -> usize {
+    match s {
+        gltf::Semantic::Normals => 3,
+        gltf::Semantic::Tangents | gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => 4,
+        gltf::Semantic::TexCoords(_) => 2,
+        gltf::Semantic::Colors(_) if dims == 3 || dims == 4 => dims,
+        gltf::Semantic::Colors(_) => 4,
+        gltf::Semantic::Extras(_) | gltf::Semantic::Positions => dims,
+    }
+}
+
+/// The accessor's values as `dims` f64 per vertex: `count` vertices, all finite.
+fn read_vertex_values(
+    src: &Source,
+    acc: &gltf::Accessor<'_>,
+    at: &str,
+    name: &str,
+    dims: usize,
+    count: usize,
+) -> Result<Vec<f64>, String> {
+    let v = read_accessor(acc, &src.views, dims).map_err(|e| format!("{at}: {name} {e}"))?;
+    if v.len() / dims != count {
+        return Err(format!(
+            "{at}: {name} accessor {} has {} values for {count} vertices",
+            acc.index(),
+            v.len() / dims
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(format!("{at}: {name} accessor {} has a non-finite value ({x})", acc.index()));
+    }
+    Ok(v)
+}
+
+/// The accessor's componentType is allowed for semantic `s` (with KHR_mesh_quantization;
+/// `morph`: in a morph target).
+fn check_component_type(
+    s: &gltf::Semantic,
+    acc: &gltf::Accessor<'_>,
+    at: &str,
+    name: &str,
+    morph: bool,
+) -> Result<(), String> {
+    if allowed(s, acc.data_type(), acc.normalized(), morph) {
+        return Ok(());
+    }
+    Err(format!(
+        "{at}: {name} accessor {} has componentType {:?}{} (not allowed for {name}, even with KHR_mesh_quantization)",
+        acc.index(),
+        acc.data_type(),
+        if acc.normalized() { " normalized" } else { "" }
+    ))
 }
 
 /// Triangle list of a primitive (glTF 2.0 §3.7.2.1): strips alternate their winding,
