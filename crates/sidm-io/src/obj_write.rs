@@ -26,7 +26,7 @@
 //! atomically.
 
 use crate::per_vertex::per_vertex;
-use sidm_mesh::{MaterialSource, Mesh, Semantic};
+use sidm_mesh::{Groups, MaterialSource, Materials, Mesh, Semantic, Wedges};
 
 /// Encode `mesh` as OBJ text.
 pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
@@ -44,8 +44,26 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
             out.push(b'\n');
         }
     }
+    write_vertex_records(&mut out, mesh, uv, nrm);
+    let groups = mesh.groups.as_ref().filter(|g| g.face.len() == mesh.faces.len());
+    let order =
+        face_order(mesh.faces.len(), groups.map(|g| g.face.as_slice()), materials.map(|m| m.face.as_slice()));
+    write_face_records(&mut out, mesh, &order, Streams { uv, nrm, groups, materials });
+    out
+}
+
+/// The per-face streams a face record and its `g` / `usemtl` switches are written from.
+#[derive(Clone, Copy)]
+struct Streams<'a> {
+    uv: Option<&'a Wedges<2>>,
+    nrm: Option<&'a Wedges<3>>,
+    groups: Option<&'a Groups>,
+    materials: Option<&'a Materials>,
+}
+
+/// The `v` (with the per-vertex colour, when there is one), `vt` and `vn` records.
+fn write_vertex_records(out: &mut Vec<u8>, mesh: &Mesh, uv: Option<&Wedges<2>>, nrm: Option<&Wedges<3>>) {
     let mut fb = ryu::Buffer::new();
-    let mut ib = itoa::Buffer::new();
     let mut vec_line = |out: &mut Vec<u8>, key: &[u8], xs: &[f64]| {
         out.extend_from_slice(key);
         for &x in xs {
@@ -57,28 +75,30 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
     let colors = vertex_colors(mesh);
     for (v, p) in mesh.positions.iter().enumerate() {
         match &colors {
-            None => vec_line(&mut out, b"v", p),
-            Some(c) => vec_line(&mut out, b"v", &[p[0], p[1], p[2], c[v][0], c[v][1], c[v][2]]),
+            None => vec_line(out, b"v", p),
+            Some(c) => vec_line(out, b"v", &[p[0], p[1], p[2], c[v][0], c[v][1], c[v][2]]),
         }
     }
     if let Some(w) = uv {
         for t in &w.values {
-            vec_line(&mut out, b"vt", t);
+            vec_line(out, b"vt", t);
         }
     }
     if let Some(w) = nrm {
         for n in &w.values {
-            vec_line(&mut out, b"vn", n);
+            vec_line(out, b"vn", n);
         }
     }
-    let groups = mesh.groups.as_ref().filter(|g| g.face.len() == mesh.faces.len());
-    let order =
-        face_order(mesh.faces.len(), groups.map(|g| g.face.as_slice()), materials.map(|m| m.face.as_slice()));
+}
+
+/// The faces in `order`: a `g` record where the group changes, a `usemtl` where the slot
+/// changes (or the group did), then `f a b c`.
+fn write_face_records(out: &mut Vec<u8>, mesh: &Mesh, order: &[usize], s: Streams<'_>) {
+    let mut ib = itoa::Buffer::new();
     let mut previous = None;
     let mut previous_group = None;
-    for f in order {
-        let face = &mesh.faces[f];
-        if let Some(g) = groups {
+    for &f in order {
+        if let Some(g) = s.groups {
             let gi = g.face[f];
             if previous_group != Some(gi) {
                 out.extend_from_slice(b"g");
@@ -91,40 +111,54 @@ pub(crate) fn encode_obj(mesh: &Mesh) -> Vec<u8> {
                 previous = None;
             }
         }
-        if let Some(m) = materials {
-            let s = m.face[f];
-            if previous != Some(s) {
+        if let Some(m) = s.materials {
+            let slot = m.face[f];
+            if previous != Some(slot) {
                 out.extend_from_slice(b"usemtl ");
-                out.extend_from_slice(m.names.get(s as usize).map_or("default", |n| n.as_str()).as_bytes());
+                out.extend_from_slice(
+                    m.names.get(slot as usize).map_or("default", |n| n.as_str()).as_bytes(),
+                );
                 out.push(b'\n');
-                previous = Some(s);
+                previous = Some(slot);
             }
         }
-        out.push(b'f');
-        for (k, &v) in face.iter().enumerate() {
-            out.push(b' ');
-            out.extend_from_slice(ib.format(v as u64 + 1).as_bytes());
-            match (uv, nrm) {
-                (None, None) => {}
-                (Some(t), None) => {
-                    out.push(b'/');
-                    out.extend_from_slice(ib.format(t.corners[f][k] as u64 + 1).as_bytes());
-                }
-                (None, Some(n)) => {
-                    out.extend_from_slice(b"//");
-                    out.extend_from_slice(ib.format(n.corners[f][k] as u64 + 1).as_bytes());
-                }
-                (Some(t), Some(n)) => {
-                    out.push(b'/');
-                    out.extend_from_slice(ib.format(t.corners[f][k] as u64 + 1).as_bytes());
-                    out.push(b'/');
-                    out.extend_from_slice(ib.format(n.corners[f][k] as u64 + 1).as_bytes());
-                }
-            }
-        }
-        out.push(b'\n');
+        write_face(out, &mut ib, &mesh.faces[f], f, s.uv, s.nrm);
     }
-    out
+}
+
+/// One `f a b c` record, a = v[/vt][/vn] 1-based.
+#[inline]
+fn write_face(
+    out: &mut Vec<u8>,
+    ib: &mut itoa::Buffer,
+    face: &[u32; 3],
+    f: usize,
+    uv: Option<&Wedges<2>>,
+    nrm: Option<&Wedges<3>>,
+) {
+    out.push(b'f');
+    for (k, &v) in face.iter().enumerate() {
+        out.push(b' ');
+        out.extend_from_slice(ib.format(v as u64 + 1).as_bytes());
+        match (uv, nrm) {
+            (None, None) => {}
+            (Some(t), None) => {
+                out.push(b'/');
+                out.extend_from_slice(ib.format(t.corners[f][k] as u64 + 1).as_bytes());
+            }
+            (None, Some(n)) => {
+                out.extend_from_slice(b"//");
+                out.extend_from_slice(ib.format(n.corners[f][k] as u64 + 1).as_bytes());
+            }
+            (Some(t), Some(n)) => {
+                out.push(b'/');
+                out.extend_from_slice(ib.format(t.corners[f][k] as u64 + 1).as_bytes());
+                out.push(b'/');
+                out.extend_from_slice(ib.format(n.corners[f][k] as u64 + 1).as_bytes());
+            }
+        }
+    }
+    out.push(b'\n');
 }
 
 /// The order faces are written in: as stored when the groups and the slots are each first
