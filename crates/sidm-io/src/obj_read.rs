@@ -194,6 +194,66 @@ impl Labels {
 }
 
 impl Builder {
+    /// An empty part after `base` records, with room for about `guess` vertices.
+    fn new(base: [usize; 3], first: bool, guess: usize) -> Self {
+        Builder {
+            base,
+            first,
+            positions: Vec::with_capacity(guess),
+            uv_values: Vec::new(),
+            normal_values: Vec::new(),
+            faces: Vec::with_capacity(2 * guess),
+            uv_corners: Vec::new(),
+            normal_corners: Vec::new(),
+            uv: Stream::Unknown,
+            normal: Stream::Unknown,
+            max_v: 0,
+            max_vt: 0,
+            max_vn: 0,
+            short_faces: 0,
+            slots: Labels::default(),
+            face_slot: Vec::new(),
+            current: None,
+            libraries: Vec::new(),
+            groups: Labels::default(),
+            face_group: Vec::new(),
+            group: None,
+            group_lead: 0,
+            colors: Vec::new(),
+            color: Stream::Unknown,
+        }
+    }
+
+    /// A `v` record: its position, and its colour while every `v` so far has one.
+    #[inline]
+    fn add_vertex(&mut self, p: [f64; 3], rgb: Option<[f64; 3]>) {
+        self.positions.push(p);
+        self.color.update(rgb.is_some());
+        match rgb {
+            Some(c) if self.color == Stream::Present => self.colors.push(c),
+            _ if self.color == Stream::Partial => self.colors = Vec::new(),
+            _ => {}
+        }
+    }
+
+    /// A `usemtl NAME` record (the faces before the first one get slot 0, `default`).
+    fn use_material(&mut self, name: &str) {
+        if self.current.is_none() && !self.faces.is_empty() {
+            self.slots.slot("default");
+            self.face_slot.resize(self.faces.len(), 0);
+        }
+        self.current = Some(self.slots.slot(name));
+    }
+
+    /// An `mtllib A.mtl B.mtl` record (each library named once).
+    fn add_libraries<'a>(&mut self, names: impl Iterator<Item = &'a str>) {
+        for name in names {
+            if !self.libraries.iter().any(|l| l == name) {
+                self.libraries.push(name.to_owned());
+            }
+        }
+    }
+
     /// An `o NAME` / `g NAME` record.
     fn start_group(&mut self, name: &str) {
         if self.group.is_none() && !self.faces.is_empty() {
@@ -350,86 +410,27 @@ fn parse_records(
     mut lines: Option<&mut LineMap>,
 ) -> Result<Builder, Failure> {
     // a rough guess that avoids most reallocations: ~30 bytes per v line, ~2 faces per vertex
-    let guess = text.len() / 90;
-    let mut b = Builder {
-        base,
-        first,
-        positions: Vec::with_capacity(guess),
-        uv_values: Vec::new(),
-        normal_values: Vec::new(),
-        faces: Vec::with_capacity(2 * guess),
-        uv_corners: Vec::new(),
-        normal_corners: Vec::new(),
-        uv: Stream::Unknown,
-        normal: Stream::Unknown,
-        max_v: 0,
-        max_vt: 0,
-        max_vn: 0,
-        short_faces: 0,
-        slots: Labels::default(),
-        face_slot: Vec::new(),
-        current: None,
-        libraries: Vec::new(),
-        groups: Labels::default(),
-        face_group: Vec::new(),
-        group: None,
-        group_lead: 0,
-        colors: Vec::new(),
-        color: Stream::Unknown,
-    };
+    let mut b = Builder::new(base, first, text.len() / 90);
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
     for (i, raw) in text.split('\n').enumerate() {
         let line_no = i + 1;
+        let at = |m: String| Failure::at(line_no, m);
         let mut tok = Tokens { s: raw, i: 0 };
         let Some(key) = tok.next() else { continue };
         match key {
             "v" => {
-                let (p, rgb) = parse_position(&mut tok).map_err(|m| Failure::at(line_no, m))?;
-                b.positions.push(p);
-                b.color.update(rgb.is_some());
-                match rgb {
-                    Some(c) if b.color == Stream::Present => b.colors.push(c),
-                    _ if b.color == Stream::Partial => b.colors = Vec::new(),
-                    _ => {}
-                }
+                let (p, rgb) = parse_position(&mut tok).map_err(at)?;
+                b.add_vertex(p, rgb);
                 if let Some(map) = lines.as_deref_mut() {
                     map.vertex.push(line_no as u32);
                 }
             }
-            "vt" => {
-                let mut t = [0.0f64; 2];
-                let mut n = 0;
-                for (k, s) in tok.by_ref().take(3).enumerate() {
-                    let x = number(s, "vt").map_err(|m| Failure::at(line_no, m))?;
-                    if k < 2 {
-                        t[k] = x;
-                    }
-                    n += 1;
-                }
-                if n == 0 {
-                    return Err(Failure::at(line_no, "vt record without a coordinate"));
-                }
-                if !(t[0].is_finite() && t[1].is_finite()) {
-                    return Err(Failure::at(line_no, "texture coordinate is not finite"));
-                }
-                b.uv_values.push(t);
-            }
-            "vn" => {
-                let mut v = [0.0f64; 3];
-                for x in v.iter_mut() {
-                    let s =
-                        tok.next().ok_or_else(|| Failure::at(line_no, "vn record needs 3 coordinates"))?;
-                    *x = number(s, "vn").map_err(|m| Failure::at(line_no, m))?;
-                }
-                if !v.iter().all(|x| x.is_finite()) {
-                    return Err(Failure::at(line_no, "normal is not finite"));
-                }
-                b.normal_values.push(v);
-            }
+            "vt" => b.uv_values.push(parse_uv(&mut tok).map_err(at)?),
+            "vn" => b.normal_values.push(parse_normal(&mut tok).map_err(at)?),
             "f" => {
                 corners.clear();
                 for s in tok {
-                    corners.push(parse_corner(s, &b).map_err(|m| Failure::at(line_no, m))?);
+                    corners.push(parse_corner(s, &b).map_err(at)?);
                 }
                 if corners.len() < 3 {
                     b.short_faces += 1;
@@ -440,27 +441,48 @@ fn parse_records(
                     map.face.resize(b.faces.len(), line_no as u32);
                 }
             }
-            "usemtl" => {
-                let name = tok.collect::<Vec<_>>().join(" ");
-                if b.current.is_none() && !b.faces.is_empty() {
-                    // the faces so far: slot 0, `default`
-                    b.slots.slot("default");
-                    b.face_slot.resize(b.faces.len(), 0);
-                }
-                b.current = Some(b.slots.slot(&name));
-            }
-            "mtllib" => {
-                for name in tok {
-                    if !b.libraries.iter().any(|l| l == name) {
-                        b.libraries.push(name.to_owned());
-                    }
-                }
-            }
+            "usemtl" => b.use_material(&tok.collect::<Vec<_>>().join(" ")),
+            "mtllib" => b.add_libraries(tok),
             "o" | "g" => b.start_group(&tok.collect::<Vec<_>>().join(" ")),
             _ => {}
         }
     }
     Ok(b)
+}
+
+/// The texture coordinate of a `vt` record (u [v [w]]; w is dropped).
+#[inline]
+fn parse_uv(tok: &mut Tokens<'_>) -> Result<[f64; 2], String> {
+    let mut t = [0.0f64; 2];
+    let mut n = 0;
+    for (k, s) in tok.by_ref().take(3).enumerate() {
+        let x = number(s, "vt")?;
+        if k < 2 {
+            t[k] = x;
+        }
+        n += 1;
+    }
+    if n == 0 {
+        return Err("vt record without a coordinate".into());
+    }
+    if !(t[0].is_finite() && t[1].is_finite()) {
+        return Err("texture coordinate is not finite".into());
+    }
+    Ok(t)
+}
+
+/// The normal of a `vn` record.
+#[inline]
+fn parse_normal(tok: &mut Tokens<'_>) -> Result<[f64; 3], String> {
+    let mut v = [0.0f64; 3];
+    for x in v.iter_mut() {
+        let s = tok.next().ok_or("vn record needs 3 coordinates")?;
+        *x = number(s, "vn")?;
+    }
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err("normal is not finite".into());
+    }
+    Ok(v)
 }
 
 /// The mesh of a whole file's records.
