@@ -28,7 +28,7 @@
 //! D, is at most E (a mesh far smaller than the scene gets a loose bound, capped below 1 so
 //! that it stays a bound).
 
-use crate::{lod_chain, simplify_to_budget, BudgetError, BudgetOptions, Checkpoint, LodOptions};
+use crate::{lod_chain, simplify_to_budget, BudgetError, BudgetOptions, Checkpoint, LodLevel, LodOptions};
 use rayon::prelude::*;
 use sidm_io::{GltfScene, SceneMesh};
 use sidm_mesh::{Mesh, Semantic};
@@ -341,63 +341,88 @@ fn lod_mesh(
     diagonal: f64,
 ) -> Result<MeshChain, BudgetError> {
     let sm = &scene.meshes[m];
-    let kept = |source: Option<Mesh>, note: String| {
-        let levels = budgets
-            .iter()
-            .enumerate()
-            .map(|(i, &budget)| SceneLevel {
-                level: i + 1,
-                budget,
-                faces: source.as_ref().map_or(sm.mesh.faces.len(), |s| s.faces.len()),
-                vertices: source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len()),
-                sidm: 0.0,
-                hausdorff_max: 0.0,
-                hausdorff_mean: 0.0,
-                hausdorff_rms: 0.0,
-                reused: true,
-                mesh: None,
-            })
-            .collect();
-        MeshChain {
-            index: sm.index,
-            name: sm.name.clone(),
-            instances: sm.instances.len(),
-            faces: source.as_ref().map_or(sm.mesh.faces.len(), |s| s.faces.len()),
-            vertices: source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len()),
-            source,
-            h_source: None,
-            mesh_max_error: None,
-            levels,
-            notes: vec![note],
-        }
-    };
     let mesh = match cleaned(sm) {
         Ok(mesh) => mesh,
-        Err(note) => return Ok(kept(None, note)),
+        Err(note) => return Ok(kept_chain(sm, budgets, None, note)),
     };
     let mesh_max_error = mesh_bound(opts.max_error, scene, m, &mesh, diagonal);
     let own = LodOptions { max_error: mesh_max_error, ..opts.clone() };
     let chain = match lod_chain(&mesh, floor, budgets, &own, &mut |_, _| {}) {
         Err(BudgetError::DegenerateSource) => {
-            return Ok(kept(
+            return Ok(kept_chain(
+                sm,
+                budgets,
                 Some(mesh),
                 "kept at every level: its salient entropy is 0, so SIDM cannot measure it".into(),
             ))
         }
         r => r?,
     };
-    let mut out = kept(Some(mesh.clone()), String::new());
+    let mut out = kept_chain(sm, budgets, Some(mesh.clone()), String::new());
     out.notes.clear();
     out.h_source = Some(chain.h_source);
     out.mesh_max_error = mesh_max_error;
-    for (level, l) in out.levels.iter_mut().zip(chain.levels) {
+    fill_levels(scene, m, &mesh, chain.levels, &opts.geometric, diagonal, &mut out)?;
+    show_reused_levels(&mut out.levels);
+    Ok(out)
+}
+
+/// The chain of a mesh kept at every level (`source`: its cleaned mesh, `None` for the
+/// mesh as read), with `note`.
+fn kept_chain(sm: &SceneMesh, budgets: &[f64], source: Option<Mesh>, note: String) -> MeshChain {
+    let faces = source.as_ref().map_or(sm.mesh.faces.len(), |s| s.faces.len());
+    let vertices = source.as_ref().map_or(sm.mesh.positions.len(), |s| s.positions.len());
+    let levels = budgets
+        .iter()
+        .enumerate()
+        .map(|(i, &budget)| SceneLevel {
+            level: i + 1,
+            budget,
+            faces,
+            vertices,
+            sidm: 0.0,
+            hausdorff_max: 0.0,
+            hausdorff_mean: 0.0,
+            hausdorff_rms: 0.0,
+            reused: true,
+            mesh: None,
+        })
+        .collect();
+    MeshChain {
+        index: sm.index,
+        name: sm.name.clone(),
+        instances: sm.instances.len(),
+        faces,
+        vertices,
+        source,
+        h_source: None,
+        mesh_max_error: None,
+        levels,
+        notes: vec![note],
+    }
+}
+
+/// The chain's levels as scene levels: each new level finished for the scene (tangents,
+/// the error against `mesh` as a scene-diagonal fraction); a level no smaller than the
+/// source, or one the scene cannot take (noted), is reused.
+fn fill_levels(
+    scene: &GltfScene,
+    m: usize,
+    mesh: &Mesh,
+    levels: Vec<LodLevel>,
+    geometric: &ErrorOptions,
+    diagonal: f64,
+    out: &mut MeshChain,
+) -> Result<(), BudgetError> {
+    let sm = &scene.meshes[m];
+    for (level, l) in out.levels.iter_mut().zip(levels) {
         level.reused = l.reused;
         level.sidm = l.sidm;
         if l.reused || l.mesh.faces.len() >= mesh.faces.len() {
             level.reused = true;
             continue;
         }
-        let o = finish(scene, m, &mesh, l.mesh, &opts.geometric, diagonal, unchanged(sm, None))?;
+        let o = finish(scene, m, mesh, l.mesh, geometric, diagonal, unchanged(sm, None))?;
         if o.mesh.is_none() {
             out.notes.extend(o.notes.iter().map(|n| format!("level {}: {n}", level.level)));
             level.reused = true;
@@ -410,12 +435,15 @@ fn lod_mesh(
         level.hausdorff_rms = o.hausdorff_rms;
         level.mesh = o.mesh;
     }
-    // a level that is reused shows the previous level again
-    for k in 1..out.levels.len() {
-        if out.levels[k].reused {
-            let prev = out.levels[k - 1].clone();
-            out.levels[k] = SceneLevel { level: k + 1, budget: out.levels[k].budget, reused: true, ..prev };
+    Ok(())
+}
+
+/// A level that is reused shows the previous level again.
+fn show_reused_levels(levels: &mut [SceneLevel]) {
+    for k in 1..levels.len() {
+        if levels[k].reused {
+            let prev = levels[k - 1].clone();
+            levels[k] = SceneLevel { level: k + 1, budget: levels[k].budget, reused: true, ..prev };
         }
     }
-    Ok(out)
 }
