@@ -20,7 +20,7 @@ use crate::checkpoint::ms;
 use crate::lod_plan::{screen_coverage, LodDone, LodJob, LodPlan};
 use crate::{lod_scene, BudgetError, MeshChain};
 use serde_json::{json, Value};
-use sidm_io::{IoError, SceneWriteOptions};
+use sidm_io::{GltfScene, IoError, SceneWriteOptions};
 use sidm_mesh::Mesh;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -51,43 +51,11 @@ pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, Bud
     let t = Instant::now();
     let chains = lod_scene(&scene, &floor, &plan.budgets, &plan.opts)?;
     let chain_ms = ms(t);
-    let n = plan.budgets.len();
-    let names: Vec<String> = (0..=n).map(|k| plan.level_name(&job.stem, k)).collect();
-    let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
-        chains
-            .iter()
-            .zip(&scene.meshes)
-            .map(|(c, sm)| match k {
-                // the source as read, but with the MikkTSpace tangents of its levels
-                0 if sm.lacks_tangents() => c.source.as_ref(),
-                0 => None,
-                k => c.levels[k - 1].mesh.as_ref(),
-            })
-            .collect()
-    };
-    // the _lods file: per mesh its source and its distinct levels
-    let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();
-    let (lod_levels, coverage): (Vec<Vec<&Mesh>>, Vec<Vec<f64>>) = lods.into_iter().unzip();
+    let names: Vec<String> = (0..=plan.budgets.len()).map(|k| plan.level_name(&job.stem, k)).collect();
     let lods_name = plan.lods_name(&job.stem).expect("a glTF format");
-    let opts = SceneWriteOptions { compress: plan.compress };
     let t = Instant::now();
     let mut written: Vec<PathBuf> = Vec::new();
-    let mut write = || -> Result<(), BudgetError> {
-        std::fs::create_dir_all(&plan.out_dir).map_err(|e| IoError::Unwritable {
-            path: plan.out_dir.clone(),
-            message: format!("cannot create: {e}"),
-        })?;
-        for (k, name) in names.iter().enumerate() {
-            let p = plan.out_dir.join(name);
-            written.push(p.clone());
-            sidm_io::write_gltf_scene(&p, &scene, &level_meshes(k), &opts)?;
-        }
-        let p = plan.out_dir.join(&lods_name);
-        written.push(p.clone());
-        sidm_io::write_gltf_scene_lods(&p, &scene, &lod_levels, &coverage, &opts)?;
-        Ok(())
-    };
-    let result = write();
+    let result = write_scene_files(plan, &scene, &chains, &names, &lods_name, &mut written);
     let write_ms = ms(t);
     let mut summary = summary_json(job, plan, &chains, total, &names);
     summary["lods_file"] = json!(lods_name);
@@ -106,6 +74,54 @@ pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, Bud
         }
         return Err(e);
     }
+    let (faces, sidm) = level_totals(&chains, total, plan.budgets.len());
+    Ok(LodDone { summary, faces, sidm, ms: ms(t0) })
+}
+
+/// DIR/<names[k]> (the scene with every mesh at level k) and DIR/<lods_name> (the MSFT_lod
+/// file); every path it starts writing goes to `written`.
+fn write_scene_files(
+    plan: &LodPlan,
+    scene: &GltfScene,
+    chains: &[MeshChain],
+    names: &[String],
+    lods_name: &str,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), BudgetError> {
+    let level_meshes = |k: usize| -> Vec<Option<&Mesh>> {
+        chains
+            .iter()
+            .zip(&scene.meshes)
+            .map(|(c, sm)| match k {
+                // the source as read, but with the MikkTSpace tangents of its levels
+                0 if sm.lacks_tangents() => c.source.as_ref(),
+                0 => None,
+                k => c.levels[k - 1].mesh.as_ref(),
+            })
+            .collect()
+    };
+    // the _lods file: per mesh its source and its distinct levels
+    let lods: Vec<(Vec<&Mesh>, Vec<f64>)> = chains.iter().map(distinct_levels).collect();
+    let (lod_levels, coverage): (Vec<Vec<&Mesh>>, Vec<Vec<f64>>) = lods.into_iter().unzip();
+    let opts = SceneWriteOptions { compress: plan.compress };
+    std::fs::create_dir_all(&plan.out_dir).map_err(|e| IoError::Unwritable {
+        path: plan.out_dir.clone(),
+        message: format!("cannot create: {e}"),
+    })?;
+    for (k, name) in names.iter().enumerate() {
+        let p = plan.out_dir.join(name);
+        written.push(p.clone());
+        sidm_io::write_gltf_scene(&p, scene, &level_meshes(k), &opts)?;
+    }
+    let p = plan.out_dir.join(lods_name);
+    written.push(p.clone());
+    sidm_io::write_gltf_scene_lods(&p, scene, &lod_levels, &coverage, &opts)?;
+    Ok(())
+}
+
+/// Per level (0: the source) the scene's faces and whether every mesh reuses the level
+/// before; per budget the worst SIDM of a mesh.
+fn level_totals(chains: &[MeshChain], total: usize, n: usize) -> (Vec<(usize, bool)>, Vec<f64>) {
     let mut faces = vec![(total, false)];
     let mut sidm = Vec::with_capacity(n);
     for k in 0..n {
@@ -113,7 +129,7 @@ pub(crate) fn run_scene_job(job: &LodJob, plan: &LodPlan) -> Result<LodDone, Bud
         faces.push((f, chains.iter().all(|c| c.levels[k].reused)));
         sidm.push(chains.iter().map(|c| c.levels[k].sidm).fold(0.0, f64::max));
     }
-    Ok(LodDone { summary, faces, sidm, ms: ms(t0) })
+    (faces, sidm)
 }
 
 /// A mesh's source and its levels that are not reused, with their screen coverage hints;
