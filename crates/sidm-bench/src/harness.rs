@@ -137,69 +137,111 @@ pub fn run(config: &Config, mut log: impl FnMut(&str)) -> Result<Report> {
         }
         log(&format!("{name}: loading"));
         let source = load_source(&config.meshes_dir, name)?;
-        let faces = source.mesh.faces.len();
         report.meshes.push(MeshRecord {
             name: name.clone(),
             vertices: source.mesh.positions.len(),
-            faces,
+            faces: source.mesh.faces.len(),
             dropped_unreferenced_vertices: source.dropped_vertices,
             diagonal: source.mesh.diagonal(),
         });
-
-        let mut outcomes: Vec<(f64, Tool, usize, Outcome)> = Vec::new();
+        let mut outcomes = Vec::new();
         if meshlab_ok {
-            let jobs: Vec<Job> = config
-                .ratios
-                .iter()
-                .flat_map(|&r| {
-                    want_meshlab.iter().map(move |&tool| Job {
-                        tool,
-                        target_faces: target_faces(faces, r),
-                        reps: config.reps,
-                    })
-                })
-                .collect();
-            log(&format!("{name}: MeshLab, {} jobs x {} reps", jobs.len(), config.reps));
-            match meshlab::decimate(&config.python, &source.mesh, &jobs) {
-                Ok((outs, versions)) => {
-                    report.meshlab = Some(versions);
-                    for (job, out) in jobs.iter().zip(outs) {
-                        let ratio = config.ratios[outcomes.len() / want_meshlab.len()];
-                        outcomes.push((ratio, job.tool, job.target_faces, out));
-                    }
-                }
-                Err(e) => report.notes.push(format!("MeshLab on {name}: {e:#}")),
-            }
+            outcomes = run_meshlab(config, &want_meshlab, name, &source, &mut report, &mut log);
         }
-        for &ratio in &config.ratios {
-            let target = target_faces(faces, ratio);
-            for &tool in config.tools.iter().filter(|t| !t.is_meshlab()) {
-                log(&format!("{name}: {} at {ratio}", tool.name()));
-                // A failing tool is reported, not fatal: the other rows stay useful.
-                match run_tool(&source, tool, target, config.reps) {
-                    Ok(out) => outcomes.push((ratio, tool, target, out)),
-                    Err(e) => report.notes.push(format!("{} on {name} at {ratio}: {e:#}", tool.name())),
-                }
-            }
-        }
-        for (ratio, tool, target, out) in outcomes {
-            log(&format!("{name}: measuring {} at {ratio}", tool.name()));
-            let metrics = match measure(&source, &out.mesh, &config.error) {
-                Ok(m) => m,
-                Err(e) => {
-                    report.notes.push(format!("{} on {name} at {ratio}: {e:#}", tool.name()));
-                    continue;
-                }
-            };
-            report.runs.push(RunRecord {
-                mesh: name.clone(),
-                ratio,
-                tool,
-                target_faces: target,
-                times_ms: out.times_ms,
-                metrics,
-            });
-        }
+        outcomes.extend(run_other_tools(config, name, &source, &mut report, &mut log));
+        measure_outcomes(config, name, &source, outcomes, &mut report, &mut log);
     }
     Ok(report)
+}
+
+/// A decimation to measure: (ratio, tool, face target, what the tool returned).
+type Decimated = (f64, Tool, usize, Outcome);
+
+/// Every MeshLab tool at every ratio, in one pymeshlab process (a failure is noted).
+fn run_meshlab(
+    config: &Config,
+    want_meshlab: &[Tool],
+    name: &str,
+    source: &Source,
+    report: &mut Report,
+    log: &mut impl FnMut(&str),
+) -> Vec<Decimated> {
+    let faces = source.mesh.faces.len();
+    let jobs: Vec<Job> = config
+        .ratios
+        .iter()
+        .flat_map(|&r| {
+            want_meshlab.iter().map(move |&tool| Job {
+                tool,
+                target_faces: target_faces(faces, r),
+                reps: config.reps,
+            })
+        })
+        .collect();
+    log(&format!("{name}: MeshLab, {} jobs x {} reps", jobs.len(), config.reps));
+    let mut outcomes = Vec::new();
+    match meshlab::decimate(&config.python, &source.mesh, &jobs) {
+        Ok((outs, versions)) => {
+            report.meshlab = Some(versions);
+            for (job, out) in jobs.iter().zip(outs) {
+                let ratio = config.ratios[outcomes.len() / want_meshlab.len()];
+                outcomes.push((ratio, job.tool, job.target_faces, out));
+            }
+        }
+        Err(e) => report.notes.push(format!("MeshLab on {name}: {e:#}")),
+    }
+    outcomes
+}
+
+/// Every other tool at every ratio. A failing tool is reported, not fatal: the other rows
+/// stay useful.
+fn run_other_tools(
+    config: &Config,
+    name: &str,
+    source: &Source,
+    report: &mut Report,
+    log: &mut impl FnMut(&str),
+) -> Vec<Decimated> {
+    let mut outcomes = Vec::new();
+    for &ratio in &config.ratios {
+        let target = target_faces(source.mesh.faces.len(), ratio);
+        for &tool in config.tools.iter().filter(|t| !t.is_meshlab()) {
+            log(&format!("{name}: {} at {ratio}", tool.name()));
+            match run_tool(source, tool, target, config.reps) {
+                Ok(out) => outcomes.push((ratio, tool, target, out)),
+                Err(e) => report.notes.push(format!("{} on {name} at {ratio}: {e:#}", tool.name())),
+            }
+        }
+    }
+    outcomes
+}
+
+/// The error metrics of every outcome against the source, one run record each (a failed
+/// measurement is noted).
+fn measure_outcomes(
+    config: &Config,
+    name: &str,
+    source: &Source,
+    outcomes: Vec<Decimated>,
+    report: &mut Report,
+    log: &mut impl FnMut(&str),
+) {
+    for (ratio, tool, target, out) in outcomes {
+        log(&format!("{name}: measuring {} at {ratio}", tool.name()));
+        let metrics = match measure(source, &out.mesh, &config.error) {
+            Ok(m) => m,
+            Err(e) => {
+                report.notes.push(format!("{} on {name} at {ratio}: {e:#}", tool.name()));
+                continue;
+            }
+        };
+        report.runs.push(RunRecord {
+            mesh: name.to_owned(),
+            ratio,
+            tool,
+            target_faces: target,
+            times_ms: out.times_ms,
+            metrics,
+        });
+    }
 }
