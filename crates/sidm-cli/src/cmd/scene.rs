@@ -20,8 +20,8 @@ use crate::error::CliError;
 use crate::load::{print_stdout, write_text};
 use serde_json::{json, Value};
 use sidm::report::decimation_json as stats_json;
-use sidm::{simplify_scene, BudgetError, BudgetOptions, MeshOutcome, SceneOptions, SceneTarget};
-use sidm_io::{Format, SceneWriteOptions};
+use sidm::{simplify_scene, BudgetError, BudgetOptions, MeshOutcome, SceneOptions, SceneResult, SceneTarget};
+use sidm_io::{Format, GltfScene, SceneWriteOptions};
 use sidm_qem::DecimateOptions;
 use std::path::Path;
 use std::time::Instant;
@@ -48,18 +48,7 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
             args.input.display()
         )));
     }
-    let target = scene_target(args, total)?;
-    let mut decimate = DecimateOptions { target_faces: None, ..opts };
-    if let (SceneTarget::Budget(_), Some(n)) = (&target, args.faces) {
-        // the floor of --faces N is the scene's total too
-        decimate.ratio = (n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
-    }
-    let so = SceneOptions {
-        decimate,
-        target,
-        geometric: Default::default(),
-        max_error_given: args.max_error.is_some(),
-    };
+    let so = scene_options(args, opts, total)?;
     let t = Instant::now();
     let r = simplify_scene(&scene, &so).map_err(|e| budget_error(e, &args.input))?;
     let simplify_ms = ms(t);
@@ -72,40 +61,16 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
     )?;
     let write_ms = ms(t);
 
-    let mut notes: Vec<String> = scene.notes.clone();
-    for m in &r.meshes {
-        notes.extend(
-            m.notes.iter().filter(|n| !n.is_empty()).map(|n| format!("mesh {} '{}': {n}", m.index, m.name)),
-        );
-    }
-    notes.sort();
-    notes.dedup();
-    for n in &notes {
-        eprintln!("sidm: note: {n}");
-    }
+    let notes = print_notes(&scene, &r);
     let faces_out: usize = r.meshes.iter().map(|m| m.faces_out).sum();
-    let max_error = match &so.target {
-        SceneTarget::Budget(b) => b.guard(),
-        _ => None,
-    };
     let worst = r.meshes.iter().map(|m| m.hausdorff_max).fold(0.0, f64::max);
     if let Some(path) = &args.report {
-        let report = json!({
-            "input": { "file": args.input.display().to_string(), "faces": total,
-                       "vertices": scene.meshes.iter().map(|m| m.mesh.positions.len()).sum::<usize>(),
-                       "meshes": scene.meshes.len(), "nodes": scene.nodes.len() },
-            "output": { "file": args.output.display().to_string(), "faces": faces_out,
-                        "vertices": r.meshes.iter().map(|m| m.vertices_out).sum::<usize>(),
-                        "compressed": args.compress },
-            "diagonal": r.diagonal,
-            "budget": args.budget,
-            "image_budget": args.image_budget,
-            "max_error": max_error,
-            "hausdorff_max": worst,
-            "meshes": r.meshes.iter().map(mesh_json).collect::<Vec<_>>(),
-            "time_ms": { "load": load_ms, "simplify": simplify_ms, "write": write_ms, "total": ms(t0) },
-            "notes": notes,
-        });
+        let max_error = match &so.target {
+            SceneTarget::Budget(b) => b.guard(),
+            _ => None,
+        };
+        let time_ms = json!({ "load": load_ms, "simplify": simplify_ms, "write": write_ms, "total": ms(t0) });
+        let report = report_json(args, &scene, &r, max_error, time_ms, notes);
         write_text(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
     }
     if !args.quiet {
@@ -118,6 +83,69 @@ pub fn run(args: &Args, opts: DecimateOptions) -> Result<(), CliError> {
         ))?;
     }
     Ok(())
+}
+
+/// The scene options of the flags: the target, and the decimator's floor (`--faces N` with a
+/// budget is the scene's total, shared out by face count).
+fn scene_options(args: &Args, opts: DecimateOptions, total: usize) -> Result<SceneOptions, CliError> {
+    let target = scene_target(args, total)?;
+    let mut decimate = DecimateOptions { target_faces: None, ..opts };
+    if let (SceneTarget::Budget(_), Some(n)) = (&target, args.faces) {
+        // the floor of --faces N is the scene's total too
+        decimate.ratio = (n as f64 / total.max(1) as f64).clamp(f64::MIN_POSITIVE, 1.0);
+    }
+    Ok(SceneOptions {
+        decimate,
+        target,
+        geometric: Default::default(),
+        max_error_given: args.max_error.is_some(),
+    })
+}
+
+/// The scene's and the meshes' notes, sorted and deduplicated, printed to stderr.
+fn print_notes(scene: &GltfScene, r: &SceneResult) -> Vec<String> {
+    let mut notes: Vec<String> = scene.notes.clone();
+    for m in &r.meshes {
+        notes.extend(
+            m.notes.iter().filter(|n| !n.is_empty()).map(|n| format!("mesh {} '{}': {n}", m.index, m.name)),
+        );
+    }
+    notes.sort();
+    notes.dedup();
+    for n in &notes {
+        eprintln!("sidm: note: {n}");
+    }
+    notes
+}
+
+/// The `--report` JSON: input and output totals, the targets, the worst Hausdorff, per
+/// mesh its outcome, the times and the notes.
+fn report_json(
+    args: &Args,
+    scene: &GltfScene,
+    r: &SceneResult,
+    max_error: Option<f64>,
+    time_ms: Value,
+    notes: Vec<String>,
+) -> Value {
+    json!({
+        "input": { "file": args.input.display().to_string(),
+                   "faces": scene.meshes.iter().map(|m| m.mesh.faces.len()).sum::<usize>(),
+                   "vertices": scene.meshes.iter().map(|m| m.mesh.positions.len()).sum::<usize>(),
+                   "meshes": scene.meshes.len(), "nodes": scene.nodes.len() },
+        "output": { "file": args.output.display().to_string(),
+                    "faces": r.meshes.iter().map(|m| m.faces_out).sum::<usize>(),
+                    "vertices": r.meshes.iter().map(|m| m.vertices_out).sum::<usize>(),
+                    "compressed": args.compress },
+        "diagonal": r.diagonal,
+        "budget": args.budget,
+        "image_budget": args.image_budget,
+        "max_error": max_error,
+        "hausdorff_max": r.meshes.iter().map(|m| m.hausdorff_max).fold(0.0, f64::max),
+        "meshes": r.meshes.iter().map(mesh_json).collect::<Vec<_>>(),
+        "time_ms": time_ms,
+        "notes": notes,
+    })
 }
 
 /// The target of the flags (SPEC §5.9).
