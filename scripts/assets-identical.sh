@@ -26,17 +26,7 @@ status=0
 
 # A JSON file without its time_ms objects and with its side's folder named OUT, keys sorted.
 untimed() {
-  python3 -c '
-import json, sys
-def strip(v):
-    if isinstance(v, dict):
-        return {k: strip(x) for k, x in v.items() if k not in ["time_ms", "total_ms"]}
-    if isinstance(v, list):
-        return [strip(x) for x in v]
-    if isinstance(v, str):
-        return v.replace(sys.argv[2], "OUT")
-    return v
-print(json.dumps(strip(json.load(open(sys.argv[1]))), sort_keys=True))' "$1" "$2"
+  python3 "$(dirname "$0")/untimed-json.py" "$1" "$2"
 }
 
 # Run one command of side $side, keeping its exit code and stderr (folder named OUT) as $d/$tag.rc.
