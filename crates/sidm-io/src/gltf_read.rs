@@ -29,9 +29,9 @@
 
 use crate::gltf_scene::{GltfScene, SceneMesh};
 use crate::gltf_transform::{det3, identity, normal_matrix, transform_normal, transform_point, M4};
-use crate::weld::Welder;
+use crate::welded_mesh::WeldedMesh;
 use crate::IoError;
-use sidm_mesh::{MaterialSource, Materials, Mesh, Wedges};
+use sidm_mesh::{MaterialSource, Materials, Mesh};
 use std::path::Path;
 
 pub(crate) fn read_gltf(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>), IoError> {
@@ -96,20 +96,14 @@ fn visit(
 
 #[derive(Default)]
 struct Builder {
-    positions: Option<Welder<3>>,
-    uv: Option<Welder<2>>,
-    normals: Option<Welder<3>>,
-    faces: Vec<[u32; 3]>,
-    uv_corners: Vec<[u32; 3]>,
-    normal_corners: Vec<[u32; 3]>,
+    /// The instances' faces, welded; `face_slot` indexes `slots`.
+    mesh: WeldedMesh,
     /// Primitives read, with and without each stream.
     prims: usize,
     prims_uv: usize,
     prims_normal: usize,
     /// Source material index of each slot, in first-use order (None: no material).
     slots: Vec<Option<usize>>,
-    /// Slot of each face.
-    face_slot: Vec<u32>,
 }
 
 impl Builder {
@@ -132,22 +126,16 @@ impl Builder {
         let flip = det3(world) < 0.0;
         let is_identity = *world == identity();
         let normal_m = normal_matrix(world);
-        let pw = self.positions.get_or_insert_with(|| Welder::with_capacity(mesh.positions.len()));
-        let vmap: Vec<u32> = mesh
-            .positions
-            .iter()
-            .map(|&p| pw.insert(if is_identity { p } else { transform_point(world, p) }))
-            .collect();
-        let uvmap: Option<Vec<u32>> = mesh.uv.as_ref().map(|w| {
-            let u = self.uv.get_or_insert_with(|| Welder::with_capacity(w.values.len()));
-            w.values.iter().map(|&t| u.insert(t)).collect()
-        });
-        let nmap: Option<Vec<u32>> = mesh.normals.as_ref().map(|w| {
-            let u = self.normals.get_or_insert_with(|| Welder::with_capacity(w.values.len()));
-            w.values
-                .iter()
-                .map(|&n| u.insert(if is_identity { n } else { transform_normal(&normal_m, n) }))
-                .collect()
+        let vmap = self.mesh.weld_positions(
+            mesh.positions.len(),
+            mesh.positions.iter().map(|&p| if is_identity { p } else { transform_point(world, p) }),
+        );
+        let uvmap = mesh.uv.as_ref().map(|w| self.mesh.weld_uvs(w.values.len(), w.values.iter().copied()));
+        let nmap = mesh.normals.as_ref().map(|w| {
+            self.mesh.weld_normals(
+                w.values.len(),
+                w.values.iter().map(|&n| if is_identity { n } else { transform_normal(&normal_m, n) }),
+            )
         });
         let slot_of: Vec<u32> = m.slots.iter().map(|s| self.slot(s.material)).collect();
         for s in &m.slots {
@@ -157,14 +145,14 @@ impl Builder {
         }
         for (f, face) in mesh.faces.iter().enumerate() {
             let s = mesh.materials.as_ref().map_or(0, |mm| mm.face[f] as usize);
-            self.face_slot.push(slot_of[s]);
+            self.mesh.face_slot.push(slot_of[s]);
             let order = if flip { [0, 2, 1] } else { [0, 1, 2] };
-            self.faces.push(order.map(|k| vmap[face[k] as usize]));
+            self.mesh.faces.push(order.map(|k| vmap[face[k] as usize]));
             if let (Some(map), Some(w)) = (&uvmap, &mesh.uv) {
-                self.uv_corners.push(order.map(|k| map[w.corners[f][k] as usize]));
+                self.mesh.uv_corners.push(order.map(|k| map[w.corners[f][k] as usize]));
             }
             if let (Some(map), Some(w)) = (&nmap, &mesh.normals) {
-                self.normal_corners.push(order.map(|k| map[w.corners[f][k] as usize]));
+                self.mesh.normal_corners.push(order.map(|k| map[w.corners[f][k] as usize]));
             }
         }
     }
@@ -216,7 +204,7 @@ impl Builder {
         }
         Ok(Some(Materials {
             names,
-            face: self.face_slot.clone(),
+            face: self.mesh.face_slot.clone(),
             source: MaterialSource::Gltf {
                 materials: objects,
                 textures: table("textures").to_string(),
@@ -226,28 +214,24 @@ impl Builder {
         }))
     }
 
+    /// The mesh; a stream only some primitives have is dropped, noted.
     fn finish(self, notes: &mut Vec<String>) -> Mesh {
-        let positions = self.positions.map_or(Vec::new(), |w| w.values);
         let stream = |name: &str, have: usize, notes: &mut Vec<String>| {
             if have > 0 && have < self.prims {
                 notes.push(format!("{name} dropped: only {have} of {} primitives have them", self.prims));
             }
             have > 0 && have == self.prims
         };
-        let uv = if stream("UVs", self.prims_uv, notes) {
-            Some(Wedges { values: self.uv.map_or(Vec::new(), |w| w.values), corners: self.uv_corners })
-        } else {
-            None
-        };
-        let normals = if stream("normals", self.prims_normal, notes) {
-            Some(Wedges {
-                values: self.normals.map_or(Vec::new(), |w| w.values),
-                corners: self.normal_corners,
-            })
-        } else {
-            None
-        };
-        Mesh { positions, faces: self.faces, uv, normals, ..Default::default() }
+        let keep_uv = stream("UVs", self.prims_uv, notes);
+        let keep_normals = stream("normals", self.prims_normal, notes);
+        let w = self.mesh.finish();
+        Mesh {
+            positions: w.positions,
+            faces: w.faces,
+            uv: w.uv.filter(|_| keep_uv),
+            normals: w.normals.filter(|_| keep_normals),
+            ..Default::default()
+        }
     }
 }
 

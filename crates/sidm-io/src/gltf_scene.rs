@@ -31,9 +31,10 @@ use crate::gltf_accessor::{dims_of, read_accessor};
 use crate::gltf_source::Source;
 use crate::gltf_transform::{identity, local, mul, stretch, transform_point, M4};
 use crate::weld::Welder;
+use crate::welded_mesh::{Welded, WeldedMesh};
 use crate::IoError;
 use gltf::accessor::DataType;
-use sidm_mesh::{Attribute, Encoding, Materials, Mesh, Semantic, Wedges};
+use sidm_mesh::{Attribute, Encoding, Materials, Mesh, Semantic};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -334,14 +335,9 @@ fn neutral(semantic: &Semantic, dim: usize) -> Vec<f64> {
 
 #[derive(Default)]
 struct MeshBuilder {
-    positions: Option<Welder<3>>,
-    uv: Option<Welder<2>>,
-    normals: Option<Welder<3>>,
-    faces: Vec<[u32; 3]>,
-    uv_corners: Vec<[u32; 3]>,
-    normal_corners: Vec<[u32; 3]>,
+    /// The primitives' faces, welded; `face_slot` indexes `slots`.
+    mesh: WeldedMesh,
     streams: Vec<Stream>,
-    face_slot: Vec<u32>,
     slots: Vec<Slot>,
 }
 
@@ -403,40 +399,24 @@ impl MeshBuilder {
         triangles: &[[u32; 3]],
         at: &str,
     ) -> Result<(), String> {
-        let before = self.faces.len();
-        let pw = self.positions.get_or_insert_with(|| Welder::with_capacity(d.positions.len() / 3));
-        let mut vmap = Vec::with_capacity(d.positions.len() / 3);
-        for p in d.positions.chunks_exact(3) {
-            if !p.iter().all(|x| x.is_finite()) {
-                return Err(format!("{at}: vertex {} has a non-finite coordinate", vmap.len()));
-            }
-            vmap.push(pw.insert([p[0], p[1], p[2]]));
+        let before = self.mesh.faces.len();
+        if let Some(v) = d.positions.chunks_exact(3).position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(format!("{at}: vertex {v} has a non-finite coordinate"));
         }
-        let map2 = |w: &mut Welder<2>, v: &[f64]| {
-            v.chunks_exact(2).map(|t| w.insert([t[0], t[1]])).collect::<Vec<u32>>()
-        };
-        let map3 = |w: &mut Welder<3>, v: &[f64]| {
-            v.chunks_exact(3).map(|t| w.insert([t[0], t[1], t[2]])).collect::<Vec<u32>>()
-        };
-        let uvmap = d.uv.as_ref().map(|uv| map2(self.uv.get_or_insert_with(|| Welder::with_capacity(0)), uv));
+        let w = &mut self.mesh;
+        let vmap =
+            w.weld_positions(d.positions.len() / 3, d.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
+        let uvmap = d.uv.as_ref().map(|uv| w.weld_uvs(0, uv.chunks_exact(2).map(|t| [t[0], t[1]])));
         let nmap =
-            d.normals.as_ref().map(|n| map3(self.normals.get_or_insert_with(|| Welder::with_capacity(0)), n));
+            d.normals.as_ref().map(|n| w.weld_normals(0, n.chunks_exact(3).map(|t| [t[0], t[1], t[2]])));
         let slot = self.slots.len() as u32;
         for &t in triangles {
-            self.faces.push(t.map(|i| vmap[i as usize]));
-            self.face_slot.push(slot);
+            w.faces.push(t.map(|i| vmap[i as usize]));
+            w.face_slot.push(slot);
         }
-        let faces = &self.faces[before..];
-        fill(&mut self.uv_corners, before, faces.len(), &uvmap, triangles, &mut self.uv, [0.0, 0.0]);
-        fill(
-            &mut self.normal_corners,
-            before,
-            faces.len(),
-            &nmap,
-            triangles,
-            &mut self.normals,
-            [0.0, 0.0, 1.0],
-        );
+        let added = triangles.len();
+        fill(&mut w.uv_corners, before, added, &uvmap, triangles, &mut w.uv, [0.0, 0.0]);
+        fill(&mut w.normal_corners, before, added, &nmap, triangles, &mut w.normals, [0.0, 0.0, 1.0]);
         let mut names = Vec::with_capacity(d.streams.len());
         for (semantic, encoding, dim, values) in &d.streams {
             let s = self.stream(semantic, *dim, before);
@@ -450,9 +430,9 @@ impl MeshBuilder {
             names.push(semantic.clone());
         }
         for s in &mut self.streams {
-            if s.corners.len() < self.faces.len() {
+            if s.corners.len() < self.mesh.faces.len() {
                 let n = s.insert(&neutral(&s.semantic, s.dim));
-                s.corners.resize(self.faces.len(), [n; 3]);
+                s.corners.resize(self.mesh.faces.len(), [n; 3]);
             }
         }
         self.slots.push(Slot {
@@ -504,13 +484,11 @@ impl MeshBuilder {
     }
 
     fn finish(self) -> (Mesh, Vec<Slot>) {
-        let n = self.faces.len();
-        let positions = self.positions.map_or(Vec::new(), |w| w.values);
-        let uv = self.uv.map(|w| Wedges { values: w.values, corners: self.uv_corners });
-        let normals = self.normals.map(|w| Wedges { values: w.values, corners: self.normal_corners });
+        let n = self.mesh.faces.len();
+        let Welded { positions, faces, uv, normals, face_slot } = self.mesh.finish();
         let materials = (self.slots.len() > 1).then(|| Materials {
             names: self.slots.iter().map(|s| format!("primitive_{}", s.prim)).collect(),
-            face: self.face_slot,
+            face: face_slot,
             source: sidm_mesh::MaterialSource::Names,
         });
         let extra = self
@@ -525,7 +503,7 @@ impl MeshBuilder {
             })
             .collect();
         debug_assert!(uv.as_ref().is_none_or(|w| w.corners.len() == n));
-        (Mesh { positions, faces: self.faces, uv, normals, materials, groups: None, extra }, self.slots)
+        (Mesh { positions, faces, uv, normals, materials, groups: None, extra }, self.slots)
     }
 }
 

@@ -50,6 +50,7 @@ mod ply_write;
 mod stl;
 mod tangents;
 mod weld;
+mod welded_mesh;
 
 pub use atomic::write_atomic;
 pub use error::IoError;
