@@ -26,6 +26,8 @@
 //! OBJ convention). A mesh instanced by several nodes contributes one copy per instance.
 //! A stream (UV, normal) that only some primitives give is dropped with a note; further
 //! streams (colours, joints, morph targets) are not merged (the scene path keeps them).
+//! The welding is the scene reader's own builder ([`crate::welded_mesh`]), fed one
+//! world-space instance at a time.
 
 use crate::gltf_scene::{GltfScene, SceneMesh};
 use crate::gltf_transform::{det3, identity, normal_matrix, transform_normal, transform_point, M4};
