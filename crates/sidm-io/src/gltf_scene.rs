@@ -31,9 +31,10 @@ use crate::gltf_accessor::{dims_of, read_accessor};
 use crate::gltf_source::Source;
 use crate::gltf_transform::{identity, local, mul, stretch, transform_point, M4};
 use crate::weld::Welder;
+use crate::welded_mesh::{Welded, WeldedMesh};
 use crate::IoError;
 use gltf::accessor::DataType;
-use sidm_mesh::{Attribute, Encoding, Materials, Mesh, Semantic, Wedges};
+use sidm_mesh::{Attribute, Encoding, Materials, Mesh, Semantic};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -334,14 +335,9 @@ fn neutral(semantic: &Semantic, dim: usize) -> Vec<f64> {
 
 #[derive(Default)]
 struct MeshBuilder {
-    positions: Option<Welder<3>>,
-    uv: Option<Welder<2>>,
-    normals: Option<Welder<3>>,
-    faces: Vec<[u32; 3]>,
-    uv_corners: Vec<[u32; 3]>,
-    normal_corners: Vec<[u32; 3]>,
+    /// The primitives' faces, welded; `face_slot` indexes `slots`.
+    mesh: WeldedMesh,
     streams: Vec<Stream>,
-    face_slot: Vec<u32>,
     slots: Vec<Slot>,
 }
 
@@ -403,40 +399,24 @@ impl MeshBuilder {
         triangles: &[[u32; 3]],
         at: &str,
     ) -> Result<(), String> {
-        let before = self.faces.len();
-        let pw = self.positions.get_or_insert_with(|| Welder::with_capacity(d.positions.len() / 3));
-        let mut vmap = Vec::with_capacity(d.positions.len() / 3);
-        for p in d.positions.chunks_exact(3) {
-            if !p.iter().all(|x| x.is_finite()) {
-                return Err(format!("{at}: vertex {} has a non-finite coordinate", vmap.len()));
-            }
-            vmap.push(pw.insert([p[0], p[1], p[2]]));
+        let before = self.mesh.faces.len();
+        if let Some(v) = d.positions.chunks_exact(3).position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(format!("{at}: vertex {v} has a non-finite coordinate"));
         }
-        let map2 = |w: &mut Welder<2>, v: &[f64]| {
-            v.chunks_exact(2).map(|t| w.insert([t[0], t[1]])).collect::<Vec<u32>>()
-        };
-        let map3 = |w: &mut Welder<3>, v: &[f64]| {
-            v.chunks_exact(3).map(|t| w.insert([t[0], t[1], t[2]])).collect::<Vec<u32>>()
-        };
-        let uvmap = d.uv.as_ref().map(|uv| map2(self.uv.get_or_insert_with(|| Welder::with_capacity(0)), uv));
+        let w = &mut self.mesh;
+        let vmap =
+            w.weld_positions(d.positions.len() / 3, d.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
+        let uvmap = d.uv.as_ref().map(|uv| w.weld_uvs(0, uv.chunks_exact(2).map(|t| [t[0], t[1]])));
         let nmap =
-            d.normals.as_ref().map(|n| map3(self.normals.get_or_insert_with(|| Welder::with_capacity(0)), n));
+            d.normals.as_ref().map(|n| w.weld_normals(0, n.chunks_exact(3).map(|t| [t[0], t[1], t[2]])));
         let slot = self.slots.len() as u32;
         for &t in triangles {
-            self.faces.push(t.map(|i| vmap[i as usize]));
-            self.face_slot.push(slot);
+            w.faces.push(t.map(|i| vmap[i as usize]));
+            w.face_slot.push(slot);
         }
-        let faces = &self.faces[before..];
-        fill(&mut self.uv_corners, before, faces.len(), &uvmap, triangles, &mut self.uv, [0.0, 0.0]);
-        fill(
-            &mut self.normal_corners,
-            before,
-            faces.len(),
-            &nmap,
-            triangles,
-            &mut self.normals,
-            [0.0, 0.0, 1.0],
-        );
+        let added = triangles.len();
+        fill(&mut w.uv_corners, before, added, &uvmap, triangles, &mut w.uv, [0.0, 0.0]);
+        fill(&mut w.normal_corners, before, added, &nmap, triangles, &mut w.normals, [0.0, 0.0, 1.0]);
         let mut names = Vec::with_capacity(d.streams.len());
         for (semantic, encoding, dim, values) in &d.streams {
             let s = self.stream(semantic, *dim, before);
@@ -450,9 +430,9 @@ impl MeshBuilder {
             names.push(semantic.clone());
         }
         for s in &mut self.streams {
-            if s.corners.len() < self.faces.len() {
+            if s.corners.len() < self.mesh.faces.len() {
                 let n = s.insert(&neutral(&s.semantic, s.dim));
-                s.corners.resize(self.faces.len(), [n; 3]);
+                s.corners.resize(self.mesh.faces.len(), [n; 3]);
             }
         }
         self.slots.push(Slot {
@@ -504,13 +484,11 @@ impl MeshBuilder {
     }
 
     fn finish(self) -> (Mesh, Vec<Slot>) {
-        let n = self.faces.len();
-        let positions = self.positions.map_or(Vec::new(), |w| w.values);
-        let uv = self.uv.map(|w| Wedges { values: w.values, corners: self.uv_corners });
-        let normals = self.normals.map(|w| Wedges { values: w.values, corners: self.normal_corners });
+        let n = self.mesh.faces.len();
+        let Welded { positions, faces, uv, normals, face_slot } = self.mesh.finish();
         let materials = (self.slots.len() > 1).then(|| Materials {
             names: self.slots.iter().map(|s| format!("primitive_{}", s.prim)).collect(),
-            face: self.face_slot,
+            face: face_slot,
             source: sidm_mesh::MaterialSource::Names,
         });
         let extra = self
@@ -525,7 +503,7 @@ impl MeshBuilder {
             })
             .collect();
         debug_assert!(uv.as_ref().is_none_or(|w| w.corners.len() == n));
-        (Mesh { positions, faces: self.faces, uv, normals, materials, groups: None, extra }, self.slots)
+        (Mesh { positions, faces, uv, normals, materials, groups: None, extra }, self.slots)
     }
 }
 
@@ -634,55 +612,18 @@ fn read_prim_data(
 ) -> Result<(PrimData, Option<String>), String> {
     let mut reason = None;
     let mut d = PrimData { positions, uv: None, normals: None, streams: Vec::new() };
-    let read = |acc: &gltf::Accessor<'_>, name: &str, dims: usize| -> Result<Vec<f64>, String> {
-        let v = read_accessor(acc, &src.views, dims).map_err(|e| format!("{at}: {name} {e}"))?;
-        if v.len() / dims != count {
-            return Err(format!(
-                "{at}: {name} accessor {} has {} values for {count} vertices",
-                acc.index(),
-                v.len() / dims
-            ));
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(format!("{at}: {name} accessor {} has a non-finite value ({x})", acc.index()));
-        }
-        Ok(v)
-    };
-    let check = |s: &gltf::Semantic,
-                 acc: &gltf::Accessor<'_>,
-                 name: &str,
-                 morph: bool|
-     -> Result<(), String> {
-        if allowed(s, acc.data_type(), acc.normalized(), morph) {
-            return Ok(());
-        }
-        Err(format!(
-            "{at}: {name} accessor {} has componentType {:?}{} (not allowed for {name}, even with KHR_mesh_quantization)",
-            acc.index(),
-            acc.data_type(),
-            if acc.normalized() { " normalized" } else { "" }
-        ))
-    };
     for (s, acc) in prim.attributes() {
         let name = s.to_string();
+        check_component_type(&s, &acc, at, &name, false)?;
         if s == gltf::Semantic::Positions {
-            check(&s, &acc, &name, false)?;
             continue;
         }
-        check(&s, &acc, &name, false)?;
         let Some(dims) = dims_of(&acc) else {
             reason.get_or_insert_with(|| format!("{at}: {name} has the matrix type {:?}", acc.dimensions()));
             continue;
         };
-        let want = match s {
-            gltf::Semantic::Normals => Some(3),
-            gltf::Semantic::Tangents | gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => Some(4),
-            gltf::Semantic::TexCoords(_) => Some(2),
-            gltf::Semantic::Colors(_) if dims == 3 || dims == 4 => None,
-            gltf::Semantic::Colors(_) => Some(4),
-            gltf::Semantic::Extras(_) | gltf::Semantic::Positions => None,
-        };
-        let v = read(&acc, &name, want.unwrap_or(dims))?;
+        let dims = stream_dims(&s, dims);
+        let v = read_vertex_values(src, &acc, at, &name, dims, count)?;
         if let (gltf::Semantic::Joints(_), Some((node, skin, n))) = (&s, joints) {
             if let Some(&j) = v.iter().find(|&&j| j >= n as f64) {
                 return Err(format!(
@@ -696,10 +637,22 @@ fn read_prim_data(
             None => d.uv = Some(v),
             Some(sem) => {
                 let enc = encoding(&sem, acc.data_type(), acc.normalized());
-                d.streams.push((sem, enc, want.unwrap_or(dims), v));
+                d.streams.push((sem, enc, dims, v));
             }
         }
     }
+    read_morph_targets(src, prim, at, count, &mut d.streams)?;
+    Ok((d, reason))
+}
+
+/// The morph targets' POSITION, NORMAL and TANGENT displacements as f32 streams.
+fn read_morph_targets(
+    src: &Source,
+    prim: &gltf::Primitive<'_>,
+    at: &str,
+    count: usize,
+    streams: &mut Vec<(Semantic, Encoding, usize, Vec<f64>)>,
+) -> Result<(), String> {
     for (t, target) in prim.morph_targets().enumerate() {
         let t = t as u32;
         let parts = [
@@ -710,12 +663,68 @@ fn read_prim_data(
         for (acc, s, sem) in parts {
             let Some(acc) = acc else { continue };
             let name = format!("target {t} {}", s.to_string());
-            check(&s, &acc, &name, true)?;
-            let v = read(&acc, &name, 3)?;
-            d.streams.push((sem, Encoding::F32, 3, v));
+            check_component_type(&s, &acc, at, &name, true)?;
+            let v = read_vertex_values(src, &acc, at, &name, 3, count)?;
+            streams.push((sem, Encoding::F32, 3, v));
         }
     }
-    Ok((d, reason))
+    Ok(())
+}
+
+/// The components per vertex a stream of semantic `s` is read with, from an accessor of
+/// `dims` components (colors keep 3 or 4, custom attributes their own).
+fn stream_dims(s: &gltf::Semantic, dims: usize) -> usize {
+    match s {
+        gltf::Semantic::Normals => 3,
+        gltf::Semantic::Tangents | gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => 4,
+        gltf::Semantic::TexCoords(_) => 2,
+        gltf::Semantic::Colors(_) if dims == 3 || dims == 4 => dims,
+        gltf::Semantic::Colors(_) => 4,
+        gltf::Semantic::Extras(_) | gltf::Semantic::Positions => dims,
+    }
+}
+
+/// The accessor's values as `dims` f64 per vertex: `count` vertices, all finite.
+fn read_vertex_values(
+    src: &Source,
+    acc: &gltf::Accessor<'_>,
+    at: &str,
+    name: &str,
+    dims: usize,
+    count: usize,
+) -> Result<Vec<f64>, String> {
+    let v = read_accessor(acc, &src.views, dims).map_err(|e| format!("{at}: {name} {e}"))?;
+    if v.len() / dims != count {
+        return Err(format!(
+            "{at}: {name} accessor {} has {} values for {count} vertices",
+            acc.index(),
+            v.len() / dims
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(format!("{at}: {name} accessor {} has a non-finite value ({x})", acc.index()));
+    }
+    Ok(v)
+}
+
+/// The accessor's componentType is allowed for semantic `s` (with KHR_mesh_quantization;
+/// `morph`: in a morph target).
+fn check_component_type(
+    s: &gltf::Semantic,
+    acc: &gltf::Accessor<'_>,
+    at: &str,
+    name: &str,
+    morph: bool,
+) -> Result<(), String> {
+    if allowed(s, acc.data_type(), acc.normalized(), morph) {
+        return Ok(());
+    }
+    Err(format!(
+        "{at}: {name} accessor {} has componentType {:?}{} (not allowed for {name}, even with KHR_mesh_quantization)",
+        acc.index(),
+        acc.data_type(),
+        if acc.normalized() { " normalized" } else { "" }
+    ))
 }
 
 /// Triangle list of a primitive (glTF 2.0 §3.7.2.1): strips alternate their winding,
