@@ -12,9 +12,10 @@
 //! ```text
 //! for m in {u, v}, for each face (m, a, b) of m not holding the other endpoint:
 //!     n0 = (a - m) × (b - m),  n1 = (a - p) × (b - p)
-//!     if n0 is not degenerate and angle(n0, n1) > max turn: reject (NormalTurn)
+//!     tiny = |p - m| <= 1e-3 · max(|a - m|, |b - m|)   (the face keeps its shape)
+//!     if not tiny, n0 is not degenerate and angle(n0, n1) > max turn: reject (NormalTurn)
 //!     if ≥ 2 of p, a, b on a border and n1 · (N_u + N_v + N_a + N_b) < 0: reject (Fold)
-//!     q1 = quality(p, a, b); if q1 < min_quality and q1 < quality(m, a, b): reject
+//!     q1 = quality(p, a, b); if not tiny, q1 < min_quality and q1 < quality(m, a, b): reject
 //! return min q1 (for the soft penalty)
 //! ```
 //!
@@ -31,6 +32,14 @@ use crate::state::Decimator;
 
 /// The fold test applies to new faces with at least this many border corners.
 const FOLD_BORDER_CORNERS: usize = 2;
+
+/// A corner that moves by at most this fraction of the face's longest edge at it (squared
+/// below) leaves the face's shape as it was: the turn and quality tests skip it. Only a
+/// sliver can turn that way, and a sliver's normal is noise at that scale; without the
+/// exemption the micro-edges of a scan (dragon: 897 edges under 1e-3 of the median, vertex
+/// triples 1e-7 apart) survive, and one late collapse beside them leaves a vertex whose
+/// curvature swamps the saliency normalisation (docs/decisions/070, "the cliff").
+const TINY_MOVE2: f64 = 1e-6;
 
 use sidm_mesh::vec3::{cross, dot, sub};
 
@@ -88,8 +97,10 @@ impl Decimator {
                 let n1 = cross(ea1, eb1);
                 let (n00, n11) = (dot(n0, n0), dot(n1, n1));
                 let s0 = dot(ea0, ea0).max(dot(eb0, eb0));
+                let dm = sub(p, pm);
+                let tiny = dot(dm, dm) <= TINY_MOVE2 * s0;
                 // |n0| > 1e-12·s0: the face was not degenerate, its normal means something.
-                if n00 > 1e-24 * s0 * s0 && turns_more(dot(n0, n1), n00, n11, cos_max) {
+                if !tiny && n00 > 1e-24 * s0 * s0 && turns_more(dot(n0, n1), n00, n11, cos_max) {
                     return Err(Reject::NormalTurn);
                 }
                 if border_p + border(a) + border(b) >= FOLD_BORDER_CORNERS {
@@ -100,7 +111,7 @@ impl Decimator {
                     }
                 }
                 let q1 = quality2(ea1, eb1, n11);
-                if q1 < min_q2 && q1 < quality2(ea0, eb0, n00) {
+                if !tiny && q1 < min_q2 && q1 < quality2(ea0, eb0, n00) {
                     return Err(Reject::Quality);
                 }
                 q2_min = q2_min.min(q1);
