@@ -22,5 +22,5 @@ mod weld;
 pub use clean::{clean, is_zero_area, CleanReport};
 pub use error::MeshError;
 pub use mesh::{Aabb, Attribute, Encoding, Groups, MaterialSource, Materials, Mesh, Semantic, Wedges};
-pub use topology::{MeshInfo, Topology};
+pub use topology::{vertex_face_csr, MeshInfo, Topology};
 pub use weld::{weld_coincident, welded_geometry, Welded};

@@ -75,6 +75,30 @@ impl MeshInfo {
     }
 }
 
+/// Vertex → face CSR of the faces `keep` accepts, by counting sort: the faces around `v` are
+/// `faces[offsets[v]..offsets[v + 1]]`, in increasing face order. Indices must be `< n`.
+pub fn vertex_face_csr(n: usize, faces: &[[u32; 3]], keep: impl Fn(usize) -> bool) -> (Vec<u32>, Vec<u32>) {
+    let kept = || faces.iter().enumerate().filter(|&(fi, _)| keep(fi));
+    let mut offsets = vec![0u32; n + 1];
+    for (_, f) in kept() {
+        for &v in f {
+            offsets[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut ring = vec![0u32; offsets[n] as usize];
+    for (fi, f) in kept() {
+        for &v in f {
+            ring[fill[v as usize] as usize] = fi as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    (offsets, ring)
+}
+
 /// Connectivity of a mesh. Plain data: all fields are public and documented.
 #[derive(Debug, Clone)]
 pub struct Topology {
@@ -93,24 +117,7 @@ impl Topology {
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.positions.len();
         let nf = mesh.faces.len();
-        // Vertex -> face CSR by counting sort (faces come out in increasing order).
-        let mut vf_offsets = vec![0u32; n + 1];
-        for f in &mesh.faces {
-            for &v in f {
-                vf_offsets[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            vf_offsets[i + 1] += vf_offsets[i];
-        }
-        let mut fill = vf_offsets.clone();
-        let mut vf_faces = vec![0u32; vf_offsets[n] as usize];
-        for (fi, f) in mesh.faces.iter().enumerate() {
-            for &v in f {
-                vf_faces[fill[v as usize] as usize] = fi as u32;
-                fill[v as usize] += 1;
-            }
-        }
+        let (vf_offsets, vf_faces) = vertex_face_csr(n, &mesh.faces, |_| true);
         // Edges: sort (key, face) with key = (min << 32) | max.
         let mut corners: Vec<(u64, u32)> = Vec::with_capacity(3 * nf);
         for (fi, f) in mesh.faces.iter().enumerate() {

@@ -83,6 +83,8 @@ impl Decimator {
         let n_p = [nu[0] + nv[0], nu[1] + nv[1], nu[2] + nv[2]];
         for (m, other) in [(u, v), (v, u)] {
             let pm = self.vert[m as usize].lp;
+            let dm = sub(p, pm);
+            let move2 = dot(dm, dm);
             for &c in self.lists.get(m) {
                 let t = self.faces[(c / 3) as usize];
                 let k = (c % 3) as usize;
@@ -97,8 +99,7 @@ impl Decimator {
                 let n1 = cross(ea1, eb1);
                 let (n00, n11) = (dot(n0, n0), dot(n1, n1));
                 let s0 = dot(ea0, ea0).max(dot(eb0, eb0));
-                let dm = sub(p, pm);
-                let tiny = dot(dm, dm) <= TINY_MOVE2 * s0;
+                let tiny = move2 <= TINY_MOVE2 * s0;
                 // |n0| > 1e-12·s0: the face was not degenerate, its normal means something.
                 if !tiny && n00 > 1e-24 * s0 * s0 && turns_more(dot(n0, n1), n00, n11, cos_max) {
                     return Err(Reject::NormalTurn);

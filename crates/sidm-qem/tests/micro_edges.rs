@@ -3,8 +3,8 @@
 //! slivers to their neighbours). They cost almost no quadric error, but the face tests used
 //! to refuse them (a 1e-7 move turns a sliver), so 685 survived to 24 % of the faces and one
 //! late collapse left a vertex whose curvature swamped the saliency. A move of at most 1e-3
-//! of a face's edge is exempt from the turn and quality tests. Measured at 25 %: 13 of 896
-//! left (689 without the exemption).
+//! of a face's edge is exempt from the turn and quality tests. Measured at 25 %: 14 of 897
+//! left (690 without the exemption).
 mod common;
 
 use common::*;
@@ -12,19 +12,14 @@ use sidm_qem::*;
 
 /// Edges of `m` shorter than `fraction` of its median edge length.
 fn short_edges(m: &sidm_mesh::Mesh, fraction: f64) -> usize {
-    let mut lengths: Vec<f64> = Vec::with_capacity(m.faces.len() * 3);
-    for f in &m.faces {
-        for k in 0..3 {
-            let (a, b) = (m.positions[f[k] as usize], m.positions[f[(k + 1) % 3] as usize]);
-            let d: f64 = (0..3).map(|i| (a[i] - b[i]) * (a[i] - b[i])).sum();
-            lengths.push(d.sqrt());
-        }
-    }
-    let mut sorted = lengths.clone();
-    sorted.sort_by(f64::total_cmp);
-    let cut = fraction * sorted[sorted.len() / 2];
-    // Each interior edge is seen from both faces; halve.
-    lengths.iter().filter(|&&l| l < cut).count() / 2
+    let length = |[a, b]: [u32; 2]| {
+        let (p, q) = (m.positions[a as usize], m.positions[b as usize]);
+        (0..3).map(|i| (p[i] - q[i]) * (p[i] - q[i])).sum::<f64>().sqrt()
+    };
+    let mut lengths: Vec<f64> = sidm_mesh::Topology::new(m).edges.into_iter().map(length).collect();
+    let cut = fraction * *lengths.clone().select_nth_unstable_by(lengths.len() / 2, f64::total_cmp).1;
+    lengths.retain(|&l| l < cut);
+    lengths.len()
 }
 
 #[test]

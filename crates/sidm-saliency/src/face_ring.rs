@@ -3,7 +3,7 @@
 //! one of its vertices.
 
 use rayon::prelude::*;
-use sidm_mesh::is_zero_area;
+use sidm_mesh::{is_zero_area, vertex_face_csr};
 
 /// Vertex → non-zero-area faces, as a CSR in face order.
 pub(crate) struct FaceRing {
@@ -28,23 +28,7 @@ impl FaceRing {
                     )
             })
             .collect();
-        let mut start = vec![0u32; n + 1];
-        for (f, _) in faces.iter().zip(&keep).filter(|(_, &k)| k) {
-            for &v in f {
-                start[v as usize + 1] += 1;
-            }
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut ring = vec![0u32; start[n] as usize];
-        for (fi, (f, _)) in faces.iter().zip(&keep).enumerate().filter(|(_, (_, &k))| k) {
-            for &v in f {
-                ring[fill[v as usize] as usize] = fi as u32;
-                fill[v as usize] += 1;
-            }
-        }
+        let (start, ring) = vertex_face_csr(n, faces, |fi| keep[fi]);
         FaceRing { start, faces: ring }
     }
 
