@@ -356,9 +356,10 @@ impl Decimator {
     /// Lower bound of the priority of collapsing `u`–`v`: the placement's quadric error
     /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
     #[inline]
-    pub(crate) fn edge_cost(&self, u: u32, v: u32) -> f64 {
+    /// `face` holds both (the face of the edge's queue corner).
+    pub(crate) fn edge_cost(&self, u: u32, v: u32, face: u32) -> f64 {
         if let Some(a) = self.attr.as_deref() {
-            return self.seam_edge_cost(a, u, v);
+            return self.seam_edge_cost(a, u, v, face);
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pinned = pinned(fu, fv);
@@ -388,7 +389,7 @@ impl Decimator {
             self.prefetch_edge(n);
         }
         if let Some(a) = self.attr.as_deref() {
-            return self.evaluate_with_seams(a, u, v);
+            return self.evaluate_with_seams(a, u, v, corner / 3);
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
@@ -599,7 +600,7 @@ impl Decimator {
                 h.0 = NONE;
             }
             if self.eligible(u, w) {
-                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
+                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w, canonical / 3) };
                 self.heap.set(canonical, queue_key(cost));
             } else {
                 self.heap.remove(canonical);

@@ -476,7 +476,10 @@ impl Decimator {
                 h.0 = u32::MAX;
             }
             if self.eligible(v, w) {
-                out.push((if degenerate { 0.0 } else { queue_key(self.edge_cost(v, w)) }, corner));
+                out.push((
+                    if degenerate { 0.0 } else { queue_key(self.edge_cost(v, w, corner / 3)) },
+                    corner,
+                ));
             }
         }
     }

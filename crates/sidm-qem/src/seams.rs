@@ -178,13 +178,14 @@ impl Decimator {
 
     /// The key and soft normal wedges of the faces on edge `a`–`b`, `(at a, at b)`. Two
     /// plain vertices without a soft normal split have one key and one normal wedge each,
-    /// the same in every face: read from their first corner, no scan of the faces.
-    pub(crate) fn edge_wedges(&self, at: &CornerAttributes, a: u32, b: u32) -> EdgeWedges {
+    /// the same in every face: read from their corners in `face` (a face holding both, or
+    /// NONE: their first corners), no scan of the faces.
+    pub(crate) fn edge_wedges(&self, at: &CornerAttributes, a: u32, b: u32, face: u32) -> EdgeWedges {
         let plain = |x: u32| {
             at.kind[x as usize] == Kind::Plain && at.normals.as_ref().is_none_or(|nw| !nw.split[x as usize])
         };
         if plain(a) && plain(b) {
-            let (ca, cb) = (self.lists.get(a)[0] as usize, self.lists.get(b)[0] as usize);
+            let (ca, cb) = self.plain_corners(a, b, face);
             let normal = match &at.normals {
                 Some(nw) => [(nw.corner[ca], nw.corner[cb]); 2],
                 None => [(NONE, NONE); 2],
@@ -209,6 +210,18 @@ impl Decimator {
             }
         }
         e
+    }
+
+    /// Corners of `a` and of `b`: in `face` when it holds both (the one cache line the
+    /// caller has just read), else their first corners.
+    #[inline]
+    fn plain_corners(&self, a: u32, b: u32, face: u32) -> (usize, usize) {
+        if let Some(t) = self.faces.get(face as usize) {
+            if let (Some(i), Some(j)) = (t.iter().position(|&x| x == a), t.iter().position(|&x| x == b)) {
+                return (3 * face as usize + i, 3 * face as usize + j);
+            }
+        }
+        (self.lists.get(a)[0] as usize, self.lists.get(b)[0] as usize)
     }
 
     /// The seam rules of the module doc: how `u`–`v` may collapse, None to reject.
@@ -332,12 +345,12 @@ impl Decimator {
     /// measured: igea with generated attributes at 10 % popped 1.34 M times instead of
     /// 0.12 M (the attribute error outweighs the geometric one on a smooth scan) and took
     /// three times the collapse time.
-    pub(crate) fn seam_edge_cost(&self, a: &CornerAttributes, u: u32, v: u32) -> f64 {
+    pub(crate) fn seam_edge_cost(&self, a: &CornerAttributes, u: u32, v: u32, face: u32) -> f64 {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
         let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
-        let ew = self.edge_wedges(a, u, v);
+        let ew = self.edge_wedges(a, u, v, face);
         let Some(mode) = self.seam_plan(a, u, v, pin, &ew) else {
             return f64::INFINITY;
         };
@@ -352,10 +365,11 @@ impl Decimator {
         a: &CornerAttributes,
         u: u32,
         v: u32,
+        face: u32,
     ) -> Result<Candidate, Reject> {
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
-        let ew = self.edge_wedges(a, u, v);
+        let ew = self.edge_wedges(a, u, v, face);
         let mode = self.seam_plan(a, u, v, pin, &ew).ok_or(Reject::Seam)?;
         let q = self.vert[u as usize].q.sum(&self.vert[v as usize].q);
         let (kept, removed, position, placed) = self.seam_place(&q, u, v, mode);
