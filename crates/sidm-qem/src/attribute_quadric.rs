@@ -19,6 +19,7 @@
 //! vector components), area in local units; the same units as the geometric quadric when
 //! one attribute unit is read as one diagonal.
 
+use crate::prefetch::prefetch_ptr;
 use sidm_mesh::vec3::dot;
 
 /// Doubles per channel: symmetric 4×4 (10, upper triangle row by row), `b` (4), `c`.
@@ -56,6 +57,19 @@ impl AttributeQuadrics {
     fn slot(&self, w: u32) -> &[f64] {
         let n = self.channels * STRIDE;
         &self.data[w as usize * n..(w as usize + 1) * n]
+    }
+
+    /// Hint the cache to fetch every line of wedge `w`'s quadrics (no result depends on it).
+    #[inline]
+    pub fn prefetch(&self, w: u32) {
+        let n = self.channels * STRIDE;
+        let p = self.data.as_ptr().wrapping_add(w as usize * n) as *const u8;
+        for off in (0..n * 8).step_by(64) {
+            prefetch_ptr(p.wrapping_add(off));
+        }
+        if n > 0 {
+            prefetch_ptr(p.wrapping_add(n * 8 - 1));
+        }
     }
 
     /// Add channel `ch` of a face (local positions `p`, values `s`), weighted by `scale`,

@@ -69,6 +69,7 @@ use crate::prunable::Prune;
 use crate::record::CollapseRecord;
 use crate::state::Decimator;
 use crate::stop_rule::{CollapseEvent, Control, StateView, StopRule};
+use crate::wedges::CornerAttributes;
 use crate::{DecimateStats, QemError, StopReason};
 use std::time::Instant;
 
@@ -322,6 +323,19 @@ impl Decimator {
             self.heap.prefetch_slot(c);
             self.heap.prefetch_slot(3 * (c / 3) + (k + 2) % 3);
             self.prefetch_vert(t[((k + 1) % 3) as usize]);
+        }
+    }
+
+    /// Before re-keying the edges of `u` (attributes): the wedges' quadrics, kinds and
+    /// splits of its 1-ring, which the edge costs read.
+    #[inline]
+    fn prefetch_ring_wedges(&self, a: &CornerAttributes, u: u32) {
+        for &c in self.lists.get(u) {
+            let (f, k) = (c / 3, c % 3);
+            let t = self.faces[f as usize];
+            for j in [(k + 1) % 3, (k + 2) % 3] {
+                a.prefetch_corner(3 * f + j, t[j as usize]);
+            }
         }
     }
 
@@ -583,6 +597,9 @@ impl Decimator {
         // (`prefetch_rekey_area`); now the queue entries behind those slots.
         for &(_, c, _) in &pairs {
             self.heap.prefetch_item(c);
+        }
+        if let Some(a) = self.attr.as_deref() {
+            self.prefetch_ring_wedges(a, u);
         }
         // Group the half-edges by neighbour with a quadratic scan (a ring holds ~16; no
         // sort): the edge's entry is its smallest corner, the others leave the queue. The

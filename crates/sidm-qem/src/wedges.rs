@@ -161,6 +161,23 @@ impl CornerAttributes {
             + self.normals.as_ref().map_or(0, NormalWedges::bytes)
     }
 
+    /// Hint the cache to fetch what an edge cost reads of corner `c`'s vertex `x`: its
+    /// seam kind, normal split and the quadrics of the corner's wedges (hints only).
+    #[inline]
+    pub fn prefetch_corner(&self, c: u32, x: u32) {
+        use crate::prefetch::prefetch_ptr;
+        prefetch_ptr(self.kind.as_ptr().wrapping_add(x as usize) as *const u8);
+        if self.quadric.channels() > 0 {
+            self.quadric.prefetch(self.corner[c as usize]);
+        }
+        if let Some(nw) = &self.normals {
+            prefetch_ptr(nw.split.as_ptr().wrapping_add(x as usize) as *const u8);
+            if nw.quadric.channels() > 0 {
+                nw.quadric.prefetch(nw.corner[c as usize]);
+            }
+        }
+    }
+
     /// The value of key wedge `w`.
     #[inline]
     pub fn val(&self, w: u32) -> &[f64] {
