@@ -326,15 +326,17 @@ impl Decimator {
         }
     }
 
-    /// Before re-keying the edges of `u` (attributes): the wedges' quadrics, kinds and
-    /// splits of its 1-ring, which the edge costs read.
+    /// Before re-keying the edges of `u` (attributes): the wedges' quadrics, kinds, splits
+    /// and source positions of its 1-ring, which the edge costs read.
     #[inline]
     fn prefetch_ring_wedges(&self, a: &CornerAttributes, u: u32) {
         for &c in self.lists.get(u) {
             let (f, k) = (c / 3, c % 3);
             let t = self.faces[f as usize];
             for j in [(k + 1) % 3, (k + 2) % 3] {
-                a.prefetch_corner(3 * f + j, t[j as usize]);
+                let w = t[j as usize];
+                a.prefetch_corner(3 * f + j, w);
+                prefetch(&self.pos[w as usize]);
             }
         }
     }

@@ -268,8 +268,8 @@ impl Decimator {
 
     /// Placement of `u`–`v` under `mode`: (kept, removed, source position, local placement).
     fn seam_place(&self, q: &Quadric, u: u32, v: u32, mode: Mode) -> (u32, u32, [f64; 3], Placement) {
-        let pu = self.local(self.pos[u as usize]);
-        let pv = self.local(self.pos[v as usize]);
+        // `lp` is `local(pos)` (kept so by every move), in the line the quadric shares.
+        let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
         let placed = match mode {
             Mode::Free => place(q, pu, pv, Pinned::None),
             Mode::Segment => place_on_segment(q, pu, pv),
@@ -381,8 +381,7 @@ impl Decimator {
         if a.has_uv && self.flips_uv(a, kept, removed, position, ew.keys()) {
             return Err(Reject::UvFlip);
         }
-        let pu = self.local(self.pos[u as usize]);
-        let pv = self.local(self.pos[v as usize]);
+        let (pu, pv) = (self.vert[u as usize].lp, self.vert[v as usize].lp);
         let cost = placed.error
             + LENGTH_TERM * dist2(pu, pv)
             + self.seam_attribute_cost(a, kept, removed, position, &ew);
