@@ -148,12 +148,16 @@ impl Decimator {
     }
 
     /// Software pipeline: the next pop is usually today's second-best entry, now the top;
-    /// its neighbourhood is cold, so fetching starts here (stage 1: its face).
+    /// its neighbourhood is cold, so fetching starts here (stage 1: its face, and its
+    /// corners' wedge ids with attributes).
     #[inline(always)]
     fn prefetch_next_pop(&self) -> Option<u32> {
         let next = self.heap.peek().map(|(_, c)| c);
         if let Some(n) = next {
             prefetch(&self.faces[(n / 3) as usize]);
+            if let Some(a) = self.attr.as_deref() {
+                a.prefetch_face_wedges(n / 3);
+            }
         }
         next
     }
@@ -289,7 +293,8 @@ impl Decimator {
         prefetch_ptr(p.wrapping_add(64));
     }
 
-    /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots.
+    /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots (with
+    /// attributes: their wedges' quadrics, kinds, splits and source positions).
     #[inline]
     fn prefetch_edge(&self, corner: u32) {
         let t = self.faces[(corner / 3) as usize];
@@ -298,6 +303,13 @@ impl Decimator {
             self.prefetch_vert(w);
             prefetch(&self.vflags[w as usize]);
             self.lists.prefetch_slot(w);
+        }
+        if let Some(a) = self.attr.as_deref() {
+            let f = corner - corner % 3;
+            for j in [k, (k + 1) % 3] {
+                a.prefetch_corner(f + j as u32, t[j]);
+                prefetch(&self.pos[t[j] as usize]);
+            }
         }
     }
 

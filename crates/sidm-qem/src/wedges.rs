@@ -178,6 +178,16 @@ impl CornerAttributes {
         }
     }
 
+    /// Hint the cache to fetch the wedge ids of face `f`'s corners (hints only).
+    #[inline]
+    pub fn prefetch_face_wedges(&self, f: u32) {
+        use crate::prefetch::prefetch;
+        prefetch(&self.corner[3 * f as usize]);
+        if let Some(nw) = &self.normals {
+            prefetch(&nw.corner[3 * f as usize]);
+        }
+    }
+
     /// The value of key wedge `w`.
     #[inline]
     pub fn val(&self, w: u32) -> &[f64] {
