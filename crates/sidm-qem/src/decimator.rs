@@ -326,15 +326,20 @@ impl Decimator {
     }
 
     /// Before a collapse of `u`–`v`: what `rekey_around` will read, the 1-ring's quadrics
-    /// and the queue slots of the edges' corners.
+    /// and the queue slots of the edges' corners (and their faces' wedge ids, which
+    /// `prefetch_ring_wedges` reads).
     #[inline]
     fn prefetch_rekey_area(&self, u: u32, v: u32) {
+        let attr = self.attr.as_deref();
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             let t = self.faces[(c / 3) as usize];
             let k = c % 3;
             self.heap.prefetch_slot(c);
             self.heap.prefetch_slot(3 * (c / 3) + (k + 2) % 3);
             self.prefetch_vert(t[((k + 1) % 3) as usize]);
+            if let Some(a) = attr {
+                a.prefetch_face_wedges(c / 3);
+            }
         }
     }
 
