@@ -69,6 +69,7 @@ use crate::prunable::Prune;
 use crate::record::CollapseRecord;
 use crate::state::Decimator;
 use crate::stop_rule::{CollapseEvent, Control, StateView, StopRule};
+use crate::wedges::CornerAttributes;
 use crate::{DecimateStats, QemError, StopReason};
 use std::time::Instant;
 
@@ -147,12 +148,16 @@ impl Decimator {
     }
 
     /// Software pipeline: the next pop is usually today's second-best entry, now the top;
-    /// its neighbourhood is cold, so fetching starts here (stage 1: its face).
+    /// its neighbourhood is cold, so fetching starts here (stage 1: its face, and its
+    /// corners' wedge ids with attributes).
     #[inline(always)]
     fn prefetch_next_pop(&self) -> Option<u32> {
         let next = self.heap.peek().map(|(_, c)| c);
         if let Some(n) = next {
             prefetch(&self.faces[(n / 3) as usize]);
+            if let Some(a) = self.attr.as_deref() {
+                a.prefetch_face_wedges(n / 3);
+            }
         }
         next
     }
@@ -288,7 +293,8 @@ impl Decimator {
         prefetch_ptr(p.wrapping_add(64));
     }
 
-    /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots.
+    /// Stage 2 of the pop pipeline: the endpoints' vertex data and list slots (with
+    /// attributes: their wedges' quadrics, kinds, splits and source positions).
     #[inline]
     fn prefetch_edge(&self, corner: u32) {
         let t = self.faces[(corner / 3) as usize];
@@ -297,6 +303,13 @@ impl Decimator {
             self.prefetch_vert(w);
             prefetch(&self.vflags[w as usize]);
             self.lists.prefetch_slot(w);
+        }
+        if let Some(a) = self.attr.as_deref() {
+            let f = corner - corner % 3;
+            for j in [k, (k + 1) % 3] {
+                a.prefetch_corner(f + j as u32, t[j]);
+                prefetch(&self.pos[t[j] as usize]);
+            }
         }
     }
 
@@ -313,15 +326,35 @@ impl Decimator {
     }
 
     /// Before a collapse of `u`–`v`: what `rekey_around` will read, the 1-ring's quadrics
-    /// and the queue slots of the edges' corners.
+    /// and the queue slots of the edges' corners (and their faces' wedge ids, which
+    /// `prefetch_ring_wedges` reads).
     #[inline]
     fn prefetch_rekey_area(&self, u: u32, v: u32) {
+        let attr = self.attr.as_deref();
         for &c in self.lists.get(u).iter().chain(self.lists.get(v)) {
             let t = self.faces[(c / 3) as usize];
             let k = c % 3;
             self.heap.prefetch_slot(c);
             self.heap.prefetch_slot(3 * (c / 3) + (k + 2) % 3);
             self.prefetch_vert(t[((k + 1) % 3) as usize]);
+            if let Some(a) = attr {
+                a.prefetch_face_wedges(c / 3);
+            }
+        }
+    }
+
+    /// Before re-keying the edges of `u` (attributes): the wedges' quadrics, kinds, splits
+    /// and source positions of its 1-ring, which the edge costs read.
+    #[inline]
+    fn prefetch_ring_wedges(&self, a: &CornerAttributes, u: u32) {
+        for &c in self.lists.get(u) {
+            let (f, k) = (c / 3, c % 3);
+            let t = self.faces[f as usize];
+            for j in [(k + 1) % 3, (k + 2) % 3] {
+                let w = t[j as usize];
+                a.prefetch_corner(3 * f + j, w);
+                prefetch(&self.pos[w as usize]);
+            }
         }
     }
 
@@ -356,9 +389,10 @@ impl Decimator {
     /// Lower bound of the priority of collapsing `u`–`v`: the placement's quadric error
     /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
     #[inline]
-    pub(crate) fn edge_cost(&self, u: u32, v: u32) -> f64 {
+    /// `face` holds both (the face of the edge's queue corner).
+    pub(crate) fn edge_cost(&self, u: u32, v: u32, face: u32) -> f64 {
         if let Some(a) = self.attr.as_deref() {
-            return self.seam_edge_cost(a, u, v);
+            return self.seam_edge_cost(a, u, v, face);
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pinned = pinned(fu, fv);
@@ -388,7 +422,7 @@ impl Decimator {
             self.prefetch_edge(n);
         }
         if let Some(a) = self.attr.as_deref() {
-            return self.evaluate_with_seams(a, u, v);
+            return self.evaluate_with_seams(a, u, v, corner / 3);
         }
         let (fu, fv) = (self.vflags[u as usize], self.vflags[v as usize]);
         let pin = pinned(fu, fv);
@@ -583,6 +617,9 @@ impl Decimator {
         for &(_, c, _) in &pairs {
             self.heap.prefetch_item(c);
         }
+        if let Some(a) = self.attr.as_deref() {
+            self.prefetch_ring_wedges(a, u);
+        }
         // Group the half-edges by neighbour with a quadratic scan (a ring holds ~16; no
         // sort): the edge's entry is its smallest corner, the others leave the queue. The
         // order of the queue operations does not matter (the queue order is total).
@@ -599,7 +636,7 @@ impl Decimator {
                 h.0 = NONE;
             }
             if self.eligible(u, w) {
-                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w) };
+                let cost = if degenerate { 0.0 } else { self.edge_cost(u, w, canonical / 3) };
                 self.heap.set(canonical, queue_key(cost));
             } else {
                 self.heap.remove(canonical);
