@@ -13,7 +13,7 @@
 //! for each dirty d: kept position, both used   -> num-only source (x, C_new - C_old)
 //!                   otherwise                  -> full sources (x_old, -C_old, -1) if
 //!                                                 used before, (x_new, C_new, +1) if now
-//! work := full + 0.7 num-only + regathers;  work > n_used / 2  -> full computation
+//! work := full + 0.7 num-only + regathers;  work > 3/8 n_used (f32: n_used / 2) -> full
 //! sums(x) += delta(x) for every used x   (gathered from the sources, fixed order)
 //! sums(x)  = gather(x) for x that moved or became used;  0 for x that became unused
 //! ```
@@ -170,7 +170,8 @@ impl GaussianSums {
         };
         let used = curvature.iter().filter(|c| c.is_finite()).count();
         let dirt = classify_dirty(last_positions, last_curvature, positions, curvature, dirty);
-        if dirt.work() > DELTA_LIMIT * used as f64 {
+        let limit = if single { SINGLE_DELTA_LIMIT } else { DELTA_LIMIT };
+        if dirt.work() > limit * used as f64 {
             return Ok(fresh(Work::Full(full())));
         }
         if used == 0 || (dirt.sources.is_empty() && dirt.regather.is_empty()) {
@@ -468,9 +469,16 @@ pub fn changed_vertices(
 /// source (numerators and denominators) or a from-scratch gather.
 const NUM_ONLY_COST: f64 = 0.7;
 
-/// A delta update is done when its work is at most this fraction of the used vertices
-/// (a full pass costs about half a gather per vertex); above, a full computation.
-const DELTA_LIMIT: f64 = 0.5;
+/// An exact delta update is done when its work is at most this fraction of the used
+/// vertices; above, a full computation. On the sparse states the budget loop measures
+/// exactly (human_neutral's, 3–5 vertices per 4 eps cell) deltas near half of it cost more
+/// than the full pass, on fandisk's a quarter was too low (docs/decisions/041-delta-limit.md).
+const DELTA_LIMIT: f64 = 0.375;
+
+/// The same for single-precision deltas (the estimator's, on states fast mode does not
+/// aggregate): the full pass costs about half a gather per vertex there, and a limit of a
+/// quarter cost bunny's loop 1 % more instructions (041).
+const SINGLE_DELTA_LIMIT: f64 = 0.5;
 
 /// The number of unordered pairs of used vertices (finite `curvature`) closer than the
 /// coarsest radius, 24 eps: the pairs the exact pass evaluates, each for up to eight
