@@ -21,8 +21,10 @@ pub(crate) trait Real:
     const ZERO: Self;
     const ONE: Self;
     const INFINITY: Self;
-    /// `1 / (k + 1)!` for `|y| <= 1/2` (the long chain's `B^25`, `B^36`): 14 terms in
-    /// f64 (truncation `2^-14 / 15! < 5e-17`), 9 in f32 (`2^-9 / 10! < 6e-10`).
+    /// The long chain's `B^25`, `B^36` (`-1/2 <= y <= 0`): in f64 the 10 coefficients of
+    /// a Chebyshev fit of `expm1(y) / y` on that interval (relative error < 8.1e-17 with
+    /// the coefficients rounded, in exact arithmetic; `MINIMAX64`), in f32 the Taylor
+    /// coefficients `1 / (k + 1)!`, 9 terms (`2^-9 / 10! < 6e-10`).
     const HALF: &'static [Self];
     /// `1 / (k + 1)!` for `|y| <= 0.056` (the short chain's `B`): 9 terms in f64, 5 in f32.
     const SHORT: &'static [Self];
@@ -40,7 +42,24 @@ const fn taylor<const N: usize>() -> [f64; N] {
     q
 }
 
-const TAYLOR64: [f64; 14] = taylor::<14>();
+const TAYLOR64: [f64; 9] = taylor::<9>();
+
+/// `mpmath.chebyfit(lambda y: expm1(y) / y, [-0.5, 0], 10)` (50 digits), each coefficient
+/// rounded to f64, lowest order first. Only `y <= 0` occurs (`y = -d2 c`), so the fit
+/// spans half of the interval a Taylor series must cover: 10 terms where Taylor needed 14
+/// (`docs/decisions/032-kernel-series.md`).
+const MINIMAX64: [f64; 10] = [
+    1.0,
+    0.49999999999998485,
+    0.16666666666566382,
+    0.041666666640941714,
+    0.008333332997835102,
+    0.0013888863717021528,
+    0.0001984011727676172,
+    2.4768788096264572e-05,
+    2.6988592921217972e-06,
+    2.1985703840083692e-07,
+];
 
 const TAYLOR32: [f32; 9] = {
     let q = taylor::<9>();
@@ -57,8 +76,8 @@ impl Real for f64 {
     const ZERO: f64 = 0.0;
     const ONE: f64 = 1.0;
     const INFINITY: f64 = f64::INFINITY;
-    const HALF: &'static [f64] = &TAYLOR64;
-    const SHORT: &'static [f64] = TAYLOR64.split_at(9).0;
+    const HALF: &'static [f64] = &MINIMAX64;
+    const SHORT: &'static [f64] = &TAYLOR64;
     #[inline(always)]
     fn mul_add(self, a: f64, b: f64) -> f64 {
         f64::mul_add(self, a, b)
