@@ -23,8 +23,8 @@ pub(crate) trait Real:
     const INFINITY: Self;
     /// The long chain's `B^25`, `B^36` (`-1/2 <= y <= 0`): in f64 the 10 coefficients of
     /// a Chebyshev fit of `expm1(y) / y` on that interval (relative error < 8.1e-17 with
-    /// the coefficients rounded, in exact arithmetic; `MINIMAX64`), in f32 the Taylor
-    /// coefficients `1 / (k + 1)!`, 9 terms (`2^-9 / 10! < 6e-10`).
+    /// the coefficients rounded, in exact arithmetic; `MINIMAX64`), in f32 the same fit
+    /// with 6 (< 3.2e-9, `MINIMAX32`; f32's half ulp is 6e-8).
     const HALF: &'static [Self];
     /// `1 / (k + 1)!` for `|y| <= 0.056` (the short chain's `B`): 9 terms in f64, 5 in f32.
     const SHORT: &'static [Self];
@@ -61,11 +61,14 @@ const MINIMAX64: [f64; 10] = [
     2.1985703840083692e-07,
 ];
 
-const TAYLOR32: [f32; 9] = {
-    let q = taylor::<9>();
-    let mut out = [0.0f32; 9];
+/// The f32 kernels' `HALF`: `mpmath.chebyfit(..., [-0.5, 0], 6)`, rounded to f32.
+const MINIMAX32: [f32; 6] = [1.0, 0.49999982, 0.16666242, 0.041630074, 0.008189614, 0.0011234042];
+
+const TAYLOR32: [f32; 5] = {
+    let q = taylor::<5>();
+    let mut out = [0.0f32; 5];
     let mut k = 0;
-    while k < 9 {
+    while k < 5 {
         out[k] = q[k] as f32;
         k += 1;
     }
@@ -88,8 +91,8 @@ impl Real for f32 {
     const ZERO: f32 = 0.0;
     const ONE: f32 = 1.0;
     const INFINITY: f32 = f32::INFINITY;
-    const HALF: &'static [f32] = &TAYLOR32;
-    const SHORT: &'static [f32] = TAYLOR32.split_at(5).0;
+    const HALF: &'static [f32] = &MINIMAX32;
+    const SHORT: &'static [f32] = &TAYLOR32;
     #[inline(always)]
     fn mul_add(self, a: f32, b: f32) -> f32 {
         f32::mul_add(self, a, b)
