@@ -258,7 +258,12 @@ pub(crate) fn symmetric_run(
     let scales = kern.scales;
     while t < range.end {
         let at = |h: usize| (t + 4 * h) as i64;
-        let d2 = [0, 1].map(|h| d2_half(g, t + 4 * h, start - at(h), end - at(h), p));
+        // Only a run's first and last chunk mask lanes: the others skip the lane tests.
+        let d2 = if t >= range.start && t + LANES <= range.end {
+            [0, 1].map(|h| d2_half(g, t + 4 * h, 0, 4, p))
+        } else {
+            [0, 1].map(|h| d2_half(g, t + 4 * h, start - at(h), end - at(h), p))
+        };
         let live = [reaches(kern, d2[0]), reaches(kern, d2[1])];
         // SAFETY: cs is padded with LANES entries; the block is in the slab (asserted
         // above).

@@ -182,7 +182,12 @@ pub(crate) fn symmetric_run(
     let (start, end) = (range.start as i64, range.end as i64);
     let scales = kern.scales;
     while t < range.end {
-        let d2 = d2_chunk(l, t, start - t as i64, end - t as i64, p);
+        // Only a run's first and last chunk mask lanes: the others skip the lane tests.
+        let d2 = if t >= range.start && t + LANES <= range.end {
+            d2_chunk(l, t, 0, LANES as i64, p)
+        } else {
+            d2_chunk(l, t, start - t as i64, end - t as i64, p)
+        };
         // SAFETY: cs is padded with LANES entries; the block is in the slab.
         unsafe {
             let block = buf.as_mut_ptr().add((t - base) * 16);
