@@ -168,9 +168,9 @@ impl<T: Real> Radii<T> {
             w[0] = pow4(k0, w[2]);
             return Some((w, 0));
         }
-        // B^25 and B^36 from their own series (|argument| <= 1/2 in reach of the scales
-        // they feed), then two or four squarings: short dependency chains (kernel256.rs
-        // explains why that matters).
+        // B^25 and B^36 from their own series (-1/2 <= argument <= 0 in reach of the
+        // scales they feed; a Chebyshev fit on that interval, real.rs), then two or four
+        // squarings: short dependency chains (kernel256.rs explains why that matters).
         let p25 = arg(self.c25).map(|y| series::<T, F>(y, T::HALF));
         let p100 = sq(sq(p25));
         w[7] = open(k7, p100); // k = 12: B^100
