@@ -12,6 +12,9 @@
 use crate::{Mesh, MeshError};
 use rayon::prelude::*;
 
+/// The smallest piece of a parallel pass over vertices or faces.
+const CHUNK: usize = 4096;
+
 /// What [`clean`] dropped and counted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct CleanReport {
@@ -66,16 +69,17 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
 
 /// Every coordinate finite, every face index in range.
 fn check_geometry(mesh: &Mesh) -> Result<(), MeshError> {
-    for (vertex, p) in mesh.positions.iter().enumerate() {
-        if let Some(&value) = p.iter().find(|x| !x.is_finite()) {
-            return Err(MeshError::NonFinite { vertex, value });
-        }
+    // The first offending vertex and face in file order (position_first), in parallel.
+    let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
+    if let Some(vertex) = mesh.positions.par_iter().with_min_len(CHUNK).position_first(|p| !finite(p)) {
+        let value = *mesh.positions[vertex].iter().find(|x| !x.is_finite()).expect("a non-finite coordinate");
+        return Err(MeshError::NonFinite { vertex, value });
     }
     let n = mesh.positions.len();
-    for (face, f) in mesh.faces.iter().enumerate() {
-        if let Some(&index) = f.iter().find(|&&i| i as usize >= n) {
-            return Err(MeshError::IndexOutOfRange { face, index: index as u64, vertices: n });
-        }
+    let bad = |f: &[u32; 3]| f.iter().any(|&i| i as usize >= n);
+    if let Some(face) = mesh.faces.par_iter().with_min_len(CHUNK).position_first(bad) {
+        let index = *mesh.faces[face].iter().find(|&&i| i as usize >= n).expect("an index out of range");
+        return Err(MeshError::IndexOutOfRange { face, index: index as u64, vertices: n });
     }
     Ok(())
 }
@@ -171,28 +175,66 @@ fn unique_faces(faces: &[[u32; 3]], vertices: usize) -> (Vec<bool>, usize, usize
         fill[t[0] as usize] += 1;
     }
     drop(fill);
-    let mut duplicates = 0;
-    for v in 0..vertices {
-        let b = &mut bucket[start[v] as usize..start[v + 1] as usize];
-        if b.len() <= 32 {
-            for i in 1..b.len() {
-                let ti = sorted[b[i] as usize];
-                if b[..i].iter().any(|&j| keep[j as usize] && sorted[j as usize] == ti) {
-                    keep[b[i] as usize] = false;
-                    duplicates += 1;
-                }
+    let dropped = duplicates_by_vertex(&sorted, &start, &mut bucket);
+    for &f in &dropped {
+        keep[f as usize] = false;
+    }
+    let duplicates = dropped.len();
+    (keep, repeated, duplicates)
+}
+
+/// The faces that repeat an earlier face's vertex set, in increasing order of smallest
+/// vertex: `bucket[start[v]..start[v + 1]]` holds the kept faces whose smallest vertex is
+/// `v`, in face order. Vertex ranges are scanned in parallel (a face's duplicates are all
+/// in its own bucket); the ranges' lists are concatenated in order.
+fn duplicates_by_vertex(sorted: &[[u32; 3]], start: &[u32], bucket: &mut [u32]) -> Vec<u32> {
+    let vertices = start.len() - 1;
+    let step = vertices.div_ceil(4 * rayon::current_num_threads()).max(CHUNK);
+    let mut ranges: Vec<(usize, &mut [u32])> = Vec::new();
+    let mut rest = bucket;
+    for v0 in (0..vertices).step_by(step) {
+        let v1 = (v0 + step).min(vertices);
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut((start[v1] - start[v0]) as usize);
+        ranges.push((v0, part));
+        rest = tail;
+    }
+    let lists: Vec<Vec<u32>> = ranges
+        .into_par_iter()
+        .map(|(v0, part)| {
+            let mut dropped = Vec::new();
+            let base = start[v0];
+            let v1 = (v0 + step).min(vertices);
+            for v in v0..v1 {
+                let b = &mut part[(start[v] - base) as usize..(start[v + 1] - base) as usize];
+                duplicates_in_bucket(sorted, b, &mut dropped);
             }
-        } else {
-            b.sort_unstable_by_key(|&f| (sorted[f as usize], f));
-            for i in 1..b.len() {
-                if sorted[b[i] as usize] == sorted[b[i - 1] as usize] {
-                    keep[b[i] as usize] = false;
-                    duplicates += 1;
-                }
+            dropped
+        })
+        .collect();
+    lists.concat()
+}
+
+/// The duplicates within one bucket (faces sharing their smallest vertex, in face order):
+/// every face whose triple an earlier face of the bucket has. A big bucket (a fan) is
+/// sorted by (triple, face) instead of compared pairwise.
+fn duplicates_in_bucket(sorted: &[[u32; 3]], b: &mut [u32], dropped: &mut Vec<u32>) {
+    if b.len() <= 32 {
+        let mut alive = [true; 32];
+        for i in 1..b.len() {
+            let ti = sorted[b[i] as usize];
+            if (0..i).any(|j| alive[j] && sorted[b[j] as usize] == ti) {
+                alive[i] = false;
+                dropped.push(b[i]);
+            }
+        }
+    } else {
+        b.sort_unstable_by_key(|&f| (sorted[f as usize], f));
+        for i in 1..b.len() {
+            if sorted[b[i] as usize] == sorted[b[i - 1] as usize] {
+                dropped.push(b[i]);
             }
         }
     }
-    (keep, repeated, duplicates)
 }
 
 fn check_stream(
@@ -264,5 +306,29 @@ mod tests {
         let got = unique_faces(&faces, n);
         assert_eq!(got, by_sorting(&faces));
         assert!(got.1 > 0 && got.2 > 1000, "the input exercises both drops: {:?}", (got.1, got.2));
+    }
+
+    #[test]
+    fn unique_faces_over_many_vertex_ranges_match_one_sort() {
+        let mut s = 11u64;
+        let mut next = |m: u64| {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            ((s >> 33) % m) as u32
+        };
+        // Enough vertices for several parallel ranges; every third face repeats an earlier
+        // one in another winding.
+        let n = 50_000;
+        let mut faces: Vec<[u32; 3]> = Vec::new();
+        for k in 0..60_000 {
+            if k % 3 == 2 {
+                let f: [u32; 3] = faces[next(k) as usize];
+                faces.push([f[1], f[2], f[0]]);
+            } else {
+                faces.push([next(n), next(n), next(n)]);
+            }
+        }
+        let got = unique_faces(&faces, n as usize);
+        assert_eq!(got, by_sorting(&faces));
+        assert!(got.2 > 10_000, "duplicates: {}", got.2);
     }
 }
