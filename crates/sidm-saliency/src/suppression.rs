@@ -76,11 +76,17 @@ pub(crate) fn suppress(gaussians: &[[f64; 8]], ring: &FaceRing, faces: &[[u32; 3
         .map(|&v| {
             let x = norm[v as usize];
             let (mut ge_all, mut gt_one) = ([true; 5], [false; 5]);
-            for u in ring.faces_of(v as usize).iter().flat_map(|&f| faces[f as usize]).filter(|&u| u != v) {
-                let y = norm[u as usize];
-                for i in 0..5 {
-                    ge_all[i] &= x[i] >= y[i] - TIE;
-                    gt_one[i] |= x[i] > y[i] + TIE;
+            // Plain loops over the face list (not a flat_map): the five tests vectorise.
+            for &f in ring.faces_of(v as usize) {
+                for &u in &faces[f as usize] {
+                    if u == v {
+                        continue;
+                    }
+                    let y = &norm[u as usize];
+                    for i in 0..5 {
+                        ge_all[i] &= x[i] >= y[i] - TIE;
+                        gt_one[i] |= x[i] > y[i] + TIE;
+                    }
                 }
             }
             (0..5).filter(|&i| ge_all[i] && gt_one[i] && x[i] < big_m[i] - TIE).fold(0u8, |m, i| m | 1 << i)
