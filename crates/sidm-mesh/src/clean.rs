@@ -69,16 +69,20 @@ pub fn clean(mut mesh: Mesh) -> Result<(Mesh, CleanReport), MeshError> {
 
 /// Every coordinate finite, every face index in range.
 fn check_geometry(mesh: &Mesh) -> Result<(), MeshError> {
-    // The first offending vertex and face in file order (position_first), in parallel.
-    let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
-    if let Some(vertex) = mesh.positions.par_iter().with_min_len(CHUNK).position_first(|p| !finite(p)) {
-        let value = *mesh.positions[vertex].iter().find(|x| !x.is_finite()).expect("a non-finite coordinate");
+    // The first offending vertex and face in file order (find_map_first), in parallel.
+    let non_finite =
+        |(vertex, p): (usize, &[f64; 3])| p.iter().find(|x| !x.is_finite()).map(|&x| (vertex, x));
+    if let Some((vertex, value)) =
+        mesh.positions.par_iter().with_min_len(CHUNK).enumerate().find_map_first(non_finite)
+    {
         return Err(MeshError::NonFinite { vertex, value });
     }
     let n = mesh.positions.len();
-    let bad = |f: &[u32; 3]| f.iter().any(|&i| i as usize >= n);
-    if let Some(face) = mesh.faces.par_iter().with_min_len(CHUNK).position_first(bad) {
-        let index = *mesh.faces[face].iter().find(|&&i| i as usize >= n).expect("an index out of range");
+    let out_of_range =
+        |(face, f): (usize, &[u32; 3])| f.iter().find(|&&i| i as usize >= n).map(|&i| (face, i));
+    if let Some((face, index)) =
+        mesh.faces.par_iter().with_min_len(CHUNK).enumerate().find_map_first(out_of_range)
+    {
         return Err(MeshError::IndexOutOfRange { face, index: index as u64, vertices: n });
     }
     Ok(())
