@@ -68,30 +68,9 @@ pub(crate) fn suppress(gaussians: &[[f64; 8]], ring: &FaceRing, faces: &[[u32; 3
         .map(|&v| norm[v as usize])
         .reduce(|| [f64::NEG_INFINITY; 5], |a, b| std::array::from_fn(|i| a[i].max(b[i])));
     // Local maxima (an unused neighbour would keep its NaN and fail `>=`), one bit per
-    // scale. The 1-ring is read off the vertex's faces: a neighbour seen twice changes
-    // neither "all" nor "any".
-    let maxima: Vec<u8> = used
-        .par_iter()
-        .with_min_len(MIN)
-        .map(|&v| {
-            let x = norm[v as usize];
-            let (mut ge_all, mut gt_one) = ([true; 5], [false; 5]);
-            // Plain loops over the face list (not a flat_map): the five tests vectorise.
-            for &f in ring.faces_of(v as usize) {
-                for &u in &faces[f as usize] {
-                    if u == v {
-                        continue;
-                    }
-                    let y = &norm[u as usize];
-                    for i in 0..5 {
-                        ge_all[i] &= x[i] >= y[i] - TIE;
-                        gt_one[i] |= x[i] > y[i] + TIE;
-                    }
-                }
-            }
-            (0..5).filter(|&i| ge_all[i] && gt_one[i] && x[i] < big_m[i] - TIE).fold(0u8, |m, i| m | 1 << i)
-        })
-        .collect();
+    // scale.
+    let maxima: Vec<u8> =
+        used.par_iter().with_min_len(MIN).map(|&v| local_maxima(v, &norm, &big_m, ring, faces)).collect();
     let (mut sum, mut count) = ([0.0; 5], [0usize; 5]);
     for (&v, &m) in used.iter().zip(&maxima) {
         for i in (0..5).filter(|&i| m & 1 << i != 0) {
@@ -116,4 +95,26 @@ pub(crate) fn suppress(gaussians: &[[f64; 8]], ring: &FaceRing, faces: &[[u32; 3
             },
         )
         .collect()
+}
+
+/// The scales at which `v` is a local maximum below `M_i` (bit i), by the tie rule. The
+/// 1-ring is read off the vertex's faces: a neighbour seen twice changes neither "all" nor
+/// "any". Plain loops over the face list (not a flat_map): the five tests vectorise.
+#[inline]
+fn local_maxima(v: u32, norm: &[[f64; 5]], big_m: &[f64; 5], ring: &FaceRing, faces: &[[u32; 3]]) -> u8 {
+    let x = norm[v as usize];
+    let (mut ge_all, mut gt_one) = ([true; 5], [false; 5]);
+    for &f in ring.faces_of(v as usize) {
+        for &u in &faces[f as usize] {
+            if u == v {
+                continue;
+            }
+            let y = &norm[u as usize];
+            for i in 0..5 {
+                ge_all[i] &= x[i] >= y[i] - TIE;
+                gt_one[i] |= x[i] > y[i] + TIE;
+            }
+        }
+    }
+    (0..5).filter(|&i| ge_all[i] && gt_one[i] && x[i] < big_m[i] - TIE).fold(0u8, |m, i| m | 1 << i)
 }
