@@ -293,13 +293,18 @@ mod tests {
         (keep, repeated, duplicates)
     }
 
-    #[test]
-    fn unique_faces_match_one_sort_of_all_triples() {
-        let mut s = 7u64;
-        let mut next = |m: u64| {
+    /// A small deterministic generator: `next(m)` is uniform-ish in `0..m`.
+    fn lcg(seed: u64) -> impl FnMut(u64) -> u32 {
+        let mut s = seed;
+        move |m: u64| {
             s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
             ((s >> 33) % m) as u32
-        };
+        }
+    }
+
+    #[test]
+    fn unique_faces_match_one_sort_of_all_triples() {
+        let mut next = lcg(7);
         // Few vertices (many duplicates in every winding), repeated indices, and a fan
         // around vertex 0 large enough to take the sorting branch.
         let mut faces: Vec<[u32; 3]> = (0..4000).map(|_| [next(12), next(12), next(12)]).collect();
@@ -314,11 +319,7 @@ mod tests {
 
     #[test]
     fn unique_faces_over_many_vertex_ranges_match_one_sort() {
-        let mut s = 11u64;
-        let mut next = |m: u64| {
-            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            ((s >> 33) % m) as u32
-        };
+        let mut next = lcg(11);
         // Enough vertices for several parallel ranges; every third face repeats an earlier
         // one in another winding.
         let n = 50_000;

@@ -388,8 +388,8 @@ impl Decimator {
 
     /// Lower bound of the priority of collapsing `u`–`v`: the placement's quadric error
     /// plus a tiny length term (MeshLab's: short edges first where the error is flat).
-    #[inline]
     /// `face` holds both (the face of the edge's queue corner).
+    #[inline]
     pub(crate) fn edge_cost(&self, u: u32, v: u32, face: u32) -> f64 {
         if let Some(a) = self.attr.as_deref() {
             return self.seam_edge_cost(a, u, v, face);

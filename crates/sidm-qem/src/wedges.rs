@@ -25,6 +25,7 @@ use crate::attribute_layout::{check_wedges, Layout};
 use crate::attribute_quadric::{AttributeQuadrics, FaceFrame};
 use crate::corner_lists::{Connectivity, CornerLists};
 use crate::normal_wedges::{crease_classes, NormalWedges};
+use crate::prefetch::{prefetch, prefetch_ptr};
 use crate::seam_kind::Kind;
 use crate::QemError;
 use sidm_mesh::{Attribute, Groups, Materials, Mesh, Wedges};
@@ -165,7 +166,6 @@ impl CornerAttributes {
     /// seam kind, normal split and the quadrics of the corner's wedges (hints only).
     #[inline]
     pub fn prefetch_corner(&self, c: u32, x: u32) {
-        use crate::prefetch::prefetch_ptr;
         prefetch_ptr(self.kind.as_ptr().wrapping_add(x as usize) as *const u8);
         if self.quadric.channels() > 0 {
             self.quadric.prefetch(self.corner[c as usize]);
@@ -181,7 +181,6 @@ impl CornerAttributes {
     /// Hint the cache to fetch the wedge ids of face `f`'s corners (hints only).
     #[inline]
     pub fn prefetch_face_wedges(&self, f: u32) {
-        use crate::prefetch::prefetch;
         prefetch(&self.corner[3 * f as usize]);
         if let Some(nw) = &self.normals {
             prefetch(&nw.corner[3 * f as usize]);
